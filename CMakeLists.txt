@@ -1,0 +1,100 @@
+cmake_minimum_required(VERSION 3.18)
+
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(DVF_VERSION ${SKBUILD_PROJECT_VERSION})
+else()
+  set(DVF_VERSION 0.1.0)
+endif()
+project(dvf_rt VERSION ${DVF_VERSION} LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# No -march=native: Debian's KDL is built for 16-byte Eigen alignment.
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+
+option(DVF_BUILD_PYTHON "Build the pybind11 module" ON)
+
+# ---- Dependencies ---------------------------------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(orocos_kdl 1.4 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+
+# Debian's KDL config exports variables only; wrap them in a target.
+find_library(DVF_KDL_LIBRARY NAMES ${orocos_kdl_LIBRARIES} REQUIRED)
+add_library(dvf_kdl INTERFACE)
+target_include_directories(dvf_kdl SYSTEM INTERFACE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(dvf_kdl INTERFACE ${DVF_KDL_LIBRARY} Eigen3::Eigen)
+
+# One pinned generator for the C++ and the Python types: the one that matches the
+# liblcm headers the C++ side compiles against (not a venv's lcm-gen from PyPI).
+find_program(DVF_LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+execute_process(COMMAND ${DVF_LCM_GEN} --version OUTPUT_VARIABLE _lcm_gen_version
+                OUTPUT_STRIP_TRAILING_WHITESPACE)
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" _lcm_gen_version "${_lcm_gen_version}")
+if(NOT _lcm_gen_version VERSION_EQUAL LCM_VERSION)
+  message(FATAL_ERROR "lcm-gen ${DVF_LCM_GEN} is version '${_lcm_gen_version}' but liblcm is "
+                      "${LCM_VERSION}; point DVF_LCM_GEN at the generator of the installed liblcm")
+endif()
+
+# ---- Core math: Eigen and KDL only ----------------------------------------
+add_library(dvf_rt_core STATIC
+  cpp/src/check.cpp
+  cpp/src/se3.cpp
+  cpp/src/version.cpp
+)
+target_include_directories(dvf_rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+target_link_libraries(dvf_rt_core PUBLIC Eigen3::Eigen dvf_kdl)
+target_compile_options(dvf_rt_core PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(dvf_rt_core PRIVATE
+  DVF_RT_VERSION="${PROJECT_VERSION}" DVF_KDL_VERSION="${orocos_kdl_VERSION}")
+
+# ---- LCM message types ----------------------------------------------------
+set(DVF_LCM_TYPES
+  controller_config_t
+  environment_t
+  joint_state_t
+  proxy_state_t
+  status_t
+)
+set(_gen ${CMAKE_CURRENT_BINARY_DIR}/lcmgen)
+set(_lcm_files "")
+set(_lcm_outputs ${_gen}/python/dvf_lcm/__init__.py)
+foreach(t IN LISTS DVF_LCM_TYPES)
+  list(APPEND _lcm_files ${CMAKE_CURRENT_SOURCE_DIR}/lcm_types/${t}.lcm)
+  list(APPEND _lcm_outputs ${_gen}/cpp/dvf_lcm/${t}.hpp ${_gen}/python/dvf_lcm/${t}.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${_lcm_outputs}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${_gen}
+  COMMAND ${DVF_LCM_GEN} -x --cpp-std c++11 --cpp-hpath ${_gen}/cpp -p --ppath ${_gen}/python
+          ${_lcm_files}
+  DEPENDS ${_lcm_files}
+  COMMENT "lcm-gen ${_lcm_gen_version}: C++ and Python types"
+  VERBATIM)
+add_custom_target(dvf_lcm_gen ALL DEPENDS ${_lcm_outputs})
+
+add_library(dvf_lcm_types INTERFACE)
+add_dependencies(dvf_lcm_types dvf_lcm_gen)
+target_include_directories(dvf_lcm_types INTERFACE ${_gen}/cpp)
+target_link_libraries(dvf_lcm_types INTERFACE PkgConfig::LCM)
+
+# ---- Daemon layer: LCM, threads, clocks -------------------------------------
+add_executable(dvf-rt-lcm cpp/apps/lcm_tool.cpp)
+target_link_libraries(dvf-rt-lcm PRIVATE dvf_rt_core dvf_lcm_types)
+target_compile_options(dvf-rt-lcm PRIVATE -Wall -Wextra)
+target_compile_definitions(dvf-rt-lcm PRIVATE DVF_LCM_GEN_VERSION="${_lcm_gen_version}")
+
+# ---- Python module (no LCM inside: the PyPI lcm wheel embeds its own liblcm) --
+if(DVF_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(core cpp/bindings/module.cpp cpp/bindings/se3_py.cpp)
+  target_link_libraries(core PRIVATE dvf_rt_core)
+  target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
+  install(TARGETS core LIBRARY DESTINATION dvf_rt)
+  install(TARGETS dvf-rt-lcm RUNTIME DESTINATION dvf_rt/bin)
+  install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
+endif()

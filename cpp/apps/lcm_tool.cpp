@@ -1,0 +1,184 @@
+// dvf-rt-lcm: the C++ side of the LCM message contract.
+//   version                  liblcm and lcm-gen versions
+//   fingerprints             "<type> <hash as 16 hex digits>" for every message type
+//   encode-samples DIR       one <type>.bin per type, filled with the sample values that
+//                            tests/test_lcm_types.py expects field by field
+//   echo URL IN OUT N MS     republish N status_t messages from IN on OUT ("echo: " + message),
+//                            giving up after MS milliseconds without a message
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+#include <vector>
+
+#include "dvf_lcm/controller_config_t.hpp"
+#include "dvf_lcm/environment_t.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/proxy_state_t.hpp"
+#include "dvf_lcm/status_t.hpp"
+
+namespace {
+
+template <typename T>
+void print_fingerprint(const char* name) {
+  std::printf("%s %016llx\n", name, static_cast<unsigned long long>(T::getHash()));
+}
+
+template <typename T>
+bool write_encoded(const std::string& dir, const char* name, const T& msg) {
+  std::vector<char> buf(static_cast<size_t>(msg.getEncodedSize()));
+  if (msg.encode(buf.data(), 0, static_cast<int>(buf.size())) < 0) return false;
+  std::ofstream out(dir + "/" + name + ".bin", std::ios::binary);
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  return static_cast<bool>(out);
+}
+
+// Element i of the sample array that is field number f of a message: f + i / 8.
+double sample(int f, int i) { return f + i / 8.0; }
+
+template <size_t N>
+void fill(double (&a)[N], int f) {
+  for (size_t i = 0; i < N; ++i) a[i] = sample(f, static_cast<int>(i));
+}
+
+int encode_samples(const std::string& dir) {
+  dvf_lcm::joint_state_t js;
+  js.utime = 1700000000123456;
+  js.seq = 42;
+  js.num_joints = 6;
+  for (int i = 0; i < 6; ++i) {
+    js.position.push_back(sample(3, i));
+    js.velocity.push_back(-sample(4, i));
+  }
+  js.valid_mask = 0x3f;
+
+  dvf_lcm::environment_t env;
+  env.utime = 1700000000200000;
+  env.seq = 7;
+  env.t_env = 1.25;
+  env.kind = dvf_lcm::environment_t::SPHERE;
+  env.num_params = 4;
+  env.params = {0.0, 0.0, 0.0, 0.015};
+  env.dparams = {0.0, 0.0, 0.0, 0.025};
+  env.ddparams = {0.0, 0.0, 0.0, -0.125};
+
+  dvf_lcm::proxy_state_t ps;
+  ps.utime = 1700000000300000;
+  ps.seq = 1001;
+  fill(ps.p_WT, 2);
+  fill(ps.quat_WT, 3);
+  fill(ps.p_WD, 4);
+  fill(ps.quat_WD, 5);
+  fill(ps.log_e, 6);
+  ps.e_p = 7.5;
+  ps.e_r = 8.5;
+  fill(ps.F_T, 9);
+  fill(ps.V_WD, 10);
+  fill(ps.V_adm_T, 11);
+  fill(ps.V_fb_T, 12);
+  fill(ps.V_ff_T, 13);
+  fill(ps.V_cmd_T, 14);
+  ps.status = 0x15;
+
+  dvf_lcm::controller_config_t cc;
+  cc.utime = 1700000000400000;
+  cc.seq = 3;
+  cc.k_p = 20.0;
+  cc.k_r = 4.0;
+  cc.c_r = 0.1;
+  cc.c_p = 0.1;
+  cc.feedforward = dvf_lcm::controller_config_t::FF_DFT;
+  cc.law = dvf_lcm::controller_config_t::LAW_LOGARITHMIC;
+  cc.v_max = 0.5;
+  cc.w_max = 3.0;
+  cc.a_max = 10.0;
+  cc.alpha_max = 60.0;
+
+  dvf_lcm::status_t st;
+  st.utime = 1700000000500000;
+  st.seq = 9;
+  st.component = "dvf-rt-daemon";
+  st.state = dvf_lcm::status_t::DEGRADED;
+  st.fault_flags = 0x5;
+  st.cycles = 123456789012;
+  st.overruns = 3;
+  st.max_latency = 1.5e-4;
+  st.message = "stall 120 ms \xce\xbc";  // UTF-8 survives the round trip
+
+  const bool ok =
+      write_encoded(dir, "joint_state_t", js) && write_encoded(dir, "environment_t", env) &&
+      write_encoded(dir, "proxy_state_t", ps) && write_encoded(dir, "controller_config_t", cc) &&
+      write_encoded(dir, "status_t", st);
+  if (!ok) std::fprintf(stderr, "dvf-rt-lcm: cannot write samples to %s\n", dir.c_str());
+  return ok ? 0 : 1;
+}
+
+class Echo {
+ public:
+  Echo(lcm::LCM& lc, std::string out) : lc_(lc), out_(std::move(out)) {}
+  void handle(const lcm::ReceiveBuffer*, const std::string&, const dvf_lcm::status_t* msg) {
+    dvf_lcm::status_t reply = *msg;
+    reply.message = "echo: " + msg->message;
+    lc_.publish(out_, &reply);
+    ++count;
+  }
+  int count = 0;
+
+ private:
+  lcm::LCM& lc_;
+  std::string out_;
+};
+
+int echo(const std::string& url, const std::string& in, const std::string& out, int n, int ms) {
+  lcm::LCM lc(url);
+  if (!lc.good()) {
+    std::fprintf(stderr, "dvf-rt-lcm: cannot open LCM at %s\n", url.c_str());
+    return 1;
+  }
+  Echo e(lc, out);
+  lc.subscribe(in, &Echo::handle, &e);
+  std::printf("ready\n");
+  std::fflush(stdout);
+  while (e.count < n) {
+    const int r = lc.handleTimeout(ms);
+    if (r <= 0) {
+      std::fprintf(stderr, "dvf-rt-lcm: %s after %d of %d messages on %s\n",
+                   r == 0 ? "timed out" : "LCM error", e.count, n, in.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: dvf-rt-lcm version | fingerprints | encode-samples DIR | "
+               "echo URL IN OUT COUNT TIMEOUT_MS\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage();
+  const std::string cmd = argv[1];
+  if (cmd == "version" && argc == 2) {
+    std::printf("liblcm %d.%d.%d\nlcm-gen %s\n", LCM_MAJOR_VERSION, LCM_MINOR_VERSION,
+                LCM_MICRO_VERSION, DVF_LCM_GEN_VERSION);
+    return 0;
+  }
+  if (cmd == "fingerprints" && argc == 2) {
+    print_fingerprint<dvf_lcm::controller_config_t>("controller_config_t");
+    print_fingerprint<dvf_lcm::environment_t>("environment_t");
+    print_fingerprint<dvf_lcm::joint_state_t>("joint_state_t");
+    print_fingerprint<dvf_lcm::proxy_state_t>("proxy_state_t");
+    print_fingerprint<dvf_lcm::status_t>("status_t");
+    return 0;
+  }
+  if (cmd == "encode-samples" && argc == 3) return encode_samples(argv[2]);
+  if (cmd == "echo" && argc == 7) {
+    return echo(argv[2], argv[3], argv[4], std::atoi(argv[5]), std::atoi(argv[6]));
+  }
+  return usage();
+}

@@ -1,0 +1,10 @@
+// One registration function per header of the public C++ API.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace dvf_rt {
+
+void bind_se3(pybind11::module_& m);
+
+}  // namespace dvf_rt

@@ -1,0 +1,139 @@
+"""The LCM message contract: C++ and Python agree, every field has its unit, real udpm works."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from dvf_rt import lcm_io, lcmtypes
+
+LCM_DIR = Path(__file__).resolve().parents[1] / "lcm_types"
+TYPES = ["controller_config_t", "environment_t", "joint_state_t", "proxy_state_t", "status_t"]
+
+
+def test_every_lcm_file_is_generated_and_shipped():
+    assert sorted(p.stem for p in LCM_DIR.glob("*.lcm")) == TYPES
+    for name in TYPES:
+        assert hasattr(lcmtypes, name)
+
+
+def test_fingerprints_agree_between_cpp_and_python():
+    cpp = lcm_io.cpp_fingerprints()
+    assert sorted(cpp) == TYPES
+    for name in TYPES:
+        py = int.from_bytes(getattr(lcmtypes, name)._get_packed_fingerprint(), "big")
+        assert cpp[name] == py, name
+
+
+def test_types_were_generated_by_the_liblcm_generator():
+    versions = lcm_io.lcm_versions()
+    assert versions["lcm-gen"] == versions["liblcm"]
+
+
+def field_lines(path):
+    body = path.read_text().split("{", 1)[1]
+    return [
+        ln.strip()
+        for ln in body.splitlines()
+        if re.match(r"\s*(int8_t|int16_t|int32_t|int64_t|double|float|string|boolean|byte)\s", ln)
+    ]
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_utime_first_seq_second_and_units_on_every_field(name):
+    lines = field_lines(LCM_DIR / f"{name}.lcm")
+    assert lines[0].startswith("int64_t utime;"), lines[0]
+    assert lines[1].startswith("int64_t seq;"), lines[1]
+    for line in lines:
+        if line.startswith("const "):
+            continue
+        assert re.search(r";\s*//\s*\[[^\]]+\]", line), f"{name}: no [unit] comment: {line}"
+
+
+def sample(f, i):
+    """Element i of sample field number f, as dvf-rt-lcm encode-samples writes it."""
+    return f + i / 8
+
+
+@pytest.fixture(scope="module")
+def samples(tmp_path_factory):
+    out = tmp_path_factory.mktemp("samples")
+    lcm_io.run_tool("encode-samples", str(out))
+    return {name: (out / f"{name}.bin").read_bytes() for name in TYPES}
+
+
+def test_cpp_joint_state_decodes_in_python(samples):
+    m = lcmtypes.joint_state_t.decode(samples["joint_state_t"])
+    assert (m.utime, m.seq, m.num_joints, m.valid_mask) == (1700000000123456, 42, 6, 0x3F)
+    assert list(m.position) == [sample(3, i) for i in range(6)]
+    assert list(m.velocity) == [-sample(4, i) for i in range(6)]
+
+
+def test_cpp_environment_decodes_in_python(samples):
+    m = lcmtypes.environment_t.decode(samples["environment_t"])
+    assert (m.utime, m.seq, m.t_env, m.kind) == (1700000000200000, 7, 1.25, m.SPHERE)
+    assert m.num_params == 4
+    assert list(m.params) == [0.0, 0.0, 0.0, 0.015]
+    assert list(m.dparams) == [0.0, 0.0, 0.0, 0.025]
+    assert list(m.ddparams) == [0.0, 0.0, 0.0, -0.125]
+
+
+def test_cpp_proxy_state_decodes_in_python(samples):
+    m = lcmtypes.proxy_state_t.decode(samples["proxy_state_t"])
+    assert (m.utime, m.seq, m.e_p, m.e_r, m.status) == (1700000000300000, 1001, 7.5, 8.5, 0x15)
+    arrays = [
+        ("p_WT", 2, 3),
+        ("quat_WT", 3, 4),
+        ("p_WD", 4, 3),
+        ("quat_WD", 5, 4),
+        ("log_e", 6, 6),
+        ("F_T", 9, 6),
+        ("V_WD", 10, 6),
+        ("V_adm_T", 11, 6),
+        ("V_fb_T", 12, 6),
+        ("V_ff_T", 13, 6),
+        ("V_cmd_T", 14, 6),
+    ]
+    for field, f, n in arrays:
+        assert list(getattr(m, field)) == [sample(f, i) for i in range(n)], field
+
+
+def test_cpp_controller_config_decodes_in_python(samples):
+    m = lcmtypes.controller_config_t.decode(samples["controller_config_t"])
+    assert (m.utime, m.seq) == (1700000000400000, 3)
+    assert (m.k_p, m.k_r, m.c_r, m.c_p) == (20.0, 4.0, 0.1, 0.1)
+    assert (m.feedforward, m.law) == (m.FF_DFT, m.LAW_LOGARITHMIC)
+    assert (m.v_max, m.w_max, m.a_max, m.alpha_max) == (0.5, 3.0, 10.0, 60.0)
+
+
+def test_cpp_status_decodes_in_python(samples):
+    m = lcmtypes.status_t.decode(samples["status_t"])
+    assert (m.utime, m.seq, m.component, m.state) == (
+        1700000000500000,
+        9,
+        "dvf-rt-daemon",
+        m.DEGRADED,
+    )
+    assert (m.fault_flags, m.cycles, m.overruns, m.max_latency) == (5, 123456789012, 3, 1.5e-4)
+    assert m.message == "stall 120 ms \u03bc"
+
+
+def test_python_reencodes_cpp_bytes_identically(samples):
+    for name in TYPES:
+        cls = getattr(lcmtypes, name)
+        assert cls.decode(samples[name]).encode() == samples[name], name
+
+
+def test_udpm_round_trip_between_processes():
+    result = lcm_io.loopback_selftest(count=5)
+    assert result["round_trips"] == 5
+
+
+def test_info_command_runs_the_self_test():
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "info"], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "liblcm     1.3.1" in done.stdout
+    assert "ok: 3 round trips Python -> C++ -> Python" in done.stdout
