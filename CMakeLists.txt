@@ -42,7 +42,10 @@ endif()
 # ---- Core math: Eigen and KDL only ----------------------------------------
 add_library(dvf_rt_core STATIC
   cpp/src/check.cpp
+  cpp/src/compliance.cpp
+  cpp/src/reference.cpp
   cpp/src/se3.cpp
+  cpp/src/status.cpp
   cpp/src/version.cpp
 )
 target_include_directories(dvf_rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
@@ -87,14 +90,22 @@ target_link_libraries(dvf-rt-lcm PRIVATE dvf_rt_core dvf_lcm_types)
 target_compile_options(dvf-rt-lcm PRIVATE -Wall -Wextra)
 target_compile_definitions(dvf-rt-lcm PRIVATE DVF_LCM_GEN_VERSION="${_lcm_gen_version}")
 
+# ---- Benchmarks ---------------------------------------------------------------
+add_executable(dvf-rt-bench cpp/apps/bench.cpp)
+target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
+
 # ---- Python module (no LCM inside: the PyPI lcm wheel embeds its own liblcm) --
 if(DVF_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(core cpp/bindings/module.cpp cpp/bindings/se3_py.cpp)
+  pybind11_add_module(core
+    cpp/bindings/module.cpp
+    cpp/bindings/se3_py.cpp
+    cpp/bindings/compliance_py.cpp
+    cpp/bindings/reference_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)
-  install(TARGETS dvf-rt-lcm RUNTIME DESTINATION dvf_rt/bin)
+  install(TARGETS dvf-rt-lcm dvf-rt-bench RUNTIME DESTINATION dvf_rt/bin)
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
 endif()

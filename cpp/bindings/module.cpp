@@ -21,4 +21,6 @@ PYBIND11_MODULE(core, m) {
       },
       "Versions of the core and the libraries it was built with.");
   dvf_rt::bind_se3(m);
+  dvf_rt::bind_compliance(m);
+  dvf_rt::bind_reference(m);
 }

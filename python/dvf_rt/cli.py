@@ -36,6 +36,33 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Cost per call of the reference search, per curve and surface kind (C++ timing)."""
+    import json
+    import subprocess
+
+    from .lcm_io import tool_path
+
+    out = subprocess.run(
+        [str(tool_path("dvf-rt-bench")), str(args.cycles)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    rows = [json.loads(line) for line in out.splitlines()]
+    header = ("kind", "method", "median", "p99", "worst", "ratio", "evals")
+    print("{:32s} {:40s} {:>9s} {:>9s} {:>9s} {:>7s} {:>5s}".format(*header))
+    for r in rows:
+        print(
+            f"{r['kind']:32s} {r['method']:40s} {r['median_ns'] / 1e3:7.2f}us "
+            f"{r['p99_ns'] / 1e3:7.2f}us {r['max_ns'] / 1e3:7.1f}us "
+            f"{r['ratio_to_baseline']:7.4f} {r['max_evaluations'] or '':>5}"
+        )
+    print("ratio: median against the baseline of the same block; worst includes host stalls;")
+    print("evals: most objective evaluations of one local search (cap 64)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dvf-rt", description=__doc__)
     parser.add_argument("--version", action="version", version=f"dvf_rt {core.__version__}")
@@ -43,6 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help=cmd_info.__doc__)
     info.add_argument("--lcm-url", default=DEFAULT_URL, help="LCM provider URL for the self-test")
     info.set_defaults(func=cmd_info)
+    bench = sub.add_parser("bench", help=cmd_bench.__doc__)
+    bench.add_argument("--cycles", type=int, default=20000, help="tool poses per kind")
+    bench.set_defaults(func=cmd_bench)
     return parser
 
 

@@ -1,0 +1,133 @@
+// dvf-rt-bench: cost per call of the reference search, per curve and surface kind.
+// A tool moves along a smooth path for N cycles; each cycle's update() is timed with
+// steady_clock. Baseline run side by side: the global traversal (CurveSearch::initialize)
+// and, for surfaces, the generic Newton projection on the same ellipsoid given by value only.
+// Output: one JSON object per line (kind, calls, median/p99/max ns, max evaluations, ratio).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "dvf_rt/reference.hpp"
+
+using namespace dvf_rt;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The tool's pose at cycle k (1 kHz): circling at 2 cm with a slow wobble.
+SE3 tool_pose(int k) {
+  const double t = 1e-3 * k;
+  Vec6 X;
+  X << 0.2 * std::sin(t), 0.1, 0.3 * t, 0.025 * std::cos(2 * t), 0.025 * std::sin(2 * t), 0.004;
+  return se3_exp(X);
+}
+
+struct Stats {
+  double median, p99, max;
+};
+
+Stats stats(std::vector<double> ns) {
+  std::sort(ns.begin(), ns.end());
+  return {ns[ns.size() / 2], ns[ns.size() * 99 / 100], ns.back()};
+}
+
+template <typename F>
+double time_ns(const F& f) {
+  const auto t0 = Clock::now();
+  f();
+  return std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+}
+
+double sink = 0.0;  // keeps results alive
+
+void report(const char* kind, const char* method, int calls, const Stats& s, int max_evals,
+            double baseline_median) {
+  std::printf(
+      "{\"kind\": \"%s\", \"method\": \"%s\", \"calls\": %d, \"median_ns\": %.0f, "
+      "\"p99_ns\": %.0f, \"max_ns\": %.0f, \"max_evaluations\": %d, \"ratio_to_baseline\": %.4f}\n",
+      kind, method, calls, s.median, s.p99, s.max, max_evals, s.median / baseline_median);
+}
+
+void bench_curve(const char* kind, const Curve& curve, int n) {
+  CurveSearch search(curve);
+  search.initialize(tool_pose(0), 0.0);  // the timed loop measures the warm local search only
+  std::vector<double> local, global;
+  int max_evals = 0;
+  for (int k = 0; k < n; ++k) {
+    const SE3 g = tool_pose(k);
+    const double t = 1e-3 * k;
+    CurveReference ref;
+    local.push_back(time_ns([&] { ref = search.update(g, t); }));
+    max_evals = std::max(max_evals, ref.evaluations);
+    sink += ref.distance;
+    if (k % 20 == 0) {
+      CurveSearch fresh(curve);
+      global.push_back(time_ns([&] { sink += fresh.initialize(g, t).distance; }));
+    }
+  }
+  const Stats g = stats(global);
+  report(kind, "global traversal (baseline)", static_cast<int>(global.size()), g, 0, g.median);
+  report(kind, "local search", n, stats(local), max_evals, g.median);
+}
+
+// The same ellipsoid through the generic path: value() only, finite-difference derivatives.
+class ValueOnlyEllipsoid final : public Surface {
+ public:
+  explicit ValueOnlyEllipsoid(const Ellipsoid& e) : e_(e) {}
+  double value(const Vec3& x, double t) const override { return e_.value(x, t); }
+  double time_scale() const override { return e_.time_scale(); }
+  Vec3 initial_guess(const Vec3& p, double t) const override { return e_.initial_guess(p, t); }
+
+ private:
+  const Ellipsoid& e_;
+};
+
+std::vector<double> run_surface(const Surface& surface, int n) {
+  SurfaceTracker tracker(surface);
+  std::vector<double> ns;
+  for (int k = 0; k < n; ++k) {
+    const SE3 g = tool_pose(k);
+    ns.push_back(time_ns([&] { sink += tracker.update(g, 1e-3 * k).V_d(3); }));
+  }
+  return ns;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int n = argc > 1 ? std::atoi(argv[1]) : 20000;
+  if (n < 100) {
+    std::fprintf(stderr, "usage: dvf-rt-bench [cycles >= 100]\n");
+    return 2;
+  }
+  const CircleCurve circle(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.02, 0.005, 5.0);
+  bench_curve("circle curve", circle, n);
+
+  SE3 waypoints[8];
+  for (int i = 0; i < 8; ++i) {
+    const double a = 2.0 * M_PI * i / 8;
+    Vec6 X;
+    X << 0.0, 0.0, a, 0.02 * std::cos(a), 0.02 * std::sin(a), 0.002 * (i % 2);
+    waypoints[i] = se3_exp(X);
+  }
+  const PolylineCurve polyline(waypoints, 8, true, Vec3(0.0, 0.0, 0.002), 5.0);
+  bench_curve("closed polyline", polyline, n);
+
+  const Ellipsoid ellipsoid(Vec3::Zero(), Mat3::Identity(), Vec3(0.02, 0.015, 0.012),
+                            Vec3(0.003, 0.002, 0.001), 5.0);
+  const ValueOnlyEllipsoid generic(ellipsoid);
+  const Stats base = stats(run_surface(generic, n));
+  report("implicit surface (value only)", "Newton, finite differences (baseline)", n, base, 0,
+         base.median);
+  report("ellipsoid", "Newton, analytic derivatives", n, stats(run_surface(ellipsoid, n)), 0,
+         base.median);
+  const Sphere sphere(Vec3::Zero(), 0.015, 0.005, 5.0);
+  report("sphere", "closed form", n, stats(run_surface(sphere, n)), 0, base.median);
+  const MovingPlane plane(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.003, 7.0);
+  report("moving plane", "closed form", n, stats(run_surface(plane, n)), 0, base.median);
+  return sink == 12345.678 ? 1 : 0;
+}

@@ -1,0 +1,250 @@
+// Python bindings of reference.hpp (paper eqs. 12-15). Curves and surfaces may be defined in
+// Python by subclassing Curve / Surface (for tests and experiments; the daemon uses C++ ones).
+#include <pybind11/stl.h>
+
+#include <vector>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "dvf_rt/reference.hpp"
+
+namespace dvf_rt {
+
+namespace py = pybind11;
+namespace cv = py_convert;
+
+namespace {
+
+class PyCurve : public Curve {
+ public:
+  using Curve::Curve;
+  SE3 pose(double lambda, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Curve*>(this), "pose");
+    if (!f) throw py::type_error("Curve subclass must define pose(lam, t)");
+    return cv::pose(f(lambda, t), "Curve.pose: returned value");
+  }
+  Vec6 tangent(double lambda, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Curve*>(this), "tangent");
+    if (!f) return Curve::tangent(lambda, t);
+    return cv::vector<6>(f(lambda, t), "Curve.tangent: returned value");
+  }
+  Vec6 velocity(double lambda, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Curve*>(this), "velocity");
+    if (!f) return Curve::velocity(lambda, t);
+    return cv::vector<6>(f(lambda, t), "Curve.velocity: returned value");
+  }
+};
+
+class PySurface : public Surface {
+ public:
+  double value(const Vec3& x, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Surface*>(this), "value");
+    if (!f) throw py::type_error("Surface subclass must define value(x, t)");
+    return f(x, t).cast<double>();
+  }
+  Vec3 gradient(const Vec3& x, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Surface*>(this), "gradient");
+    if (!f) return Surface::gradient(x, t);
+    return cv::vector<3>(f(x, t), "Surface.gradient: returned value");
+  }
+  Mat3 hessian(const Vec3& x, double t) const override {
+    py::gil_scoped_acquire gil;
+    const py::function f = py::get_override(static_cast<const Surface*>(this), "hessian");
+    if (!f) return Surface::hessian(x, t);
+    return cv::matrix<3, 3>(f(x, t), "Surface.hessian: returned value");
+  }
+};
+
+std::vector<std::string> status_names(uint32_t bits) {
+  std::vector<std::string> names;
+  for (uint32_t b = 1; b != 0 && b <= kBadInput; b <<= 1) {
+    if (bits & b) names.emplace_back(status_flag_name(static_cast<StatusFlag>(b)));
+  }
+  return names;
+}
+
+}  // namespace
+
+void bind_reference(py::module_& m) {
+  py::enum_<StatusFlag>(m, "Status", py::arithmetic(), "Run-time status flags (bit set).")
+      .value("OK", kOk)
+      .value("NOT_CONVERGED", kNotConverged)
+      .value("AT_BOUNDARY", kAtBoundary)
+      .value("NON_UNIQUE", kNonUnique)
+      .value("DEGENERATE_NORMAL", kDegenerateNormal)
+      .value("ILL_CONDITIONED_NORMAL", kIllConditionedNormal)
+      .value("ROLL_AMBIGUOUS", kRollAmbiguous)
+      .value("BAD_INPUT", kBadInput);
+  m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
+
+  py::class_<Curve, PyCurve>(m, "Curve",
+                             "A time-varying curve g_r(lam, t) in SE(3); subclass and define "
+                             "pose(lam, t) (tangent and velocity default to finite differences).")
+      .def(py::init<double, double, bool>(), py::arg("lambda_min"), py::arg("lambda_max"),
+           py::arg("periodic"))
+      .def(
+          "pose", [](const Curve& c, double l, double t) { return c.pose(l, t).matrix(); },
+          py::arg("lam"), py::arg("t"))
+      .def("tangent", &Curve::tangent, py::arg("lam"), py::arg("t"),
+           "V_t = (dg_r/dlam) g_r^-1, eq. 13.")
+      .def("velocity", &Curve::velocity, py::arg("lam"), py::arg("t"),
+           "V_d = (dg_r/dt) g_r^-1, eq. 12.")
+      .def("wrap", &Curve::wrap, py::arg("lam"), "lam wrapped (periodic) or clamped into range.")
+      .def_property_readonly("lambda_min", &Curve::lambda_min)
+      .def_property_readonly("lambda_max", &Curve::lambda_max)
+      .def_property_readonly("periodic", &Curve::periodic);
+
+  py::class_<CircleCurve, Curve>(m, "CircleCurve",
+                                 "Circle of radius r0 + dr sin(w t); frame x radial, z normal.")
+      .def(py::init([](const py::object& center, const py::object& normal, double r0, double dr,
+                       double w) {
+             return new CircleCurve(cv::vector<3>(center, "CircleCurve: center"),
+                                    cv::vector<3>(normal, "CircleCurve: normal"), r0, dr, w);
+           }),
+           py::arg("center"), py::arg("normal"), py::arg("r0"), py::arg("dr") = 0.0,
+           py::arg("w") = 0.0);
+
+  py::class_<PolylineCurve, Curve>(m, "PolylineCurve",
+                                   "Piecewise geodesic through waypoints (n, 4, 4), translated "
+                                   "as a whole by amplitude sin(w t).")
+      .def(py::init([](const py::object& waypoints, bool closed, const py::object& amplitude,
+                       double w) {
+             const cv::Array a = cv::as_array(waypoints, "PolylineCurve: waypoints");
+             if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4) {
+               throw py::value_error("PolylineCurve: waypoints: expected shape (n, 4, 4), got " +
+                                     cv::shape_str(a));
+             }
+             std::vector<SE3> poses;
+             for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+               poses.push_back(cv::pose(py::array(a[py::int_(k)]),
+                                        "PolylineCurve: waypoints[" + std::to_string(k) + "]"));
+             }
+             return new PolylineCurve(poses.data(), static_cast<int>(poses.size()), closed,
+                                      cv::vector<3>(amplitude, "PolylineCurve: amplitude"), w);
+           }),
+           py::arg("waypoints"), py::arg("closed") = false,
+           py::arg("amplitude") = Vec3(Vec3::Zero()), py::arg("w") = 0.0);
+
+  py::class_<CurveReference>(m, "CurveReference")
+      .def_property_readonly("g_d", [](const CurveReference& r) { return r.g_d.matrix(); })
+      .def_readonly("V_t", &CurveReference::V_t)
+      .def_readonly("V_d", &CurveReference::V_d)
+      .def_readonly("lam", &CurveReference::lambda)
+      .def_readonly("distance", &CurveReference::distance)
+      .def_readonly("status", &CurveReference::status)
+      .def_readonly("evaluations", &CurveReference::evaluations);
+
+  py::class_<CurveSearch>(m, "CurveSearch", "Nearest reference on a curve, eq. 14.")
+      .def(py::init([](const Curve& curve, int grid, int max_evaluations, double tolerance) {
+             return new CurveSearch(curve, CurveSearchOptions{grid, max_evaluations, tolerance});
+           }),
+           py::arg("curve"), py::arg("grid") = 256, py::arg("max_evaluations") = 64,
+           py::arg("tolerance") = 1e-12, py::keep_alive<1, 2>())
+      .def(
+          "initialize",
+          [](CurveSearch& s, const py::object& g, double t) {
+            return s.initialize(cv::pose(g, "CurveSearch.initialize: g"), t);
+          },
+          py::arg("g"), py::arg("t"), "Global traversal over lambda.")
+      .def(
+          "update",
+          [](CurveSearch& s, const py::object& g, double t) {
+            return s.update(cv::pose(g, "CurveSearch.update: g"), t);
+          },
+          py::arg("g"), py::arg("t"), "Local search warm-started from the last lambda.")
+      .def_property_readonly("initialized", &CurveSearch::initialized);
+
+  py::class_<Surface, PySurface>(m, "Surface",
+                                 "Implicit surface f(x, t) = 0 (f > 0 outside); subclass and "
+                                 "define value(x, t), optionally gradient and hessian.")
+      .def(py::init<>())
+      .def(
+          "value",
+          [](const Surface& s, const py::object& x, double t) {
+            return s.value(cv::vector<3>(x, "Surface.value: x"), t);
+          },
+          py::arg("x"), py::arg("t"))
+      .def(
+          "gradient",
+          [](const Surface& s, const py::object& x, double t) {
+            return s.gradient(cv::vector<3>(x, "Surface.gradient: x"), t);
+          },
+          py::arg("x"), py::arg("t"))
+      .def(
+          "hessian",
+          [](const Surface& s, const py::object& x, double t) {
+            return s.hessian(cv::vector<3>(x, "Surface.hessian: x"), t);
+          },
+          py::arg("x"), py::arg("t"))
+      .def(
+          "closest_point",
+          [](const Surface& s, const py::object& p, double t, const py::object& guess,
+             const py::object& fallback_normal) {
+            const Vec3 pp = cv::vector<3>(p, "Surface.closest_point: p");
+            const Vec3 g0 = guess.is_none() ? s.initial_guess(pp, t)
+                                            : cv::vector<3>(guess, "Surface.closest_point: guess");
+            Vec3 foot, normal;
+            const uint32_t status = s.closest_point(
+                pp, t, g0, cv::vector<3>(fallback_normal, "Surface.closest_point: fallback_normal"),
+                &foot, &normal);
+            return py::make_tuple(foot, normal, status);
+          },
+          py::arg("p"), py::arg("t"), py::arg("guess") = py::none(),
+          py::arg("fallback_normal") = Vec3(Vec3::UnitZ()),
+          "(foot, unit normal, status) of the point of the surface nearest p.");
+
+  py::class_<Sphere, Surface>(m, "Sphere", "Sphere of radius r0 + dr sin(w t), fixed centre.")
+      .def(py::init([](const py::object& center, double r0, double dr, double w) {
+             return new Sphere(cv::vector<3>(center, "Sphere: center"), r0, dr, w);
+           }),
+           py::arg("center"), py::arg("r0"), py::arg("dr") = 0.0, py::arg("w") = 0.0)
+      .def("radius", &Sphere::radius, py::arg("t"));
+
+  py::class_<MovingPlane, Surface>(m, "MovingPlane",
+                                   "Plane through point + amplitude sin(w t) n, unit normal n.")
+      .def(py::init(
+               [](const py::object& point, const py::object& normal, double amplitude, double w) {
+                 return new MovingPlane(cv::vector<3>(point, "MovingPlane: point"),
+                                        cv::vector<3>(normal, "MovingPlane: normal"), amplitude, w);
+               }),
+           py::arg("point"), py::arg("normal"), py::arg("amplitude") = 0.0, py::arg("w") = 0.0);
+
+  py::class_<Ellipsoid, Surface>(m, "Ellipsoid",
+                                 "Ellipsoid with principal axes R and semi-axes a0 + da sin(w t).")
+      .def(py::init([](const py::object& center, const py::object& R, const py::object& a0,
+                       const py::object& da, double w) {
+             return new Ellipsoid(
+                 cv::vector<3>(center, "Ellipsoid: center"), cv::rotation(R, "Ellipsoid: R"),
+                 cv::vector<3>(a0, "Ellipsoid: a0"), cv::vector<3>(da, "Ellipsoid: da"), w);
+           }),
+           py::arg("center"), py::arg("R"), py::arg("a0"), py::arg("da") = Vec3(Vec3::Zero()),
+           py::arg("w") = 0.0);
+
+  py::class_<SurfaceReference>(m, "SurfaceReference")
+      .def_property_readonly("g_d", [](const SurfaceReference& r) { return r.g_d.matrix(); })
+      .def_readonly("V_d", &SurfaceReference::V_d)
+      .def_property_readonly("screws",
+                             [](const SurfaceReference& r) {
+                               return Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>(
+                                   r.screws.S.leftCols(r.screws.size).transpose());
+                             })
+      .def_readonly("status", &SurfaceReference::status);
+
+  py::class_<SurfaceTracker>(m, "SurfaceTracker",
+                             "Reference on a surface, eq. 15: foot point, normal as z, nearest "
+                             "roll.")
+      .def(py::init<const Surface&>(), py::arg("surface"), py::keep_alive<1, 2>())
+      .def(
+          "update",
+          [](SurfaceTracker& s, const py::object& g, double t) {
+            return s.update(cv::pose(g, "SurfaceTracker.update: g"), t);
+          },
+          py::arg("g"), py::arg("t"));
+}
+
+}  // namespace dvf_rt

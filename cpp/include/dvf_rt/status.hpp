@@ -1,0 +1,24 @@
+// Run-time status flags: the third error tier. Code inside the real-time loop never throws;
+// it returns a bit set of these flags and takes the safe behaviour documented at each flag.
+#pragma once
+
+#include <cstdint>
+
+namespace dvf_rt {
+
+enum StatusFlag : uint32_t {
+  kOk = 0,
+  // Reference search (reference.hpp).
+  kNotConverged = 1u << 0,          // iteration cap hit; the best iterate is returned
+  kAtBoundary = 1u << 1,            // minimiser at an end of an open curve
+  kNonUnique = 1u << 2,             // norm flat in lambda: several minimisers; the warm one kept
+  kDegenerateNormal = 1u << 3,      // normal undefined (tool at a sphere's centre): tool axis used
+  kIllConditionedNormal = 1u << 4,  // |grad f| at the foot < 1e-8 of |grad f| at the tool
+  kRollAmbiguous = 1u << 5,         // tool axis opposite the normal: swing axis chosen as tool x
+  kBadInput = 1u << 6,              // non-finite input: the previous reference is held
+};
+
+// Names of the set flags, for logs and reports ("ok" when none).
+const char* status_flag_name(StatusFlag flag);
+
+}  // namespace dvf_rt

@@ -1,0 +1,27 @@
+#include "dvf_rt/status.hpp"
+
+namespace dvf_rt {
+
+const char* status_flag_name(StatusFlag flag) {
+  switch (flag) {
+    case kOk:
+      return "ok";
+    case kNotConverged:
+      return "not_converged";
+    case kAtBoundary:
+      return "at_boundary";
+    case kNonUnique:
+      return "non_unique";
+    case kDegenerateNormal:
+      return "degenerate_normal";
+    case kIllConditionedNormal:
+      return "ill_conditioned_normal";
+    case kRollAmbiguous:
+      return "roll_ambiguous";
+    case kBadInput:
+      return "bad_input";
+  }
+  return "unknown";
+}
+
+}  // namespace dvf_rt
