@@ -43,10 +43,15 @@ endif()
 add_library(dvf_rt_core STATIC
   cpp/src/check.cpp
   cpp/src/compliance.cpp
+  cpp/src/controller.cpp
+  cpp/src/proxy.cpp
   cpp/src/reference.cpp
   cpp/src/se3.cpp
+  cpp/src/simulator.cpp
   cpp/src/status.cpp
+  cpp/src/step.cpp
   cpp/src/version.cpp
+  cpp/src/wrench.cpp
 )
 target_include_directories(dvf_rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(dvf_rt_core PUBLIC Eigen3::Eigen dvf_kdl)
@@ -102,7 +107,8 @@ if(DVF_BUILD_PYTHON)
     cpp/bindings/module.cpp
     cpp/bindings/se3_py.cpp
     cpp/bindings/compliance_py.cpp
-    cpp/bindings/reference_py.cpp)
+    cpp/bindings/reference_py.cpp
+    cpp/bindings/controller_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)

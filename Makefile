@@ -8,6 +8,7 @@ PY      = $(VENV)/bin/python
 
 demo: install
 	$(VENV)/bin/dvf-rt info
+	$(VENV)/bin/dvf-rt sim
 
 test: install
 	$(PY) -m pytest

@@ -111,6 +111,16 @@ def test_primitive_geometry_by_point_velocities():
     np.testing.assert_allclose(plane[2], np.r_[0, 0, 1, np.cross(r, [0, 0, 1])])
 
 
+def test_unit_screw_at_a_point():
+    g = np.eye(4)
+    g[:3, 3] = [0.02, 0.0, 0.0]
+    S = core.screw_rotation_about_line([0, 0, 3.0], [0, 0, 0.0])  # about z through the origin
+    U = core.unit_screw_at(S, g)
+    assert np.linalg.norm(point_velocity(U, g[:3, 3])) == pytest.approx(1.0)
+    roll = core.screw_rotation_about_line([0, 0, 2.0], g[:3, 3])  # through the point itself
+    np.testing.assert_allclose(core.unit_screw_at(roll, g)[:3], [0, 0, 1.0])
+
+
 def test_fixed_configuration_and_trajectory_tracking():
     g_d = core.se3_exp(np.array([0.1, 0.2, 0.0, 0.01, 0.0, 0.02]))
     g = core.se3_exp(np.array([0.2, 0.1, 0.1, 0.02, 0.01, 0.0]))

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dvf_rt/reference.hpp"
+#include "dvf_rt/simulator.hpp"
 
 using namespace dvf_rt;
 using Clock = std::chrono::steady_clock;
@@ -129,5 +130,32 @@ int main(int argc, char** argv) {
   report("sphere", "closed form", n, stats(run_surface(sphere, n)), 0, base.median);
   const MovingPlane plane(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.003, 7.0);
   report("moving plane", "closed form", n, stats(run_surface(plane, n)), 0, base.median);
+
+  // The simulator: a 10 s run at 1 kHz on the beating sphere, against the bare proxy loop of
+  // the same length (the floor of any run).
+  std::vector<double> sim_ns, proxy_ns;
+  for (int rep = 0; rep < 7; ++rep) {
+    SimConfig config;
+    config.controller.feedforward = FeedForward::kDFT;
+    config.g0.p = Vec3(0.0, 0.0, 0.017);
+    WrenchProfileConfig hand;
+    sim_ns.push_back(time_ns([&] {
+      const SimLog log =
+          simulate([&] { return std::make_unique<SurfaceSource>(sphere); }, config, hand);
+      sink += log.e_p.back();
+    }));
+    proxy_ns.push_back(time_ns([&] {
+      Proxy proxy(config.g0);
+      Vec6 V;
+      V << 0.1, 0.0, 0.0, 0.01, 0.0, 0.0;
+      for (int k = 0; k < 10000; ++k) proxy.step(V, 1e-3);
+      sink += proxy.pose().p.x();
+    }));
+  }
+  const Stats proxy_stats = stats(proxy_ns);
+  report("simulator, 10 s at 1 kHz", "bare proxy loop (baseline)", 7, proxy_stats, 0,
+         proxy_stats.median);
+  report("simulator, 10 s at 1 kHz", "sphere, dft, sinusoid hand", 7, stats(sim_ns), 0,
+         proxy_stats.median);
   return sink == 12345.678 ? 1 : 0;
 }

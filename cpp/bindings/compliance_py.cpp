@@ -113,6 +113,13 @@ void bind_compliance(py::module_& m) {
       [](const py::object& S) { return unit_screw(cv::vector<6>(S, "unit_screw: S")); },
       py::arg("S"), "Scaled to |psi| = 1, or |q| = 1 for a pure translation.");
 
+  m.def(
+      "unit_screw_at",
+      [](const py::object& S, const py::object& g) {
+        return unit_screw_at(cv::vector<6>(S, "unit_screw_at: S"), cv::pose(g, "unit_screw_at: g"));
+      },
+      py::arg("S"), py::arg("g"), "Scaled so that the point of g moves at unit speed.");
+
   // Primitives (Table 1), spatial frame, as rows.
   m.def(
       "screws_fixed_configuration",

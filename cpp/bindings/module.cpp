@@ -23,4 +23,5 @@ PYBIND11_MODULE(core, m) {
   dvf_rt::bind_se3(m);
   dvf_rt::bind_compliance(m);
   dvf_rt::bind_reference(m);
+  dvf_rt::bind_controller(m);
 }

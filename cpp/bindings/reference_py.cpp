@@ -62,7 +62,7 @@ class PySurface : public Surface {
 
 std::vector<std::string> status_names(uint32_t bits) {
   std::vector<std::string> names;
-  for (uint32_t b = 1; b != 0 && b <= kBadInput; b <<= 1) {
+  for (uint32_t b = 1; b != 0 && b <= kLastFlag; b <<= 1) {
     if (bits & b) names.emplace_back(status_flag_name(static_cast<StatusFlag>(b)));
   }
   return names;
@@ -79,7 +79,11 @@ void bind_reference(py::module_& m) {
       .value("DEGENERATE_NORMAL", kDegenerateNormal)
       .value("ILL_CONDITIONED_NORMAL", kIllConditionedNormal)
       .value("ROLL_AMBIGUOUS", kRollAmbiguous)
-      .value("BAD_INPUT", kBadInput);
+      .value("BAD_INPUT", kBadInput)
+      .value("SPEED_LIMITED", kSpeedLimited)
+      .value("ACCEL_LIMITED", kAccelLimited)
+      .value("BLENDING", kBlending)
+      .value("BAD_WRENCH", kBadWrench);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",

@@ -124,6 +124,14 @@ Vec6 unit_screw(const Vec6& S) {
   return v > 0.0 ? Vec6(S / v) : S;
 }
 
+Vec6 unit_screw_at(const Vec6& S, const SE3& g) {
+  const Vec3 w = S.head<3>();
+  const double v = (S.tail<3>() + w.cross(g.p)).norm();  // velocity of the point g.p
+  if (v > 1e-12 * std::max(1.0, w.norm())) return S / v;
+  const double n = w.norm();
+  return n > 0.0 ? Vec6(S / n) : S;
+}
+
 Vec6 screw_rotation_about_line(const Vec3& s, const Vec3& r) {
   Vec6 S;
   S << s, r.cross(s);

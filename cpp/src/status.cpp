@@ -20,6 +20,14 @@ const char* status_flag_name(StatusFlag flag) {
       return "roll_ambiguous";
     case kBadInput:
       return "bad_input";
+    case kSpeedLimited:
+      return "speed_limited";
+    case kAccelLimited:
+      return "accel_limited";
+    case kBlending:
+      return "blending";
+    case kBadWrench:
+      return "bad_wrench";
   }
   return "unknown";
 }

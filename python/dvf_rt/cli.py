@@ -6,6 +6,8 @@ import argparse
 import platform
 import sys
 
+import numpy as np
+
 from . import core
 from .lcm_io import DEFAULT_URL, lcm_versions, loopback_selftest
 
@@ -21,8 +23,8 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(f"  {key:10s} {value}")
     print(f"  {'python':10s} {platform.python_version()}")
     print("built-in scenario:")
-    for key, value in DEFAULT_SCENARIO.items():
-        print(f"  {key:22s} {value}")
+    for key, value in DEFAULT_SCENARIO.as_dict().items():
+        print(f"  {key:16s} {value}")
     print(f"LCM loopback self-test on {args.lcm_url} ...", flush=True)
     try:
         result = loopback_selftest(args.lcm_url)
@@ -33,6 +35,45 @@ def cmd_info(args: argparse.Namespace) -> int:
         f"  ok: {int(result['round_trips'])} round trips Python -> C++ -> Python, "
         f"worst {result['worst_latency_s'] * 1e3:.2f} ms"
     )
+    return 0
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    """Closed-loop run of the beating-heart sphere (built-in scenario); metrics and a PNG."""
+    from dataclasses import fields
+
+    from .config import Scenario
+    from .metrics import summary
+    from .plot import plot_run
+
+    scenario = Scenario(**{f.name: getattr(args, f.name) for f in fields(Scenario)})
+    try:
+        run = scenario.run()
+    except ValueError as err:
+        print(f"dvf-rt sim: {err}", file=sys.stderr)
+        return 2
+    m = summary(run, settle=scenario.settle)
+    print(
+        f"sphere r0 = {scenario.r0 * 1e3:g} mm, dr = {scenario.dr * 1e3:g} mm, "
+        f"w = {scenario.w:g} rad/s; {scenario.wrench} wrench ({scenario.intensity}); "
+        f"feed-forward {scenario.feedforward}, k_p = {scenario.k_p:g}, k_r = {scenario.k_r:g}"
+    )
+
+    def index(x, why):
+        return f"{x:.4f}" if np.isfinite(x) else f"n/a ({why})"
+
+    print(
+        f"  TTE {m['TTE'] * 1e3:.4f} mm   RTE {m['RTE']:.5f} rad   "
+        f"RFI {index(m['RFI'], 'no manual moment')}   TFI {index(m['TFI'], 'no manual force')}"
+        f"   (after {scenario.settle:g} s)"
+    )
+    flags = int(np.bitwise_or.reduce(run["status"]))
+    print(f"  status flags seen: {', '.join(core.status_names(flags)) or 'none'}")
+    title = (
+        f"w = {scenario.w:g} rad/s, ff = {scenario.feedforward}, k_p = {scenario.k_p:g}, "
+        f"TTE = {m['TTE'] * 1e3:.3f} mm, RTE = {m['RTE']:.4f} rad"
+    )
+    print(f"  wrote {plot_run(run, args.out, title)}")
     return 0
 
 
@@ -63,6 +104,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_scenario_options(parser: argparse.ArgumentParser) -> None:
+    """One option per field of the scenario, with its default."""
+    from dataclasses import fields
+
+    from .config import Scenario
+
+    for f in fields(Scenario):
+        default = getattr(Scenario(), f.name)
+        name = "--" + f.name.replace("_", "-")
+        if isinstance(default, tuple):
+            parser.add_argument(
+                name,
+                dest=f.name,
+                type=float,
+                nargs=len(default),
+                default=default,
+                metavar="X",
+                help=f"default {default}",
+            )
+        else:
+            parser.add_argument(
+                name, dest=f.name, type=type(default), default=default, help=f"default {default}"
+            )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dvf-rt", description=__doc__)
     parser.add_argument("--version", action="version", version=f"dvf_rt {core.__version__}")
@@ -70,6 +136,10 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help=cmd_info.__doc__)
     info.add_argument("--lcm-url", default=DEFAULT_URL, help="LCM provider URL for the self-test")
     info.set_defaults(func=cmd_info)
+    sim = sub.add_parser("sim", help=cmd_sim.__doc__)
+    add_scenario_options(sim)
+    sim.add_argument("--out", default="out/dvf_sim.png", help="PNG of errors and wrench")
+    sim.set_defaults(func=cmd_sim)
     bench = sub.add_parser("bench", help=cmd_bench.__doc__)
     bench.add_argument("--cycles", type=int, default=20000, help="tool poses per kind")
     bench.set_defaults(func=cmd_bench)

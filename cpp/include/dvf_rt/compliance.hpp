@@ -58,6 +58,11 @@ Eigen::MatrixXd screw_sum(const Eigen::Ref<const Eigen::MatrixXd>& A,
 // zero (the caller decides what an empty direction means).
 Vec6 unit_screw(const Vec6& S);
 
+// A spatial screw scaled to unit length at the point of g: the point g.p moves at unit speed
+// under it, or, when it does not move (a rotation about an axis through it), the rotation has
+// unit rate. This is the scale at which a wrench applied at the tool meets the screw.
+Vec6 unit_screw_at(const Vec6& S, const SE3& g);
+
 // ---- Primitives (Table 1), spatial frame ---------------------------------------------------
 // Below this norm (eq. 11) a primitive's screw counts as zero: g^-1 g is the identity only to
 // round-off.

@@ -16,6 +16,12 @@ enum StatusFlag : uint32_t {
   kIllConditionedNormal = 1u << 4,  // |grad f| at the foot < 1e-8 of |grad f| at the tool
   kRollAmbiguous = 1u << 5,         // tool axis opposite the normal: swing axis chosen as tool x
   kBadInput = 1u << 6,              // non-finite input: the previous reference is held
+  // Controller (controller.hpp).
+  kSpeedLimited = 1u << 8,  // command scaled down to the speed limits (screw axis kept)
+  kAccelLimited = 1u << 9,  // change of command scaled down to the acceleration limits
+  kBlending = 1u << 10,     // bumpless transfer after a change of gains or modes in progress
+  kBadWrench = 1u << 11,    // non-finite manual wrench: treated as zero
+  kLastFlag = kBadWrench,
 };
 
 // Names of the set flags, for logs and reports ("ok" when none).

@@ -1,0 +1,289 @@
+// Python bindings of controller.hpp, proxy.hpp, step.hpp, wrench.hpp and simulator.hpp.
+#include <pybind11/stl.h>
+
+#include <map>
+#include <string>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "dvf_rt/controller.hpp"
+#include "dvf_rt/proxy.hpp"
+#include "dvf_rt/simulator.hpp"
+#include "dvf_rt/step.hpp"
+#include "dvf_rt/wrench.hpp"
+
+namespace dvf_rt {
+
+namespace py = pybind11;
+namespace cv = py_convert;
+
+namespace {
+
+template <typename E>
+E parse_enum(const std::string& value, const std::map<std::string, E>& names,
+             const std::string& where) {
+  const auto it = names.find(value);
+  if (it != names.end()) return it->second;
+  std::string options;
+  for (const auto& [k, v] : names) options += (options.empty() ? "" : ", ") + k;
+  throw py::value_error(where + ": '" + value + "' is not one of " + options);
+}
+
+template <typename E>
+std::string enum_name(E value, const std::map<std::string, E>& names) {
+  for (const auto& [k, v] : names)
+    if (v == value) return k;
+  return "?";
+}
+
+const std::map<std::string, FeedForward> kFeedForward = {
+    {"none", FeedForward::kNone}, {"dc", FeedForward::kDC}, {"dft", FeedForward::kDFT}};
+const std::map<std::string, FeedbackLaw> kLaw = {{"separate", FeedbackLaw::kSeparate},
+                                                 {"double_geodesic", FeedbackLaw::kDoubleGeodesic},
+                                                 {"logarithmic", FeedbackLaw::kLogarithmic}};
+const std::map<std::string, WrenchKind> kWrenchKind = {
+    {"none", WrenchKind::kNone},         {"constant", WrenchKind::kConstant},
+    {"sinusoid", WrenchKind::kSinusoid}, {"figure8", WrenchKind::kFigureEight},
+    {"pivot", WrenchKind::kPivot},       {"noise", WrenchKind::kNoise}};
+const std::map<std::string, Intensity> kIntensity = {
+    {"low", Intensity::kLow}, {"medium", Intensity::kMedium}, {"high", Intensity::kHigh}};
+
+ScrewSet screw_set_from(const py::object& S, const std::string& where) {
+  if (S.is_none()) return {};
+  const cv::Array a = cv::as_array(S, where);
+  if (a.ndim() != 2 || a.shape(1) != 6) {
+    throw py::value_error(where + ": expected shape (m, 6), got " + cv::shape_str(a));
+  }
+  if (a.shape(0) == 0) return {};
+  const Eigen::MatrixXd rows =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>>(a.data(),
+                                                                                  a.shape(0), 6);
+  return make_screw_set(rows, Eigen::VectorXd::Ones(rows.rows()), true, where);
+}
+
+// A reference source factory from a Surface, a Curve or a fixed 4x4 pose (with its screws).
+SourceFactory source_factory(const py::object& env, const py::object& screws) {
+  if (py::isinstance<Surface>(env)) {
+    const Surface* s = env.cast<const Surface*>();
+    return [s] { return std::make_unique<SurfaceSource>(*s); };
+  }
+  if (py::isinstance<Curve>(env)) {
+    const Curve* c = env.cast<const Curve*>();
+    return [c] { return std::make_unique<CurveSource>(*c); };
+  }
+  const SE3 g_d = cv::pose(env, "environment (a Surface, a Curve or a 4x4 pose)");
+  const ScrewSet set = screw_set_from(screws, "screws");
+  return [g_d, set] { return std::make_unique<FixedSource>(g_d, set); };
+}
+
+py::array_t<double> rows(const std::vector<double>& v, int n, std::initializer_list<int> shape) {
+  std::vector<py::ssize_t> dims = {n};
+  for (int d : shape) dims.push_back(d);
+  py::array_t<double> out(dims);
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+
+void bind_controller(py::module_& m) {
+  py::class_<ControllerConfig>(m, "ControllerConfig",
+                               "Gains, modes and limits of the DVF controller (eqs. 19, 23).")
+      .def(py::init([](double k_p, double k_r, double c_r, double c_p, const std::string& ff,
+                       const std::string& law, double v_max, double w_max, double a_max,
+                       double alpha_max, double blend_time) {
+             ControllerConfig c;
+             c.k_p = k_p;
+             c.k_r = k_r;
+             c.c_r = c_r;
+             c.c_p = c_p;
+             c.feedforward = parse_enum(ff, kFeedForward, "ControllerConfig: feedforward");
+             c.law = parse_enum(law, kLaw, "ControllerConfig: law");
+             c.v_max = v_max;
+             c.w_max = w_max;
+             c.a_max = a_max;
+             c.alpha_max = alpha_max;
+             c.blend_time = blend_time;
+             check_config(c, "ControllerConfig");
+             return c;
+           }),
+           py::arg("k_p") = 10.0, py::arg("k_r") = 1.0, py::arg("c_r") = 0.1, py::arg("c_p") = 0.1,
+           py::arg("feedforward") = "dc", py::arg("law") = "logarithmic", py::arg("v_max") = 0.0,
+           py::arg("w_max") = 0.0, py::arg("a_max") = 0.0, py::arg("alpha_max") = 0.0,
+           py::arg("blend_time") = 0.05)
+      .def_readonly("k_p", &ControllerConfig::k_p)
+      .def_readonly("k_r", &ControllerConfig::k_r)
+      .def_readonly("c_r", &ControllerConfig::c_r)
+      .def_readonly("c_p", &ControllerConfig::c_p)
+      .def_property_readonly(
+          "feedforward",
+          [](const ControllerConfig& c) { return enum_name(c.feedforward, kFeedForward); })
+      .def_property_readonly("law",
+                             [](const ControllerConfig& c) { return enum_name(c.law, kLaw); })
+      .def_readonly("v_max", &ControllerConfig::v_max)
+      .def_readonly("w_max", &ControllerConfig::w_max)
+      .def_readonly("a_max", &ControllerConfig::a_max)
+      .def_readonly("alpha_max", &ControllerConfig::alpha_max)
+      .def_readonly("blend_time", &ControllerConfig::blend_time);
+
+  m.def(
+      "feedback_twist",
+      [](const std::string& law, double k_p, double k_r, const py::object& g,
+         const py::object& g_d) {
+        return feedback_twist(parse_enum(law, kLaw, "feedback_twist: law"), k_p, k_r,
+                              cv::pose(g, "feedback_twist: g"),
+                              cv::pose(g_d, "feedback_twist: g_d"));
+      },
+      py::arg("law"), py::arg("k_p"), py::arg("k_r"), py::arg("g"), py::arg("g_d"),
+      "Body-frame feedback of Table 2 (k_w = k_p k_r, k_v = k_p).");
+
+  py::class_<ControlTerms>(m, "ControlTerms")
+      .def_readonly("V_adm", &ControlTerms::V_adm)
+      .def_readonly("V_fb", &ControlTerms::V_fb)
+      .def_readonly("V_ff", &ControlTerms::V_ff)
+      .def_readonly("log_e", &ControlTerms::log_e)
+      .def_readonly("e_p", &ControlTerms::e_p)
+      .def_readonly("e_r", &ControlTerms::e_r);
+  py::class_<ControllerOutput>(m, "ControllerOutput")
+      .def_readonly("terms", &ControllerOutput::terms)
+      .def_readonly("V_cmd", &ControllerOutput::V_cmd)
+      .def_readonly("status", &ControllerOutput::status);
+
+  m.def(
+      "dvf_law",
+      [](const ControllerConfig& c, const py::object& g, const py::object& g_d,
+         const py::object& V_d, const py::object& screws, const py::object& F_b) {
+        return dvf_law(c, cv::pose(g, "dvf_law: g"), cv::pose(g_d, "dvf_law: g_d"),
+                       cv::vector<6>(V_d, "dvf_law: V_d"),
+                       screw_set_from(screws, "dvf_law: screws"),
+                       cv::vector<6>(F_b, "dvf_law: F_b"));
+      },
+      py::arg("config"), py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"),
+      py::arg("F_b"), "Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.");
+
+  py::class_<Controller>(m, "Controller", "The law with limits and bumpless transfer.")
+      .def(py::init<const ControllerConfig&>(), py::arg("config"))
+      .def("configure", &Controller::configure, py::arg("config"),
+           "Run-time change of gains and modes; blends over blend_time. False if refused.")
+      .def(
+          "update",
+          [](Controller& c, const py::object& g, const py::object& g_d, const py::object& V_d,
+             const py::object& screws, const py::object& F_b, double dt) {
+            return c.update(cv::pose(g, "Controller.update: g"),
+                            cv::pose(g_d, "Controller.update: g_d"),
+                            cv::vector<6>(V_d, "Controller.update: V_d"),
+                            screw_set_from(screws, "Controller.update: screws"),
+                            cv::vector<6>(F_b, "Controller.update: F_b"), dt);
+          },
+          py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"), py::arg("F_b"),
+          py::arg("dt"))
+      .def("reset", &Controller::reset)
+      .def_property_readonly("config", &Controller::config);
+
+  py::class_<Proxy>(m, "Proxy", "Admittance proxy, g_{k+1} = g_k exp(V^b dt) (eq. 28).")
+      .def(py::init([](const py::object& g0) { return new Proxy(cv::pose(g0, "Proxy: g0")); }),
+           py::arg("g0") = Mat4(Mat4::Identity()))
+      .def_property_readonly("pose", [](const Proxy& p) { return p.pose().matrix(); })
+      .def(
+          "step",
+          [](Proxy& p, const py::object& V, double dt) {
+            p.step(cv::vector<6>(V, "Proxy.step: V_b"), dt);
+          },
+          py::arg("V_b"), py::arg("dt"))
+      .def(
+          "run",
+          [](Proxy& p, const py::object& V, double dt, long steps) {
+            const Vec6 v = cv::vector<6>(V, "Proxy.run: V_b");
+            for (long k = 0; k < steps; ++k) p.step(v, dt);
+          },
+          py::arg("V_b"), py::arg("dt"), py::arg("steps"), "steps x step(V_b, dt), in C++.");
+
+  py::class_<WrenchProfileConfig>(m, "WrenchProfile", "A scripted manual wrench.")
+      .def(py::init([](const std::string& kind, const std::string& intensity,
+                       const py::object& axis, double frequency, double force, double moment,
+                       double noise_cutoff, uint64_t seed) {
+             WrenchProfileConfig c;
+             c.kind = parse_enum(kind, kWrenchKind, "WrenchProfile: kind");
+             c.intensity = parse_enum(intensity, kIntensity, "WrenchProfile: intensity");
+             c.axis = cv::vector<3>(axis, "WrenchProfile: axis");
+             c.frequency = frequency;
+             c.force = force;
+             c.moment = moment;
+             c.noise_cutoff = noise_cutoff;
+             c.seed = seed;
+             check_profile(c, "WrenchProfile");
+             return c;
+           }),
+           py::arg("kind") = "sinusoid", py::arg("intensity") = "medium",
+           py::arg("axis") = Vec3(Vec3::UnitX()), py::arg("frequency") = 0.5,
+           py::arg("force") = 0.1, py::arg("moment") = 0.5, py::arg("noise_cutoff") = 2.0,
+           py::arg("seed") = 0)
+      .def_property_readonly(
+          "kind", [](const WrenchProfileConfig& c) { return enum_name(c.kind, kWrenchKind); })
+      .def_property_readonly(
+          "intensity",
+          [](const WrenchProfileConfig& c) { return enum_name(c.intensity, kIntensity); })
+      .def(
+          "samples",
+          [](const WrenchProfileConfig& c, double duration, double rate, const py::object& g_d) {
+            WrenchProfile hand(c);
+            const SE3 gd = cv::pose(g_d, "WrenchProfile.samples: g_d");
+            const int n = static_cast<int>(std::round(duration * rate));
+            std::vector<double> out(static_cast<size_t>(n) * 6);
+            for (int k = 0; k < n; ++k) {
+              const Vec6 F = hand.sample(k / rate, 1.0 / rate, gd);
+              std::copy(F.data(), F.data() + 6, out.begin() + 6 * k);
+            }
+            return rows(out, n, {6});
+          },
+          py::arg("duration"), py::arg("rate"), py::arg("g_d") = Mat4(Mat4::Identity()),
+          "(n, 6) samples (m, f) at the tip in world axes, with a fixed reference frame g_d.");
+
+  m.def(
+      "body_wrench",
+      [](const py::object& g, const py::object& F) {
+        return body_wrench(cv::pose(g, "body_wrench: g"), cv::vector<6>(F, "body_wrench: F"));
+      },
+      py::arg("g"), py::arg("F_world_at_tip"), "(R^T m, R^T f).");
+
+  m.def(
+      "simulate",
+      [](const py::object& environment, double duration, double haptic_rate, double control_rate,
+         double transport_delay, const py::object& g0, const ControllerConfig& controller,
+         const WrenchProfileConfig& wrench, const py::object& screws) {
+        SimConfig config;
+        config.duration = duration;
+        config.haptic_rate = haptic_rate;
+        config.control_rate = control_rate;
+        config.transport_delay = transport_delay;
+        config.g0 = cv::pose(g0, "simulate: g0");
+        config.controller = controller;
+        const SimLog log = simulate(source_factory(environment, screws), config, wrench);
+        const int n = log.n;
+        py::dict out;
+        out["t"] = rows(log.t, n, {});
+        out["g"] = rows(log.g, n, {4, 4});
+        out["g_d"] = rows(log.g_d, n, {4, 4});
+        out["log_e"] = rows(log.log_e, n, {6});
+        out["e_p"] = rows(log.e_p, n, {});
+        out["e_r"] = rows(log.e_r, n, {});
+        out["F_b"] = rows(log.F_b, n, {6});
+        out["V_adm"] = rows(log.V_adm, n, {6});
+        out["V_fb"] = rows(log.V_fb, n, {6});
+        out["V_ff"] = rows(log.V_ff, n, {6});
+        out["V_cmd"] = rows(log.V_cmd, n, {6});
+        out["V_d"] = rows(log.V_d, n, {6});
+        py::array_t<uint32_t> status(n);
+        std::copy(log.status.begin(), log.status.end(), status.mutable_data());
+        out["status"] = status;
+        return out;
+      },
+      py::arg("environment"), py::arg("duration") = 10.0, py::arg("haptic_rate") = 1000.0,
+      py::arg("control_rate") = 200.0, py::arg("transport_delay") = 0.0,
+      py::arg("g0") = Mat4(Mat4::Identity()), py::arg("controller") = ControllerConfig(),
+      py::arg("wrench") = WrenchProfileConfig(), py::arg("screws") = py::none(),
+      "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
+      "dict of arrays, one row per haptic step.");
+}
+
+}  // namespace dvf_rt

@@ -1,0 +1,55 @@
+// The deterministic closed-loop simulator: environment, scripted hand, DVF step, proxy.
+//
+// Timeline per haptic step k (t = k / haptic_rate): the hand's wrench is sampled; every
+// haptic_rate / control_rate steps the DVF step runs on the proxy pose and the wrench sample,
+// and its command joins a pipeline that releases it transport_delay later; the released
+// command is held (sample-and-hold) while the proxy integrates eq. 28 at the haptic rate.
+// The errors are measured against the true reference at every step, independent of what the
+// controller forecast.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "dvf_rt/proxy.hpp"
+#include "dvf_rt/step.hpp"
+#include "dvf_rt/wrench.hpp"
+
+namespace dvf_rt {
+
+struct SimConfig {
+  double duration = 10.0;        // [s]
+  double haptic_rate = 1000.0;   // [Hz] proxy integration and wrench sampling
+  double control_rate = 200.0;   // [Hz] DVF step; haptic_rate must be a multiple of it
+  double transport_delay = 0.0;  // [s] command to proxy, a multiple of 1 / haptic_rate
+  SE3 g0;                        // initial proxy pose
+  ControllerConfig controller;
+};
+
+// Throws std::invalid_argument naming the bad field.
+void check_sim_config(const SimConfig& config);
+
+// One row per haptic step; matrices row-major (g: 16 values, twists and wrenches: 6).
+struct SimLog {
+  int n = 0;
+  std::vector<double> t;                  // [s]
+  std::vector<double> g, g_d;             // tool pose and true reference, 4x4
+  std::vector<double> log_e;              // (psi, q) of g_d^-1 g [rad, m]
+  std::vector<double> e_p, e_r;           // [m], [rad] eq. 30
+  std::vector<double> F_b;                // [N m, N] manual wrench, tool frame
+  std::vector<double> V_adm, V_fb, V_ff;  // [rad/s, m/s] terms of the latest control cycle
+  std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
+  std::vector<double> V_d;       // [rad/s, m/s] true reference velocity, spatial
+  std::vector<uint32_t> status;  // controller status | true reference status
+};
+
+using SourceFactory = std::function<std::unique_ptr<ReferenceSource>()>;
+
+// Runs the scenario. `make_source` builds one reference source for the controller and one
+// for measuring the true error (each keeps its own warm start).
+SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
+                const WrenchProfileConfig& profile);
+
+}  // namespace dvf_rt

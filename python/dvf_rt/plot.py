@@ -1,0 +1,42 @@
+"""Figures of a run: errors and manual wrench over time."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
+    """Write a PNG of e_p [mm], e_r [rad] and the manual wrench F^b of a simulate() run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    axes[0].plot(t, 1e3 * run["e_p"], lw=0.8)
+    axes[0].set_ylabel("e_p = |p - p_d| [mm]")
+    axes[1].plot(t, run["e_r"], lw=0.8, color="tab:orange")
+    axes[1].set_ylabel("e_r = |psi| [rad]")
+    labels = ["m_x", "m_y", "m_z", "f_x", "f_y", "f_z"]
+    F = run["F_b"]
+    for i in range(3, 6):
+        axes[2].plot(t, F[:, i], lw=0.8, label=f"{labels[i]} [N]")
+    if np.any(F[:, :3]):
+        for i in range(3):
+            axes[2].plot(t, F[:, i], lw=0.8, ls="--", label=f"{labels[i]} [N m]")
+    axes[2].set_ylabel("manual wrench F^b")
+    axes[2].set_xlabel("t [s]")
+    axes[2].legend(ncol=6, fontsize=7, loc="upper right")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    if title:
+        axes[0].set_title(title, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

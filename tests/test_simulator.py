@@ -1,0 +1,148 @@
+"""The closed-loop simulator: paper trends, timing, determinism, scripted wrenches."""
+
+import numpy as np
+import pytest
+from dvf_rt import core
+from dvf_rt.config import Scenario
+from dvf_rt.metrics import summary, tte
+
+
+def sphere_tte(w, feedforward, **kw):
+    s = Scenario(w=w, feedforward=feedforward, duration=4.0, **kw)
+    return summary(s.run(), settle=s.settle)["TTE"]
+
+
+def test_feedforward_ranking_at_40_rad_s():
+    # Fig. 5 / the issue's claim: TTE(dft) < TTE(dc) < TTE(none) at 40 rad/s
+    none, dc, dft = (sphere_tte(40.0, m) for m in ("none", "dc", "dft"))
+    assert dft < dc < none
+    assert dft < 0.2 * dc  # the forecast removes most of the sample-and-hold lag
+
+
+def test_tte_without_feedforward_grows_with_frequency():
+    values = [sphere_tte(w, "none") for w in (2.0, 5.0, 10.0, 20.0, 40.0)]
+    assert all(b > a for a, b in zip(values, values[1:])), values
+
+
+def test_dft_compensates_transport_delay():
+    dc = sphere_tte(20.0, "dc", transport_delay=0.01)
+    dft = sphere_tte(20.0, "dft", transport_delay=0.01)
+    assert dft < 0.5 * dc
+
+
+def test_command_is_the_sum_of_its_parts_and_delayed():
+    s = Scenario(duration=1.0, transport_delay=0.012)
+    run = s.run()
+    parts = run["V_adm"] + run["V_fb"] + run["V_ff"]
+    # the command computed at control step j (every 5 haptic steps) is applied 12 steps later
+    for k in range(0, 900, 5):
+        np.testing.assert_allclose(run["V_cmd"][k + 12], parts[k], atol=1e-15)
+    assert np.all(run["V_cmd"][:12] == 0)
+
+
+def test_runs_are_deterministic_for_a_seed():
+    a = Scenario(duration=1.0, wrench="noise", seed=3).run()
+    b = Scenario(duration=1.0, wrench="noise", seed=3).run()
+    c = Scenario(duration=1.0, wrench="noise", seed=4).run()
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])
+    assert not np.array_equal(a["F_b"], c["F_b"])
+
+
+@pytest.mark.parametrize("kind", ["constant", "sinusoid", "figure8", "pivot", "noise"])
+def test_wrench_intensities_scale_the_amplitude(kind):
+    rms = {}
+    for level in ("low", "medium", "high"):
+        F = core.WrenchProfile(kind, level, seed=1).samples(20.0, 1000.0)
+        rms[level] = np.sqrt(np.mean(np.sum(F**2, axis=1)))
+    assert rms["low"] > 0
+    assert rms["medium"] == pytest.approx(2 * rms["low"], rel=1e-9 if kind != "noise" else 1e-12)
+    assert rms["high"] == pytest.approx(2 * rms["medium"], rel=1e-9 if kind != "noise" else 1e-12)
+
+
+def test_profile_shapes():
+    g_d = np.eye(4)
+    g_d[:3, :3] = core.so3_exp([0.3, 0.2, 0.1])
+    F = core.WrenchProfile("figure8", force=0.1).samples(4.0, 1000.0, g_d)
+    np.testing.assert_allclose(F[:, 3:] @ g_d[:3, 2], 0, atol=1e-16)  # in the tangent plane
+    np.testing.assert_array_equal(F[:, :3], 0)
+    P = core.WrenchProfile("pivot", axis=[0, 1.0, 0], moment=0.5).samples(2.0, 1000.0)
+    np.testing.assert_array_equal(P[:, 3:], 0)
+    np.testing.assert_array_equal(P[:, [0, 2]], 0)
+    # band-limited noise: standard deviation near the amplitude, no power far above cutoff
+    N = core.WrenchProfile("noise", force=0.1, moment=0.5, noise_cutoff=2.0, seed=7).samples(
+        200.0, 1000.0
+    )
+    assert N[:, 3:].std() == pytest.approx(0.1, rel=0.15)
+    assert N[:, :3].std() == pytest.approx(0.5, rel=0.15)
+    spectrum = np.abs(np.fft.rfft(N[:, 3] - N[:, 3].mean())) ** 2
+    freqs = np.fft.rfftfreq(len(N), 1e-3)
+    assert spectrum[freqs > 50].sum() < 1e-3 * spectrum.sum()
+
+
+def test_curve_environment_is_tracked():
+    circle = core.CircleCurve([0, 0, 0.0], [0, 0, 1.0], 0.02, 0.004, 10.0)
+    g0 = circle.pose(0.3, 0.0)
+    run = core.simulate(
+        circle,
+        duration=2.0,
+        g0=g0,
+        controller=core.ControllerConfig(feedforward="dft"),
+        wrench=core.WrenchProfile("sinusoid", axis=[0, 1.0, 0]),
+    )
+    assert tte(run["e_p"][run["t"] > 0.5]) < 1e-4
+    # the tangent force moved the proxy along the circle
+    angles = np.unwrap(np.arctan2(run["g"][:, 1, 3], run["g"][:, 0, 3]))
+    assert np.ptp(angles) > 0.1
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"control_rate": 300.0}, "must be a whole multiple of control_rate"),
+        ({"duration": -1.0}, "duration must be > 0"),
+        ({"transport_delay": 0.0005}, "transport_delay must be >= 0 and a whole number"),
+    ],
+)
+def test_bad_sim_config_raises(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        core.simulate(core.Sphere([0, 0, 0.0], 0.015), **kwargs)
+
+
+def test_bad_environment_raises():
+    with pytest.raises(ValueError, match=r"environment \(a Surface, a Curve or a 4x4 pose\)"):
+        core.simulate("sphere")
+
+
+def test_sim_cli_writes_metrics_and_png(tmp_path):
+    import subprocess
+    import sys
+
+    png = tmp_path / "run.png"
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "dvf_rt.cli",
+            "sim",
+            "--duration",
+            "2",
+            "--w",
+            "20",
+            "--out",
+            str(png),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "TTE" in done.stdout and "RTE" in done.stdout and "TFI" in done.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "sim", "--feedforward", "x"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert bad.returncode == 2 and "feedforward: 'x' is not one of" in bad.stderr
