@@ -19,6 +19,7 @@ option(DVF_BUILD_PYTHON "Build the pybind11 module" ON)
 # ---- Dependencies ---------------------------------------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(orocos_kdl 1.4 REQUIRED)
+find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
@@ -39,11 +40,12 @@ if(NOT _lcm_gen_version VERSION_EQUAL LCM_VERSION)
                       "${LCM_VERSION}; point DVF_LCM_GEN at the generator of the installed liblcm")
 endif()
 
-# ---- Core math: Eigen and KDL only ----------------------------------------
+# ---- Core math: Eigen and KDL (urdfdom to read device files) ----------------
 add_library(dvf_rt_core STATIC
   cpp/src/check.cpp
   cpp/src/compliance.cpp
   cpp/src/controller.cpp
+  cpp/src/device.cpp
   cpp/src/proxy.cpp
   cpp/src/reference.cpp
   cpp/src/se3.cpp
@@ -54,7 +56,7 @@ add_library(dvf_rt_core STATIC
   cpp/src/wrench.cpp
 )
 target_include_directories(dvf_rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
-target_link_libraries(dvf_rt_core PUBLIC Eigen3::Eigen dvf_kdl)
+target_link_libraries(dvf_rt_core PUBLIC Eigen3::Eigen dvf_kdl PRIVATE urdfdom::urdfdom_model)
 target_compile_options(dvf_rt_core PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(dvf_rt_core PRIVATE
   DVF_RT_VERSION="${PROJECT_VERSION}" DVF_KDL_VERSION="${orocos_kdl_VERSION}")
@@ -108,7 +110,8 @@ if(DVF_BUILD_PYTHON)
     cpp/bindings/se3_py.cpp
     cpp/bindings/compliance_py.cpp
     cpp/bindings/reference_py.cpp
-    cpp/bindings/controller_py.cpp)
+    cpp/bindings/controller_py.cpp
+    cpp/bindings/device_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)

@@ -8,7 +8,7 @@ from dvf_rt.metrics import summary, tte
 
 
 def sphere_tte(w, feedforward, **kw):
-    s = Scenario(w=w, feedforward=feedforward, duration=4.0, **kw)
+    s = Scenario(w=w, feedforward=feedforward, duration=4.0, hand="script", **kw)
     return summary(s.run(), settle=s.settle)["TTE"]
 
 
@@ -31,7 +31,7 @@ def test_dft_compensates_transport_delay():
 
 
 def test_command_is_the_sum_of_its_parts_and_delayed():
-    s = Scenario(duration=1.0, transport_delay=0.012)
+    s = Scenario(duration=1.0, transport_delay=0.012, hand="script")
     run = s.run()
     parts = run["V_adm"] + run["V_fb"] + run["V_ff"]
     # the command computed at control step j (every 5 haptic steps) is applied 12 steps later
@@ -40,13 +40,15 @@ def test_command_is_the_sum_of_its_parts_and_delayed():
     assert np.all(run["V_cmd"][:12] == 0)
 
 
-def test_runs_are_deterministic_for_a_seed():
-    a = Scenario(duration=1.0, wrench="noise", seed=3).run()
-    b = Scenario(duration=1.0, wrench="noise", seed=3).run()
-    c = Scenario(duration=1.0, wrench="noise", seed=4).run()
+@pytest.mark.parametrize("hand", ["script", "device"])
+def test_runs_are_deterministic_for_a_seed(hand):
+    a = Scenario(duration=1.0, wrench="noise", seed=3, hand=hand).run()
+    b = Scenario(duration=1.0, wrench="noise", seed=3, hand=hand).run()
+    c = Scenario(duration=1.0, wrench="noise", seed=4, hand=hand).run()
     for key in a:
         np.testing.assert_array_equal(a[key], b[key])
     assert not np.array_equal(a["F_b"], c["F_b"])
+    assert not np.array_equal(a["F_hand"], c["F_hand"])
 
 
 @pytest.mark.parametrize("kind", ["constant", "sinusoid", "figure8", "pivot", "noise"])
@@ -78,6 +80,21 @@ def test_profile_shapes():
     spectrum = np.abs(np.fft.rfft(N[:, 3] - N[:, 3].mean())) ** 2
     freqs = np.fft.rfftfreq(len(N), 1e-3)
     assert spectrum[freqs > 50].sum() < 1e-3 * spectrum.sum()
+
+
+def test_hand_through_the_virtual_device_and_estimator():
+    s = Scenario(duration=4.0, hand="device", wrench="sinusoid", axis=(0.0, 1.0, 0.0))
+    run = s.run()
+    # the controller sees the hand's wrench through eq. 29, 100 ms late (the filter's delay)
+    d = 100
+    est, true = run["F_b"][1500:, 3:], run["F_hand"][1500 - d : -d, 3:]
+    rel = np.sqrt(np.mean(np.sum((est - true) ** 2, 1)) / np.mean(np.sum(true**2, 1)))
+    assert rel < 0.1
+    assert tte(run["e_p"][run["t"] > 1]) < 1e-5
+    direct = Scenario(duration=4.0, hand="script", wrench="sinusoid", axis=(0.0, 1.0, 0.0)).run()
+    assert np.abs(direct["F_b"] - direct["F_hand"]).max() == 0
+    with pytest.raises(ValueError, match="hand 'glove' is not one of device, script"):
+        Scenario(hand="glove").run()
 
 
 def test_curve_environment_is_tracked():

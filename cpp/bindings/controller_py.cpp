@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "device_py.hpp"
 #include "dvf_rt/controller.hpp"
 #include "dvf_rt/proxy.hpp"
 #include "dvf_rt/simulator.hpp"
@@ -250,7 +251,8 @@ void bind_controller(py::module_& m) {
       "simulate",
       [](const py::object& environment, double duration, double haptic_rate, double control_rate,
          double transport_delay, const py::object& g0, const ControllerConfig& controller,
-         const WrenchProfileConfig& wrench, const py::object& screws) {
+         const WrenchProfileConfig& wrench, const py::object& screws, const py::object& device,
+         const py::object& device_q0, double quantization, double noise, uint64_t seed) {
         SimConfig config;
         config.duration = duration;
         config.haptic_rate = haptic_rate;
@@ -258,6 +260,17 @@ void bind_controller(py::module_& m) {
         config.transport_delay = transport_delay;
         config.g0 = cv::pose(g0, "simulate: g0");
         config.controller = controller;
+        if (!device.is_none()) {
+          const PyDevice& d = device.cast<const PyDevice&>();
+          config.device = &d.model;
+          const cv::Array q0 = cv::as_array(device_q0, "simulate: device_q0");
+          config.device_q0 = Eigen::Map<const VecX>(q0.data(), q0.size());
+          config.estimator.sample_rate = haptic_rate;
+          config.virtual_device.rate = haptic_rate;
+          config.virtual_device.quantization = quantization;
+          config.virtual_device.noise = noise;
+          config.virtual_device.seed = seed;
+        }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         const int n = log.n;
         py::dict out;
@@ -268,6 +281,7 @@ void bind_controller(py::module_& m) {
         out["e_p"] = rows(log.e_p, n, {});
         out["e_r"] = rows(log.e_r, n, {});
         out["F_b"] = rows(log.F_b, n, {6});
+        out["F_hand"] = rows(log.F_hand, n, {6});
         out["V_adm"] = rows(log.V_adm, n, {6});
         out["V_fb"] = rows(log.V_fb, n, {6});
         out["V_ff"] = rows(log.V_ff, n, {6});
@@ -282,8 +296,12 @@ void bind_controller(py::module_& m) {
       py::arg("control_rate") = 200.0, py::arg("transport_delay") = 0.0,
       py::arg("g0") = Mat4(Mat4::Identity()), py::arg("controller") = ControllerConfig(),
       py::arg("wrench") = WrenchProfileConfig(), py::arg("screws") = py::none(),
+      py::arg("device") = py::none(), py::arg("device_q0") = py::none(),
+      py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
-      "dict of arrays, one row per haptic step.");
+      "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
+      "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
+      "(F_b; the hand's true one is F_hand).");
 }
 
 }  // namespace dvf_rt

@@ -24,4 +24,5 @@ PYBIND11_MODULE(core, m) {
   dvf_rt::bind_compliance(m);
   dvf_rt::bind_reference(m);
   dvf_rt::bind_controller(m);
+  dvf_rt::bind_device(m);
 }

@@ -83,7 +83,11 @@ void bind_reference(py::module_& m) {
       .value("SPEED_LIMITED", kSpeedLimited)
       .value("ACCEL_LIMITED", kAccelLimited)
       .value("BLENDING", kBlending)
-      .value("BAD_WRENCH", kBadWrench);
+      .value("BAD_WRENCH", kBadWrench)
+      .value("SINGULAR", kSingular)
+      .value("REJECTED_SAMPLE", kRejectedSample)
+      .value("GAP", kGap)
+      .value("STALE", kStale);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",

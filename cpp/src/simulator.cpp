@@ -42,6 +42,17 @@ void check_sim_config(const SimConfig& c) {
           "transport_delay must be >= 0 and a whole number of haptic steps");
   require(c.g0.R.allFinite() && c.g0.p.allFinite(), "g0 must be finite");
   check_config(c.controller, "SimConfig.controller");
+  if (c.device != nullptr) {
+    require(c.device_q0.size() == c.device->dof() && c.device_q0.allFinite(),
+            "device_q0 must hold the device's " + std::to_string(c.device->dof()) +
+                " finite joint angles");
+    require(c.device->within_limits(c.device_q0.data()), "device_q0 is outside the joint limits");
+    require(c.estimator.sample_rate == c.haptic_rate && c.virtual_device.rate == c.haptic_rate,
+            "the estimator and the virtual device must run at haptic_rate");
+    require(std::isfinite(c.force_scale) && c.force_scale > 0.0, "force_scale must be > 0");
+    require(std::isfinite(c.hand_stiffness) && c.hand_stiffness >= 0.0,
+            "hand_stiffness must be >= 0 [N/m]");
+  }
 }
 
 SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
@@ -58,11 +69,21 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
   WrenchProfile hand(profile);
   Proxy proxy(config.g0);
 
+  std::unique_ptr<VirtualDevice> device;
+  std::unique_ptr<WrenchEstimator> estimator;
+  if (config.device != nullptr) {
+    device =
+        std::make_unique<VirtualDevice>(*config.device, config.device_q0, config.virtual_device);
+    estimator = std::make_unique<WrenchEstimator>(*config.device, config.estimator);
+  }
+  const Vec3 stylus_start = device ? device->stylus_pose().p : Vec3::Zero();
+
   SimLog log;
   log.n = n;
   log.t.resize(n);
   for (auto* v : {&log.g, &log.g_d}) v->resize(static_cast<size_t>(n) * 16);
-  for (auto* v : {&log.log_e, &log.F_b, &log.V_adm, &log.V_fb, &log.V_ff, &log.V_cmd, &log.V_d}) {
+  for (auto* v : {&log.log_e, &log.F_b, &log.F_hand, &log.V_adm, &log.V_fb, &log.V_ff, &log.V_cmd,
+                  &log.V_d}) {
     v->resize(static_cast<size_t>(n) * 6);
   }
   log.e_p.resize(n);
@@ -80,7 +101,21 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     const double t = k * dt;
     const SE3& g = proxy.pose();
     const Reference truth = truth_source->reference(g, t);
-    const Vec6 F_b = body_wrench(g, hand.sample(t, dt, truth.g_d));
+    Vec6 F_world = hand.sample(t, dt, truth.g_d);
+    uint32_t device_status = kOk;
+    WrenchEstimate est;
+    if (device) {
+      const SE3 stylus = device->stylus_pose();
+      F_world.tail<3>() -= config.hand_stiffness * (stylus.p - stylus_start);
+      device->step(body_wrench(stylus, F_world));
+      device_status = estimator->push(device->time(), device->measured().data());
+      est = estimator->estimate(device->time());
+      device_status |= est.status;
+    }
+    const Vec6 F_hand = body_wrench(g, F_world);
+    const Vec6 F_b =
+        device ? map_wrench_to_proxy(est.F_b, est.g, g, Mat3::Identity(), config.force_scale)
+               : F_hand;
     if (k % ratio == 0) {
       last = step.update(t, g, F_b, V_active);
       pipeline.push_back({k + delay, last.control.V_cmd});
@@ -98,12 +133,13 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     log.e_p[k] = (g.p - truth.g_d.p).norm();
     log.e_r[k] = log_e.head<3>().norm();
     put(log.F_b, k, F_b);
+    put(log.F_hand, k, F_hand);
     put(log.V_adm, k, last.control.terms.V_adm);
     put(log.V_fb, k, last.control.terms.V_fb);
     put(log.V_ff, k, last.control.terms.V_ff);
     put(log.V_cmd, k, V_active);
     put(log.V_d, k, truth.V_d);
-    log.status[k] = last.control.status | truth.status;
+    log.status[k] = last.control.status | truth.status | device_status;
 
     proxy.step(V_active, dt);
   }

@@ -28,6 +28,14 @@ const char* status_flag_name(StatusFlag flag) {
       return "blending";
     case kBadWrench:
       return "bad_wrench";
+    case kSingular:
+      return "singular";
+    case kRejectedSample:
+      return "rejected_sample";
+    case kGap:
+      return "gap";
+    case kStale:
+      return "stale";
   }
   return "unknown";
 }

@@ -58,6 +58,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
         f"w = {scenario.w:g} rad/s; {scenario.wrench} wrench ({scenario.intensity}); "
         f"feed-forward {scenario.feedforward}, k_p = {scenario.k_p:g}, k_r = {scenario.k_r:g}"
     )
+    if scenario.hand == "device":
+        print("  hand -> virtual PHANToM Omni -> wrench estimator (eq. 29) -> proxy")
+    else:
+        print("  hand -> proxy (scripted wrench applied directly)")
 
     def index(x, why):
         return f"{x:.4f}" if np.isfinite(x) else f"n/a ({why})"

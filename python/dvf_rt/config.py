@@ -9,6 +9,10 @@ import numpy as np
 from . import core
 
 
+# The Omni's joints at the start: a well-conditioned pose in the middle of its workspace.
+DEVICE_START = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
+
+
 @dataclass
 class Scenario:
     """Beating-heart sphere r = r0 + dr sin(w t); the operator drags along x (inertial)."""
@@ -31,7 +35,13 @@ class Scenario:
     intensity: str = "medium"  # low | medium | high
     axis: tuple = (1.0, 0.0, 0.0)  # force direction or pivot axis
     frequency: float = 0.5  # [Hz] of the hand's motion
+    force: float = 0.1  # [N] medium force amplitude
+    # [N m] medium moment amplitude; default 0.5 on the proxy directly (c_r = 0.1 makes it
+    # 0.05 rad/s), 0.002 through the device, whose passive gimbal transmits little moment
+    # before it turns into its stops
+    moment: float = -1.0
     seed: int = 0
+    hand: str = "device"  # device: through the virtual Omni and the estimator | script
     settle: float = 1.0  # [s] left out of the metrics (the initial approach)
     start: tuple = field(default=(0.3, 0.0, 1.0))  # direction of the start from the centre
 
@@ -49,11 +59,14 @@ class Scenario:
         )
 
     def profile(self) -> core.WrenchProfile:
+        moment = self.moment if self.moment >= 0 else (0.002 if self.hand == "device" else 0.5)
         return core.WrenchProfile(
             self.wrench,
             self.intensity,
             np.asarray(self.axis, float),
             self.frequency,
+            force=self.force,
+            moment=moment,
             seed=self.seed,
         )
 
@@ -71,6 +84,13 @@ class Scenario:
         return g
 
     def run(self) -> dict:
+        if self.hand not in ("device", "script"):
+            raise ValueError(f"Scenario: hand '{self.hand}' is not one of device, script")
+        device = {}
+        if self.hand == "device":
+            from .device import load_model
+
+            device = dict(device=load_model(), device_q0=DEVICE_START, seed=self.seed)
         return core.simulate(
             self.sphere(),
             duration=self.duration,
@@ -80,6 +100,7 @@ class Scenario:
             g0=self.initial_pose(),
             controller=self.controller(),
             wrench=self.profile(),
+            **device,
         )
 
     def as_dict(self) -> dict:

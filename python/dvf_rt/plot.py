@@ -24,10 +24,13 @@ def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
     F = run["F_b"]
     for i in range(3, 6):
         axes[2].plot(t, F[:, i], lw=0.8, label=f"{labels[i]} [N]")
+    if "F_hand" in run and not np.array_equal(run["F_hand"], F):
+        for i in range(3, 6):  # the hand's true wrench behind the estimate
+            axes[2].plot(t, run["F_hand"][:, i], lw=0.6, ls=":", color=f"C{i - 3}")
     if np.any(F[:, :3]):
         for i in range(3):
             axes[2].plot(t, F[:, i], lw=0.8, ls="--", label=f"{labels[i]} [N m]")
-    axes[2].set_ylabel("manual wrench F^b")
+    axes[2].set_ylabel("manual wrench F^b\n(dotted: true hand)")
     axes[2].set_xlabel("t [s]")
     axes[2].legend(ncol=6, fontsize=7, loc="upper right")
     for ax in axes:

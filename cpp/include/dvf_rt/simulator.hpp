@@ -5,7 +5,9 @@
 // and its command joins a pipeline that releases it transport_delay later; the released
 // command is held (sample-and-hold) while the proxy integrates eq. 28 at the haptic rate.
 // The errors are measured against the true reference at every step, independent of what the
-// controller forecast.
+// controller forecast. With a device, the hand pushes the virtual device's stylus instead, its
+// encoder readings go through the wrench estimator (eq. 29), and the estimate, mapped to the
+// proxy with parallel axes, is the manual wrench the controller sees (the paper's test bed).
 #pragma once
 
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <memory>
 #include <vector>
 
+#include "dvf_rt/device.hpp"
 #include "dvf_rt/proxy.hpp"
 #include "dvf_rt/step.hpp"
 #include "dvf_rt/wrench.hpp"
@@ -26,6 +29,16 @@ struct SimConfig {
   double transport_delay = 0.0;  // [s] command to proxy, a multiple of 1 / haptic_rate
   SE3 g0;                        // initial proxy pose
   ControllerConfig controller;
+  // Optional hardware-in-the-loop stand-in: the hand acts on this device (nullptr: directly on
+  // the proxy). It must outlive the run.
+  const DeviceModel* device = nullptr;
+  VecX device_q0;             // [rad] initial joints of the device
+  EstimatorConfig estimator;  // its sample_rate must be haptic_rate
+  VirtualDeviceConfig virtual_device;
+  double force_scale = 1.0;  // [-] device wrench to proxy wrench
+  // [N/m] the operator's arm: a spring pulling the stylus back to where it started, which a
+  // scripted hand needs to stay in the device's workspace (F_hand includes it).
+  double hand_stiffness = 2.0;
 };
 
 // Throws std::invalid_argument naming the bad field.
@@ -38,7 +51,8 @@ struct SimLog {
   std::vector<double> g, g_d;             // tool pose and true reference, 4x4
   std::vector<double> log_e;              // (psi, q) of g_d^-1 g [rad, m]
   std::vector<double> e_p, e_r;           // [m], [rad] eq. 30
-  std::vector<double> F_b;                // [N m, N] manual wrench, tool frame
+  std::vector<double> F_b;                // [N m, N] manual wrench the controller sees, tool frame
+  std::vector<double> F_hand;             // [N m, N] the hand's true wrench, tool frame
   std::vector<double> V_adm, V_fb, V_ff;  // [rad/s, m/s] terms of the latest control cycle
   std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
   std::vector<double> V_d;       // [rad/s, m/s] true reference velocity, spatial

@@ -21,7 +21,12 @@ enum StatusFlag : uint32_t {
   kAccelLimited = 1u << 9,  // change of command scaled down to the acceleration limits
   kBlending = 1u << 10,     // bumpless transfer after a change of gains or modes in progress
   kBadWrench = 1u << 11,    // non-finite manual wrench: treated as zero
-  kLastFlag = kBadWrench,
+  // Wrench estimator (device.hpp).
+  kSingular = 1u << 12,        // Jacobian near singular: damped least squares, bounded estimate
+  kRejectedSample = 1u << 13,  // joint sample rejected (non-finite, time not advancing, limits)
+  kGap = 1u << 14,             // samples resumed after a gap: the filter restarted
+  kStale = 1u << 15,           // no sample for longer than max_gap: the estimate decays to zero
+  kLastFlag = kStale,
 };
 
 // Names of the set flags, for logs and reports ("ok" when none).

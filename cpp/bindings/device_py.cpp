@@ -1,0 +1,238 @@
+// Python bindings of device.hpp: device model, wrench estimator, virtual device.
+#include "device_py.hpp"
+
+#include <pybind11/stl.h>
+
+#include <memory>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "dvf_rt/device.hpp"
+#include "dvf_rt/wrench.hpp"
+
+namespace dvf_rt {
+
+namespace py = pybind11;
+namespace cv = py_convert;
+
+namespace {
+
+VecX joints(const PyDevice& d, const py::handle& obj, const std::string& where) {
+  const cv::Array a = cv::as_array(obj, where);
+  const int n = d.model.dof();
+  if (a.ndim() != 1 || a.shape(0) != n) {
+    throw py::value_error(where + ": expected shape (" + std::to_string(n) + ",), got " +
+                          cv::shape_str(a));
+  }
+  VecX q = Eigen::Map<const VecX>(a.data(), n);
+  check_finite(q, where);
+  return q;
+}
+
+py::array_t<double> table(const std::vector<double>& v, long n, std::vector<py::ssize_t> shape) {
+  shape.insert(shape.begin(), n);
+  py::array_t<double> out(shape);
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+
+void bind_device(py::module_& m) {
+  py::class_<PyDevice>(m, "DeviceModel",
+                       "A device chain from a URDF, kinematics and dynamics by Orocos KDL.")
+      .def(py::init([](const std::string& path, const std::string& base, const std::string& tip) {
+             return new PyDevice(DeviceModel::from_urdf_file(path, base, tip));
+           }),
+           py::arg("urdf_path"), py::arg("base") = "base", py::arg("tip") = "stylus")
+      .def_property_readonly("dof", [](const PyDevice& d) { return d.model.dof(); })
+      .def_property_readonly("joint_names", [](const PyDevice& d) { return d.model.joint_names(); })
+      .def_property_readonly("lower", [](const PyDevice& d) { return d.model.lower(); })
+      .def_property_readonly("upper", [](const PyDevice& d) { return d.model.upper(); })
+      .def_property_readonly("damping", [](const PyDevice& d) { return d.model.damping(); })
+      .def_property_readonly("friction", [](const PyDevice& d) { return d.model.friction(); })
+      .def_property_readonly("velocity_limit",
+                             [](const PyDevice& d) { return d.model.velocity_limit(); })
+      .def(
+          "fk",
+          [](PyDevice& d, const py::object& q) {
+            return device_fk(d.model, *d.data, joints(d, q, "fk: q")).matrix();
+          },
+          py::arg("q"), "4x4 stylus pose in the base frame.")
+      .def(
+          "jacobian",
+          [](PyDevice& d, const py::object& q) {
+            Mat6X J(6, d.model.dof());
+            device_jacobian(d.model, *d.data, joints(d, q, "jacobian: q"), &J);
+            return J;
+          },
+          py::arg("q"), "6 x n spatial Jacobian, rotation first: V^s = J qd.")
+      .def(
+          "mass_matrix",
+          [](PyDevice& d, const py::object& q) {
+            Eigen::MatrixXd M;
+            device_mass_matrix(d.model, *d.data, joints(d, q, "mass_matrix: q"), &M);
+            return M;
+          },
+          py::arg("q"))
+      .def(
+          "coriolis",
+          [](PyDevice& d, const py::object& q, const py::object& qd) {
+            VecX c;
+            device_coriolis(d.model, *d.data, joints(d, q, "coriolis: q"),
+                            joints(d, qd, "coriolis: qd"), &c);
+            return c;
+          },
+          py::arg("q"), py::arg("qd"), "The vector C(q, qd) qd.")
+      .def(
+          "gravity",
+          [](PyDevice& d, const py::object& q) {
+            VecX g;
+            device_gravity(d.model, *d.data, joints(d, q, "gravity: q"), &g);
+            return g;
+          },
+          py::arg("q"), "G(q) of M qdd + C qd + G = tau.")
+      .def(
+          "friction_torque",
+          [](const PyDevice& d, const py::object& qd) {
+            VecX tau(d.model.dof());
+            d.model.friction_torque(joints(d, qd, "friction_torque: qd"), &tau);
+            return tau;
+          },
+          py::arg("qd"), "b qd + f_c tanh(qd / 0.01).");
+
+  py::class_<WrenchEstimate>(m, "WrenchEstimate")
+      .def_readonly("t", &WrenchEstimate::t)
+      .def_readonly("F_s", &WrenchEstimate::F_s)
+      .def_readonly("F_b", &WrenchEstimate::F_b)
+      .def_property_readonly("g", [](const WrenchEstimate& e) { return e.g.matrix(); })
+      .def_readonly("status", &WrenchEstimate::status);
+
+  py::class_<WrenchEstimator>(m, "WrenchEstimator", "The manual wrench from joints, eq. 29.")
+      .def(py::init([](const PyDevice& d, double sample_rate, int downsample, int window, int order,
+                       double length_scale, double damping, double singular_threshold,
+                       bool compensate_friction, double max_gap, double decay_time) {
+             EstimatorConfig c;
+             c.sample_rate = sample_rate;
+             c.downsample = downsample;
+             c.window = window;
+             c.order = order;
+             c.length_scale = length_scale;
+             c.damping = damping;
+             c.singular_threshold = singular_threshold;
+             c.compensate_friction = compensate_friction;
+             c.max_gap = max_gap;
+             c.decay_time = decay_time;
+             return new WrenchEstimator(d.model, c);
+           }),
+           py::arg("model"), py::arg("sample_rate") = 1000.0, py::arg("downsample") = 5,
+           py::arg("window") = 41, py::arg("order") = 4, py::arg("length_scale") = 0.1,
+           py::arg("damping") = 0.05, py::arg("singular_threshold") = 0.05,
+           py::arg("compensate_friction") = true, py::arg("max_gap") = 0.02,
+           py::arg("decay_time") = 0.02, py::keep_alive<1, 2>())
+      .def(
+          "push",
+          [](WrenchEstimator& e, double t, const py::object& q) {
+            // Non-finite values are the estimator's to reject (and count), not the binding's.
+            const cv::Array a = cv::as_array(q, "WrenchEstimator.push: q");
+            if (a.ndim() != 1 || a.shape(0) != 6) {
+              throw py::value_error("WrenchEstimator.push: q: expected shape (6,), got " +
+                                    cv::shape_str(a));
+            }
+            return e.push(t, a.data());
+          },
+          py::arg("t"), py::arg("q"), "One joint sample; returns its status flags.")
+      .def("estimate", &WrenchEstimator::estimate, py::arg("t"))
+      .def_property_readonly("delay", &WrenchEstimator::delay)
+      .def_property_readonly("counters", [](const WrenchEstimator& e) {
+        const EstimatorCounters& c = e.counters();
+        py::dict d;
+        d["accepted"] = c.accepted;
+        d["non_finite"] = c.non_finite;
+        d["backwards"] = c.backwards;
+        d["out_of_limits"] = c.out_of_limits;
+        d["gaps"] = c.gaps;
+        return d;
+      });
+
+  m.def(
+      "map_wrench_to_proxy",
+      [](const py::object& F, const py::object& g_s, const py::object& g_p, const py::object& R,
+         double scale) {
+        return map_wrench_to_proxy(cv::vector<6>(F, "map_wrench_to_proxy: F_b"),
+                                   cv::pose(g_s, "map_wrench_to_proxy: g_stylus"),
+                                   cv::pose(g_p, "map_wrench_to_proxy: g_proxy"),
+                                   cv::rotation(R, "map_wrench_to_proxy: R_map"), scale);
+      },
+      py::arg("F_b"), py::arg("g_stylus"), py::arg("g_proxy"),
+      py::arg("R_map") = Mat3(Mat3::Identity()), py::arg("scale") = 1.0,
+      "Stylus-frame wrench to the proxy's body frame (parallel axes by default).");
+
+  py::class_<VirtualDevice>(m, "VirtualDevice",
+                            "Forward dynamics of the device (KDL ChainFdSolver_RNE).")
+      .def(py::init([](const PyDevice& d, const py::object& q0, double rate, int substeps,
+                       double quantization, double noise, uint64_t seed) {
+             VirtualDeviceConfig c;
+             c.rate = rate;
+             c.substeps = substeps;
+             c.quantization = quantization;
+             c.noise = noise;
+             c.seed = seed;
+             return new VirtualDevice(d.model, joints(d, q0, "VirtualDevice: q0"), c);
+           }),
+           py::arg("model"), py::arg("q0"), py::arg("rate") = 1000.0, py::arg("substeps") = 2,
+           py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
+           py::keep_alive<1, 2>())
+      .def_property_readonly("q", &VirtualDevice::q)
+      .def_property_readonly("qd", &VirtualDevice::qd)
+      .def_property_readonly("time", &VirtualDevice::time)
+      .def("measured", &VirtualDevice::measured)
+      .def("stylus_pose", [](VirtualDevice& v) { return v.stylus_pose().matrix(); })
+      .def(
+          "step",
+          [](VirtualDevice& v, const py::object& F) {
+            v.step(cv::vector<6>(F, "VirtualDevice.step: F_b"));
+          },
+          py::arg("F_b"), "One sample period under the stylus-frame wrench F_b = (m, f).")
+      .def(
+          "run",
+          [](VirtualDevice& v, const WrenchProfileConfig& profile, double duration) {
+            WrenchProfile hand(profile);
+            const long n = std::lround(duration * 1000.0);
+            const int dof = static_cast<int>(v.q().size());
+            std::vector<double> t(n), q(n * dof), qm(n * dof), Fb(n * 6), Fs(n * 6), g(n * 16);
+            for (long k = 0; k < n; ++k) {
+              const SE3 gs = v.stylus_pose();
+              const Vec6 F_world = hand.sample(v.time(), 1e-3, SE3::identity());
+              const Vec6 F_b = body_wrench(gs, F_world);
+              // F^s about the base origin: F^b = Ad_g^T F^s.
+              const Vec6 F_s = adjoint(gs.inverse()).transpose() * F_b;
+              t[k] = v.time();
+              const VecX meas = v.measured();
+              for (int i = 0; i < dof; ++i) {
+                q[k * dof + i] = v.q()(i);
+                qm[k * dof + i] = meas(i);
+              }
+              for (int i = 0; i < 6; ++i) {
+                Fb[k * 6 + i] = F_b(i);
+                Fs[k * 6 + i] = F_s(i);
+              }
+              const Mat4 G = gs.matrix();
+              for (int i = 0; i < 16; ++i) g[k * 16 + i] = G(i / 4, i % 4);
+              v.step(F_b);
+            }
+            py::dict out;
+            out["t"] = table(t, n, {});
+            out["q"] = table(q, n, {dof});
+            out["q_meas"] = table(qm, n, {dof});
+            out["F_b"] = table(Fb, n, {6});
+            out["F_s"] = table(Fs, n, {6});
+            out["g"] = table(g, n, {4, 4});
+            return out;
+          },
+          py::arg("profile"), py::arg("duration"),
+          "Run at 1 kHz under a scripted hand (world axes at the stylus); per sample: t, true "
+          "and measured joints, the applied wrench (stylus frame F_b and spatial F_s), pose.");
+}
+
+}  // namespace dvf_rt

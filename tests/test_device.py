@@ -1,0 +1,300 @@
+"""The haptic device: KDL model against a numpy Newton-Euler oracle, the wrench estimator of
+eq. 29 against the virtual device, and its behaviour under bad input."""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from scipy.linalg import logm
+from scipy.spatial.transform import Rotation
+
+from dvf_rt import core
+from dvf_rt.device import DEFAULT_URDF, load_model
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+Q_MID = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])  # a well-conditioned pose
+
+
+# ---- independent oracle: the URDF read with xml.etree, Newton-Euler in numpy ---------------
+
+
+def floats(text, n=3):
+    return np.array([float(x) for x in (text or " ".join(["0"] * n)).split()])
+
+
+def origin(elem):
+    o = elem.find("origin")
+    T = np.eye(4)
+    if o is not None:
+        T[:3, :3] = Rotation.from_euler("xyz", floats(o.get("rpy"))).as_matrix()
+        T[:3, 3] = floats(o.get("xyz"))
+    return T
+
+
+def chain(path):
+    """[(origin 4x4, axis, mass, com, inertia about com in the link frame)] base -> stylus."""
+    root = ET.parse(path).getroot()
+    links = {lk.get("name"): lk for lk in root.findall("link")}
+    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
+    out, name = [], "stylus"
+    while name in joints:
+        j = joints[name]
+        inertial = links[name].find("inertial")
+        T_in = origin(inertial)
+        i = inertial.find("inertia").attrib
+        I = np.array(
+            [
+                [float(i["ixx"]), float(i["ixy"]), float(i["ixz"])],
+                [float(i["ixy"]), float(i["iyy"]), float(i["iyz"])],
+                [float(i["ixz"]), float(i["iyz"]), float(i["izz"])],
+            ]
+        )
+        R_in = T_in[:3, :3]
+        out.append(
+            (
+                origin(j),
+                floats(j.find("axis").get("xyz")),
+                float(inertial.find("mass").get("value")),
+                T_in[:3, 3],
+                R_in @ I @ R_in.T,
+            )
+        )
+        name = j.find("parent").get("link")
+    return out[::-1]
+
+
+def fk_frames(links, q):
+    T, frames = np.eye(4), []
+    for (T0, axis, *_), qi in zip(links, q):
+        R = np.eye(4)
+        R[:3, :3] = Rotation.from_rotvec(qi * axis).as_matrix()
+        T = T @ T0 @ R
+        frames.append(T)
+    return frames
+
+
+def rne(links, q, qd, qdd, g):
+    """Joint torques of M qdd + C qd + G by Newton-Euler in world axes."""
+    frames = fk_frames(links, q)
+    w, al, a, p_prev = np.zeros(3), np.zeros(3), -g, np.zeros(3)
+    kin = []
+    for (T0, axis, m, c, I), T, qdi, qddi in zip(links, frames, qd, qdd):
+        p, R = T[:3, 3], T[:3, :3]
+        z = R @ axis
+        a = a + np.cross(al, p - p_prev) + np.cross(w, np.cross(w, p - p_prev))
+        al = al + z * qddi + np.cross(w, z * qdi)
+        w = w + z * qdi
+        r = R @ c
+        a_c = a + np.cross(al, r) + np.cross(w, np.cross(w, r))
+        kin.append((p, z, r, w, al, a_c, m, R @ I @ R.T))
+        p_prev = p
+    tau, f, n, p_next = np.zeros(len(q)), np.zeros(3), np.zeros(3), None
+    for i in reversed(range(len(q))):
+        p, z, r, w, al, a_c, m, Iw = kin[i]
+        f_i = m * a_c + f
+        n = (
+            n
+            + (np.cross(p_next - p, f) if p_next is not None else 0)
+            + np.cross(r, m * a_c)
+            + Iw @ al
+            + np.cross(w, Iw @ w)
+        )
+        f, p_next = f_i, p
+        tau[i] = z @ n
+    return tau
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model()
+
+
+@pytest.fixture(scope="module")
+def links():
+    return chain(DEFAULT_URDF)
+
+
+def random_q(model, rng):
+    return rng.uniform(0.8 * model.lower, 0.8 * model.upper)
+
+
+def test_model_reads_six_revolute_joints(model):
+    assert model.dof == 6
+    assert model.joint_names == ["waist", "shoulder", "elbow", "yaw", "pitch", "roll"]
+    assert np.all(model.lower < model.upper)
+
+
+def test_fk_matches_the_oracle(model, links, rng):
+    for _ in range(20):
+        q = random_q(model, rng)
+        np.testing.assert_allclose(model.fk(q), fk_frames(links, q)[-1], atol=1e-14)
+
+
+def test_spatial_jacobian_by_finite_differences(model, rng):
+    for _ in range(10):
+        q = random_q(model, rng)
+        J = model.jacobian(q)
+        h = 1e-6
+        for j in range(6):
+            e = np.eye(6)[j] * h
+            D = logm(model.fk(q + e) @ np.linalg.inv(model.fk(q - e)))
+            col = np.r_[D[2, 1], D[0, 2], D[1, 0], D[:3, 3]].real / (2 * h)
+            np.testing.assert_allclose(J[:, j], col, atol=1e-8)
+
+
+def test_dynamics_match_numpy_newton_euler(model, links, rng):
+    for _ in range(20):
+        q, qd = random_q(model, rng), rng.normal(size=6)
+        G = rne(links, q, np.zeros(6), np.zeros(6), GRAVITY)
+        Cqd = rne(links, q, qd, np.zeros(6), np.zeros(3))
+        M = np.column_stack([rne(links, q, np.zeros(6), e, np.zeros(3)) for e in np.eye(6)])
+        np.testing.assert_allclose(model.gravity(q), G, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(model.coriolis(q, qd), Cqd, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(model.mass_matrix(q), M, rtol=1e-9, atol=1e-12)
+    assert np.abs(G).max() > 1e-3  # gravity matters: the 'held still' test below is not vacuous
+
+
+# ---- estimator against the virtual device -------------------------------------------------
+
+
+def estimate_run(model, run, **kw):
+    est = core.WrenchEstimator(model, **kw)
+    F, flags = [], 0
+    for t, q in zip(run["t"], run["q_meas"]):
+        flags |= est.push(t, q)
+        F.append(est.estimate(t).F_b)
+    return est, np.array(F), flags
+
+
+def aligned_error(est, F, run, part, settle=1.5):
+    """RMS error of the estimate's force (or moment) over the true one's RMS, stylus frame,
+    after shifting by the filter's delay."""
+    d = int(round(est.delay * 1000))
+    ref = run["F_b"][: len(F) - d]
+    err = F[d:] - ref
+    s = slice(3, 6) if part == "force" else slice(0, 3)
+    keep = slice(int(settle * 1000), None)
+    return np.sqrt(np.mean(np.sum(err[keep, s] ** 2, 1))) / np.sqrt(
+        np.mean(np.sum(ref[keep, s] ** 2, 1))
+    )
+
+
+@pytest.mark.parametrize(
+    "kind, axis, part",
+    [
+        ("sinusoid", [0, 1.0, 0], "force"),
+        ("sinusoid", [0, 0, 1.0], "force"),
+        ("pivot", [0, 0, 1.0], "moment"),
+    ],
+)
+def test_estimate_recovers_a_smooth_wrench(model, kind, axis, part):
+    device = core.VirtualDevice(model, Q_MID, seed=1)
+    hand = core.WrenchProfile(kind, "medium", axis=axis, frequency=0.5, moment=0.001)
+    run = device.run(hand, 6.0)
+    est, F, flags = estimate_run(model, run)
+    assert est.counters["out_of_limits"] == 0  # stayed in the workspace
+    assert aligned_error(est, F, run, part) < 0.05
+    assert est.delay == pytest.approx(0.1)  # 20 samples of 5 ms
+
+
+def test_downsampling_matches_the_paper_rate(model):
+    device = core.VirtualDevice(model, Q_MID, seed=2)
+    run = device.run(core.WrenchProfile("sinusoid", axis=[0, 0, 1.0], frequency=0.5), 6.0)
+    for ds, window in [(5, 41), (1, 201)]:  # 200 Hz and 1 kHz, the same 200 ms window
+        est, F, _ = estimate_run(model, run, downsample=ds, window=window)
+        assert aligned_error(est, F, run, "force") < 0.05
+
+
+@pytest.mark.parametrize("q", [Q_MID, np.array([0.5, 0.2, -0.5, 1.0, -0.8, 2.0])])
+def test_device_held_still_gives_near_zero_wrench(model, q):
+    device = core.VirtualDevice(model, q, noise=2e-5, seed=3)
+    run = device.run(core.WrenchProfile("none"), 2.0)
+    np.testing.assert_allclose(run["q"][-1], q, atol=1e-9)  # gravity is compensated
+    est, F, _ = estimate_run(model, run)
+    assert np.abs(F[500:, 3:]).max() < 2e-3  # N, against 0.1 N of a medium hand
+    assert np.abs(F[500:, :3]).max() < 2e-4  # N m
+
+
+def test_near_a_singularity_the_estimate_is_bounded_and_flagged(model):
+    q = Q_MID.copy()
+    q[4] = np.pi / 2 - 1e-3  # the gimbal's yaw and roll axes nearly aligned
+    device = core.VirtualDevice(model, q, noise=2e-5, seed=4)
+    run = device.run(core.WrenchProfile("none"), 1.0)
+    est, F, flags = estimate_run(model, run)
+    assert flags & core.Status.SINGULAR
+    assert np.isfinite(F).all() and np.abs(F).max() < 0.05
+    # the undamped solution of J^T F = tau would be far larger
+    J = model.jacobian(q)
+    assert np.linalg.cond(J) > 1e3
+
+
+def test_bad_samples_are_rejected_counted_and_flagged(model):
+    est = core.WrenchEstimator(model)
+    for k in range(300):
+        est.push(k * 1e-3, Q_MID)
+    nan = Q_MID.copy()
+    nan[2] = np.nan
+    assert est.push(0.3, nan) & core.Status.REJECTED_SAMPLE
+    assert est.push(0.1, Q_MID) & core.Status.REJECTED_SAMPLE  # time went backwards
+    outside = Q_MID.copy()
+    outside[0] = 3.0
+    assert est.push(0.301, outside) & core.Status.REJECTED_SAMPLE
+    c = est.counters
+    assert (c["non_finite"], c["backwards"], c["out_of_limits"], c["accepted"]) == (1, 1, 1, 300)
+
+
+def test_estimate_decays_across_a_gap_and_restarts(model):
+    device = core.VirtualDevice(model, Q_MID, seed=5)
+    run = device.run(core.WrenchProfile("constant", axis=[0, 0, 1.0], force=0.05), 1.0)
+    est = core.WrenchEstimator(model, max_gap=0.02, decay_time=0.02)
+    for t, q in zip(run["t"], run["q_meas"]):
+        est.push(t, q)
+    t_last = run["t"][-1]
+    F0 = est.estimate(t_last).F_b
+    assert np.linalg.norm(F0) > 0.01
+    assert not est.estimate(t_last + 0.01).status & core.Status.STALE
+    late = est.estimate(t_last + 0.02 + 5 * 0.02)
+    assert late.status & core.Status.STALE
+    np.testing.assert_allclose(late.F_b, F0 * np.exp(-5), rtol=1e-12)
+    assert np.linalg.norm(est.estimate(t_last + 10.0).F_b) < 1e-12
+    flags = est.push(t_last + 0.5, run["q_meas"][-1])
+    assert flags & core.Status.GAP and est.counters["gaps"] == 1
+
+
+def test_wrench_maps_to_the_proxy_with_parallel_axes():
+    g_s = np.eye(4)
+    g_s[:3, :3] = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix()
+    g_p = np.eye(4)
+    g_p[:3, :3] = Rotation.from_rotvec([-0.1, 0.4, 0.2]).as_matrix()
+    F_b = np.array([0.01, 0.0, 0.02, 0.1, -0.2, 0.05])
+    out = core.map_wrench_to_proxy(F_b, g_s, g_p)
+    # the same world-axis wrench, seen in the proxy's frame
+    world = np.r_[g_s[:3, :3] @ F_b[:3], g_s[:3, :3] @ F_b[3:]]
+    np.testing.assert_allclose(out, np.r_[g_p[:3, :3].T @ world[:3], g_p[:3, :3].T @ world[3:]])
+    np.testing.assert_allclose(core.map_wrench_to_proxy(F_b, g_s, g_p, scale=2.0), 2 * out)
+
+
+def test_virtual_device_stays_finite_under_an_absurd_wrench(model):
+    device = core.VirtualDevice(model, Q_MID)
+    run = device.run(core.WrenchProfile("noise", "high", moment=0.5, force=5.0), 2.0)
+    assert np.isfinite(run["q"]).all()
+    assert np.all(np.abs(np.diff(run["q"], axis=0)) <= model.velocity_limit * 1e-3 + 1e-12)
+
+
+def test_default_urdf_cites_its_sources():
+    text = DEFAULT_URDF.read_text()
+    assert "133.35 mm" in text and "Jarillo-Silva" in text
+    assert text.count("estimate") >= 12  # every inertial and joint value is marked
+
+
+def test_bad_device_files_raise(tmp_path):
+    with pytest.raises(ValueError, match="cannot read the URDF file"):
+        load_model(tmp_path / "missing.urdf")
+    with pytest.raises(ValueError, match="no link named 'tool'"):
+        load_model(tip="tool")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot><link></robot>")
+    with pytest.raises(ValueError, match="not a valid URDF"):
+        load_model(bad)
+    with pytest.raises(ValueError, match=r"fk: q: expected shape \(6,\)"):
+        load_model().fk(np.zeros(5))
