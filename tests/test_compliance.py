@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 from conftest import twists
-from dvf_rt import core
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.linalg import null_space, orth
+
+from dvf_rt import core
 
 screw_sets = st.integers(1, 6).flatmap(
     lambda m: st.tuples(

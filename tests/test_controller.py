@@ -2,8 +2,9 @@
 
 import numpy as np
 import pytest
-from dvf_rt import core
 from scipy.spatial.transform import Rotation
+
+from dvf_rt import core
 
 RNG_SEED = 20261212
 

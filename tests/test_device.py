@@ -78,7 +78,7 @@ def rne(links, q, qd, qdd, g):
     frames = fk_frames(links, q)
     w, al, a, p_prev = np.zeros(3), np.zeros(3), -g, np.zeros(3)
     kin = []
-    for (T0, axis, m, c, I), T, qdi, qddi in zip(links, frames, qd, qdd):
+    for (_, axis, m, c, I), T, qdi, qddi in zip(links, frames, qd, qdd):
         p, R = T[:3, 3], T[:3, :3]
         z = R @ axis
         a = a + np.cross(al, p - p_prev) + np.cross(w, np.cross(w, p - p_prev))

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from dvf_rt import lcm_io, lcmtypes
 
 LCM_DIR = Path(__file__).resolve().parents[1] / "lcm_types"

@@ -6,10 +6,11 @@ minimisation for foot points, central differences through scipy's logm for V_t a
 
 import numpy as np
 import pytest
-from dvf_rt import core
 from scipy.linalg import logm
 from scipy.optimize import minimize, minimize_scalar
 from scipy.spatial.transform import Rotation
+
+from dvf_rt import core
 
 
 def vee4(M):

@@ -7,12 +7,13 @@ logarithm, quadrature for A(psi), the Bernoulli series of eq. 25 and finite diff
 import numpy as np
 import pytest
 from conftest import rotation_vectors, twists, unit_vectors
-from dvf_rt import core
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.linalg import expm, logm
 from scipy.spatial.transform import Rotation
 from scipy.special import bernoulli, factorial
+
+from dvf_rt import core
 
 
 def hat4(X):

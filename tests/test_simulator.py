@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from dvf_rt import core
 from dvf_rt.config import Scenario
 from dvf_rt.metrics import summary, tte

@@ -8,7 +8,6 @@ import numpy as np
 
 from . import core
 
-
 # The Omni's joints at the start: a well-conditioned pose in the middle of its workspace.
 DEVICE_START = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 
