@@ -100,6 +100,9 @@ target_compile_definitions(dvf-rt-lcm PRIVATE DVF_LCM_GEN_VERSION="${_lcm_gen_ve
 # ---- Benchmarks ---------------------------------------------------------------
 add_executable(dvf-rt-bench cpp/apps/bench.cpp)
 target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
+# Counts heap allocations in the real-time paths (tests/test_realtime.py).
+add_executable(dvf-rt-rtcheck cpp/apps/rtcheck.cpp)
+target_link_libraries(dvf-rt-rtcheck PRIVATE dvf_rt_core)
 
 # ---- Python module (no LCM inside: the PyPI lcm wheel embeds its own liblcm) --
 if(DVF_BUILD_PYTHON)
@@ -115,6 +118,6 @@ if(DVF_BUILD_PYTHON)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)
-  install(TARGETS dvf-rt-lcm dvf-rt-bench RUNTIME DESTINATION dvf_rt/bin)
+  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck RUNTIME DESTINATION dvf_rt/bin)
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
 endif()

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "dvf_rt/device.hpp"
+#include "dvf_rt/proxy.hpp"
 #include "dvf_rt/reference.hpp"
 #include "dvf_rt/simulator.hpp"
 
@@ -100,9 +102,9 @@ std::vector<double> run_surface(const Surface& surface, int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int n = argc > 1 ? std::atoi(argv[1]) : 20000;
+  const int n = argc == 3 ? std::atoi(argv[1]) : 0;
   if (n < 100) {
-    std::fprintf(stderr, "usage: dvf-rt-bench [cycles >= 100]\n");
+    std::fprintf(stderr, "usage: dvf-rt-bench CYCLES(>= 100) DEVICE_URDF\n");
     return 2;
   }
   const CircleCurve circle(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.02, 0.005, 5.0);
@@ -130,6 +132,34 @@ int main(int argc, char** argv) {
   report("sphere", "closed form", n, stats(run_surface(sphere, n)), 0, base.median);
   const MovingPlane plane(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.003, 7.0);
   report("moving plane", "closed form", n, stats(run_surface(plane, n)), 0, base.median);
+
+  // One control cycle and one estimator sample, against one proxy step (the floor).
+  {
+    std::vector<double> proxy_ns, step_ns, est_ns;
+    Proxy proxy(tool_pose(0));
+    SurfaceSource source(sphere);
+    ControllerConfig cfg;
+    cfg.feedforward = FeedForward::kDFT;
+    DvfStep step(source, cfg, {0.005, 0.0});
+    const DeviceModel model = DeviceModel::from_urdf_file(argv[2], "base", "stylus");
+    WrenchEstimator estimator(model, EstimatorConfig{});
+    double q[6] = {0.0, 0.7, -1.0, 0.0, 0.5, 0.0};
+    Vec6 F = Vec6::Zero(), V = Vec6::Zero();
+    for (int k = 0; k < n; ++k) {
+      proxy_ns.push_back(time_ns([&] { proxy.step(V, 1e-3); }));
+      step_ns.push_back(
+          time_ns([&] { V = step.update(5e-3 * k, tool_pose(k), F, V).control.V_cmd; }));
+      q[1] = 0.7 + 0.05 * std::sin(1e-3 * k);
+      est_ns.push_back(time_ns([&] {
+        estimator.push(1e-3 * (k + 1), q);
+        sink += estimator.estimate(1e-3 * (k + 1)).F_b(3);
+      }));
+    }
+    const Stats floor = stats(proxy_ns);
+    report("per cycle", "proxy step (baseline)", n, floor, 0, floor.median);
+    report("per cycle", "DVF step: sphere, dft, limits", n, stats(step_ns), 0, floor.median);
+    report("per cycle", "estimator: push + estimate", n, stats(est_ns), 0, floor.median);
+  }
 
   // The simulator: a 10 s run at 1 kHz on the beating sphere, against the bare proxy loop of
   // the same length (the floor of any run).

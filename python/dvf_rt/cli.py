@@ -86,10 +86,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
     import json
     import subprocess
 
+    from .device import DEFAULT_URDF
     from .lcm_io import tool_path
 
     out = subprocess.run(
-        [str(tool_path("dvf-rt-bench")), str(args.cycles)],
+        [str(tool_path("dvf-rt-bench")), str(args.cycles), str(DEFAULT_URDF)],
         capture_output=True,
         text=True,
         check=True,
