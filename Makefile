@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 
-.PHONY: demo test setup deps install lint format clean
+.PHONY: demo test setup deps install lint format stubs clean
 
 demo: install
 	$(VENV)/bin/dvf-rt info
@@ -34,6 +34,12 @@ lint: install
 format:
 	$(VENV)/bin/ruff format python tests
 	clang-format -i cpp/*/*.cpp cpp/include/dvf_rt/*.hpp cpp/bindings/*.hpp
+
+# Regenerate python/dvf_rt/core.pyi from the built module (tests/test_stub.py checks it).
+stubs: install
+	$(PY) -m pip install --quiet pybind11-stubgen
+	cd build && ../$(VENV)/bin/pybind11-stubgen dvf_rt.core -o stubs
+	cp build/stubs/dvf_rt/core.pyi python/dvf_rt/core.pyi
 
 clean:
 	rm -rf build $(VENV)

@@ -294,8 +294,9 @@ void bind_controller(py::module_& m) {
       },
       py::arg("environment"), py::arg("duration") = 10.0, py::arg("haptic_rate") = 1000.0,
       py::arg("control_rate") = 200.0, py::arg("transport_delay") = 0.0,
-      py::arg("g0") = Mat4(Mat4::Identity()), py::arg("controller") = ControllerConfig(),
-      py::arg("wrench") = WrenchProfileConfig(), py::arg("screws") = py::none(),
+      py::arg("g0") = Mat4(Mat4::Identity()),
+      py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
+      py::arg_v("wrench", WrenchProfileConfig(), "WrenchProfile()"), py::arg("screws") = py::none(),
       py::arg("device") = py::none(), py::arg("device_q0") = py::none(),
       py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "

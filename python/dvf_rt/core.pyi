@@ -1,0 +1,681 @@
+"""
+dvf_rt core: SE(3) dynamic virtual fixture (C++, Eigen, Orocos KDL)
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'DeviceModel', 'Ellipsoid', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+class Status:
+    """
+    Run-time status flags (bit set).
+    
+    Members:
+    
+      OK
+    
+      NOT_CONVERGED
+    
+      AT_BOUNDARY
+    
+      NON_UNIQUE
+    
+      DEGENERATE_NORMAL
+    
+      ILL_CONDITIONED_NORMAL
+    
+      ROLL_AMBIGUOUS
+    
+      BAD_INPUT
+    
+      SPEED_LIMITED
+    
+      ACCEL_LIMITED
+    
+      BLENDING
+    
+      BAD_WRENCH
+    
+      SINGULAR
+    
+      REJECTED_SAMPLE
+    
+      GAP
+    
+      STALE
+    """
+    ACCEL_LIMITED: typing.ClassVar[Status]
+    AT_BOUNDARY: typing.ClassVar[Status]
+    BAD_INPUT: typing.ClassVar[Status]
+    BAD_WRENCH: typing.ClassVar[Status]
+    BLENDING: typing.ClassVar[Status]
+    DEGENERATE_NORMAL: typing.ClassVar[Status]
+    GAP: typing.ClassVar[Status]
+    ILL_CONDITIONED_NORMAL: typing.ClassVar[Status]
+    NON_UNIQUE: typing.ClassVar[Status]
+    NOT_CONVERGED: typing.ClassVar[Status]
+    OK: typing.ClassVar[Status]
+    REJECTED_SAMPLE: typing.ClassVar[Status]
+    ROLL_AMBIGUOUS: typing.ClassVar[Status]
+    SINGULAR: typing.ClassVar[Status]
+    SPEED_LIMITED: typing.ClassVar[Status]
+    STALE: typing.ClassVar[Status]
+    __members__: typing.ClassVar[dict[str, Status]]
+    @typing.overload
+    def __and__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __and__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __eq__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    @typing.overload
+    def __ge__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __ge__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    @typing.overload
+    def __gt__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __gt__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __invert__(self) -> typing.Any:
+        ...
+    @typing.overload
+    def __le__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __le__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __lt__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __lt__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    @typing.overload
+    def __or__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __or__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __rand__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __rand__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @typing.overload
+    def __ror__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __ror__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __rxor__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __rxor__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @typing.overload
+    def __xor__(self, other: Status) -> int:
+        ...
+    @typing.overload
+    def __xor__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Curve:
+    """
+    A time-varying curve g_r(lam, t) in SE(3); subclass and define pose(lam, t) (tangent and velocity default to finite differences).
+    """
+    def __init__(self, lambda_min: typing.SupportsFloat | typing.SupportsIndex, lambda_max: typing.SupportsFloat | typing.SupportsIndex, periodic: bool) -> None:
+        ...
+    def pose(self, lam: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    def tangent(self, lam: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        V_t = (dg_r/dlam) g_r^-1, eq. 13.
+        """
+    def velocity(self, lam: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        V_d = (dg_r/dt) g_r^-1, eq. 12.
+        """
+    def wrap(self, lam: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        lam wrapped (periodic) or clamped into range.
+        """
+    @property
+    def lambda_max(self) -> float:
+        ...
+    @property
+    def lambda_min(self) -> float:
+        ...
+    @property
+    def periodic(self) -> bool:
+        ...
+class CircleCurve(Curve):
+    """
+    Circle of radius r0 + dr sin(w t); frame x radial, z normal.
+    """
+    def __init__(self, center: typing.Any, normal: typing.Any, r0: typing.SupportsFloat | typing.SupportsIndex, dr: typing.SupportsFloat | typing.SupportsIndex = 0.0, w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+class PolylineCurve(Curve):
+    """
+    Piecewise geodesic through waypoints (n, 4, 4), translated as a whole by amplitude sin(w t).
+    """
+    def __init__(self, waypoints: typing.Any, closed: bool = False, amplitude: typing.Any = ..., w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+class CurveReference:
+    @property
+    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def V_t(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def distance(self) -> float:
+        ...
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def lam(self) -> float:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+class CurveSearch:
+    """
+    Nearest reference on a curve, eq. 14.
+    """
+    def __init__(self, curve: Curve, grid: typing.SupportsInt | typing.SupportsIndex = 256, max_evaluations: typing.SupportsInt | typing.SupportsIndex = 64, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12) -> None:
+        ...
+    def initialize(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> CurveReference:
+        """
+        Global traversal over lambda.
+        """
+    def update(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> CurveReference:
+        """
+        Local search warm-started from the last lambda.
+        """
+    @property
+    def initialized(self) -> bool:
+        ...
+class Surface:
+    """
+    Implicit surface f(x, t) = 0 (f > 0 outside); subclass and define value(x, t), optionally gradient and hessian.
+    """
+    def __init__(self) -> None:
+        ...
+    def closest_point(self, p: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex, guess: typing.Any = None, fallback_normal: typing.Any = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], int]:
+        """
+        (foot, unit normal, status) of the point of the surface nearest p.
+        """
+    def gradient(self, x: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def hessian(self, x: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    def value(self, x: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+class Sphere(Surface):
+    """
+    Sphere of radius r0 + dr sin(w t), fixed centre.
+    """
+    def __init__(self, center: typing.Any, r0: typing.SupportsFloat | typing.SupportsIndex, dr: typing.SupportsFloat | typing.SupportsIndex = 0.0, w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def radius(self, t: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+class MovingPlane(Surface):
+    """
+    Plane through point + amplitude sin(w t) n, unit normal n.
+    """
+    def __init__(self, point: typing.Any, normal: typing.Any, amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.0, w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+class Ellipsoid(Surface):
+    """
+    Ellipsoid with principal axes R and semi-axes a0 + da sin(w t).
+    """
+    def __init__(self, center: typing.Any, R: typing.Any, a0: typing.Any, da: typing.Any = ..., w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+class SurfaceReference:
+    @property
+    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def screws(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+class SurfaceTracker:
+    """
+    Reference on a surface, eq. 15: foot point, normal as z, nearest roll.
+    """
+    def __init__(self, surface: Surface) -> None:
+        ...
+    def update(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> SurfaceReference:
+        ...
+class ControllerConfig:
+    """
+    Gains, modes and limits of the DVF controller (eqs. 19, 23).
+    """
+    def __init__(self, k_p: typing.SupportsFloat | typing.SupportsIndex = 10.0, k_r: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_r: typing.SupportsFloat | typing.SupportsIndex = 0.1, c_p: typing.SupportsFloat | typing.SupportsIndex = 0.1, feedforward: str = 'dc', law: str = 'logarithmic', v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, w_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, a_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, alpha_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, blend_time: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+        ...
+    @property
+    def a_max(self) -> float:
+        ...
+    @property
+    def alpha_max(self) -> float:
+        ...
+    @property
+    def blend_time(self) -> float:
+        ...
+    @property
+    def c_p(self) -> float:
+        ...
+    @property
+    def c_r(self) -> float:
+        ...
+    @property
+    def feedforward(self) -> str:
+        ...
+    @property
+    def k_p(self) -> float:
+        ...
+    @property
+    def k_r(self) -> float:
+        ...
+    @property
+    def law(self) -> str:
+        ...
+    @property
+    def v_max(self) -> float:
+        ...
+    @property
+    def w_max(self) -> float:
+        ...
+class ControlTerms:
+    @property
+    def V_adm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def V_fb(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def V_ff(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def e_p(self) -> float:
+        ...
+    @property
+    def e_r(self) -> float:
+        ...
+    @property
+    def log_e(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+class ControllerOutput:
+    @property
+    def V_cmd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+    @property
+    def terms(self) -> ControlTerms:
+        ...
+class Controller:
+    """
+    The law with limits and bumpless transfer.
+    """
+    def __init__(self, config: ControllerConfig) -> None:
+        ...
+    def configure(self, config: ControllerConfig) -> bool:
+        """
+        Run-time change of gains and modes; blends over blend_time. False if refused.
+        """
+    def reset(self) -> None:
+        ...
+    def update(self, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> ControllerOutput:
+        ...
+    @property
+    def config(self) -> ControllerConfig:
+        ...
+class Proxy:
+    """
+    Admittance proxy, g_{k+1} = g_k exp(V^b dt) (eq. 28).
+    """
+    def __init__(self, g0: typing.Any = ...) -> None:
+        ...
+    def run(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        steps x step(V_b, dt), in C++.
+        """
+    def step(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+class WrenchProfile:
+    """
+    A scripted manual wrench.
+    """
+    def __init__(self, kind: str = 'sinusoid', intensity: str = 'medium', axis: typing.Any = ..., frequency: typing.SupportsFloat | typing.SupportsIndex = 0.5, force: typing.SupportsFloat | typing.SupportsIndex = 0.1, moment: typing.SupportsFloat | typing.SupportsIndex = 0.5, noise_cutoff: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def samples(self, duration: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex, g_d: typing.Any = ...) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (n, 6) samples (m, f) at the tip in world axes, with a fixed reference frame g_d.
+        """
+    @property
+    def intensity(self) -> str:
+        ...
+    @property
+    def kind(self) -> str:
+        ...
+class DeviceModel:
+    """
+    A device chain from a URDF, kinematics and dynamics by Orocos KDL.
+    """
+    def __init__(self, urdf_path: str, base: str = 'base', tip: str = 'stylus') -> None:
+        ...
+    def coriolis(self, q: typing.Any, qd: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The vector C(q, qd) qd.
+        """
+    def fk(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        4x4 stylus pose in the base frame.
+        """
+    def friction_torque(self, qd: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        b qd + f_c tanh(qd / 0.01).
+        """
+    def gravity(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        G(q) of M qdd + C qd + G = tau.
+        """
+    def jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
+        """
+        6 x n spatial Jacobian, rotation first: V^s = J qd.
+        """
+    def mass_matrix(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def joint_names(self) -> list[str]:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def velocity_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class WrenchEstimate:
+    @property
+    def F_b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def F_s(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def g(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+    @property
+    def t(self) -> float:
+        ...
+class WrenchEstimator:
+    """
+    The manual wrench from joints, eq. 29.
+    """
+    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02) -> None:
+        ...
+    def estimate(self, t: typing.SupportsFloat | typing.SupportsIndex) -> WrenchEstimate:
+        ...
+    def push(self, t: typing.SupportsFloat | typing.SupportsIndex, q: typing.Any) -> int:
+        """
+        One joint sample; returns its status flags.
+        """
+    @property
+    def counters(self) -> dict:
+        ...
+    @property
+    def delay(self) -> float:
+        ...
+class VirtualDevice:
+    """
+    Forward dynamics of the device (KDL ChainFdSolver_RNE).
+    """
+    def __init__(self, model: DeviceModel, q0: typing.Any, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, substeps: typing.SupportsInt | typing.SupportsIndex = 2, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def run(self, profile: WrenchProfile, duration: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+        """
+        Run at 1 kHz under a scripted hand (world axes at the stylus); per sample: t, true and measured joints, the applied wrench (stylus frame F_b and spatial F_s), pose.
+        """
+    def step(self, F_b: typing.Any) -> None:
+        """
+        One sample period under the stylus-frame wrench F_b = (m, f).
+        """
+    def stylus_pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def qd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+def ad(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    ad_X = [[w^, 0], [v^, w^]], eq. 4.
+    """
+def adjoint(g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    Ad_g = [[R, 0], [p^ R, R]], eq. 4.
+    """
+def allowable_subspace(C: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Orthonormal rows spanning range(C): allowed twists.
+    """
+def body_wrench(g: typing.Any, F_world_at_tip: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    (R^T m, R^T f).
+    """
+def build_info() -> dict[str, str]:
+    """
+    Versions of the core and the libraries it was built with.
+    """
+def compliance_change_frame(C: typing.Any, g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    C^a = Ad_g C^b Ad_g^T for dX^a = Ad_g dX^b (eq. 18 as corrected in MATH.md).
+    """
+def compliance_from_screws(S: typing.Any, c: typing.Any = None, require_independent: bool = True) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    C = sum_i c_i S_i S_i^T (eq. 16) from screws S (m, 6) and compliances c (m,), default all 1.
+    """
+def constrained_subspace(C: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Orthonormal rows spanning null(C): wrenches that produce no twist.
+    """
+def dexp_inv(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    B_X of eq. 25: d/dt log(e) = B_X V_e for e' = e V_e.
+    """
+def dual_adjoint(g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+    """
+    Ad*_g = Ad_g^T (eq. 5 corrected).
+    """
+def dvf_law(config: ControllerConfig, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any) -> ControlTerms:
+    """
+    Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.
+    """
+def feedback_twist(law: str, k_p: typing.SupportsFloat | typing.SupportsIndex, k_r: typing.SupportsFloat | typing.SupportsIndex, g: typing.Any, g_d: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    Body-frame feedback of Table 2 (k_w = k_p k_r, k_v = k_p).
+    """
+def hat(x: typing.Any) -> typing.Any:
+    """
+    Cross-product matrix of a 3-vector (3x3), or the 4x4 matrix [[psi^, q], [0, 0]] of a 6-vector (psi, q), eq. 1.
+    """
+def map_wrench_to_proxy(F_b: typing.Any, g_stylus: typing.Any, g_proxy: typing.Any, R_map: typing.Any = ..., scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    Stylus-frame wrench to the proxy's body frame (parallel axes by default).
+    """
+def numerical_rank(M: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> int:
+    """
+    Singular values above tol * the largest.
+    """
+def screw_intersection(A: typing.Any, B: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Orthonormal rows spanning span(A) & span(B): motions both primitives allow.
+    """
+def screw_rotation_about_line(s: typing.Any, r: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    Table 1: S = (s, r x s).
+    """
+def screw_sum(A: typing.Any, B: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Orthonormal rows spanning span(A) + span(B), redundancy removed.
+    """
+def screws_fixed_configuration(g_d: typing.Any, g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Table 1: S = log(g_d^-1 g) as a unit screw (none at g_d).
+    """
+def screws_line(s: typing.Any, r: typing.Any, allow_roll: bool = True) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Stay on a line: slide along s through r, optionally roll about it.
+    """
+def screws_plane(v1: typing.Any, v2: typing.Any, r: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Table 1: (0, v1), (0, v2), (n, r x n) with n the plane's normal.
+    """
+def screws_remote_center(center: typing.Any, shaft: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Remote centre of motion: pivot about three axes through center, insert along shaft.
+    """
+def screws_surface(g_d: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    The sphere set: (0, r_x), (0, r_y), (r_z, p_d x r_z).
+    """
+def screws_trajectory_tracking(V_d: typing.Any, g_d: typing.Any, g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
+    """
+    Table 1: S1 = V_d, S2 = log(g_d^-1 g), unit, zero and parallel ones dropped.
+    """
+def se3_exp(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    exp of X = (psi, q) as a 4x4 pose, eqs. 7-8.
+    """
+def se3_inv(g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    Inverse pose.
+    """
+def se3_log(g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    log of a 4x4 pose as (psi, q), eq. 10.
+    """
+def se3_norm(x: typing.Any) -> float:
+    """
+    ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
+    """
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_b; the hand's true one is F_hand).
+    """
+def so3_exp(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rodrigues' formula, eq. 6.
+    """
+def so3_left_jacobian(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    A(psi) of eq. 8.
+    """
+def so3_left_jacobian_inv(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    A(psi)^-1.
+    """
+def so3_log(R: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    Rotation vector psi, |psi| in [0, pi] (eq. 9 corrected).
+    """
+def so3_project(M: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Nearest rotation matrix (polar decomposition).
+    """
+def status_names(bits: typing.SupportsInt | typing.SupportsIndex) -> list[str]:
+    """
+    Names of the flags set in bits.
+    """
+def unit_screw(S: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    Scaled to |psi| = 1, or |q| = 1 for a pure translation.
+    """
+def unit_screw_at(S: typing.Any, g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    """
+    Scaled so that the point of g moves at unit speed.
+    """
+def vee(M: typing.Any) -> typing.Any:
+    """
+    Inverse of hat: a 3x3 skew matrix to a 3-vector, a 4x4 se(3) matrix to 6.
+    """
+__version__: str = '0.1.0'
