@@ -23,8 +23,8 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(f"  {key:10s} {value}")
     print(f"  {'python':10s} {platform.python_version()}")
     print("built-in scenario:")
-    for key, value in DEFAULT_SCENARIO.as_dict().items():
-        print(f"  {key:16s} {value}")
+    for name, value, unit in DEFAULT_SCENARIO.describe():
+        print(f"  {name:16s} {value!s:18s} {f'[{unit}]' if unit else ''}")
     print(f"LCM loopback self-test on {args.lcm_url} ...", flush=True)
     try:
         result = loopback_selftest(args.lcm_url)
@@ -118,6 +118,8 @@ def add_scenario_options(parser: argparse.ArgumentParser) -> None:
     for f in fields(Scenario):
         default = getattr(Scenario(), f.name)
         name = "--" + f.name.replace("_", "-")
+        unit = f" [{f.metadata['unit']}]" if f.metadata["unit"] else ""
+        help = f"{f.metadata['doc']}{unit}; default {default}"
         if isinstance(default, tuple):
             parser.add_argument(
                 name,
@@ -126,12 +128,10 @@ def add_scenario_options(parser: argparse.ArgumentParser) -> None:
                 nargs=len(default),
                 default=default,
                 metavar="X",
-                help=f"default {default}",
+                help=help,
             )
         else:
-            parser.add_argument(
-                name, dest=f.name, type=type(default), default=default, help=f"default {default}"
-            )
+            parser.add_argument(name, dest=f.name, type=type(default), default=default, help=help)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -12,37 +12,51 @@ from . import core
 DEVICE_START = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 
 
+def _p(default, unit, doc):
+    """A scenario parameter: its default, its unit and what it is (for --help and info)."""
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
 @dataclass
 class Scenario:
     """Beating-heart sphere r = r0 + dr sin(w t); the operator drags along x (inertial)."""
 
-    r0: float = 0.015  # [m]
-    dr: float = 0.005  # [m]
-    w: float = 5.0  # [rad/s] deforming frequency
-    center: tuple = (0.0, 0.0, 0.0)  # [m]
-    k_p: float = 10.0  # [1/s]
-    k_r: float = 1.0  # [-] R-T ratio
-    c_r: float = 0.1  # [rad/(s N m)]
-    c_p: float = 0.1  # [m/(s N)] (100 mm/s per N)
-    feedforward: str = "dft"  # none | dc | dft
-    law: str = "logarithmic"  # separate | double_geodesic | logarithmic
-    duration: float = 10.0  # [s]
-    haptic_rate: float = 1000.0  # [Hz]
-    control_rate: float = 200.0  # [Hz]
-    transport_delay: float = 0.0  # [s]
-    wrench: str = "sinusoid"  # none | constant | sinusoid | figure8 | pivot | noise
-    intensity: str = "medium"  # low | medium | high
-    axis: tuple = (1.0, 0.0, 0.0)  # force direction or pivot axis
-    frequency: float = 0.5  # [Hz] of the hand's motion
-    force: float = 0.1  # [N] medium force amplitude
-    # [N m] medium moment amplitude; default 0.5 on the proxy directly (c_r = 0.1 makes it
-    # 0.05 rad/s), 0.002 through the device, whose passive gimbal transmits little moment
-    # before it turns into its stops
-    moment: float = -1.0
-    seed: int = 0
-    hand: str = "device"  # device: through the virtual Omni and the estimator | script
-    settle: float = 1.0  # [s] left out of the metrics (the initial approach)
-    start: tuple = field(default=(0.3, 0.0, 1.0))  # direction of the start from the centre
+    r0: float = _p(0.015, "m", "mean sphere radius")
+    dr: float = _p(0.005, "m", "radius amplitude")
+    w: float = _p(5.0, "rad/s", "deforming frequency")
+    center: tuple = _p((0.0, 0.0, 0.0), "m", "sphere centre")
+    k_p: float = _p(10.0, "1/s", "log-feedback gain")
+    k_r: float = _p(1.0, "-", "rotation-translation (R-T) ratio")
+    c_r: float = _p(0.1, "rad/(s N m)", "rotational admittance gain")
+    c_p: float = _p(0.1, "m/(s N)", "translational admittance gain (100 mm/s per N)")
+    feedforward: str = _p("dft", "", "none | dc | dft")
+    law: str = _p("logarithmic", "", "separate | double_geodesic | logarithmic")
+    duration: float = _p(10.0, "s", "length of the run")
+    haptic_rate: float = _p(1000.0, "Hz", "proxy, hand and device rate")
+    control_rate: float = _p(200.0, "Hz", "DVF controller rate")
+    transport_delay: float = _p(0.0, "s", "command to proxy")
+    wrench: str = _p("sinusoid", "", "none | constant | sinusoid | figure8 | pivot | noise")
+    intensity: str = _p("medium", "", "low | medium | high (x 0.5, 1, 2)")
+    axis: tuple = _p((1.0, 0.0, 0.0), "-", "force direction or pivot axis (world)")
+    frequency: float = _p(0.5, "Hz", "of the hand's motion")
+    force: float = _p(0.1, "N", "medium force amplitude")
+    moment: float = _p(
+        -1.0,
+        "N m",
+        "medium moment amplitude; < 0: 0.5 on the proxy directly, 0.002 through "
+        "the device (its passive gimbal transmits little before it turns into its stops)",
+    )
+    seed: int = _p(0, "-", "random seed (noise hand, device noise)")
+    hand: str = _p("device", "", "device: through the virtual Omni and eq. 29 | script")
+    settle: float = _p(1.0, "s", "left out of the metrics (the initial approach)")
+    start: tuple = _p((0.3, 0.0, 1.0), "-", "direction of the start from the centre")
+
+    @property
+    def moment_amplitude(self) -> float:
+        """The medium moment amplitude in effect [N m]."""
+        if self.moment >= 0:
+            return self.moment
+        return 0.002 if self.hand == "device" else 0.5
 
     def sphere(self) -> core.Sphere:
         return core.Sphere(np.asarray(self.center, float), self.r0, self.dr, self.w)
@@ -58,14 +72,13 @@ class Scenario:
         )
 
     def profile(self) -> core.WrenchProfile:
-        moment = self.moment if self.moment >= 0 else (0.002 if self.hand == "device" else 0.5)
         return core.WrenchProfile(
             self.wrench,
             self.intensity,
             np.asarray(self.axis, float),
             self.frequency,
             force=self.force,
-            moment=moment,
+            moment=self.moment_amplitude,
             seed=self.seed,
         )
 
@@ -102,8 +115,13 @@ class Scenario:
             **device,
         )
 
-    def as_dict(self) -> dict:
-        return asdict(self)
+    def describe(self) -> list[tuple[str, object, str]]:
+        """(name, value, unit) of every parameter, the moment as it takes effect."""
+        rows = []
+        for f in fields(self):
+            value = self.moment_amplitude if f.name == "moment" else getattr(self, f.name)
+            rows.append((f.name, value, f.metadata["unit"]))
+        return rows
 
 
 DEFAULT_SCENARIO = Scenario()
