@@ -77,14 +77,6 @@ SourceFactory source_factory(const py::object& env, const py::object& screws) {
   return [g_d, set] { return std::make_unique<FixedSource>(g_d, set); };
 }
 
-py::array_t<double> rows(const std::vector<double>& v, int n, std::initializer_list<int> shape) {
-  std::vector<py::ssize_t> dims = {n};
-  for (int d : shape) dims.push_back(d);
-  py::array_t<double> out(dims);
-  std::copy(v.begin(), v.end(), out.mutable_data());
-  return out;
-}
-
 }  // namespace
 
 void bind_controller(py::module_& m) {
@@ -235,7 +227,7 @@ void bind_controller(py::module_& m) {
               const Vec6 F = hand.sample(k / rate, 1.0 / rate, gd);
               std::copy(F.data(), F.data() + 6, out.begin() + 6 * k);
             }
-            return rows(out, n, {6});
+            return cv::table(out, n, {6});
           },
           py::arg("duration"), py::arg("rate"), py::arg("g_d") = Mat4(Mat4::Identity()),
           "(n, 6) samples (m, f) at the tip in world axes, with a fixed reference frame g_d.");
@@ -274,19 +266,19 @@ void bind_controller(py::module_& m) {
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         const int n = log.n;
         py::dict out;
-        out["t"] = rows(log.t, n, {});
-        out["g"] = rows(log.g, n, {4, 4});
-        out["g_d"] = rows(log.g_d, n, {4, 4});
-        out["log_e"] = rows(log.log_e, n, {6});
-        out["e_p"] = rows(log.e_p, n, {});
-        out["e_r"] = rows(log.e_r, n, {});
-        out["F_b"] = rows(log.F_b, n, {6});
-        out["F_hand"] = rows(log.F_hand, n, {6});
-        out["V_adm"] = rows(log.V_adm, n, {6});
-        out["V_fb"] = rows(log.V_fb, n, {6});
-        out["V_ff"] = rows(log.V_ff, n, {6});
-        out["V_cmd"] = rows(log.V_cmd, n, {6});
-        out["V_d"] = rows(log.V_d, n, {6});
+        out["t"] = cv::table(log.t, n, {});
+        out["g"] = cv::table(log.g, n, {4, 4});
+        out["g_d"] = cv::table(log.g_d, n, {4, 4});
+        out["log_e"] = cv::table(log.log_e, n, {6});
+        out["e_p"] = cv::table(log.e_p, n, {});
+        out["e_r"] = cv::table(log.e_r, n, {});
+        out["F_b"] = cv::table(log.F_b, n, {6});
+        out["F_hand"] = cv::table(log.F_hand, n, {6});
+        out["V_adm"] = cv::table(log.V_adm, n, {6});
+        out["V_fb"] = cv::table(log.V_fb, n, {6});
+        out["V_ff"] = cv::table(log.V_ff, n, {6});
+        out["V_cmd"] = cv::table(log.V_cmd, n, {6});
+        out["V_d"] = cv::table(log.V_d, n, {6});
         py::array_t<uint32_t> status(n);
         std::copy(log.status.begin(), log.status.end(), status.mutable_data());
         out["status"] = status;

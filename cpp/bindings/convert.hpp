@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 
 #include <string>
+#include <vector>
 
 #include "dvf_rt/check.hpp"
 
@@ -65,6 +66,15 @@ Eigen::Matrix<double, R, C> matrix(const py::handle& obj, const std::string& whe
           a.data());
   check_finite(M, where);
   return M;
+}
+
+// A (n, *shape) float64 array holding the row-major values v (n rows).
+inline py::array_t<double> table(const std::vector<double>& v, long n,
+                                 std::vector<py::ssize_t> shape) {
+  shape.insert(shape.begin(), n);
+  py::array_t<double> out(shape);
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
 }
 
 inline Mat3 rotation(const py::handle& obj, const std::string& where) {

@@ -29,13 +29,6 @@ VecX joints(const PyDevice& d, const py::handle& obj, const std::string& where) 
   return q;
 }
 
-py::array_t<double> table(const std::vector<double>& v, long n, std::vector<py::ssize_t> shape) {
-  shape.insert(shape.begin(), n);
-  py::array_t<double> out(shape);
-  std::copy(v.begin(), v.end(), out.mutable_data());
-  return out;
-}
-
 }  // namespace
 
 void bind_device(py::module_& m) {
@@ -222,12 +215,12 @@ void bind_device(py::module_& m) {
               v.step(F_b);
             }
             py::dict out;
-            out["t"] = table(t, n, {});
-            out["q"] = table(q, n, {dof});
-            out["q_meas"] = table(qm, n, {dof});
-            out["F_b"] = table(Fb, n, {6});
-            out["F_s"] = table(Fs, n, {6});
-            out["g"] = table(g, n, {4, 4});
+            out["t"] = cv::table(t, n, {});
+            out["q"] = cv::table(q, n, {dof});
+            out["q_meas"] = cv::table(qm, n, {dof});
+            out["F_b"] = cv::table(Fb, n, {6});
+            out["F_s"] = cv::table(Fs, n, {6});
+            out["g"] = cv::table(g, n, {4, 4});
             return out;
           },
           py::arg("profile"), py::arg("duration"),
