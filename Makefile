@@ -26,6 +26,7 @@ install: deps $(PY)
 	$(PY) -m pip install --quiet ".[test,plot]"
 
 lint: install
+	command -v clang-format >/dev/null || apt-get install -y -qq clang-format
 	$(PY) -m pip install --quiet ruff
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests

@@ -46,7 +46,7 @@ void check_config(const ControllerConfig& config, const std::string& where) {
 
 Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
   const SE3 e = g_d.inverse() * g;
-  Vec6 err;
+  Vec6 err = Vec6::Zero();
   switch (law) {
     case FeedbackLaw::kSeparate:
       err << so3_log(e.R), g.p - g_d.p;

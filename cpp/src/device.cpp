@@ -25,8 +25,6 @@ KDL::RigidBodyInertia to_kdl(const urdf::InertialSharedPtr& in) {
   return to_kdl(in->origin) * KDL::RigidBodyInertia(in->mass, KDL::Vector::Zero(), I);
 }
 
-VecX to_eigen(const KDL::JntArray& a) { return a.data; }
-
 }  // namespace
 
 DeviceModel DeviceModel::from_urdf_file(const std::string& path, const std::string& base,

@@ -77,7 +77,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
         f"w = {scenario.w:g} rad/s, ff = {scenario.feedforward}, k_p = {scenario.k_p:g}, "
         f"TTE = {m['TTE'] * 1e3:.3f} mm, RTE = {m['RTE']:.4f} rad"
     )
-    print(f"  wrote {plot_run(run, args.out, title)}")
+    try:
+        print(f"  wrote {plot_run(run, args.out, title)}")
+    except ImportError:
+        print("  no PNG: matplotlib is not installed (pip install 'dvf-rt[plot]')")
     return 0
 
 

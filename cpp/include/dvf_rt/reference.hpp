@@ -152,7 +152,7 @@ class Surface {
   // 1e-3 of it.
   virtual double time_scale() const { return 1.0; }
   // A point on or near the surface to start the first projection from.
-  virtual Vec3 initial_guess(const Vec3& p, double t) const { return p; }
+  virtual Vec3 initial_guess(const Vec3& p, double /*t*/) const { return p; }
 
   static constexpr int max_newton_iterations = 30;
 };
