@@ -98,6 +98,36 @@ def test_hand_through_the_virtual_device_and_estimator():
         Scenario(hand="glove").run()
 
 
+def test_device_workspace_mapping_rotation_and_scale():
+    from dvf_rt.config import DEVICE_START
+    from dvf_rt.device import load_model
+
+    omni = load_model()
+    sphere = core.Sphere([0, 0, 0.0], 0.015)
+    g0 = np.eye(4)
+    g0[2, 3] = 0.015
+    hand = core.WrenchProfile("constant", axis=[0.0, 1.0, 0.0], force=0.05)
+
+    def run(**kw):
+        return core.simulate(
+            sphere, duration=0.5, g0=g0, wrench=hand, device=omni, device_q0=DEVICE_START, **kw
+        )
+
+    base = run()
+    doubled = run(force_scale=2.0)
+    # identical device runs up to the first control cycle that sees a non-zero estimate
+    k = int(np.argmax(np.linalg.norm(base["F_b"], axis=1) > 0))
+    assert k > 0
+    np.testing.assert_allclose(doubled["F_b"][k], 2 * base["F_b"][k], rtol=1e-12)
+    quarter = core.so3_exp([0.0, 0.0, np.pi / 2])  # device y is proxy -x
+    turned = run(device_to_proxy=quarter)
+    R = base["g"][k, :3, :3]  # the proxy's frame is the same at that instant
+    world = R @ base["F_b"][k, 3:]
+    np.testing.assert_allclose(R @ turned["F_b"][k, 3:], quarter @ world, atol=1e-15)
+    with pytest.raises(ValueError, match="device_to_proxy: not a rotation"):
+        run(device_to_proxy=2 * np.eye(3))
+
+
 def test_curve_environment_is_tracked():
     circle = core.CircleCurve([0, 0, 0.0], [0, 0, 1.0], 0.02, 0.004, 10.0)
     g0 = circle.pose(0.3, 0.0)

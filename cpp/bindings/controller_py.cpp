@@ -244,7 +244,8 @@ void bind_controller(py::module_& m) {
       [](const py::object& environment, double duration, double haptic_rate, double control_rate,
          double transport_delay, const py::object& g0, const ControllerConfig& controller,
          const WrenchProfileConfig& wrench, const py::object& screws, const py::object& device,
-         const py::object& device_q0, double quantization, double noise, uint64_t seed) {
+         const py::object& device_q0, double quantization, double noise, uint64_t seed,
+         const py::object& device_to_proxy, double force_scale) {
         SimConfig config;
         config.duration = duration;
         config.haptic_rate = haptic_rate;
@@ -262,6 +263,8 @@ void bind_controller(py::module_& m) {
           config.virtual_device.quantization = quantization;
           config.virtual_device.noise = noise;
           config.virtual_device.seed = seed;
+          config.device_to_proxy = cv::rotation(device_to_proxy, "simulate: device_to_proxy");
+          config.force_scale = force_scale;
         }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         const int n = log.n;
@@ -291,10 +294,12 @@ void bind_controller(py::module_& m) {
       py::arg_v("wrench", WrenchProfileConfig(), "WrenchProfile()"), py::arg("screws") = py::none(),
       py::arg("device") = py::none(), py::arg("device_q0") = py::none(),
       py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
+      py::arg("device_to_proxy") = Mat3(Mat3::Identity()), py::arg("force_scale") = 1.0,
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
-      "(F_b; the hand's true one is F_hand).");
+      "(F_b; the hand's true one is F_hand), mapped by the rotation `device_to_proxy` (identity: "
+      "parallel axes, as in the paper) and `force_scale`.");
 }
 
 }  // namespace dvf_rt

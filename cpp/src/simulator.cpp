@@ -50,6 +50,11 @@ void check_sim_config(const SimConfig& c) {
     require(c.estimator.sample_rate == c.haptic_rate && c.virtual_device.rate == c.haptic_rate,
             "the estimator and the virtual device must run at haptic_rate");
     require(std::isfinite(c.force_scale) && c.force_scale > 0.0, "force_scale must be > 0");
+    require((c.device_to_proxy.transpose() * c.device_to_proxy - Mat3::Identity())
+                        .cwiseAbs()
+                        .maxCoeff() < 1e-6 &&
+                c.device_to_proxy.determinant() > 0.0,
+            "device_to_proxy must be a rotation");
     require(std::isfinite(c.hand_stiffness) && c.hand_stiffness >= 0.0,
             "hand_stiffness must be >= 0 [N/m]");
   }
@@ -114,7 +119,7 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     }
     const Vec6 F_hand = body_wrench(g, F_world);
     const Vec6 F_b =
-        device ? map_wrench_to_proxy(est.F_b, est.g, g, Mat3::Identity(), config.force_scale)
+        device ? map_wrench_to_proxy(est.F_b, est.g, g, config.device_to_proxy, config.force_scale)
                : F_hand;
     if (k % ratio == 0) {
       last = step.update(t, g, F_b, V_active);

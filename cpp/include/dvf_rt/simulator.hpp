@@ -35,7 +35,8 @@ struct SimConfig {
   VecX device_q0;             // [rad] initial joints of the device
   EstimatorConfig estimator;  // its sample_rate must be haptic_rate
   VirtualDeviceConfig virtual_device;
-  double force_scale = 1.0;  // [-] device wrench to proxy wrench
+  Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
+  double force_scale = 1.0;                 // [-] device wrench to proxy wrench
   // [N/m] the operator's arm: a spring pulling the stylus back to where it started, which a
   // scripted hand needs to stay in the device's workspace (F_hand includes it).
   double hand_stiffness = 2.0;
