@@ -1,28 +1,21 @@
-# dvf_rt: `make demo` runs the main job, `make test` the tests. Both set everything up
-# first on a fresh Debian 12 machine: Debian packages, a virtual environment, the package.
+# Conveniences for development; the README's two commands are ./dvf.sh demo and
+# ./dvf.sh test (they need nothing but bash on a fresh machine).
 PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 
-.PHONY: demo test setup deps install lint format stubs clean
+.PHONY: demo test install lint format stubs clean
 
-demo: install
-	$(VENV)/bin/dvf-rt info
-	$(VENV)/bin/dvf-rt sim
+demo:
+	./dvf.sh demo
 
-test: install
-	$(PY) -m pytest
+test:
+	./dvf.sh test
 
-setup: install
-
-deps:
+# Set-up only (what both commands do first).
+install:
 	./scripts/install-deps.sh
-
-$(PY): | deps
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-
-install: deps $(PY)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet ".[test,plot]"
 
 lint: install
