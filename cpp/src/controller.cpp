@@ -44,23 +44,23 @@ void check_config(const ControllerConfig& config, const std::string& where) {
   }
 }
 
-Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
-  const SE3 e = g_d.inverse() * g;
-  Vec6 err = Vec6::Zero();
-  switch (law) {
-    case FeedbackLaw::kSeparate:
-      err << so3_log(e.R), g.p - g_d.p;
-      break;
-    case FeedbackLaw::kDoubleGeodesic:
-      err << so3_log(e.R), g.R.transpose() * (g.p - g_d.p);
-      break;
-    case FeedbackLaw::kLogarithmic:
-      err = se3_log(e);
-      break;
-  }
+namespace {
+
+// Table 2 feedback from the precomputed log(g_d^-1 g) = (psi, q); all three laws share psi.
+Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d,
+                       const Vec6& log_e) {
+  Vec3 trans = log_e.tail<3>();  // logarithmic: q
+  if (law == FeedbackLaw::kSeparate) trans = g.p - g_d.p;
+  if (law == FeedbackLaw::kDoubleGeodesic) trans = g.R.transpose() * (g.p - g_d.p);
   Vec6 V;
-  V << -k_p * k_r * err.head<3>(), -k_p * err.tail<3>();
+  V << -k_p * k_r * log_e.head<3>(), -k_p * trans;
   return V;
+}
+
+}  // namespace
+
+Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
+  return feedback_from_log(law, k_p, k_r, g, g_d, se3_log(g_d.inverse() * g));
 }
 
 ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
@@ -73,10 +73,9 @@ ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, co
   for (int i = 0; i < body.size; ++i) body.S.col(i) = Ad_inv * screws.S.col(i);
   const Vec6 CF = compliance(body) * F_b;
   out.V_adm << c.c_r * CF.head<3>(), c.c_p * CF.tail<3>();
-  out.V_fb = feedback_twist(c.law, c.k_p, c.k_r, g, g_d);
+  out.log_e = se3_log(g_d.inverse() * g);
+  out.V_fb = feedback_from_log(c.law, c.k_p, c.k_r, g, g_d, out.log_e);
   if (c.feedforward != FeedForward::kNone) out.V_ff = Ad_inv * V_d;
-  const SE3 e = g_d.inverse() * g;
-  out.log_e = se3_log(e);
   out.e_p = (g.p - g_d.p).norm();
   out.e_r = out.log_e.head<3>().norm();
   return out;
