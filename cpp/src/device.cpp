@@ -142,7 +142,7 @@ SE3 device_fk(const DeviceModel&, DeviceData& d, const VecX& q) {
   return g;
 }
 
-void device_jacobian(const DeviceModel& model, DeviceData& d, const VecX& q, Mat6X* J) {
+SE3 device_jacobian(const DeviceModel& model, DeviceData& d, const VecX& q, Mat6X* J) {
   const SE3 g = device_fk(model, d, q);
   d.jac.JntToJac(d.q, d.J);
   // KDL: (v of the tip point; omega), base axes. Spatial, rotation first: (omega; v + p x omega).
@@ -150,6 +150,7 @@ void device_jacobian(const DeviceModel& model, DeviceData& d, const VecX& q, Mat
   J->topRows<3>() = K.bottomRows<3>();
   J->bottomRows<3>() = K.topRows<3>();
   J->bottomRows<3>().noalias() += hat(g.p) * K.bottomRows<3>();
+  return g;
 }
 
 void device_mass_matrix(const DeviceModel&, DeviceData& d, const VecX& q, Eigen::MatrixXd* M) {
@@ -287,8 +288,7 @@ void WrenchEstimator::update_estimate() {
     model_.friction_torque(qd_f_, &tau_f_);
     tau_ += tau_f_;
   }
-  device_jacobian(model_, data_, q_f_, &J_);
-  const SE3 g = device_fk(model_, data_, q_f_);
+  const SE3 g = device_jacobian(model_, data_, q_f_, &J_);
   // J^T F = tau by damped least squares on J' = D J, D = diag(I, I / L), F' = D^-1 F:
   // J' = U S V^T gives F' = U S/(S^2 + l^2) V^T tau, with l^2 = l_max^2 (1 - (s_min / eps)^2)
   // below the threshold eps (Nakamura and Hanafusa), and F = D F'.

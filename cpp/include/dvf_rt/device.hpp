@@ -80,8 +80,9 @@ struct DeviceData {
 
 // Kinematics and dynamics, computed by KDL into `data` (allocation-free).
 SE3 device_fk(const DeviceModel& model, DeviceData& data, const VecX& q);
-// Spatial Jacobian, rotation first: V^s = gdot g^-1 = J qd, 6 x n.
-void device_jacobian(const DeviceModel& model, DeviceData& data, const VecX& q, Mat6X* J);
+// Spatial Jacobian, rotation first: V^s = gdot g^-1 = J qd, 6 x n; returns the stylus pose it
+// needed on the way (the forward kinematics at q).
+SE3 device_jacobian(const DeviceModel& model, DeviceData& data, const VecX& q, Mat6X* J);
 void device_mass_matrix(const DeviceModel& model, DeviceData& data, const VecX& q,
                         Eigen::MatrixXd* M);
 // C(q, qd) qd.
