@@ -380,15 +380,17 @@ uint32_t Surface::closest_point(const Vec3& p, double t, const Vec3& guess,
   }
   Vec3 gx = gradient(x, t);
   double mu = gx.squaredNorm() > 1e-24 ? (p - x).dot(gx) / gx.squaredNorm() : 0.0;
-  auto residual = [&](const Vec3& y, double m) {
+  // The Lagrange residual at (y, m); *grad receives grad f(y), reused by the next iteration.
+  auto residual = [&](const Vec3& y, double m, Vec3* grad) {
+    *grad = gradient(y, t);
     Eigen::Vector4d F;
-    F << y - p + m * gradient(y, t), value(y, t);
+    F << y - p + m * *grad, value(y, t);
     return F;
   };
-  Eigen::Vector4d F = residual(x, mu);
+  Eigen::Vector4d F;
+  F << x - p + mu * gx, value(x, t);
   bool converged = false;
   for (int it = 0; it < max_newton_iterations && !converged; ++it) {
-    gx = gradient(x, t);
     Eigen::Matrix4d J = Eigen::Matrix4d::Zero();
     J.topLeftCorner<3, 3>() = Mat3::Identity() + mu * hessian(x, t);
     J.topRightCorner<3, 1>() = gx;
@@ -397,14 +399,14 @@ uint32_t Surface::closest_point(const Vec3& p, double t, const Vec3& guess,
     if (!delta.allFinite()) break;
     // Backtracking on |F| keeps a far start from diverging.
     double step = 1.0;
-    Vec3 x1;
+    Vec3 x1, g1;
     double mu1;
     Eigen::Vector4d F1;
     bool decreased = false;
     for (int ls = 0; ls < 12 && !decreased; ++ls) {
       x1 = x + step * delta.head<3>();
       mu1 = mu + step * delta(3);
-      F1 = residual(x1, mu1);
+      F1 = residual(x1, mu1, &g1);
       decreased = F1.norm() < (1.0 - 1e-4 * step) * F.norm();
       if (!decreased) step *= 0.5;
     }
@@ -416,6 +418,7 @@ uint32_t Surface::closest_point(const Vec3& p, double t, const Vec3& guess,
     x = x1;
     mu = mu1;
     F = F1;
+    gx = g1;
   }
   if (!converged || !x.allFinite()) {
     status |= kNotConverged;
