@@ -169,7 +169,7 @@ Vec6 PolylineCurve::velocity(double, double t) const {
 // ---- Curve search (eq. 14) ----------------------------------------------------------------------
 
 CurveSearch::CurveSearch(const Curve& curve, const CurveSearchOptions& options)
-    : curve_(curve), options_(options) {
+    : curve_(curve), options_(options), grid_phi_(std::max(options.grid, 0)) {
   require(options.grid >= 4,
           "CurveSearch: grid must be at least 4, got " + std::to_string(options.grid));
   require(options.max_evaluations >= 8, "CurveSearch: max_evaluations must be at least 8");
@@ -303,31 +303,22 @@ CurveReference CurveSearch::initialize(const SE3& g, double t) {
   const int n = options_.grid;
   const double range = curve_.lambda_max() - curve_.lambda_min();
   const double spacing = range / (curve_.periodic() ? n : n - 1);
-  auto phi_at = [&](int i) {
-    return objective(se3_log(curve_.pose(curve_.lambda_min() + i * spacing, t).inverse() * g));
-  };
   int best = 0;
-  double best_phi = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
-    const double phi = phi_at(i);
-    if (phi < best_phi) {
-      best_phi = phi;
-      best = i;
-    }
+    const SE3 gr = curve_.pose(curve_.lambda_min() + i * spacing, t);
+    grid_phi_[i] = objective(se3_log(gr.inverse() * g));
+    if (grid_phi_[i] < grid_phi_[best]) best = i;
   }
   // A separate basin as low as the best one: the minimiser is not unique.
   bool unique = true;
-  int evals = n;
   for (int i = 0; i < n && unique; ++i) {
     int gap = std::abs(i - best);
     if (curve_.periodic()) gap = std::min(gap, n - gap);
-    if (gap <= 2) continue;
-    ++evals;
-    unique = phi_at(i) > best_phi * (1.0 + 1e-9) + kEps;
+    unique = gap <= 2 || grid_phi_[i] > grid_phi_[best] * (1.0 + 1e-9) + kEps;
   }
   CurveReference ref = descend(curve_.lambda_min() + best * spacing, 0.25 * spacing, g, t);
   if (!unique) ref.status |= kNonUnique;
-  ref.evaluations += evals;
+  ref.evaluations += n;
   last_ = ref;
   return ref;
 }

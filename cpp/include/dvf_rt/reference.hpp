@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "dvf_rt/compliance.hpp"
 #include "dvf_rt/se3.hpp"
@@ -127,6 +128,7 @@ class CurveSearch {
 
   const Curve& curve_;
   CurveSearchOptions options_;
+  std::vector<double> grid_phi_;  // the global traversal's samples, sized once at set-up
   bool initialized_ = false;
   CurveReference last_;
 };
