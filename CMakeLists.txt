@@ -41,20 +41,31 @@ if(NOT _lcm_gen_version VERSION_EQUAL LCM_VERSION)
 endif()
 
 # ---- Core math: Eigen and KDL (urdfdom to read device files) ----------------
-add_library(dvf_rt_core STATIC
-  cpp/src/check.cpp
-  cpp/src/compliance.cpp
-  cpp/src/controller.cpp
-  cpp/src/device.cpp
-  cpp/src/proxy.cpp
-  cpp/src/reference.cpp
-  cpp/src/se3.cpp
-  cpp/src/simulator.cpp
-  cpp/src/status.cpp
-  cpp/src/step.cpp
-  cpp/src/version.cpp
-  cpp/src/wrench.cpp
+# One folder per layer (cpp/include/dvf_rt/<layer>/ mirrors cpp/src/<layer>/):
+# common <- math <- reference <- control <- sim; device beside control.
+set(DVF_CORE_SOURCES
+  cpp/src/common/check.cpp
+  cpp/src/common/status.cpp
+  cpp/src/common/version.cpp
+  cpp/src/math/compliance.cpp
+  cpp/src/math/se3.cpp
+  cpp/src/reference/curve.cpp
+  cpp/src/reference/curve_search.cpp
+  cpp/src/reference/projection.cpp
+  cpp/src/reference/source.cpp
+  cpp/src/reference/surface.cpp
+  cpp/src/reference/surface_tracker.cpp
+  cpp/src/control/controller.cpp
+  cpp/src/control/proxy.cpp
+  cpp/src/control/step.cpp
+  cpp/src/device/estimator.cpp
+  cpp/src/device/model.cpp
+  cpp/src/device/virtual_device.cpp
+  cpp/src/device/wrench_map.cpp
+  cpp/src/sim/simulator.cpp
+  cpp/src/sim/wrench_profile.cpp
 )
+add_library(dvf_rt_core STATIC ${DVF_CORE_SOURCES})
 target_include_directories(dvf_rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(dvf_rt_core PUBLIC Eigen3::Eigen dvf_kdl PRIVATE urdfdom::urdfdom_model)
 target_compile_options(dvf_rt_core PRIVATE -Wall -Wextra -Wpedantic)

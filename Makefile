@@ -3,6 +3,7 @@
 PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
+CPP_FILES = $(shell find cpp -name '*.cpp' -o -name '*.hpp')
 
 .PHONY: demo test install lint format stubs clean
 
@@ -23,11 +24,11 @@ lint: install
 	$(PY) -m pip install --quiet ruff
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests
-	clang-format --dry-run --Werror cpp/*/*.cpp cpp/include/dvf_rt/*.hpp cpp/bindings/*.hpp
+	clang-format --dry-run --Werror $(CPP_FILES)
 
 format:
 	$(VENV)/bin/ruff format python tests
-	clang-format -i cpp/*/*.cpp cpp/include/dvf_rt/*.hpp cpp/bindings/*.hpp
+	clang-format -i $(CPP_FILES)
 
 # Regenerate python/dvf_rt/core.pyi from the built module (tests/test_stub.py checks it).
 stubs: install

@@ -11,10 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "dvf_rt/device.hpp"
-#include "dvf_rt/proxy.hpp"
-#include "dvf_rt/reference.hpp"
-#include "dvf_rt/simulator.hpp"
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/device/virtual_device.hpp"
+#include "dvf_rt/device/wrench_map.hpp"
+#include "dvf_rt/reference/curve_search.hpp"
+#include "dvf_rt/reference/surface_tracker.hpp"
+#include "dvf_rt/sim/simulator.hpp"
 
 using namespace dvf_rt;
 using Clock = std::chrono::steady_clock;

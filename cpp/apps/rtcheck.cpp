@@ -9,9 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "dvf_rt/device.hpp"
-#include "dvf_rt/proxy.hpp"
-#include "dvf_rt/step.hpp"
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/control/step.hpp"
+#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/device/virtual_device.hpp"
+#include "dvf_rt/device/wrench_map.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};

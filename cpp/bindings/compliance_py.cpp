@@ -1,7 +1,7 @@
 // Python bindings of compliance.hpp (paper eqs. 16-18, Table 1). Screws are rows (m, 6).
 #include "bindings.hpp"
 #include "convert.hpp"
-#include "dvf_rt/compliance.hpp"
+#include "dvf_rt/math/compliance.hpp"
 
 namespace dvf_rt {
 

@@ -7,11 +7,11 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "device_py.hpp"
-#include "dvf_rt/controller.hpp"
-#include "dvf_rt/proxy.hpp"
-#include "dvf_rt/simulator.hpp"
-#include "dvf_rt/step.hpp"
-#include "dvf_rt/wrench.hpp"
+#include "dvf_rt/control/controller.hpp"
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/control/step.hpp"
+#include "dvf_rt/sim/simulator.hpp"
+#include "dvf_rt/sim/wrench_profile.hpp"
 
 namespace dvf_rt {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "dvf_rt/check.hpp"
+#include "dvf_rt/common/check.hpp"
 
 namespace dvf_rt::py_convert {
 

@@ -7,8 +7,10 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
-#include "dvf_rt/device.hpp"
-#include "dvf_rt/wrench.hpp"
+#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/device/virtual_device.hpp"
+#include "dvf_rt/device/wrench_map.hpp"
+#include "dvf_rt/sim/wrench_profile.hpp"
 
 namespace dvf_rt {
 

@@ -3,15 +3,14 @@
 
 #include <memory>
 
-#include "dvf_rt/device.hpp"
+#include "dvf_rt/device/model.hpp"
 
 namespace dvf_rt {
 
 struct PyDevice {
   DeviceModel model;
-  std::unique_ptr<DeviceData> data;
-  explicit PyDevice(DeviceModel m)
-      : model(std::move(m)), data(std::make_unique<DeviceData>(model)) {}
+  DeviceDataPtr data;
+  explicit PyDevice(DeviceModel m) : model(std::move(m)), data(make_device_data(model)) {}
 };
 
 }  // namespace dvf_rt

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "dvf_rt/version.hpp"
+#include "dvf_rt/common/version.hpp"
 
 PYBIND11_MODULE(core, m) {
   m.doc() = "dvf_rt core: SE(3) dynamic virtual fixture (C++, Eigen, Orocos KDL)";

@@ -6,7 +6,8 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
-#include "dvf_rt/reference.hpp"
+#include "dvf_rt/reference/curve_search.hpp"
+#include "dvf_rt/reference/surface_tracker.hpp"
 
 namespace dvf_rt {
 

@@ -3,7 +3,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
-#include "dvf_rt/se3.hpp"
+#include "dvf_rt/math/se3.hpp"
 
 namespace dvf_rt {
 

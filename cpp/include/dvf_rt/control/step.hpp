@@ -1,0 +1,39 @@
+// One control cycle of the DVF: reference on the constraint, then the controller. The
+// simulator and the daemon both run this, so the same inputs and timing give the same outputs.
+#pragma once
+
+#include "dvf_rt/control/controller.hpp"
+#include "dvf_rt/reference/source.hpp"
+
+namespace dvf_rt {
+
+struct StepTiming {
+  double control_period = 0.005;  // [s] T: the command is held for T (sample-and-hold)
+  double transport_delay = 0.0;   // [s] command to proxy
+};
+
+struct StepOutput {
+  ControllerOutput control;
+  Reference reference;  // at the instant the law was evaluated for
+  double t_ref = 0.0;   // [s] that instant: t, or t + delay + T/2 with DFT
+};
+
+// One control cycle. With feed-forward `dft` the reference is forecast to the instant the
+// command acts on average, t + delay + T/2, and looked up at the proxy pose predicted there
+// from the command it is executing, g exp((delay + T/2) V_active): the forecast covers the
+// environment's motion and the proxy's own (which removes the drift ~ v^2 T / (2 r k_p) of a
+// discrete proxy sliding along a curved surface). `none` and `dc` use the reference at t.
+class DvfStep {
+ public:
+  DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing);
+  StepOutput update(double t, const SE3& g, const Vec6& F_b, const Vec6& V_active);
+  Controller& controller() { return controller_; }
+  const StepTiming& timing() const { return timing_; }
+
+ private:
+  ReferenceSource& source_;
+  Controller controller_;
+  StepTiming timing_;
+};
+
+}  // namespace dvf_rt

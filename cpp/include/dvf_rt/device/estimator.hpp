@@ -1,0 +1,88 @@
+// The surgeon's wrench from the device's joints (paper eq. 29):
+//
+//   J^T(q) F^s = M(q) qdd + C(q, qd) qd (+ joint friction),   F^b = Ad*_g F^s
+//
+// with gravity removed (the device compensates it) and the standard M qdd + C qd + G = tau,
+// tau = J^T F convention (MATH.md). J is the spatial Jacobian with rotation first, so
+// V^s = J qd and F^s = (m, f) is the wrench about the base origin in base axes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "dvf_rt/common/status.hpp"
+#include "dvf_rt/device/model.hpp"
+
+namespace dvf_rt {
+
+struct EstimatorConfig {
+  double sample_rate = 1000.0;  // [Hz] joint samples pushed (the Omni's servo loop)
+  int downsample = 5;           // [-] keep every n-th sample (the paper: 200 Hz)
+  // Savitzky-Golay filter on the down-sampled joints: a polynomial of `order` fitted by least
+  // squares to the last `window` samples (odd) gives q, qd and qdd at the window's centre.
+  // Linear phase: every frequency is delayed by exactly (window - 1) / 2 samples of
+  // downsample / sample_rate (100 ms for the defaults); its response is flat well past the
+  // hand's few hertz, and it differentiates a polynomial of `order` exactly.
+  int window = 41;
+  int order = 4;
+  // The least squares run on the dimensionless J' = diag(I, I / L) J (rad and m mixed
+  // otherwise): in its singular values a normal pose of the Omni is ~0.2-0.3, one within
+  // 0.1 rad of the wrist or elbow singularity < 0.15.
+  double length_scale = 0.1;         // [m] L
+  double damping = 0.05;             // [-] largest damping lambda
+  double singular_threshold = 0.05;  // [-] sigma_min of J' below which lambda > 0 (flagged)
+  bool compensate_friction = true;   // add the model's joint friction to eq. 29
+  double max_gap = 0.02;             // [s] samples further apart than this are a gap
+  double decay_time = 0.02;          // [s] time constant of the estimate's decay in a gap
+};
+
+// Throws std::invalid_argument "<where>: ..." for a bad configuration.
+void check_estimator_config(const EstimatorConfig& config, const std::string& where);
+
+struct WrenchEstimate {
+  double t = 0.0;           // [s] time the estimate refers to: last sample - delay()
+  Vec6 F_s = Vec6::Zero();  // [N m, N] manual wrench about the base origin, base axes
+  Vec6 F_b = Vec6::Zero();  // [N m, N] the same in the stylus frame, Ad*_g F^s
+  SE3 g;                    // stylus pose (filtered joints)
+  uint32_t status = kOk;    // kSingular, kGap, kStale, kRejectedSample (this sample)
+};
+
+struct EstimatorCounters {
+  long accepted = 0, non_finite = 0, backwards = 0, out_of_limits = 0, gaps = 0;
+};
+
+class WrenchEstimator {
+ public:
+  WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config);  // throws
+  // One joint sample (n = dof values) at time t [s]. A non-finite sample, a time that does not
+  // advance, or angles outside the joint limits are rejected (counted, flagged, ignored).
+  // After a gap longer than max_gap the filter restarts from the new sample.
+  uint32_t push(double t, const double* q);
+  // The latest estimate as seen at time t: past max_gap since the last accepted sample it
+  // decays as exp(-(t - t_last - max_gap) / decay_time) and is flagged kStale; it is zero and
+  // kStale too until the filter's window has filled (at the start and after a gap).
+  WrenchEstimate estimate(double t) const;
+  const EstimatorCounters& counters() const { return counters_; }
+  // The filter's delay [s]: an estimate refers to the joints this long before its sample.
+  double delay() const;
+
+ private:
+  void update_estimate();
+
+  const DeviceModel& model_;
+  EstimatorConfig config_;
+  DeviceDataPtr data_;
+  VecX c0_, c1_, c2_;                              // filter rows for q, qd, qdd (oldest first)
+  Eigen::Matrix<double, Eigen::Dynamic, 6> ring_;  // the last `window` down-sampled samples
+  int head_ = 0, filled_ = 0;                      // next row to write, rows written
+  VecX q_f_, qd_f_, qdd_f_, tau_, tau_f_;
+  Mat6X J_;
+  bool started_ = false;
+  double t_last_ = 0.0;
+  long count_ = 0;
+  uint32_t status_ = kOk;
+  WrenchEstimate last_;
+  EstimatorCounters counters_;
+};
+
+}  // namespace dvf_rt

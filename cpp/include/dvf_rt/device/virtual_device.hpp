@@ -1,0 +1,55 @@
+// A virtual haptic device for experiments without hardware: the chain's forward dynamics
+// under the hand's wrench, read through quantised, noisy encoders.
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+#include "dvf_rt/device/model.hpp"
+
+namespace dvf_rt {
+
+struct VirtualDeviceConfig {
+  double rate = 1000.0;  // [Hz] joint samples out
+  int substeps = 2;      // [-] RK4 steps per sample
+  // [rad] encoder step, 0: none. An estimate: the Omni's motor encoders read the actuated
+  // joints through its capstan drive (~1e-4 rad, 0.013 mm at the tip; its nominal tip
+  // resolution is 0.055 mm).
+  double quantization = 1e-4;
+  double noise = 0.0;  // [rad] standard deviation of the measurement noise
+  uint64_t seed = 0;
+  // Past a joint limit a critically damped spring-damper of this natural frequency, scaled by
+  // the joint's own inertia M_ii(q0) (a light gimbal link gets a light spring: stable RK4).
+  double limit_frequency = 200.0;  // [rad/s]
+};
+
+// Forward dynamics of the chain (KDL ChainFdSolver_RNE) under the hand's wrench at the stylus,
+// with gravity and the device's gravity compensation G(q), the model's joint damping and
+// friction, and soft joint limits: M qdd + C qd + G + tau_f = G + J^T F (+ limits). Joint
+// rates are held within the URDF's velocity limits, so no input makes the state diverge.
+class VirtualDevice {
+ public:
+  VirtualDevice(const DeviceModel& model, const VecX& q0, const VirtualDeviceConfig& config);
+  // Advance one sample period under the wrench F_b (m, f) at the stylus, stylus frame.
+  void step(const Vec6& F_b);
+  double time() const { return t_; }
+  const VecX& q() const { return q_; }
+  const VecX& qd() const { return qd_; }
+  // The encoder reading of q: quantised, with noise.
+  VecX measured();
+  SE3 stylus_pose();
+
+ private:
+  void acceleration(const VecX& q, const VecX& qd, const Vec6& F_b, VecX* qdd);
+
+  const DeviceModel& model_;
+  VirtualDeviceConfig config_;
+  DeviceDataPtr data_;
+  VecX q_, qd_, k_limit_, b_limit_, tau_f_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qa_,
+      va_;
+  double t_ = 0.0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace dvf_rt

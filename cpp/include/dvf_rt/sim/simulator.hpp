@@ -1,0 +1,72 @@
+// The deterministic closed-loop simulator: environment, scripted hand, DVF step, proxy.
+//
+// Timeline per haptic step k (t = k / haptic_rate): the hand's wrench is sampled; every
+// haptic_rate / control_rate steps the DVF step runs on the proxy pose and the wrench sample,
+// and its command joins a pipeline that releases it transport_delay later; the released
+// command is held (sample-and-hold) while the proxy integrates eq. 28 at the haptic rate.
+// The errors are measured against the true reference at every step, independent of what the
+// controller forecast. With a device, the hand pushes the virtual device's stylus instead, its
+// encoder readings go through the wrench estimator (eq. 29), and the estimate, mapped to the
+// proxy with parallel axes, is the manual wrench the controller sees (the paper's test bed).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/control/step.hpp"
+#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/device/virtual_device.hpp"
+#include "dvf_rt/device/wrench_map.hpp"
+#include "dvf_rt/sim/wrench_profile.hpp"
+
+namespace dvf_rt {
+
+struct SimConfig {
+  double duration = 10.0;        // [s]
+  double haptic_rate = 1000.0;   // [Hz] proxy integration and wrench sampling
+  double control_rate = 200.0;   // [Hz] DVF step; haptic_rate must be a multiple of it
+  double transport_delay = 0.0;  // [s] command to proxy, a multiple of 1 / haptic_rate
+  SE3 g0;                        // initial proxy pose
+  ControllerConfig controller;
+  // Optional hardware-in-the-loop stand-in: the hand acts on this device (nullptr: directly on
+  // the proxy). It must outlive the run.
+  const DeviceModel* device = nullptr;
+  VecX device_q0;             // [rad] initial joints of the device
+  EstimatorConfig estimator;  // its sample_rate must be haptic_rate
+  VirtualDeviceConfig virtual_device;
+  Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
+  double force_scale = 1.0;                 // [-] device wrench to proxy wrench
+  // [N/m] the operator's arm: a spring pulling the stylus back to where it started, which a
+  // scripted hand needs to stay in the device's workspace (F_hand includes it).
+  double hand_stiffness = 2.0;
+};
+
+// Throws std::invalid_argument naming the bad field.
+void check_sim_config(const SimConfig& config);
+
+// One row per haptic step; matrices row-major (g: 16 values, twists and wrenches: 6).
+struct SimLog {
+  int n = 0;
+  std::vector<double> t;                  // [s]
+  std::vector<double> g, g_d;             // tool pose and true reference, 4x4
+  std::vector<double> log_e;              // (psi, q) of g_d^-1 g [rad, m]
+  std::vector<double> e_p, e_r;           // [m], [rad] eq. 30
+  std::vector<double> F_b;                // [N m, N] manual wrench the controller sees, tool frame
+  std::vector<double> F_hand;             // [N m, N] the hand's true wrench, tool frame
+  std::vector<double> V_adm, V_fb, V_ff;  // [rad/s, m/s] terms of the latest control cycle
+  std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
+  std::vector<double> V_d;       // [rad/s, m/s] true reference velocity, spatial
+  std::vector<uint32_t> status;  // controller status | true reference status
+};
+
+using SourceFactory = std::function<std::unique_ptr<ReferenceSource>()>;
+
+// Runs the scenario. `make_source` builds one reference source for the controller and one
+// for measuring the true error (each keeps its own warm start).
+SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
+                const WrenchProfileConfig& profile);
+
+}  // namespace dvf_rt

@@ -1,0 +1,43 @@
+#include "dvf_rt/common/status.hpp"
+
+namespace dvf_rt {
+
+const char* status_flag_name(StatusFlag flag) {
+  switch (flag) {
+    case kOk:
+      return "ok";
+    case kNotConverged:
+      return "not_converged";
+    case kAtBoundary:
+      return "at_boundary";
+    case kNonUnique:
+      return "non_unique";
+    case kDegenerateNormal:
+      return "degenerate_normal";
+    case kIllConditionedNormal:
+      return "ill_conditioned_normal";
+    case kRollAmbiguous:
+      return "roll_ambiguous";
+    case kBadInput:
+      return "bad_input";
+    case kSpeedLimited:
+      return "speed_limited";
+    case kAccelLimited:
+      return "accel_limited";
+    case kBlending:
+      return "blending";
+    case kBadWrench:
+      return "bad_wrench";
+    case kSingular:
+      return "singular";
+    case kRejectedSample:
+      return "rejected_sample";
+    case kGap:
+      return "gap";
+    case kStale:
+      return "stale";
+  }
+  return "unknown";
+}
+
+}  // namespace dvf_rt

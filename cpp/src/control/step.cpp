@@ -1,0 +1,37 @@
+#include "dvf_rt/control/step.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dvf_rt {
+
+DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing)
+    : source_(source), controller_(config), timing_(timing) {
+  if (!(std::isfinite(timing.control_period) && timing.control_period > 0.0)) {
+    throw std::invalid_argument("DvfStep: control_period must be > 0, got " +
+                                std::to_string(timing.control_period));
+  }
+  if (!(std::isfinite(timing.transport_delay) && timing.transport_delay >= 0.0)) {
+    throw std::invalid_argument("DvfStep: transport_delay must be >= 0, got " +
+                                std::to_string(timing.transport_delay));
+  }
+}
+
+StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_b, const Vec6& V_active) {
+  StepOutput out;
+  SE3 g_at = g;
+  out.t_ref = t;
+  if (controller_.config().feedforward == FeedForward::kDFT) {
+    const double horizon = timing_.transport_delay + 0.5 * timing_.control_period;
+    out.t_ref = t + horizon;
+    g_at = g * se3_exp(horizon * V_active);
+  }
+  out.reference = source_.reference(g_at, out.t_ref);
+  const Reference& r = out.reference;
+  out.control = controller_.update(g_at, r.g_d, r.V_d, r.screws, F_b, timing_.control_period);
+  out.control.status |= r.status;
+  return out;
+}
+
+}  // namespace dvf_rt

@@ -1,0 +1,104 @@
+#include "dvf_rt/device/virtual_device.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "device_data.hpp"
+
+namespace dvf_rt {
+
+VirtualDevice::VirtualDevice(const DeviceModel& model, const VecX& q0,
+                             const VirtualDeviceConfig& config)
+    : model_(model),
+      config_(config),
+      data_(make_device_data(model)),
+      q_(q0),
+      qd_(VecX::Zero(model.dof())),
+      rng_(config.seed) {
+  const int n = model.dof();
+  if (q0.size() != n || !q0.allFinite()) {
+    throw std::invalid_argument("VirtualDevice: q0 must hold " + std::to_string(n) +
+                                " finite joint angles");
+  }
+  if (!(config.rate > 0.0 && config.substeps >= 1 && config.quantization >= 0.0 &&
+        config.noise >= 0.0 && config.limit_frequency >= 0.0)) {
+    throw std::invalid_argument(
+        "VirtualDevice: rate > 0, substeps >= 1 and non-negative quantization, noise and "
+        "limit_frequency expected");
+  }
+  data_->q.data = q0;
+  data_->dyn.JntToMass(data_->q, data_->M);
+  const VecX inertia = data_->M.data.diagonal();
+  const double w = config.limit_frequency;
+  k_limit_ = inertia * w * w;
+  b_limit_ = inertia * 2.0 * w;
+  for (VecX* v : {&tau_f_, &k1q_, &k1v_, &k2q_, &k2v_, &k3q_, &k3v_, &k4q_, &k4v_, &qa_, &va_}) {
+    v->setZero(n);
+  }
+}
+
+void VirtualDevice::acceleration(const VecX& q, const VecX& qd, const Vec6& F_b, VecX* qdd) {
+  const int n = model_.dof();
+  data_->q.data = q;
+  data_->qd.data = qd;
+  // Motor torques: the device's gravity compensation G(q); minus friction; soft limits.
+  data_->dyn.JntToGravity(data_->q, data_->tmp);
+  model_.friction_torque(qd, &tau_f_);
+  for (int i = 0; i < n; ++i) {
+    double limit = 0.0;
+    const double over = q(i) > model_.upper()(i)   ? q(i) - model_.upper()(i)
+                        : q(i) < model_.lower()(i) ? q(i) - model_.lower()(i)
+                                                   : 0.0;
+    if (over != 0.0) limit = -k_limit_(i) * over - b_limit_(i) * qd(i);
+    data_->tau(i) = data_->tmp(i) - tau_f_(i) + limit;
+  }
+  for (auto& w : data_->f_ext) w = KDL::Wrench::Zero();
+  data_->f_ext.back() =
+      KDL::Wrench(KDL::Vector(F_b(3), F_b(4), F_b(5)), KDL::Vector(F_b(0), F_b(1), F_b(2)));
+  data_->fd.CartToJnt(data_->q, data_->qd, data_->tau, data_->f_ext, data_->qdd);
+  *qdd = data_->qdd.data;
+}
+
+void VirtualDevice::step(const Vec6& F_b) {
+  // RK4 on (q, qd); the hand's wrench is held over the sample period.
+  const double h = 1.0 / (config_.rate * config_.substeps);
+  const VecX& v_max = model_.velocity_limit();
+  // Positions advance with rates clamped to the velocity limits, so |dq| <= v_max h per step.
+  const auto clamp = [&](const VecX& v, VecX* out) { *out = v.cwiseMax(-v_max).cwiseMin(v_max); };
+  for (int s = 0; s < config_.substeps; ++s) {
+    clamp(qd_, &k1q_);
+    acceleration(q_, qd_, F_b, &k1v_);
+    qa_ = q_ + 0.5 * h * k1q_;
+    va_ = qd_ + 0.5 * h * k1v_;
+    clamp(va_, &k2q_);
+    acceleration(qa_, va_, F_b, &k2v_);
+    qa_ = q_ + 0.5 * h * k2q_;
+    va_ = qd_ + 0.5 * h * k2v_;
+    clamp(va_, &k3q_);
+    acceleration(qa_, va_, F_b, &k3v_);
+    qa_ = q_ + h * k3q_;
+    va_ = qd_ + h * k3v_;
+    clamp(va_, &k4q_);
+    acceleration(qa_, va_, F_b, &k4v_);
+    q_ += h / 6.0 * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
+    qd_ += h / 6.0 * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+    clamp(qd_, &qd_);
+  }
+  t_ += 1.0 / config_.rate;
+}
+
+VecX VirtualDevice::measured() {
+  VecX out = q_;
+  for (int i = 0; i < out.size(); ++i) {
+    if (config_.quantization > 0.0) {
+      out(i) = config_.quantization * std::round(out(i) / config_.quantization);
+    }
+    if (config_.noise > 0.0) out(i) += config_.noise * normal_(rng_);
+  }
+  return out;
+}
+
+SE3 VirtualDevice::stylus_pose() { return device_fk(model_, *data_, q_); }
+
+}  // namespace dvf_rt
