@@ -56,12 +56,15 @@ set(DVF_CORE_SOURCES
   cpp/src/reference/surface.cpp
   cpp/src/reference/surface_tracker.cpp
   cpp/src/control/controller.cpp
+  cpp/src/control/delay_line.cpp
   cpp/src/control/proxy.cpp
   cpp/src/control/step.cpp
+  cpp/src/cycle/rt_cycle.cpp
   cpp/src/device/estimator.cpp
   cpp/src/device/model.cpp
   cpp/src/device/virtual_device.cpp
   cpp/src/device/wrench_map.cpp
+  cpp/src/sim/device_run.cpp
   cpp/src/sim/simulator.cpp
   cpp/src/sim/wrench_profile.cpp
 )

@@ -7,6 +7,8 @@ from scipy.spatial.transform import Rotation
 from dvf_rt import core
 
 RNG_SEED = 20261212
+# The bare law of the paper: the safety limits (on by default) switched off.
+NO_LIMITS = dict(v_max=0.0, w_max=0.0, a_max=0.0, alpha_max=0.0)
 
 
 def pose(psi, p):
@@ -24,7 +26,9 @@ def settle_run(g0, k_p, k_r, law="logarithmic", rate=10000.0, duration=0.5, g_d=
         haptic_rate=rate,
         control_rate=rate,
         g0=g0,
-        controller=core.ControllerConfig(k_p=k_p, k_r=k_r, feedforward="none", law=law),
+        controller=core.ControllerConfig(
+            k_p=k_p, k_r=k_r, feedforward="none", law=law, **NO_LIMITS
+        ),
         wrench=core.WrenchProfile("none"),
     )
 
@@ -105,7 +109,7 @@ def sphere_reference(g):
 def test_admittance_moves_along_preferred_directions_only():
     g = pose([0.2, -0.1, 0.3], [0.004, 0.003, 0.016])
     g_d, S = sphere_reference(g)
-    cfg = core.ControllerConfig(c_r=0.2, c_p=0.05)
+    cfg = core.ControllerConfig(c_r=0.2, c_p=0.05, **NO_LIMITS)
     # oracle: C^b = Ad_{g^-1} (sum S S^T) Ad_{g^-1}^T, then K_c (eqs. 16, 18, 19)
     Ad = core.adjoint(np.linalg.inv(g))
     C_b = Ad @ (S.T @ S) @ Ad.T
@@ -131,7 +135,7 @@ def test_constrained_push_leaves_the_proxy_on_the_reference():
         sphere,
         duration=2.0,
         g0=g0,
-        controller=core.ControllerConfig(feedforward="none"),
+        controller=core.ControllerConfig(feedforward="none", **NO_LIMITS),
         wrench=core.WrenchProfile("constant", axis=[0, 0, -1.0], intensity="high"),
     )
     assert run["e_p"].max() < 1e-15 and run["e_r"].max() < 1e-15
@@ -143,7 +147,7 @@ def test_preferred_force_moves_the_proxy_at_K_c_C_F():
         plane,
         duration=1.0,
         g0=np.eye(4),
-        controller=core.ControllerConfig(c_p=0.1, feedforward="none"),
+        controller=core.ControllerConfig(c_p=0.1, feedforward="none", **NO_LIMITS),
         wrench=core.WrenchProfile("constant", axis=[1.0, 1.0, 0], force=0.1),
     )
     # 0.1 N along (1, 1, 0)/sqrt 2 at c_p = 0.1 m/(s N): 10 mm/s along it
@@ -171,7 +175,9 @@ def test_proxy_step_is_the_exponential():
 
 def test_speed_and_acceleration_limits_keep_the_screw():
     g = pose([0.3, 0.2, 0.1], [0.02, 0.01, 0.0])
-    cfg = core.ControllerConfig(k_p=50.0, v_max=0.05, w_max=0.5, feedforward="none")
+    cfg = core.ControllerConfig(
+        k_p=50.0, v_max=0.05, w_max=0.5, a_max=0.0, alpha_max=0.0, feedforward="none"
+    )
     out = core.Controller(cfg).update(g, np.eye(4), np.zeros(6), None, np.zeros(6), 0.005)
     raw = core.feedback_twist("logarithmic", 50.0, 1.0, g, np.eye(4))
     assert out.status & core.Status.SPEED_LIMITED
@@ -181,7 +187,9 @@ def test_speed_and_acceleration_limits_keep_the_screw():
     assert np.linalg.norm(out.V_cmd[3:]) <= 0.05 + 1e-12
 
     acc = core.Controller(
-        core.ControllerConfig(k_p=50.0, a_max=1.0, alpha_max=10.0, feedforward="none")
+        core.ControllerConfig(
+            k_p=50.0, a_max=1.0, alpha_max=10.0, v_max=0.0, w_max=0.0, feedforward="none"
+        )
     )
     prev = np.zeros(6)
     first = True
@@ -200,14 +208,16 @@ def test_run_time_change_of_gains_and_mode_has_no_jump(blend_time, bumpless):
     tracker = core.SurfaceTracker(sphere)
     proxy = core.Proxy(pose([0, 0.2, 0], [0.001, 0.004, 0.017]))
     ctrl = core.Controller(
-        core.ControllerConfig(k_p=5.0, feedforward="none", blend_time=blend_time)
+        core.ControllerConfig(k_p=5.0, feedforward="none", blend_time=blend_time, **NO_LIMITS)
     )
     dt, steps = 0.005, []
     V_prev = None
     for k in range(120):
         if k == 60:
             assert ctrl.configure(
-                core.ControllerConfig(k_p=25.0, k_r=3.0, feedforward="dc", blend_time=blend_time)
+                core.ControllerConfig(
+                    k_p=25.0, k_r=3.0, feedforward="dc", blend_time=blend_time, **NO_LIMITS
+                )
             )
         ref = tracker.update(proxy.pose, k * dt)
         out = ctrl.update(proxy.pose, ref.g_d, ref.V_d, ref.screws, np.zeros(6), dt)

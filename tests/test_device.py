@@ -162,7 +162,7 @@ def estimate_run(model, run, **kw):
     F, flags = [], 0
     for t, q in zip(run["t"], run["q_meas"]):
         flags |= est.push(t, q)
-        F.append(est.estimate(t).F_b)
+        F.append(est.estimate(t).F_S)
     return est, np.array(F), flags
 
 
@@ -170,7 +170,7 @@ def aligned_error(est, F, run, part, settle=1.5):
     """RMS error of the estimate's force (or moment) over the true one's RMS, stylus frame,
     after shifting by the filter's delay."""
     d = int(round(est.delay * 1000))
-    ref = run["F_b"][: len(F) - d]
+    ref = run["F_S"][: len(F) - d]
     err = F[d:] - ref
     s = slice(3, 6) if part == "force" else slice(0, 3)
     keep = slice(int(settle * 1000), None)
@@ -250,13 +250,13 @@ def test_estimate_decays_across_a_gap_and_restarts(model):
     for t, q in zip(run["t"], run["q_meas"]):
         est.push(t, q)
     t_last = run["t"][-1]
-    F0 = est.estimate(t_last).F_b
+    F0 = est.estimate(t_last).F_S
     assert np.linalg.norm(F0) > 0.01
     assert not est.estimate(t_last + 0.01).status & core.Status.STALE
     late = est.estimate(t_last + 0.02 + 5 * 0.02)
     assert late.status & core.Status.STALE
-    np.testing.assert_allclose(late.F_b, F0 * np.exp(-5), rtol=1e-12)
-    assert np.linalg.norm(est.estimate(t_last + 10.0).F_b) < 1e-12
+    np.testing.assert_allclose(late.F_S, F0 * np.exp(-5), rtol=1e-12)
+    assert np.linalg.norm(est.estimate(t_last + 10.0).F_S) < 1e-12
     flags = est.push(t_last + 0.5, run["q_meas"][-1])
     assert flags & core.Status.GAP and est.counters["gaps"] == 1
 

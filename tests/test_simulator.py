@@ -48,8 +48,8 @@ def test_runs_are_deterministic_for_a_seed(hand):
     c = Scenario(duration=1.0, wrench="noise", seed=4, hand=hand).run()
     for key in a:
         np.testing.assert_array_equal(a[key], b[key])
-    assert not np.array_equal(a["F_b"], c["F_b"])
-    assert not np.array_equal(a["F_hand"], c["F_hand"])
+    assert not np.array_equal(a["F_T"], c["F_T"])
+    assert not np.array_equal(a["F_hand_T"], c["F_hand_T"])
 
 
 @pytest.mark.parametrize("kind", ["constant", "sinusoid", "figure8", "pivot", "noise"])
@@ -88,12 +88,12 @@ def test_hand_through_the_virtual_device_and_estimator():
     run = s.run()
     # the controller sees the hand's wrench through eq. 29, 100 ms late (the filter's delay)
     d = 100
-    est, true = run["F_b"][1500:, 3:], run["F_hand"][1500 - d : -d, 3:]
+    est, true = run["F_T"][1500:, 3:], run["F_hand_T"][1500 - d : -d, 3:]
     rel = np.sqrt(np.mean(np.sum((est - true) ** 2, 1)) / np.mean(np.sum(true**2, 1)))
     assert rel < 0.1
     assert tte(run["e_p"][run["t"] > 1]) < 1e-5
     direct = Scenario(duration=4.0, hand="script", wrench="sinusoid", axis=(0.0, 1.0, 0.0)).run()
-    assert np.abs(direct["F_b"] - direct["F_hand"]).max() == 0
+    assert np.abs(direct["F_T"] - direct["F_hand_T"]).max() == 0
     with pytest.raises(ValueError, match="hand 'glove' is not one of device, script"):
         Scenario(hand="glove").run()
 
@@ -116,14 +116,14 @@ def test_device_workspace_mapping_rotation_and_scale():
     base = run()
     doubled = run(force_scale=2.0)
     # identical device runs up to the first control cycle that sees a non-zero estimate
-    k = int(np.argmax(np.linalg.norm(base["F_b"], axis=1) > 0))
+    k = int(np.argmax(np.linalg.norm(base["F_T"], axis=1) > 0))
     assert k > 0
-    np.testing.assert_allclose(doubled["F_b"][k], 2 * base["F_b"][k], rtol=1e-12)
+    np.testing.assert_allclose(doubled["F_T"][k], 2 * base["F_T"][k], rtol=1e-12)
     quarter = core.so3_exp([0.0, 0.0, np.pi / 2])  # device y is proxy -x
     turned = run(device_to_proxy=quarter)
     R = base["g"][k, :3, :3]  # the proxy's frame is the same at that instant
-    world = R @ base["F_b"][k, 3:]
-    np.testing.assert_allclose(R @ turned["F_b"][k, 3:], quarter @ world, atol=1e-15)
+    world = R @ base["F_T"][k, 3:]
+    np.testing.assert_allclose(R @ turned["F_T"][k, 3:], quarter @ world, atol=1e-15)
     with pytest.raises(ValueError, match="device_to_proxy: not a rotation"):
         run(device_to_proxy=2 * np.eye(3))
 
@@ -149,7 +149,7 @@ def test_curve_environment_is_tracked():
     [
         ({"control_rate": 300.0}, "must be a whole multiple of control_rate"),
         ({"duration": -1.0}, "duration must be > 0"),
-        ({"transport_delay": 0.0005}, "transport_delay must be >= 0 and a whole number"),
+        ({"transport_delay": 0.0005}, "transport_delay must be >= 0 .s. and a whole number"),
     ],
 )
 def test_bad_sim_config_raises(kwargs, message):

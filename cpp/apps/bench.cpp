@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
       q[1] = 0.7 + 0.05 * std::sin(1e-3 * k);
       est_ns.push_back(time_ns([&] {
         estimator.push(1e-3 * (k + 1), q);
-        sink += estimator.estimate(1e-3 * (k + 1)).F_b(3);
+        sink += estimator.estimate(1e-3 * (k + 1)).F_S(3);
       }));
     }
     const Stats floor = stats(proxy_ns);

@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
     b.feedforward = FeedForward::kDFT;
     DvfStep step(source, a, {0.005, 0.0});
     report("controller configure and blend", [&](int k) {
-      if (k % 100 == 0) step.controller().configure(k % 200 == 0 ? a : b);
+      if (k % 100 == 0) step.configure(k % 200 == 0 ? a : b);
       step.update(5e-3 * k, tool(k), F, Vec6::Zero());
     });
   }

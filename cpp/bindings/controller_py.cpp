@@ -37,11 +37,6 @@ std::string enum_name(E value, const std::map<std::string, E>& names) {
   return "?";
 }
 
-const std::map<std::string, FeedForward> kFeedForward = {
-    {"none", FeedForward::kNone}, {"dc", FeedForward::kDC}, {"dft", FeedForward::kDFT}};
-const std::map<std::string, FeedbackLaw> kLaw = {{"separate", FeedbackLaw::kSeparate},
-                                                 {"double_geodesic", FeedbackLaw::kDoubleGeodesic},
-                                                 {"logarithmic", FeedbackLaw::kLogarithmic}};
 const std::map<std::string, WrenchKind> kWrenchKind = {
     {"none", WrenchKind::kNone},         {"constant", WrenchKind::kConstant},
     {"sinusoid", WrenchKind::kSinusoid}, {"figure8", WrenchKind::kFigureEight},
@@ -80,6 +75,9 @@ SourceFactory source_factory(const py::object& env, const py::object& screws) {
 }  // namespace
 
 void bind_controller(py::module_& m) {
+  // The defaults and the names are the C++ core's (ControllerConfig{}, feedforward_name, ...):
+  // one source of truth for the bindings, the configuration files and the LCM constants.
+  const ControllerConfig defaults;
   py::class_<ControllerConfig>(m, "ControllerConfig",
                                "Gains, modes and limits of the DVF controller (eqs. 19, 23).")
       .def(py::init([](double k_p, double k_r, double c_r, double c_p, const std::string& ff,
@@ -90,8 +88,14 @@ void bind_controller(py::module_& m) {
              c.k_r = k_r;
              c.c_r = c_r;
              c.c_p = c_p;
-             c.feedforward = parse_enum(ff, kFeedForward, "ControllerConfig: feedforward");
-             c.law = parse_enum(law, kLaw, "ControllerConfig: law");
+             if (!parse_feedforward(ff, &c.feedforward)) {
+               throw py::value_error("ControllerConfig: feedforward: '" + ff +
+                                     "' is not one of dc, dft, none");
+             }
+             if (!parse_law(law, &c.law)) {
+               throw py::value_error("ControllerConfig: law: '" + law +
+                                     "' is not one of double_geodesic, logarithmic, separate");
+             }
              c.v_max = v_max;
              c.w_max = w_max;
              c.a_max = a_max;
@@ -100,31 +104,46 @@ void bind_controller(py::module_& m) {
              check_config(c, "ControllerConfig");
              return c;
            }),
-           py::arg("k_p") = 10.0, py::arg("k_r") = 1.0, py::arg("c_r") = 0.1, py::arg("c_p") = 0.1,
-           py::arg("feedforward") = "dc", py::arg("law") = "logarithmic", py::arg("v_max") = 0.0,
-           py::arg("w_max") = 0.0, py::arg("a_max") = 0.0, py::arg("alpha_max") = 0.0,
-           py::arg("blend_time") = 0.05)
-      .def_readonly("k_p", &ControllerConfig::k_p)
-      .def_readonly("k_r", &ControllerConfig::k_r)
-      .def_readonly("c_r", &ControllerConfig::c_r)
-      .def_readonly("c_p", &ControllerConfig::c_p)
+           py::arg("k_p") = defaults.k_p, py::arg("k_r") = defaults.k_r,
+           py::arg("c_r") = defaults.c_r, py::arg("c_p") = defaults.c_p,
+           py::arg("feedforward") = std::string(feedforward_name(defaults.feedforward)),
+           py::arg("law") = std::string(law_name(defaults.law)), py::arg("v_max") = defaults.v_max,
+           py::arg("w_max") = defaults.w_max, py::arg("a_max") = defaults.a_max,
+           py::arg("alpha_max") = defaults.alpha_max, py::arg("blend_time") = defaults.blend_time)
+      .def_readonly("k_p", &ControllerConfig::k_p, "[1/s]")
+      .def_readonly("k_r", &ControllerConfig::k_r, "[-]")
+      .def_readonly("c_r", &ControllerConfig::c_r, "[rad/(s N m)]")
+      .def_readonly("c_p", &ControllerConfig::c_p, "[m/(s N)]")
       .def_property_readonly(
           "feedforward",
-          [](const ControllerConfig& c) { return enum_name(c.feedforward, kFeedForward); })
+          [](const ControllerConfig& c) { return std::string(feedforward_name(c.feedforward)); })
+      .def_property_readonly("feedforward_code",
+                             [](const ControllerConfig& c) { return int(c.feedforward); })
       .def_property_readonly("law",
-                             [](const ControllerConfig& c) { return enum_name(c.law, kLaw); })
-      .def_readonly("v_max", &ControllerConfig::v_max)
-      .def_readonly("w_max", &ControllerConfig::w_max)
-      .def_readonly("a_max", &ControllerConfig::a_max)
-      .def_readonly("alpha_max", &ControllerConfig::alpha_max)
-      .def_readonly("blend_time", &ControllerConfig::blend_time);
+                             [](const ControllerConfig& c) { return std::string(law_name(c.law)); })
+      .def_property_readonly("law_code", [](const ControllerConfig& c) { return int(c.law); })
+      .def_readonly("v_max", &ControllerConfig::v_max, "[m/s]")
+      .def_readonly("w_max", &ControllerConfig::w_max, "[rad/s]")
+      .def_readonly("a_max", &ControllerConfig::a_max, "[m/s^2]")
+      .def_readonly("alpha_max", &ControllerConfig::alpha_max, "[rad/s^2]")
+      .def_readonly("blend_time", &ControllerConfig::blend_time, "[s]")
+      .def(
+          "problem",
+          [](const ControllerConfig& c, double period) -> py::object {
+            const char* p = config_problem(c, period);
+            return p ? py::object(py::str(p)) : py::object(py::none());
+          },
+          py::arg("period") = 0.0,
+          "What is wrong with it for a control period [s] (None: nothing).");
 
   m.def(
       "feedback_twist",
       [](const std::string& law, double k_p, double k_r, const py::object& g,
          const py::object& g_d) {
-        return feedback_twist(parse_enum(law, kLaw, "feedback_twist: law"), k_p, k_r,
-                              cv::pose(g, "feedback_twist: g"),
+        FeedbackLaw l;
+        if (!parse_law(law, &l))
+          throw py::value_error("feedback_twist: law: '" + law + "' is not a law");
+        return feedback_twist(l, k_p, k_r, cv::pose(g, "feedback_twist: g"),
                               cv::pose(g_d, "feedback_twist: g_d"));
       },
       py::arg("law"), py::arg("k_p"), py::arg("k_r"), py::arg("g"), py::arg("g_d"),
@@ -155,7 +174,8 @@ void bind_controller(py::module_& m) {
       py::arg("F_b"), "Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.");
 
   py::class_<Controller>(m, "Controller", "The law with limits and bumpless transfer.")
-      .def(py::init<const ControllerConfig&>(), py::arg("config"))
+      .def(py::init<const ControllerConfig&, double>(), py::arg("config"), py::arg("period") = 0.0,
+           "With the control period [s] the gains must satisfy k_p max(k_r, 1) period < 2.")
       .def("configure", &Controller::configure, py::arg("config"),
            "Run-time change of gains and modes; blends over blend_time. False if refused.")
       .def(
@@ -170,7 +190,14 @@ void bind_controller(py::module_& m) {
           },
           py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"), py::arg("F_b"),
           py::arg("dt"))
-      .def("reset", &Controller::reset)
+      .def("stop", &Controller::stop, py::arg("dt"), "HOLD: the stop ramp from the last command.")
+      .def_property_readonly("last_command", &Controller::last_command)
+      .def(
+          "reset",
+          [](Controller& c, const py::object& V) {
+            c.reset(cv::vector<6>(V, "Controller.reset: V"));
+          },
+          py::arg("V") = Vec6(Vec6::Zero()), "The last command becomes V (at rest by default).")
       .def_property_readonly("config", &Controller::config);
 
   py::class_<Proxy>(m, "Proxy", "Admittance proxy, g_{k+1} = g_k exp(V^b dt) (eq. 28).")
@@ -180,16 +207,16 @@ void bind_controller(py::module_& m) {
       .def(
           "step",
           [](Proxy& p, const py::object& V, double dt) {
-            p.step(cv::vector<6>(V, "Proxy.step: V_b"), dt);
+            return p.step(cv::vector<6>(V, "Proxy.step: V_b"), dt);
           },
-          py::arg("V_b"), py::arg("dt"))
+          py::arg("V_b"), py::arg("dt"),
+          "One step; returns its status (a refused step leaves the pose as it was).")
       .def(
           "run",
           [](Proxy& p, const py::object& V, double dt, long steps) {
-            const Vec6 v = cv::vector<6>(V, "Proxy.run: V_b");
-            for (long k = 0; k < steps; ++k) p.step(v, dt);
+            return p.run(cv::vector<6>(V, "Proxy.run: V_b"), dt, steps);
           },
-          py::arg("V_b"), py::arg("dt"), py::arg("steps"), "steps x step(V_b, dt), in C++.");
+          py::arg("V_b"), py::arg("dt"), py::arg("steps"), "steps x step(V_b, dt); their flags.");
 
   py::class_<WrenchProfileConfig>(m, "WrenchProfile", "A scripted manual wrench.")
       .def(py::init([](const std::string& kind, const std::string& intensity,
@@ -219,15 +246,12 @@ void bind_controller(py::module_& m) {
       .def(
           "samples",
           [](const WrenchProfileConfig& c, double duration, double rate, const py::object& g_d) {
-            WrenchProfile hand(c);
-            const SE3 gd = cv::pose(g_d, "WrenchProfile.samples: g_d");
-            const int n = static_cast<int>(std::round(duration * rate));
-            std::vector<double> out(static_cast<size_t>(n) * 6);
-            for (int k = 0; k < n; ++k) {
-              const Vec6 F = hand.sample(k / rate, 1.0 / rate, gd);
-              std::copy(F.data(), F.data() + 6, out.begin() + 6 * k);
-            }
-            return cv::table(out, n, {6});
+            const std::vector<Vec6> F =
+                sample_profile(c, duration, rate, cv::pose(g_d, "WrenchProfile.samples: g_d"));
+            std::vector<double> flat(F.size() * 6);
+            for (size_t k = 0; k < F.size(); ++k)
+              std::copy(F[k].data(), F[k].data() + 6, &flat[6 * k]);
+            return cv::table(flat, static_cast<long>(F.size()), {6});
           },
           py::arg("duration"), py::arg("rate"), py::arg("g_d") = Mat4(Mat4::Identity()),
           "(n, 6) samples (m, f) at the tip in world axes, with a fixed reference frame g_d.");
@@ -267,6 +291,7 @@ void bind_controller(py::module_& m) {
           config.force_scale = force_scale;
         }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
+        raise_kept_python_error();
         const int n = log.n;
         py::dict out;
         out["t"] = cv::table(log.t, n, {});
@@ -275,8 +300,8 @@ void bind_controller(py::module_& m) {
         out["log_e"] = cv::table(log.log_e, n, {6});
         out["e_p"] = cv::table(log.e_p, n, {});
         out["e_r"] = cv::table(log.e_r, n, {});
-        out["F_b"] = cv::table(log.F_b, n, {6});
-        out["F_hand"] = cv::table(log.F_hand, n, {6});
+        out["F_T"] = cv::table(log.F_T, n, {6});
+        out["F_hand_T"] = cv::table(log.F_hand_T, n, {6});
         out["V_adm"] = cv::table(log.V_adm, n, {6});
         out["V_fb"] = cv::table(log.V_fb, n, {6});
         out["V_ff"] = cv::table(log.V_ff, n, {6});
@@ -298,7 +323,7 @@ void bind_controller(py::module_& m) {
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
-      "(F_b; the hand's true one is F_hand), mapped by the rotation `device_to_proxy` (identity: "
+      "(F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: "
       "parallel axes, as in the paper) and `force_scale`.");
 }
 

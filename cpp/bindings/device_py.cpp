@@ -10,7 +10,7 @@
 #include "dvf_rt/device/estimator.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
 #include "dvf_rt/device/wrench_map.hpp"
-#include "dvf_rt/sim/wrench_profile.hpp"
+#include "dvf_rt/sim/device_run.hpp"
 
 namespace dvf_rt {
 
@@ -98,9 +98,9 @@ void bind_device(py::module_& m) {
 
   py::class_<WrenchEstimate>(m, "WrenchEstimate")
       .def_readonly("t", &WrenchEstimate::t)
-      .def_readonly("F_s", &WrenchEstimate::F_s)
-      .def_readonly("F_b", &WrenchEstimate::F_b)
-      .def_property_readonly("g", [](const WrenchEstimate& e) { return e.g.matrix(); })
+      .def_readonly("F_B", &WrenchEstimate::F_B)
+      .def_readonly("F_S", &WrenchEstimate::F_S)
+      .def_property_readonly("X_BS", [](const WrenchEstimate& e) { return e.X_BS.matrix(); })
       .def_readonly("status", &WrenchEstimate::status);
 
   py::class_<WrenchEstimator>(m, "WrenchEstimator", "The manual wrench from joints, eq. 29.")
@@ -154,14 +154,16 @@ void bind_device(py::module_& m) {
       "map_wrench_to_proxy",
       [](const py::object& F, const py::object& g_s, const py::object& g_p, const py::object& R,
          double scale) {
-        return map_wrench_to_proxy(cv::vector<6>(F, "map_wrench_to_proxy: F_b"),
-                                   cv::pose(g_s, "map_wrench_to_proxy: g_stylus"),
-                                   cv::pose(g_p, "map_wrench_to_proxy: g_proxy"),
-                                   cv::rotation(R, "map_wrench_to_proxy: R_map"), scale);
+        return map_wrench_to_proxy(cv::vector<6>(F, "map_wrench_to_proxy: F_S"),
+                                   cv::pose(g_s, "map_wrench_to_proxy: X_BS"),
+                                   cv::pose(g_p, "map_wrench_to_proxy: X_WT"),
+                                   cv::rotation(R, "map_wrench_to_proxy: R_WB"), scale);
       },
-      py::arg("F_b"), py::arg("g_stylus"), py::arg("g_proxy"),
-      py::arg("R_map") = Mat3(Mat3::Identity()), py::arg("scale") = 1.0,
-      "Stylus-frame wrench to the proxy's body frame (parallel axes by default).");
+      py::arg("F_S"), py::arg("X_BS"), py::arg("X_WT"), py::arg("R_WB") = Mat3(Mat3::Identity()),
+      py::arg("scale") = 1.0,
+      "Stylus-frame wrench F_S (stylus pose X_BS in the device base B) to the proxy's tool "
+      "frame T (pose X_WT); R_WB turns the base into the proxy's world (identity: parallel "
+      "axes, as in the paper).");
 
   py::class_<VirtualDevice>(m, "VirtualDevice",
                             "Forward dynamics of the device (KDL ChainFdSolver_RNE).")
@@ -192,42 +194,20 @@ void bind_device(py::module_& m) {
       .def(
           "run",
           [](VirtualDevice& v, const WrenchProfileConfig& profile, double duration) {
-            WrenchProfile hand(profile);
-            const long n = std::lround(duration * 1000.0);
-            const int dof = static_cast<int>(v.q().size());
-            std::vector<double> t(n), q(n * dof), qm(n * dof), Fb(n * 6), Fs(n * 6), g(n * 16);
-            for (long k = 0; k < n; ++k) {
-              const SE3 gs = v.stylus_pose();
-              const Vec6 F_world = hand.sample(v.time(), 1e-3, SE3::identity());
-              const Vec6 F_b = body_wrench(gs, F_world);
-              // F^s about the base origin: F^b = Ad_g^T F^s.
-              const Vec6 F_s = adjoint(gs.inverse()).transpose() * F_b;
-              t[k] = v.time();
-              const VecX meas = v.measured();
-              for (int i = 0; i < dof; ++i) {
-                q[k * dof + i] = v.q()(i);
-                qm[k * dof + i] = meas(i);
-              }
-              for (int i = 0; i < 6; ++i) {
-                Fb[k * 6 + i] = F_b(i);
-                Fs[k * 6 + i] = F_s(i);
-              }
-              const Mat4 G = gs.matrix();
-              for (int i = 0; i < 16; ++i) g[k * 16 + i] = G(i / 4, i % 4);
-              v.step(F_b);
-            }
+            const DeviceRun run = run_device(v, profile, duration);
             py::dict out;
-            out["t"] = cv::table(t, n, {});
-            out["q"] = cv::table(q, n, {dof});
-            out["q_meas"] = cv::table(qm, n, {dof});
-            out["F_b"] = cv::table(Fb, n, {6});
-            out["F_s"] = cv::table(Fs, n, {6});
-            out["g"] = cv::table(g, n, {4, 4});
+            out["t"] = cv::table(run.t, run.n, {});
+            out["q"] = cv::table(run.q, run.n, {run.dof});
+            out["q_meas"] = cv::table(run.q_meas, run.n, {run.dof});
+            out["F_S"] = cv::table(run.F_S, run.n, {6});
+            out["F_B"] = cv::table(run.F_B, run.n, {6});
+            out["X_BS"] = cv::table(run.X_BS, run.n, {4, 4});
             return out;
           },
           py::arg("profile"), py::arg("duration"),
-          "Run at 1 kHz under a scripted hand (world axes at the stylus); per sample: t, true "
-          "and measured joints, the applied wrench (stylus frame F_b and spatial F_s), pose.");
+          "Run at the device's rate under a scripted hand (world axes at the stylus); per "
+          "sample: t, true and measured joints, the applied wrench (stylus frame F_S, about the "
+          "base origin F_B), the stylus pose X_BS.");
 }
 
 }  // namespace dvf_rt

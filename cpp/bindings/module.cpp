@@ -3,10 +3,32 @@
 #include <pybind11/stl.h>
 
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "bindings.hpp"
 #include "dvf_rt/common/version.hpp"
+
+namespace dvf_rt {
+namespace {
+thread_local std::string g_kept_error;
+}  // namespace
+
+void keep_python_error(const std::string& where, const char* what) noexcept {
+  try {
+    if (g_kept_error.empty()) g_kept_error = where + " raised: " + what;
+  } catch (...) {  // out of memory while keeping the message: the NaN is flagged all the same
+  }
+}
+
+void raise_kept_python_error() {
+  if (g_kept_error.empty()) return;
+  const std::string message = std::move(g_kept_error);
+  g_kept_error.clear();
+  throw std::runtime_error(message);
+}
+
+}  // namespace dvf_rt
 
 PYBIND11_MODULE(core, m) {
   m.doc() = "dvf_rt core: SE(3) dynamic virtual fixture (C++, Eigen, Orocos KDL)";

@@ -16,57 +16,70 @@ namespace cv = py_convert;
 
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+SE3 nan_pose() {
+  SE3 g;
+  g.p.setConstant(kNaN);
+  return g;
+}
+
 class PyCurve : public Curve {
  public:
   using Curve::Curve;
   SE3 pose(double lambda, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Curve*>(this), "pose");
-    if (!f) throw py::type_error("Curve subclass must define pose(lam, t)");
-    return cv::pose(f(lambda, t), "Curve.pose: returned value");
+    return call_python_override("Curve.pose", nan_pose(), [&] {
+      const py::function f = py::get_override(static_cast<const Curve*>(this), "pose");
+      if (!f) throw py::type_error("Curve subclass must define pose(lam, t)");
+      return cv::pose(f(lambda, t), "Curve.pose: returned value");
+    });
   }
   Vec6 tangent(double lambda, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Curve*>(this), "tangent");
-    if (!f) return Curve::tangent(lambda, t);
-    return cv::vector<6>(f(lambda, t), "Curve.tangent: returned value");
+    return call_python_override("Curve.tangent", Vec6(Vec6::Constant(kNaN)), [&] {
+      const py::function f = py::get_override(static_cast<const Curve*>(this), "tangent");
+      if (!f) return Curve::tangent(lambda, t);
+      return cv::vector<6>(f(lambda, t), "Curve.tangent: returned value");
+    });
   }
   Vec6 velocity(double lambda, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Curve*>(this), "velocity");
-    if (!f) return Curve::velocity(lambda, t);
-    return cv::vector<6>(f(lambda, t), "Curve.velocity: returned value");
+    return call_python_override("Curve.velocity", Vec6(Vec6::Constant(kNaN)), [&] {
+      const py::function f = py::get_override(static_cast<const Curve*>(this), "velocity");
+      if (!f) return Curve::velocity(lambda, t);
+      return cv::vector<6>(f(lambda, t), "Curve.velocity: returned value");
+    });
   }
 };
 
 class PySurface : public Surface {
  public:
   double value(const Vec3& x, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Surface*>(this), "value");
-    if (!f) throw py::type_error("Surface subclass must define value(x, t)");
-    return f(x, t).cast<double>();
+    return call_python_override("Surface.value", kNaN, [&] {
+      const py::function f = py::get_override(static_cast<const Surface*>(this), "value");
+      if (!f) throw py::type_error("Surface subclass must define value(x, t)");
+      return f(x, t).cast<double>();
+    });
   }
   Vec3 gradient(const Vec3& x, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Surface*>(this), "gradient");
-    if (!f) return Surface::gradient(x, t);
-    return cv::vector<3>(f(x, t), "Surface.gradient: returned value");
+    return call_python_override("Surface.gradient", Vec3(Vec3::Constant(kNaN)), [&] {
+      const py::function f = py::get_override(static_cast<const Surface*>(this), "gradient");
+      if (!f) return Surface::gradient(x, t);
+      return cv::vector<3>(f(x, t), "Surface.gradient: returned value");
+    });
   }
   Mat3 hessian(const Vec3& x, double t) const override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Surface*>(this), "hessian");
-    if (!f) return Surface::hessian(x, t);
-    return cv::matrix<3, 3>(f(x, t), "Surface.hessian: returned value");
+    return call_python_override("Surface.hessian", Mat3(Mat3::Constant(kNaN)), [&] {
+      const py::function f = py::get_override(static_cast<const Surface*>(this), "hessian");
+      if (!f) return Surface::hessian(x, t);
+      return cv::matrix<3, 3>(f(x, t), "Surface.hessian: returned value");
+    });
   }
 };
 
-std::vector<std::string> status_names(uint32_t bits) {
-  std::vector<std::string> names;
-  for (uint32_t b = 1; b != 0 && b <= kLastFlag; b <<= 1) {
-    if (bits & b) names.emplace_back(status_flag_name(static_cast<StatusFlag>(b)));
-  }
-  return names;
+// The result of a C++ call that may have called Python overrides, or the override's error.
+template <typename T>
+T checked(T value) {
+  raise_kept_python_error();
+  return value;
 }
 
 }  // namespace
@@ -88,7 +101,11 @@ void bind_reference(py::module_& m) {
       .value("SINGULAR", kSingular)
       .value("REJECTED_SAMPLE", kRejectedSample)
       .value("GAP", kGap)
-      .value("STALE", kStale);
+      .value("STALE", kStale)
+      .value("UNSAFE_COMMAND", kUnsafeCommand)
+      .value("BAD_TIMING", kBadTiming)
+      .value("PROXY_HELD", kProxyHeld)
+      .value("HOLD", kHold);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",
@@ -99,10 +116,12 @@ void bind_reference(py::module_& m) {
       .def(
           "pose", [](const Curve& c, double l, double t) { return c.pose(l, t).matrix(); },
           py::arg("lam"), py::arg("t"))
-      .def("tangent", &Curve::tangent, py::arg("lam"), py::arg("t"),
-           "V_t = (dg_r/dlam) g_r^-1, eq. 13.")
-      .def("velocity", &Curve::velocity, py::arg("lam"), py::arg("t"),
-           "V_d = (dg_r/dt) g_r^-1, eq. 12.")
+      .def(
+          "tangent", [](const Curve& c, double l, double t) { return checked(c.tangent(l, t)); },
+          py::arg("lam"), py::arg("t"), "V_t = (dg_r/dlam) g_r^-1, eq. 13.")
+      .def(
+          "velocity", [](const Curve& c, double l, double t) { return checked(c.velocity(l, t)); },
+          py::arg("lam"), py::arg("t"), "V_d = (dg_r/dt) g_r^-1, eq. 12.")
       .def("wrap", &Curve::wrap, py::arg("lam"), "lam wrapped (periodic) or clamped into range.")
       .def_property_readonly("lambda_min", &Curve::lambda_min)
       .def_property_readonly("lambda_max", &Curve::lambda_max)
@@ -157,13 +176,13 @@ void bind_reference(py::module_& m) {
       .def(
           "initialize",
           [](CurveSearch& s, const py::object& g, double t) {
-            return s.initialize(cv::pose(g, "CurveSearch.initialize: g"), t);
+            return checked(s.initialize(cv::pose(g, "CurveSearch.initialize: g"), t));
           },
           py::arg("g"), py::arg("t"), "Global traversal over lambda.")
       .def(
           "update",
           [](CurveSearch& s, const py::object& g, double t) {
-            return s.update(cv::pose(g, "CurveSearch.update: g"), t);
+            return checked(s.update(cv::pose(g, "CurveSearch.update: g"), t));
           },
           py::arg("g"), py::arg("t"), "Local search warm-started from the last lambda.")
       .def_property_readonly("initialized", &CurveSearch::initialized);
@@ -201,6 +220,7 @@ void bind_reference(py::module_& m) {
             const uint32_t status = s.closest_point(
                 pp, t, g0, cv::vector<3>(fallback_normal, "Surface.closest_point: fallback_normal"),
                 &foot, &normal);
+            raise_kept_python_error();
             return py::make_tuple(foot, normal, status);
           },
           py::arg("p"), py::arg("t"), py::arg("guess") = py::none(),
@@ -251,7 +271,7 @@ void bind_reference(py::module_& m) {
       .def(
           "update",
           [](SurfaceTracker& s, const py::object& g, double t) {
-            return s.update(cv::pose(g, "SurfaceTracker.update: g"), t);
+            return checked(s.update(cv::pose(g, "SurfaceTracker.update: g"), t));
           },
           py::arg("g"), py::arg("t"));
 }

@@ -49,7 +49,7 @@ def summary(run: dict, settle: float = 0.0) -> dict[str, float]:
     """TTE [m], RTE [rad], RFI and TFI of a simulate() run, after `settle` seconds."""
     keep = run["t"] >= settle
     V_C = run["V_adm"][keep] + run["V_fb"][keep]
-    rfi, tfi = following_indices(V_C, run["F_b"][keep])
+    rfi, tfi = following_indices(V_C, run["F_T"][keep])
     return {
         "TTE": tte(run["e_p"][keep]),
         "RTE": rte(run["e_r"][keep]),

@@ -21,12 +21,12 @@ def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
     axes[1].plot(t, run["e_r"], lw=0.8, color="tab:orange")
     axes[1].set_ylabel("e_r = |psi| [rad]")
     labels = ["m_x", "m_y", "m_z", "f_x", "f_y", "f_z"]
-    F = run["F_b"]
+    F = run["F_T"]
     for i in range(3, 6):
         axes[2].plot(t, F[:, i], lw=0.8, label=f"{labels[i]} [N]")
-    if "F_hand" in run and not np.array_equal(run["F_hand"], F):
+    if "F_hand_T" in run and not np.array_equal(run["F_hand_T"], F):
         for i in range(3, 6):  # the hand's true wrench behind the estimate
-            axes[2].plot(t, run["F_hand"][:, i], lw=0.6, ls=":", color=f"C{i - 3}")
+            axes[2].plot(t, run["F_hand_T"][:, i], lw=0.6, ls=":", color=f"C{i - 3}")
     if np.any(F[:, :3]):
         for i in range(3):
             axes[2].plot(t, F[:, i], lw=0.8, ls="--", label=f"{labels[i]} [N m]")

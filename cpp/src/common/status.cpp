@@ -36,8 +36,24 @@ const char* status_flag_name(StatusFlag flag) {
       return "gap";
     case kStale:
       return "stale";
+    case kUnsafeCommand:
+      return "unsafe_command";
+    case kBadTiming:
+      return "bad_timing";
+    case kProxyHeld:
+      return "proxy_held";
+    case kHold:
+      return "hold";
   }
   return "unknown";
+}
+
+std::vector<std::string> status_names(uint32_t bits) {
+  std::vector<std::string> names;
+  for (uint32_t b = 1; b != 0 && b <= kLastFlag; b <<= 1) {
+    if (bits & b) names.emplace_back(status_flag_name(static_cast<StatusFlag>(b)));
+  }
+  return names;
 }
 
 }  // namespace dvf_rt

@@ -3,31 +3,75 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "dvf_rt/common/check.hpp"
 
 namespace dvf_rt {
 namespace {
 
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 
+// |x| without overflow for any finite x (a huge error must scale down, not turn into NaN).
+double safe_norm(const Vec3& x) {
+  const double m = x.cwiseAbs().maxCoeff();
+  return (m == 0.0 || !std::isfinite(m)) ? m : m * (x / m).norm();
+}
+
 // Largest s in (0, 1] with |s x| <= limit (limit 0: none).
 double limit_scale(const Vec3& x, double limit) {
-  const double n = x.norm();
+  const double n = safe_norm(x);
   return (limit > 0.0 && n > limit) ? limit / n : 1.0;
+}
+
+bool within(const Vec3& x, double limit) {
+  return limit <= 0.0 || safe_norm(x) <= limit * (1.0 + 1e-9);
+}
+
+constexpr std::pair<FeedForward, const char*> kFeedForwardNames[] = {
+    {FeedForward::kNone, "none"}, {FeedForward::kDC, "dc"}, {FeedForward::kDFT, "dft"}};
+constexpr std::pair<FeedbackLaw, const char*> kLawNames[] = {
+    {FeedbackLaw::kSeparate, "separate"},
+    {FeedbackLaw::kDoubleGeodesic, "double_geodesic"},
+    {FeedbackLaw::kLogarithmic, "logarithmic"}};
+
+template <typename E, size_t N>
+const char* name_of(E value, const std::pair<E, const char*> (&names)[N]) {
+  for (const auto& [v, n] : names)
+    if (v == value) return n;
+  return nullptr;
+}
+
+template <typename E, size_t N>
+bool parse(const std::string& name, const std::pair<E, const char*> (&names)[N], E* out) {
+  for (const auto& [v, n] : names) {
+    if (name == n) {
+      *out = v;
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
 
-const char* config_problem(const ControllerConfig& c) {
+const char* feedforward_name(FeedForward mode) { return name_of(mode, kFeedForwardNames); }
+const char* law_name(FeedbackLaw law) { return name_of(law, kLawNames); }
+bool parse_feedforward(const std::string& name, FeedForward* mode) {
+  return parse(name, kFeedForwardNames, mode);
+}
+bool parse_law(const std::string& name, FeedbackLaw* law) { return parse(name, kLawNames, law); }
+
+const char* config_problem(const ControllerConfig& c, double period) noexcept {
   if (!(std::isfinite(c.k_p) && c.k_p > 0.0)) return "k_p must be finite and > 0";
   if (!(std::isfinite(c.k_r) && c.k_r > 0.0)) return "k_r must be finite and > 0";
   if (!non_negative(c.c_r)) return "c_r must be finite and >= 0";
   if (!non_negative(c.c_p)) return "c_p must be finite and >= 0";
-  if (c.feedforward != FeedForward::kNone && c.feedforward != FeedForward::kDC &&
-      c.feedforward != FeedForward::kDFT) {
+  if (feedforward_name(c.feedforward) == nullptr) {
     return "feedforward must be none (0), dc (1) or dft (2)";
   }
-  if (c.law != FeedbackLaw::kSeparate && c.law != FeedbackLaw::kDoubleGeodesic &&
-      c.law != FeedbackLaw::kLogarithmic) {
+  if (law_name(c.law) == nullptr) {
     return "law must be separate (1), double_geodesic (2) or logarithmic (3)";
   }
   if (!(non_negative(c.v_max) && non_negative(c.w_max) && non_negative(c.a_max) &&
@@ -35,13 +79,32 @@ const char* config_problem(const ControllerConfig& c) {
     return "limits v_max, w_max, a_max, alpha_max must be finite and >= 0 (0: no limit)";
   }
   if (!non_negative(c.blend_time)) return "blend_time must be finite and >= 0";
+  if (period > 0.0 && !(c.k_p * std::max(c.k_r, 1.0) * period < 2.0)) {
+    return "k_p max(k_r, 1) T must be < 2 for the discrete loop to converge (T: control "
+           "period); lower k_p or k_r, or raise the control rate";
+  }
   return nullptr;
 }
 
-void check_config(const ControllerConfig& config, const std::string& where) {
-  if (const char* problem = config_problem(config)) {
+void check_config(const ControllerConfig& config, const std::string& where, double period) {
+  if (const char* problem = config_problem(config, period)) {
     throw std::invalid_argument(where + ": " + problem);
   }
+}
+
+bool within_limits(const ControllerConfig& c, const Vec6& V, const Vec6& V_prev,
+                   double dt) noexcept {
+  if (!V.allFinite()) return false;
+  if (!within(V.head<3>(), c.w_max) || !within(V.tail<3>(), c.v_max)) return false;
+  const Vec6 dV = V - V_prev;
+  return within(dV.head<3>(), c.alpha_max * dt) && within(dV.tail<3>(), c.a_max * dt);
+}
+
+Vec6 stop_ramp(const ControllerConfig& c, const Vec6& V_prev, double dt) noexcept {
+  if (!V_prev.allFinite()) return Vec6::Zero();
+  const double s = std::min(limit_scale(V_prev.head<3>(), c.alpha_max * dt),
+                            limit_scale(V_prev.tail<3>(), c.a_max * dt));
+  return (1.0 - s) * V_prev;
 }
 
 namespace {
@@ -60,11 +123,15 @@ Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& g, co
 }  // namespace
 
 Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
+  if (!(std::isfinite(k_p) && k_p > 0.0 && std::isfinite(k_r) && k_r > 0.0)) {
+    throw std::invalid_argument("feedback_twist: k_p and k_r must be finite and > 0, got k_p = " +
+                                std::to_string(k_p) + ", k_r = " + std::to_string(k_r));
+  }
   return feedback_from_log(law, k_p, k_r, g, g_d, se3_log(g_d.inverse() * g));
 }
 
 ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
-                     const ScrewSet& screws, const Vec6& F_b) {
+                     const ScrewSet& screws, const Vec6& F_b) noexcept {
   ControlTerms out;
   const SE3 g_inv = g.inverse();
   const Mat6 Ad_inv = adjoint(g_inv);
@@ -81,27 +148,58 @@ ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, co
   return out;
 }
 
-Controller::Controller(const ControllerConfig& config) : config_(config) {
-  check_config(config, "Controller");
+Controller::Controller(const ControllerConfig& config, double period)
+    : config_(config), period_(period) {
+  require(std::isfinite(period) && period >= 0.0,
+          "Controller: period must be finite and >= 0 [s] (0: not known)");
+  check_config(config, "Controller", period);
 }
 
-bool Controller::configure(const ControllerConfig& config) {
-  if (config_problem(config) != nullptr) return false;
+bool Controller::configure(const ControllerConfig& config) noexcept {
+  if (config_problem(config, period_) != nullptr) return false;
   config_ = config;
-  blend_pending_ = has_prev_;
+  blend_pending_ = true;
   return true;
 }
 
-void Controller::reset() {
-  has_prev_ = false;
+void Controller::reset(const Vec6& V) noexcept {
+  V_prev_ = V.allFinite() ? V : Vec6::Zero();
   blend_pending_ = false;
   blend_left_ = 0.0;
-  V_prev_.setZero();
+}
+
+ControllerOutput Controller::finish(ControllerOutput out, Vec6 V, double dt) noexcept {
+  // The invariant, checked where the command leaves: finite and within every limit, or the
+  // stop ramp with every term zeroed (nothing non-finite is ever handed out).
+  if (!within_limits(config_, V, V_prev_, dt)) {
+    out.status |= kUnsafeCommand;
+    out.terms = ControlTerms{};
+    V = stop_ramp(config_, V_prev_, dt);
+  }
+  out.V_cmd = V;
+  V_prev_ = V;
+  return out;
+}
+
+ControllerOutput Controller::stop(double dt) noexcept {
+  ControllerOutput out;
+  out.status = kHold;
+  if (!(std::isfinite(dt) && dt > 0.0)) {
+    out.status |= kBadTiming;
+    out.V_cmd = V_prev_;
+    return out;
+  }
+  return finish(out, stop_ramp(config_, V_prev_, dt), dt);
 }
 
 ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d,
-                                    const ScrewSet& screws, const Vec6& F_b, double dt) {
+                                    const ScrewSet& screws, const Vec6& F_b, double dt) noexcept {
   ControllerOutput out;
+  if (!(std::isfinite(dt) && dt > 0.0)) {  // no time passes: nothing may change
+    out.status |= kBadTiming;
+    out.V_cmd = V_prev_;
+    return out;
+  }
   Vec6 F = F_b;
   if (!F.allFinite()) {  // a bad wrench sample moves nothing: the admittance part is zero
     F.setZero();
@@ -109,6 +207,7 @@ ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_
   }
   out.terms = dvf_law(config_, g, g_d, V_d, screws, F);
   Vec6 V = out.terms.V_adm + out.terms.V_fb + out.terms.V_ff;
+  if (!V.allFinite()) return finish(out, V, dt);
 
   if (blend_pending_) {
     blend_offset_ = V_prev_ - V;
@@ -127,19 +226,14 @@ ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_
     V *= s_speed;
     out.status |= kSpeedLimited;
   }
-  if (has_prev_ && dt > 0.0) {
-    const Vec6 dV = V - V_prev_;
-    const double s_acc = std::min(limit_scale(dV.head<3>(), config_.alpha_max * dt),
-                                  limit_scale(dV.tail<3>(), config_.a_max * dt));
-    if (s_acc < 1.0) {
-      V = V_prev_ + s_acc * dV;
-      out.status |= kAccelLimited;
-    }
+  const Vec6 dV = V - V_prev_;
+  const double s_acc = std::min(limit_scale(dV.head<3>(), config_.alpha_max * dt),
+                                limit_scale(dV.tail<3>(), config_.a_max * dt));
+  if (s_acc < 1.0) {
+    V = V_prev_ + s_acc * dV;
+    out.status |= kAccelLimited;
   }
-  out.V_cmd = V;
-  V_prev_ = V;
-  has_prev_ = true;
-  return out;
+  return finish(out, V, dt);
 }
 
 }  // namespace dvf_rt

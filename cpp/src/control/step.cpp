@@ -7,7 +7,7 @@
 namespace dvf_rt {
 
 DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing)
-    : source_(source), controller_(config), timing_(timing) {
+    : source_(source), controller_(config, timing.control_period), timing_(timing) {
   if (!(std::isfinite(timing.control_period) && timing.control_period > 0.0)) {
     throw std::invalid_argument("DvfStep: control_period must be > 0, got " +
                                 std::to_string(timing.control_period));
@@ -18,7 +18,7 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
   }
 }
 
-StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_b, const Vec6& V_active) {
+StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept {
   StepOutput out;
   SE3 g_at = g;
   out.t_ref = t;
@@ -28,9 +28,17 @@ StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_b, const Vec6& 
     g_at = g * se3_exp(horizon * V_active);
   }
   out.reference = source_.reference(g_at, out.t_ref);
+  last_reference_ = out.reference;
   const Reference& r = out.reference;
-  out.control = controller_.update(g_at, r.g_d, r.V_d, r.screws, F_b, timing_.control_period);
+  out.control = controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, timing_.control_period);
   out.control.status |= r.status;
+  return out;
+}
+
+StepOutput DvfStep::stop() noexcept {
+  StepOutput out;
+  out.reference = last_reference_;
+  out.control = controller_.stop(timing_.control_period);
   return out;
 }
 

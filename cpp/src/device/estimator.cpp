@@ -62,7 +62,7 @@ double WrenchEstimator::delay() const {
   return 0.5 * (config_.window - 1) * config_.downsample / config_.sample_rate;
 }
 
-uint32_t WrenchEstimator::push(double t, const double* q) {
+uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
   const int n = model_.dof();
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(q[i])) {
@@ -103,7 +103,7 @@ uint32_t WrenchEstimator::push(double t, const double* q) {
   return last_.status;
 }
 
-void WrenchEstimator::update_estimate() {
+void WrenchEstimator::update_estimate() noexcept {
   q_f_.setZero();
   qd_f_.setZero();
   qdd_f_.setZero();
@@ -143,26 +143,26 @@ void WrenchEstimator::update_estimate() {
   Vec6 scaled = svd.matrixV().transpose() * Eigen::Map<const Vec6>(tau_.data());
   for (int i = 0; i < 6; ++i) scaled(i) *= s(i) / (s(i) * s(i) + lambda2);
   last_.t = t_last_ - delay();
-  last_.F_s = svd.matrixU() * scaled;
-  last_.F_s.tail<3>() /= config_.length_scale;
-  last_.F_b = dual_adjoint(g) * last_.F_s;  // F^b = Ad*_g F^s, eq. 29
-  last_.g = g;
+  last_.F_B = svd.matrixU() * scaled;
+  last_.F_B.tail<3>() /= config_.length_scale;
+  last_.F_S = dual_adjoint(g) * last_.F_B;  // F^b = Ad*_g F^s, eq. 29
+  last_.X_BS = g;
   last_.status = status;
 }
 
-WrenchEstimate WrenchEstimator::estimate(double t) const {
+WrenchEstimate WrenchEstimator::estimate(double t) const noexcept {
   WrenchEstimate out = last_;
   if (!started_ || filled_ < config_.window) {
-    out.F_s.setZero();
-    out.F_b.setZero();
+    out.F_B.setZero();
+    out.F_S.setZero();
     out.status |= kStale;
     return out;
   }
   const double late = t - t_last_ - config_.max_gap;
   if (late > 0.0) {
     const double k = std::exp(-late / config_.decay_time);
-    out.F_s *= k;
-    out.F_b *= k;
+    out.F_B *= k;
+    out.F_S *= k;
     out.status |= kStale;
   }
   return out;

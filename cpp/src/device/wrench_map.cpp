@@ -2,12 +2,12 @@
 
 namespace dvf_rt {
 
-Vec6 map_wrench_to_proxy(const Vec6& F_b_stylus, const SE3& g_stylus, const SE3& g_proxy,
-                         const Mat3& R_map, double scale) {
-  const Mat3 R = g_proxy.R.transpose() * R_map * g_stylus.R;
-  Vec6 F;
-  F << R * F_b_stylus.head<3>(), R * F_b_stylus.tail<3>();
-  return scale * F;
+Vec6 map_wrench_to_proxy(const Vec6& F_S, const SE3& X_BS, const SE3& X_WT, const Mat3& R_WB,
+                         double scale) noexcept {
+  const Mat3 R_TS = X_WT.R.transpose() * R_WB * X_BS.R;
+  Vec6 F_T;
+  F_T << R_TS * F_S.head<3>(), R_TS * F_S.tail<3>();
+  return scale * F_T;
 }
 
 }  // namespace dvf_rt

@@ -148,8 +148,8 @@ CurveReference CurveSearch::descend(double lambda0, double step, const SE3& g, d
   return finish(xb, g, t, kNotConverged, evals);
 }
 
-CurveReference CurveSearch::initialize(const SE3& g, double t) {
-  if (!is_finite(g)) {
+CurveReference CurveSearch::initialize(const SE3& g, double t) noexcept {
+  if (!is_finite(g) || !std::isfinite(t)) {
     last_.status = kBadInput;
     return last_;
   }
@@ -176,9 +176,9 @@ CurveReference CurveSearch::initialize(const SE3& g, double t) {
   return ref;
 }
 
-CurveReference CurveSearch::update(const SE3& g, double t) {
+CurveReference CurveSearch::update(const SE3& g, double t) noexcept {
   if (!initialized_) return initialize(g, t);
-  if (!is_finite(g)) {
+  if (!is_finite(g) || !std::isfinite(t)) {
     CurveReference held = last_;
     held.status = kBadInput;
     return held;

@@ -48,7 +48,7 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
   return g_d;
 }
 
-SurfaceReference SurfaceTracker::update(const SE3& g, double t) {
+SurfaceReference SurfaceTracker::update(const SE3& g, double t) noexcept {
   if (!is_finite(g) || !std::isfinite(t)) {
     SurfaceReference held = last_;
     held.status = kBadInput;

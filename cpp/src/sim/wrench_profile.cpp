@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dvf_rt/common/check.hpp"
+
 namespace dvf_rt {
 
 void check_profile(const WrenchProfileConfig& c, const char* where) {
@@ -74,6 +76,18 @@ Vec6 body_wrench(const SE3& g, const Vec6& F_world_at_tip) {
   Vec6 F;
   F << g.R.transpose() * F_world_at_tip.head<3>(), g.R.transpose() * F_world_at_tip.tail<3>();
   return F;
+}
+
+std::vector<Vec6> sample_profile(const WrenchProfileConfig& config, double duration, double rate,
+                                 const SE3& g_d) {
+  require(std::isfinite(rate) && rate > 0.0, "sample_profile: rate must be > 0 [Hz]");
+  require(std::isfinite(duration) && duration >= 0.0 && duration * rate < 1e9,
+          "sample_profile: duration must be >= 0 [s] and at most 1e9 samples");
+  WrenchProfile hand(config);
+  const long n = std::lround(duration * rate);
+  std::vector<Vec6> out(static_cast<size_t>(n));
+  for (long k = 0; k < n; ++k) out[k] = hand.sample(k / rate, 1.0 / rate, g_d);
+  return out;
 }
 
 }  // namespace dvf_rt

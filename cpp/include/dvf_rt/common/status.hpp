@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace dvf_rt {
 
@@ -26,10 +28,17 @@ enum StatusFlag : uint32_t {
   kRejectedSample = 1u << 13,  // joint sample rejected (non-finite, time not advancing, limits)
   kGap = 1u << 14,             // samples resumed after a gap: the filter restarted
   kStale = 1u << 15,           // no sample for longer than max_gap: the estimate decays to zero
-  kLastFlag = kStale,
+  // The real-time cycle (control/cycle.hpp): its output invariant and its inputs.
+  kUnsafeCommand = 1u << 16,  // command non-finite or past a limit: replaced by a stop ramp
+  kBadTiming = 1u << 17,      // non-finite or non-positive time step: the step is skipped
+  kProxyHeld = 1u << 18,      // proxy step would leave SE(3) or be non-finite: pose held
+  kHold = 1u << 19,           // the cycle is holding: command ramps to zero, proxy holds
+  kLastFlag = kHold,
 };
 
-// Names of the set flags, for logs and reports ("ok" when none).
+// Name of one flag ("ok" for kOk).
 const char* status_flag_name(StatusFlag flag);
+// Names of the flags set in bits, lowest bit first (not for the real-time loop: allocates).
+std::vector<std::string> status_names(uint32_t bits);
 
 }  // namespace dvf_rt

@@ -25,15 +25,23 @@ struct StepOutput {
 // discrete proxy sliding along a curved surface). `none` and `dc` use the reference at t.
 class DvfStep {
  public:
+  // Throws for a bad timing or a config the period cannot run (config_problem with T).
   DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing);
-  StepOutput update(double t, const SE3& g, const Vec6& F_b, const Vec6& V_active);
-  Controller& controller() { return controller_; }
+  // One control cycle at run-relative time t [s] on the proxy pose g, the manual wrench in the
+  // tool frame F_T and the command the proxy is executing, V_active.
+  StepOutput update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
+  // HOLD: the stop ramp over one period; the reference is not looked up (the last one kept).
+  StepOutput stop() noexcept;
+  // Run-time change, validated against the period; refused whole (false) when invalid.
+  bool configure(const ControllerConfig& config) noexcept { return controller_.configure(config); }
+  const Controller& controller() const { return controller_; }
   const StepTiming& timing() const { return timing_; }
 
  private:
   ReferenceSource& source_;
   Controller controller_;
   StepTiming timing_;
+  Reference last_reference_;
 };
 
 }  // namespace dvf_rt

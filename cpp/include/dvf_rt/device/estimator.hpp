@@ -40,10 +40,11 @@ struct EstimatorConfig {
 void check_estimator_config(const EstimatorConfig& config, const std::string& where);
 
 struct WrenchEstimate {
-  double t = 0.0;           // [s] time the estimate refers to: last sample - delay()
-  Vec6 F_s = Vec6::Zero();  // [N m, N] manual wrench about the base origin, base axes
-  Vec6 F_b = Vec6::Zero();  // [N m, N] the same in the stylus frame, Ad*_g F^s
-  SE3 g;                    // stylus pose (filtered joints)
+  double t = 0.0;  // [s] time the estimate refers to: last sample - delay()
+  // Frames: B the device base, S the stylus.
+  Vec6 F_B = Vec6::Zero();  // [N m, N] manual wrench about the base origin, base axes (F^s)
+  Vec6 F_S = Vec6::Zero();  // [N m, N] the same in the stylus frame, Ad*_{X_BS} F_B (F^b)
+  SE3 X_BS;                 // stylus pose in the base frame (filtered joints)
   uint32_t status = kOk;    // kSingular, kGap, kStale, kRejectedSample (this sample)
 };
 
@@ -57,17 +58,17 @@ class WrenchEstimator {
   // One joint sample (n = dof values) at time t [s]. A non-finite sample, a time that does not
   // advance, or angles outside the joint limits are rejected (counted, flagged, ignored).
   // After a gap longer than max_gap the filter restarts from the new sample.
-  uint32_t push(double t, const double* q);
+  uint32_t push(double t, const double* q) noexcept;
   // The latest estimate as seen at time t: past max_gap since the last accepted sample it
   // decays as exp(-(t - t_last - max_gap) / decay_time) and is flagged kStale; it is zero and
   // kStale too until the filter's window has filled (at the start and after a gap).
-  WrenchEstimate estimate(double t) const;
+  WrenchEstimate estimate(double t) const noexcept;
   const EstimatorCounters& counters() const { return counters_; }
   // The filter's delay [s]: an estimate refers to the joints this long before its sample.
   double delay() const;
 
  private:
-  void update_estimate();
+  void update_estimate() noexcept;
 
   const DeviceModel& model_;
   EstimatorConfig config_;

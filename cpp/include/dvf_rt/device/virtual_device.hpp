@@ -33,6 +33,7 @@ class VirtualDevice {
   // Advance one sample period under the wrench F_b (m, f) at the stylus, stylus frame.
   void step(const Vec6& F_b);
   double time() const { return t_; }
+  double rate() const { return config_.rate; }  // [Hz] samples out
   const VecX& q() const { return q_; }
   const VecX& qd() const { return qd_; }
   // The encoder reading of q: quantised, with noise.

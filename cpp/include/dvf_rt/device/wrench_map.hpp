@@ -5,10 +5,10 @@
 
 namespace dvf_rt {
 
-// Maps a stylus-frame wrench to the proxy's body frame: with R_map the rotation from the
-// device base to the proxy's world (identity: parallel axes, as in the paper) and `scale` the
-// force scale, F^b_proxy = scale (R_p^T R_map R_s m, R_p^T R_map R_s f).
-Vec6 map_wrench_to_proxy(const Vec6& F_b_stylus, const SE3& g_stylus, const SE3& g_proxy,
-                         const Mat3& R_map, double scale);
+// Maps the stylus-frame wrench F_S to the proxy's tool frame T: with R_WB the rotation from
+// the device base B to the proxy's world W (identity: parallel axes, as in the paper) and
+// `scale` the force scale, F_T = scale (R_WT^T R_WB R_BS m, R_WT^T R_WB R_BS f).
+Vec6 map_wrench_to_proxy(const Vec6& F_S, const SE3& X_BS, const SE3& X_WT, const Mat3& R_WB,
+                         double scale) noexcept;
 
 }  // namespace dvf_rt

@@ -34,8 +34,9 @@ struct CurveReference {
 class CurveSearch {
  public:
   CurveSearch(const Curve& curve, const CurveSearchOptions& options = {});
-  CurveReference initialize(const SE3& g, double t);
-  CurveReference update(const SE3& g, double t);  // initialize() on the first call
+  // A non-finite pose or time holds the last reference, flagged kBadInput.
+  CurveReference initialize(const SE3& g, double t) noexcept;
+  CurveReference update(const SE3& g, double t) noexcept;  // initialize() on the first call
   bool initialized() const { return initialized_; }
 
  private:

@@ -22,14 +22,14 @@ struct Reference {
 class ReferenceSource {
  public:
   virtual ~ReferenceSource() = default;
-  virtual Reference reference(const SE3& g, double t) = 0;
+  virtual Reference reference(const SE3& g, double t) noexcept = 0;
 };
 
 // Non-holonomic: a surface with free roll (eq. 15); screws S1..S3 of the sphere experiment.
 class SurfaceSource final : public ReferenceSource {
  public:
   explicit SurfaceSource(const Surface& surface) : tracker_(surface) {}
-  Reference reference(const SE3& g, double t) override;
+  Reference reference(const SE3& g, double t) noexcept override;
 
  private:
   SurfaceTracker tracker_;
@@ -41,7 +41,7 @@ class CurveSource final : public ReferenceSource {
  public:
   explicit CurveSource(const Curve& curve, const CurveSearchOptions& options = {})
       : search_(curve, options) {}
-  Reference reference(const SE3& g, double t) override;
+  Reference reference(const SE3& g, double t) noexcept override;
 
  private:
   CurveSearch search_;
@@ -51,7 +51,7 @@ class CurveSource final : public ReferenceSource {
 class FixedSource final : public ReferenceSource {
  public:
   explicit FixedSource(const SE3& g_d, const ScrewSet& screws = {}) : g_d_(g_d), screws_(screws) {}
-  Reference reference(const SE3& g, double t) override;
+  Reference reference(const SE3& g, double t) noexcept override;
 
  private:
   SE3 g_d_;

@@ -25,7 +25,8 @@ struct SurfaceReference {
 class SurfaceTracker {
  public:
   explicit SurfaceTracker(const Surface& surface);
-  SurfaceReference update(const SE3& g, double t);
+  // A non-finite pose or time holds the last reference, flagged kBadInput.
+  SurfaceReference update(const SE3& g, double t) noexcept;
 
  private:
   // g_d at time t for a fixed tool pose; warm-starts from and updates `foot`.

@@ -1,13 +1,10 @@
 // The deterministic closed-loop simulator: environment, scripted hand, DVF step, proxy.
 //
-// Timeline per haptic step k (t = k / haptic_rate): the hand's wrench is sampled; every
-// haptic_rate / control_rate steps the DVF step runs on the proxy pose and the wrench sample,
-// and its command joins a pipeline that releases it transport_delay later; the released
-// command is held (sample-and-hold) while the proxy integrates eq. 28 at the haptic rate.
-// The errors are measured against the true reference at every step, independent of what the
-// controller forecast. With a device, the hand pushes the virtual device's stylus instead, its
-// encoder readings go through the wrench estimator (eq. 29), and the estimate, mapped to the
-// proxy with parallel axes, is the manual wrench the controller sees (the paper's test bed).
+// A plant around the real-time cycle (cycle/rt_cycle.hpp), the same one the daemon runs. Per
+// haptic step k (t = k / haptic_rate): the hand's wrench is sampled; without a device it goes
+// to the cycle in the tool frame; with one, the hand pushes the virtual device's stylus and the
+// cycle gets its encoder readings (the paper's test bed). The errors are measured against the
+// true reference at every step, independent of what the controller forecast.
 #pragma once
 
 #include <cstdint>
@@ -15,11 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "dvf_rt/control/proxy.hpp"
-#include "dvf_rt/control/step.hpp"
-#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
-#include "dvf_rt/device/wrench_map.hpp"
 #include "dvf_rt/sim/wrench_profile.hpp"
 
 namespace dvf_rt {
@@ -46,6 +40,8 @@ struct SimConfig {
 
 // Throws std::invalid_argument naming the bad field.
 void check_sim_config(const SimConfig& config);
+// The real-time cycle's part of the configuration.
+CycleConfig cycle_config(const SimConfig& config);
 
 // One row per haptic step; matrices row-major (g: 16 values, twists and wrenches: 6).
 struct SimLog {
@@ -54,8 +50,8 @@ struct SimLog {
   std::vector<double> g, g_d;             // tool pose and true reference, 4x4
   std::vector<double> log_e;              // (psi, q) of g_d^-1 g [rad, m]
   std::vector<double> e_p, e_r;           // [m], [rad] eq. 30
-  std::vector<double> F_b;                // [N m, N] manual wrench the controller sees, tool frame
-  std::vector<double> F_hand;             // [N m, N] the hand's true wrench, tool frame
+  std::vector<double> F_T;                // [N m, N] manual wrench the controller sees, tool frame
+  std::vector<double> F_hand_T;           // [N m, N] the hand's true wrench, tool frame
   std::vector<double> V_adm, V_fb, V_ff;  // [rad/s, m/s] terms of the latest control cycle
   std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
   std::vector<double> V_d;       // [rad/s, m/s] true reference velocity, spatial

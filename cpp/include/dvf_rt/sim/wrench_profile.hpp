@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <random>
+#include <vector>
 
 #include "dvf_rt/math/se3.hpp"
 
@@ -43,6 +44,11 @@ class WrenchProfile {
   std::normal_distribution<double> normal_{0.0, 1.0};
   Vec6 stage1_ = Vec6::Zero(), stage2_ = Vec6::Zero();
 };
+
+// n = round(duration rate) samples of a profile at `rate` [Hz], (m, f) at the tip in world
+// axes, drawn against the fixed reference frame g_d. Throws for a bad duration or rate.
+std::vector<Vec6> sample_profile(const WrenchProfileConfig& config, double duration, double rate,
+                                 const SE3& g_d);
 
 // F^b = Ad*_g F^s for a wrench (m, f) applied at the tool origin in world axes: (R^T m, R^T f).
 Vec6 body_wrench(const SE3& g, const Vec6& F_world_at_tip);

@@ -1,0 +1,100 @@
+// The real-time cycle: one haptic tick of the whole chain, shared by the simulator, the daemon
+// and replay, so the same inputs and timing give the same outputs everywhere.
+//
+// Per tick k (run-relative time t = k / haptic_rate):
+//   1. a new joint sample, if any, goes to the wrench estimator (eq. 29), and the estimate is
+//      mapped to the proxy's tool frame (device_to_proxy, force_scale); without a device the
+//      manual wrench comes in the tool frame directly;
+//   2. every haptic_rate / control_rate ticks the DVF step (eqs. 19-23) runs on the proxy pose
+//      and that wrench, and its command enters the transport-delay line;
+//   3. the proxy (eq. 28) integrates the command in effect over the tick.
+// update() is allocation-free and noexcept. Its invariant: the command handed to the proxy is
+// finite and within the speed and acceleration limits (or the stop ramp, flagged), and the
+// proxy pose stays finite and on SE(3), whatever the inputs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "dvf_rt/control/delay_line.hpp"
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/control/step.hpp"
+#include "dvf_rt/device/estimator.hpp"
+
+namespace dvf_rt {
+
+struct CycleConfig {
+  double haptic_rate = 1000.0;   // [Hz] ticks: joint samples, proxy integration
+  double control_rate = 200.0;   // [Hz] DVF law; haptic_rate must be a whole multiple of it
+  double transport_delay = 0.0;  // [s] command to proxy, a whole number of ticks
+  ControllerConfig controller;
+  EstimatorConfig estimator;                // with a device; its sample_rate must be haptic_rate
+  Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
+  double force_scale = 1.0;                 // [-] device wrench to proxy wrench
+};
+
+// Throws std::invalid_argument "<where>: <field> ..." for a configuration the cycle cannot run.
+void check_cycle_config(const CycleConfig& config, const DeviceModel* device,
+                        const std::string& where);
+
+// Whole number of ticks in `seconds` at `rate`, or -1 when it is not one (within 1e-9).
+long whole_ticks(double seconds, double rate);
+
+struct CycleInput {
+  const double* q = nullptr;  // [rad] a new joint sample (dof values), or nullptr: none
+  double t_q = 0.0;           // [s] its time on the cycle's run-relative clock
+  Vec6 F_T = Vec6::Zero();    // [N m, N] manual wrench, tool frame (used without a device)
+};
+
+struct CycleOutput {
+  long tick = 0;
+  double t = 0.0;               // [s] run-relative time of the tick, tick / haptic_rate
+  SE3 X_WT;                     // proxy pose at the start of the tick: what the law saw
+  Vec6 F_T = Vec6::Zero();      // [N m, N] manual wrench the law saw, tool frame
+  WrenchEstimate estimate;      // the estimator's latest (with a device)
+  bool control_ran = false;     // the DVF law ran (or the stop ramp was taken) this tick
+  StepOutput control;           // the latest control cycle
+  Vec6 V_cmd_T = Vec6::Zero();  // [rad/s, m/s] body velocity the proxy executed this tick
+  uint32_t status = kOk;        // control | estimator | cycle flags of this tick
+};
+
+class RtCycle {
+ public:
+  // Throws for a bad configuration. `source` and `device` must outlive the cycle.
+  RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
+          const DeviceModel* device = nullptr);
+  ~RtCycle();
+
+  // One tick.
+  const CycleOutput& update(const CycleInput& in) noexcept;
+  // Run-time change of the controller, validated against the control period; refused whole.
+  bool configure(const ControllerConfig& config) noexcept;
+  // HOLD (true): from the next control tick the command ramps to zero within the acceleration
+  // limits and the proxy comes to rest and holds its pose; false resumes the law.
+  void set_hold(bool hold) noexcept { hold_ = hold; }
+  bool holding() const { return hold_; }
+
+  const SE3& pose() const { return proxy_.pose(); }
+  long tick() const { return tick_; }
+  double dt() const { return dt_; }
+  long ticks_per_control() const { return ratio_; }
+  const CycleConfig& config() const { return config_; }
+  const Controller& controller() const { return step_.controller(); }
+  const WrenchEstimator* estimator() const { return estimator_.get(); }
+
+ private:
+  CycleConfig config_;
+  const DeviceModel* device_;
+  double dt_;
+  long ratio_;
+  DvfStep step_;
+  DelayLine delay_;
+  Proxy proxy_;
+  std::unique_ptr<WrenchEstimator> estimator_;
+  bool hold_ = false;
+  long tick_ = 0;
+  CycleOutput out_;
+};
+
+}  // namespace dvf_rt

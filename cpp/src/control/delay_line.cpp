@@ -1,0 +1,42 @@
+#include "dvf_rt/control/delay_line.hpp"
+
+#include <cassert>
+#include <string>
+
+#include "dvf_rt/common/check.hpp"
+
+namespace dvf_rt {
+
+DelayLine::DelayLine(long delay, long period) : delay_(delay) {
+  require(delay >= 0 && period >= 1, "DelayLine: delay must be >= 0 and period >= 1 ticks, got " +
+                                         std::to_string(delay) + " and " + std::to_string(period));
+  ring_.resize(static_cast<size_t>(delay / period + 1));
+}
+
+void DelayLine::push(long k, const Vec6& V) noexcept {
+  // Full only if ticks did not advance by `period`: then the oldest is dropped, not overrun.
+  assert(size_ < ring_.size());
+  if (size_ == ring_.size()) {
+    active_ = ring_[head_].V;
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+  }
+  ring_[(head_ + size_) % ring_.size()] = {k + delay_, V};
+  ++size_;
+}
+
+const Vec6& DelayLine::release(long k) noexcept {
+  while (size_ > 0 && ring_[head_].release <= k) {
+    active_ = ring_[head_].V;
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+  }
+  return active_;
+}
+
+void DelayLine::reset(const Vec6& active) noexcept {
+  head_ = size_ = 0;
+  active_ = active;
+}
+
+}  // namespace dvf_rt

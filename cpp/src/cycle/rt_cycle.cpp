@@ -1,0 +1,114 @@
+#include "dvf_rt/cycle/rt_cycle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "dvf_rt/common/check.hpp"
+#include "dvf_rt/device/wrench_map.hpp"
+
+namespace dvf_rt {
+
+long whole_ticks(double seconds, double rate) {
+  const double ticks = seconds * rate;
+  if (!std::isfinite(ticks) || ticks < 0.0 || ticks > 1e15) return -1;
+  const double rounded = std::round(ticks);
+  return std::abs(ticks - rounded) <= 1e-9 * std::max(1.0, ticks) ? static_cast<long>(rounded) : -1;
+}
+
+void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const std::string& where) {
+  const auto need = [&](bool ok, const std::string& what) { require(ok, where + ": " + what); };
+  need(std::isfinite(c.haptic_rate) && c.haptic_rate > 0.0, "haptic_rate must be > 0 [Hz]");
+  need(std::isfinite(c.control_rate) && c.control_rate > 0.0 && c.control_rate <= c.haptic_rate,
+       "control_rate must be in (0, haptic_rate] [Hz]");
+  need(whole_ticks(1.0 / c.control_rate, c.haptic_rate) > 0,
+       "haptic_rate (" + std::to_string(c.haptic_rate) +
+           " Hz) must be a whole multiple of control_rate (" + std::to_string(c.control_rate) +
+           " Hz)");
+  need(std::isfinite(c.transport_delay) && c.transport_delay >= 0.0 &&
+           whole_ticks(c.transport_delay, c.haptic_rate) >= 0,
+       "transport_delay must be >= 0 [s] and a whole number of haptic ticks");
+  const long ratio = whole_ticks(1.0 / c.control_rate, c.haptic_rate);
+  check_config(c.controller, where + ".controller", ratio / c.haptic_rate);
+  if (device != nullptr) {
+    need(c.estimator.sample_rate == c.haptic_rate, "estimator.sample_rate must be haptic_rate");
+    check_estimator_config(c.estimator, where + ".estimator");
+    need(std::isfinite(c.force_scale) && c.force_scale > 0.0, "force_scale must be > 0");
+    need(c.device_to_proxy.allFinite() &&
+             (c.device_to_proxy.transpose() * c.device_to_proxy - Mat3::Identity())
+                     .cwiseAbs()
+                     .maxCoeff() < 1e-6 &&
+             c.device_to_proxy.determinant() > 0.0,
+         "device_to_proxy must be a rotation");
+  }
+}
+
+namespace {
+const CycleConfig& checked(const CycleConfig& c, const DeviceModel* device) {
+  check_cycle_config(c, device, "CycleConfig");
+  return c;
+}
+}  // namespace
+
+RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
+                 const DeviceModel* device)
+    : config_(checked(config, device)),
+      device_(device),
+      dt_(1.0 / config.haptic_rate),
+      ratio_(whole_ticks(1.0 / config.control_rate, config.haptic_rate)),
+      step_(source, config.controller,
+            {ratio_ * dt_, whole_ticks(config.transport_delay, config.haptic_rate) * dt_}),
+      delay_(whole_ticks(config.transport_delay, config.haptic_rate), ratio_),
+      proxy_(X_WT0) {
+  require(is_finite(X_WT0), "RtCycle: X_WT0 must be finite");
+  check_pose(X_WT0.matrix(), "RtCycle: X_WT0");
+  if (device != nullptr) estimator_ = std::make_unique<WrenchEstimator>(*device, config.estimator);
+}
+
+RtCycle::~RtCycle() = default;
+
+bool RtCycle::configure(const ControllerConfig& config) noexcept {
+  if (!step_.configure(config)) return false;
+  config_.controller = config;
+  return true;
+}
+
+const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
+  const long k = tick_++;
+  CycleOutput& out = out_;
+  out.tick = k;
+  out.t = k * dt_;
+  out.X_WT = proxy_.pose();
+  out.control_ran = false;
+  uint32_t status = kOk;
+
+  // 1. The manual wrench in the tool frame.
+  if (estimator_) {
+    if (in.q != nullptr) status |= estimator_->push(in.t_q, in.q);
+    const double t_est = in.q != nullptr && in.t_q > out.t ? in.t_q : out.t;
+    out.estimate = estimator_->estimate(t_est);
+    status |= out.estimate.status;
+    out.F_T = map_wrench_to_proxy(out.estimate.F_S, out.estimate.X_BS, out.X_WT,
+                                  config_.device_to_proxy, config_.force_scale);
+  } else {
+    out.F_T = in.F_T;
+  }
+
+  // 2. The DVF law at the control rate, its command through the delay line.
+  // The forecast (dft) starts from the command the proxy executed over the last tick.
+  if (k % ratio_ == 0) {
+    const Vec6 active = out.V_cmd_T;
+    out.control = hold_ ? step_.stop() : step_.update(out.t, out.X_WT, out.F_T, active);
+    out.control_ran = true;
+    delay_.push(k, out.control.control.V_cmd);
+  }
+  out.V_cmd_T = delay_.release(k);
+  status |= out.control.control.status;
+
+  // 3. The proxy over the tick.
+  status |= proxy_.step(out.V_cmd_T, dt_);
+  out.status = status;
+  return out;
+}
+
+}  // namespace dvf_rt
