@@ -51,7 +51,10 @@ set(DVF_CORE_SOURCES
   cpp/src/math/se3.cpp
   cpp/src/reference/curve.cpp
   cpp/src/reference/curve_search.cpp
+  cpp/src/reference/environment_state.cpp
+  cpp/src/reference/measured_surface.cpp
   cpp/src/reference/projection.cpp
+  cpp/src/reference/shapes.cpp
   cpp/src/reference/source.cpp
   cpp/src/reference/surface.cpp
   cpp/src/reference/surface_tracker.cpp

@@ -269,8 +269,12 @@ void bind_controller(py::module_& m) {
          double transport_delay, const py::object& g0, const ControllerConfig& controller,
          const WrenchProfileConfig& wrench, const py::object& screws, const py::object& device,
          const py::object& device_q0, double quantization, double noise, uint64_t seed,
-         const py::object& device_to_proxy, double force_scale) {
+         const py::object& device_to_proxy, double force_scale, double environment_rate) {
         SimConfig config;
+        config.environment_rate = environment_rate;
+        if (environment_rate != 0.0 && py::isinstance<Surface>(environment)) {
+          config.environment = environment.cast<const Surface*>();
+        }
         config.duration = duration;
         config.haptic_rate = haptic_rate;
         config.control_rate = control_rate;
@@ -320,11 +324,14 @@ void bind_controller(py::module_& m) {
       py::arg("device") = py::none(), py::arg("device_q0") = py::none(),
       py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
       py::arg("device_to_proxy") = Mat3(Mat3::Identity()), py::arg("force_scale") = 1.0,
+      py::arg("environment_rate") = 0.0,
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
       "(F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: "
-      "parallel axes, as in the paper) and `force_scale`.");
+      "parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the "
+      "controller sees a closed-form surface only as states sampled at that rate and "
+      "extrapolated between them, as the daemon does.");
 }
 
 }  // namespace dvf_rt

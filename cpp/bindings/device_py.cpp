@@ -106,7 +106,8 @@ void bind_device(py::module_& m) {
   py::class_<WrenchEstimator>(m, "WrenchEstimator", "The manual wrench from joints, eq. 29.")
       .def(py::init([](const PyDevice& d, double sample_rate, int downsample, int window, int order,
                        double length_scale, double damping, double singular_threshold,
-                       bool compensate_friction, double max_gap, double decay_time) {
+                       bool compensate_friction, double max_gap, double decay_time,
+                       double max_speed_factor) {
              EstimatorConfig c;
              c.sample_rate = sample_rate;
              c.downsample = downsample;
@@ -118,13 +119,14 @@ void bind_device(py::module_& m) {
              c.compensate_friction = compensate_friction;
              c.max_gap = max_gap;
              c.decay_time = decay_time;
+             c.max_speed_factor = max_speed_factor;
              return new WrenchEstimator(d.model, c);
            }),
            py::arg("model"), py::arg("sample_rate") = 1000.0, py::arg("downsample") = 5,
            py::arg("window") = 41, py::arg("order") = 4, py::arg("length_scale") = 0.1,
            py::arg("damping") = 0.05, py::arg("singular_threshold") = 0.05,
            py::arg("compensate_friction") = true, py::arg("max_gap") = 0.02,
-           py::arg("decay_time") = 0.02, py::keep_alive<1, 2>())
+           py::arg("decay_time") = 0.02, py::arg("max_speed_factor") = 5.0, py::keep_alive<1, 2>())
       .def(
           "push",
           [](WrenchEstimator& e, double t, const py::object& q) {
@@ -146,6 +148,7 @@ void bind_device(py::module_& m) {
         d["non_finite"] = c.non_finite;
         d["backwards"] = c.backwards;
         d["out_of_limits"] = c.out_of_limits;
+        d["jumps"] = c.jumps;
         d["gaps"] = c.gaps;
         return d;
       });

@@ -7,6 +7,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "dvf_rt/reference/curve_search.hpp"
+#include "dvf_rt/reference/measured_surface.hpp"
 #include "dvf_rt/reference/surface_tracker.hpp"
 
 namespace dvf_rt {
@@ -74,6 +75,53 @@ class PySurface : public Surface {
     });
   }
 };
+
+py::dict state_dict(const EnvironmentState& st) {
+  const int n = st.num_params;
+  py::dict d;
+  d["kind"] = std::string(environment_kind_name(st.kind));
+  d["t_env"] = st.t_env;
+  d["params"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(st.params, n));
+  d["dparams"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(st.dparams, n));
+  d["ddparams"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(st.ddparams, n));
+  return d;
+}
+
+EnvironmentState state_from(const std::string& kind, double t_env, const py::object& p,
+                            const py::object& dp, const py::object& ddp, const char* where) {
+  EnvironmentState st;
+  bool known = false;
+  for (const EnvironmentKind k :
+       {EnvironmentKind::kSphere, EnvironmentKind::kPlane, EnvironmentKind::kEllipsoid}) {
+    if (kind == environment_kind_name(k)) {
+      st.kind = k;
+      known = true;
+    }
+  }
+  if (!known) {
+    throw py::value_error(std::string(where) + ": kind: '" + kind +
+                          "' is not one of sphere, plane, ellipsoid");
+  }
+  st.t_env = t_env;
+  const int n = environment_param_count(st.kind);
+  st.num_params = n;
+  const auto fill = [&](const py::object& obj, double* out, const char* name) {
+    if (obj.is_none()) return;
+    const cv::Array a = cv::as_array(obj, std::string(where) + ": " + name);
+    if (a.ndim() != 1 || a.shape(0) != n) {
+      throw py::value_error(std::string(where) + ": " + name + ": a " + kind + " takes " +
+                            std::to_string(n) + " values, got shape " + cv::shape_str(a));
+    }
+    std::copy(a.data(), a.data() + n, out);
+  };
+  fill(p, st.params, "params");
+  fill(dp, st.dparams, "dparams");
+  fill(ddp, st.ddparams, "ddparams");
+  if (const char* problem = environment_state_problem(st)) {
+    throw py::value_error(std::string(where) + ": " + problem);
+  }
+  return st;
+}
 
 // The result of a C++ call that may have called Python overrides, or the override's error.
 template <typename T>
@@ -225,7 +273,17 @@ void bind_reference(py::module_& m) {
           },
           py::arg("p"), py::arg("t"), py::arg("guess") = py::none(),
           py::arg("fallback_normal") = Vec3(Vec3::UnitZ()),
-          "(foot, unit normal, status) of the point of the surface nearest p.");
+          "(foot, unit normal, status) of the point of the surface nearest p.")
+      .def(
+          "state",
+          [](const Surface& s, double t) -> py::object {
+            EnvironmentState st;
+            if (!s.state(t, &st)) return py::none();
+            return state_dict(st);
+          },
+          py::arg("t"),
+          "The surface at t as measured state (kind, t_env, params, dparams, ddparams: "
+          "environment_t's layout), exact derivatives; None for a surface without one.");
 
   py::class_<Sphere, Surface>(m, "Sphere", "Sphere of radius r0 + dr sin(w t), fixed centre.")
       .def(py::init([](const py::object& center, double r0, double dr, double w) {
@@ -253,6 +311,27 @@ void bind_reference(py::module_& m) {
            }),
            py::arg("center"), py::arg("R"), py::arg("a0"), py::arg("da") = Vec3(Vec3::Zero()),
            py::arg("w") = 0.0);
+
+  py::class_<MeasuredSurface, Surface>(
+      m, "MeasuredSurface",
+      "A surface known only as measured state, extrapolated to any t by its derivatives: "
+      "p(t) = p + dp (t - t_env) + ddp (t - t_env)^2 / 2.")
+      .def(py::init([](const std::string& kind, double t_env, const py::object& params,
+                       const py::object& dparams, const py::object& ddparams) {
+             return new MeasuredSurface(
+                 state_from(kind, t_env, params, dparams, ddparams, "MeasuredSurface"));
+           }),
+           py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams") = py::none(),
+           py::arg("ddparams") = py::none())
+      .def(
+          "set_state",
+          [](MeasuredSurface& m, const std::string& kind, double t_env, const py::object& params,
+             const py::object& dparams, const py::object& ddparams) {
+            return m.set_state(
+                state_from(kind, t_env, params, dparams, ddparams, "MeasuredSurface.set_state"));
+          },
+          py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams") = py::none(),
+          py::arg("ddparams") = py::none(), "False (the old state kept) for another kind.");
 
   py::class_<SurfaceReference>(m, "SurfaceReference")
       .def_property_readonly("g_d", [](const SurfaceReference& r) { return r.g_d.matrix(); })

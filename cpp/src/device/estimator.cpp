@@ -25,12 +25,15 @@ void check_estimator_config(const EstimatorConfig& c, const std::string& where) 
           "singular_threshold must be > 0");
   require(std::isfinite(c.max_gap) && c.max_gap > 0.0, "max_gap must be > 0 [s]");
   require(std::isfinite(c.decay_time) && c.decay_time > 0.0, "decay_time must be > 0 [s]");
+  require(std::isfinite(c.max_speed_factor) && c.max_speed_factor >= 1.0,
+          "max_speed_factor must be >= 1");
 }
 
 WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config)
     : model_(model),
       config_(config),
       data_(make_device_data(model)),
+      q_last_(model.dof()),
       q_f_(model.dof()),
       qd_f_(model.dof()),
       qdd_f_(model.dof()),
@@ -78,13 +81,24 @@ uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
     ++counters_.out_of_limits;
     return kRejectedSample;
   }
+  const bool gap = started_ && t - t_last_ > config_.max_gap;
+  if (started_ && !gap) {
+    const double span = config_.max_speed_factor * (t - t_last_);
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(q[i] - q_last_(i)) > span * model_.velocity_limit()(i)) {
+        ++counters_.jumps;
+        return kRejectedSample;
+      }
+    }
+  }
   uint32_t flags = kOk;
-  if (started_ && t - t_last_ > config_.max_gap) {
+  if (gap) {
     ++counters_.gaps;
     started_ = false;
     flags |= kGap;
   }
   t_last_ = t;
+  for (int i = 0; i < n; ++i) q_last_(i) = q[i];
   ++counters_.accepted;
   if (!started_) {
     started_ = true;
@@ -152,6 +166,12 @@ void WrenchEstimator::update_estimate() noexcept {
 
 WrenchEstimate WrenchEstimator::estimate(double t) const noexcept {
   WrenchEstimate out = last_;
+  if (!std::isfinite(t)) {
+    out.F_B.setZero();
+    out.F_S.setZero();
+    out.status |= kStale | kBadInput;
+    return out;
+  }
   if (!started_ || filled_ < config_.window) {
     out.F_B.setZero();
     out.F_S.setZero();

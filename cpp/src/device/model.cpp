@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -58,7 +59,14 @@ DeviceModel DeviceModel::from_urdf_string(const std::string& xml, const std::str
     const urdf::JointConstSharedPtr joint = link->parent_joint;
     if (!joint) fail("link '" + tip + "' is not below '" + base + "'");
     const KDL::Frame F = to_kdl(joint->parent_to_joint_origin_transform);
-    const KDL::Vector axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    KDL::Vector axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    const bool moving = joint->type == urdf::Joint::REVOLUTE ||
+                        joint->type == urdf::Joint::CONTINUOUS ||
+                        joint->type == urdf::Joint::PRISMATIC;
+    if (moving && !(axis.Norm() > 1e-9)) {
+      fail("joint '" + joint->name + "' has a zero axis; expected a unit vector");
+    }
+    if (moving && std::abs(axis.Norm() - 1.0) > 1e-12) axis.Normalize();
     KDL::Joint kj(joint->name, KDL::Joint::None);
     switch (joint->type) {
       case urdf::Joint::REVOLUTE:
@@ -104,6 +112,23 @@ DeviceModel DeviceModel::from_urdf_string(const std::string& xml, const std::str
   model.damping_ = reversed(damp);
   model.friction_ = reversed(fric);
   model.velocity_ = reversed(vel);
+  // Every joint must move some inertia, or M(q) is singular and the dynamics are undefined.
+  KDL::ChainDynParam dyn(*chain, KDL::Vector::Zero());
+  KDL::JntArray q_mid(n);
+  for (int i = 0; i < n; ++i) {
+    const double lo_i = model.lower_(i), hi_i = model.upper_(i);
+    q_mid(i) = std::isfinite(lo_i) && std::isfinite(hi_i) ? 0.5 * (lo_i + hi_i) : 0.0;
+  }
+  KDL::JntSpaceInertiaMatrix M(n);
+  dyn.JntToMass(q_mid, M);
+  const Eigen::LLT<Eigen::MatrixXd> llt(M.data);
+  if (!M.data.allFinite() || llt.info() != Eigen::Success ||
+      llt.matrixL().toDenseMatrix().diagonal().minCoeff() < 1e-12) {
+    fail(
+        "the mass matrix is not positive definite at the middle of the joint ranges: a joint "
+        "moves no mass or inertia; expected an <inertial> with mass and inertia on the links "
+        "after every joint");
+  }
   return model;
 }
 

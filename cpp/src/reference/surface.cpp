@@ -6,6 +6,17 @@
 #include "dvf_rt/common/check.hpp"
 
 namespace dvf_rt {
+namespace {
+
+EnvironmentState empty_state(EnvironmentKind kind, double t) {
+  EnvironmentState s;
+  s.kind = kind;
+  s.t_env = t;
+  s.num_params = environment_param_count(kind);
+  return s;
+}
+
+}  // namespace
 
 Sphere::Sphere(const Vec3& center, double r0, double dr, double w)
     : center_(center), r0_(r0), dr_(dr), w_(w) {
@@ -16,33 +27,27 @@ Sphere::Sphere(const Vec3& center, double r0, double dr, double w)
           std::to_string(r0) + ", dr = " + std::to_string(dr));
 }
 
-double Sphere::value(const Vec3& x, double t) const { return (x - center_).norm() - radius(t); }
+double Sphere::value(const Vec3& x, double t) const { return shape(t).value(x); }
 
-Vec3 Sphere::gradient(const Vec3& x, double) const { return (x - center_).normalized(); }
+Vec3 Sphere::gradient(const Vec3& x, double t) const { return shape(t).gradient(x); }
 
-Mat3 Sphere::hessian(const Vec3& x, double) const {
-  const Vec3 d = x - center_;
-  const double r = d.norm();
-  const Vec3 n = d / r;
-  return (Mat3::Identity() - n * n.transpose()) / r;
-}
+Mat3 Sphere::hessian(const Vec3& x, double t) const { return shape(t).hessian(x); }
 
 uint32_t Sphere::closest_point(const Vec3& p, double t, const Vec3&, const Vec3& fallback_normal,
                                Vec3* foot, Vec3* normal) const {
-  const Vec3 d = p - center_;
-  const double r = radius(t);
-  uint32_t status = kOk;
-  if (d.norm() <= 1e-9 * r) {
-    status |= kDegenerateNormal;
-    *normal = fallback_normal.normalized();
-  } else {
-    *normal = d.normalized();
-  }
-  *foot = center_ + r * *normal;
-  return status;
+  return shape(t).closest_point(p, fallback_normal, foot, normal);
 }
 
 double Sphere::time_scale() const { return w_ > 0.0 ? 1.0 / w_ : 1.0; }
+
+bool Sphere::state(double t, EnvironmentState* out) const {
+  *out = empty_state(EnvironmentKind::kSphere, t);
+  for (int i = 0; i < 3; ++i) out->params[i] = center_(i);
+  out->params[3] = radius(t);
+  out->dparams[3] = dr_ * w_ * std::cos(w_ * t);
+  out->ddparams[3] = -dr_ * w_ * w_ * std::sin(w_ * t);
+  return true;
+}
 
 MovingPlane::MovingPlane(const Vec3& point, const Vec3& normal, double amplitude, double w)
     : point_(point), amplitude_(amplitude), w_(w) {
@@ -52,9 +57,7 @@ MovingPlane::MovingPlane(const Vec3& point, const Vec3& normal, double amplitude
   normal_ = normal.normalized();
 }
 
-double MovingPlane::value(const Vec3& x, double t) const {
-  return normal_.dot(x - point_) - amplitude_ * std::sin(w_ * t);
-}
+double MovingPlane::value(const Vec3& x, double t) const { return shape(t).value(x); }
 
 Vec3 MovingPlane::gradient(const Vec3&, double) const { return normal_; }
 
@@ -62,12 +65,24 @@ Mat3 MovingPlane::hessian(const Vec3&, double) const { return Mat3::Zero(); }
 
 uint32_t MovingPlane::closest_point(const Vec3& p, double t, const Vec3&, const Vec3&, Vec3* foot,
                                     Vec3* normal) const {
-  *foot = p - value(p, t) * normal_;
-  *normal = normal_;
-  return kOk;
+  return shape(t).closest_point(p, foot, normal);
 }
 
 double MovingPlane::time_scale() const { return w_ > 0.0 ? 1.0 / w_ : 1.0; }
+
+bool MovingPlane::state(double t, EnvironmentState* out) const {
+  *out = empty_state(EnvironmentKind::kPlane, t);
+  const Vec3 p = shape(t).p;
+  const Vec3 dp = amplitude_ * w_ * std::cos(w_ * t) * normal_;
+  const Vec3 ddp = -amplitude_ * w_ * w_ * std::sin(w_ * t) * normal_;
+  for (int i = 0; i < 3; ++i) {
+    out->params[i] = p(i);
+    out->dparams[i] = dp(i);
+    out->ddparams[i] = ddp(i);
+    out->params[3 + i] = normal_(i);
+  }
+  return true;
+}
 
 Ellipsoid::Ellipsoid(const Vec3& center, const Mat3& R, const Vec3& a0, const Vec3& da, double w)
     : center_(center), R_(R), a0_(a0), da_(da), w_(w) {
@@ -80,26 +95,31 @@ Ellipsoid::Ellipsoid(const Vec3& center, const Mat3& R, const Vec3& a0, const Ve
           "Ellipsoid: semi-axes a0 + da sin(w t) must stay positive (a0_i > |da_i|)");
 }
 
-double Ellipsoid::value(const Vec3& x, double t) const {
-  const Vec3 y = R_.transpose() * (x - center_);
-  return (y.array() / axes(t).array()).square().sum() - 1.0;
-}
+double Ellipsoid::value(const Vec3& x, double t) const { return shape(t).value(x); }
 
-Vec3 Ellipsoid::gradient(const Vec3& x, double t) const {
-  const Vec3 y = R_.transpose() * (x - center_);
-  return R_ * (2.0 * y.array() / axes(t).array().square()).matrix();
-}
+Vec3 Ellipsoid::gradient(const Vec3& x, double t) const { return shape(t).gradient(x); }
 
-Mat3 Ellipsoid::hessian(const Vec3&, double t) const {
-  return R_ * (2.0 / axes(t).array().square()).matrix().asDiagonal() * R_.transpose();
-}
+Mat3 Ellipsoid::hessian(const Vec3&, double t) const { return shape(t).hessian(); }
 
 double Ellipsoid::time_scale() const { return w_ > 0.0 ? 1.0 / w_ : 1.0; }
 
-Vec3 Ellipsoid::initial_guess(const Vec3& p, double t) const {
-  const double f1 = value(p, t) + 1.0;  // sum (y_i / a_i)^2: radial scaling onto f = 0
-  if (!(f1 > 1e-24)) return center_ + axes(t)(2) * R_.col(2);
-  return center_ + (p - center_) / std::sqrt(f1);
+Vec3 Ellipsoid::initial_guess(const Vec3& p, double t) const { return shape(t).initial_guess(p); }
+
+bool Ellipsoid::state(double t, EnvironmentState* out) const {
+  *out = empty_state(EnvironmentKind::kEllipsoid, t);
+  const Vec3 a = axes(t);
+  const Vec3 da = da_ * w_ * std::cos(w_ * t);
+  const Vec3 dda = -da_ * w_ * w_ * std::sin(w_ * t);
+  const Eigen::Quaterniond q(R_);
+  const double quat[4] = {q.w(), q.x(), q.y(), q.z()};
+  for (int i = 0; i < 3; ++i) {
+    out->params[i] = center_(i);
+    out->params[3 + i] = a(i);
+    out->dparams[3 + i] = da(i);
+    out->ddparams[3 + i] = dda(i);
+  }
+  for (int i = 0; i < 4; ++i) out->params[6 + i] = quat[i];
+  return true;
 }
 
 }  // namespace dvf_rt

@@ -36,6 +36,14 @@ void check_sim_config(const SimConfig& c) {
   check_cycle_config(cycle_config(c), c.device, "SimConfig");
   need(is_finite(c.g0), "g0 must be finite");
   check_pose(c.g0.matrix(), "SimConfig: g0");
+  if (c.environment_rate != 0.0) {
+    EnvironmentState s;
+    need(c.environment != nullptr && c.environment->state(0.0, &s),
+         "environment_rate needs a closed-form environment (sphere, plane, ellipsoid)");
+    need(std::isfinite(c.environment_rate) && c.environment_rate > 0.0 &&
+             whole_ticks(1.0 / c.environment_rate, c.haptic_rate) > 0,
+         "environment_rate must be > 0 [Hz] and divide haptic_rate");
+  }
   if (c.device != nullptr) {
     need(c.device_q0.size() == c.device->dof() && c.device_q0.allFinite(),
          "device_q0 must hold the device's " + std::to_string(c.device->dof()) +
@@ -50,8 +58,19 @@ void check_sim_config(const SimConfig& c) {
 SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
                 const WrenchProfileConfig& profile) {
   check_sim_config(config);
-  const std::unique_ptr<ReferenceSource> control_source = make_source();
   const std::unique_ptr<ReferenceSource> truth_source = make_source();
+  std::unique_ptr<MeasuredSurface> measured;
+  std::unique_ptr<ReferenceSource> control_source;
+  long env_ticks = 0;
+  EnvironmentState state;
+  if (config.environment_rate > 0.0) {
+    config.environment->state(0.0, &state);
+    measured = std::make_unique<MeasuredSurface>(state);
+    control_source = std::make_unique<SurfaceSource>(*measured);
+    env_ticks = whole_ticks(1.0 / config.environment_rate, config.haptic_rate);
+  } else {
+    control_source = make_source();
+  }
   RtCycle cycle(*control_source, cycle_config(config), config.g0, config.device);
   const double dt = cycle.dt();
   const int n = static_cast<int>(std::round(config.duration * config.haptic_rate));
@@ -80,6 +99,10 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
     const SE3 g = cycle.pose();
+    if (measured && k % env_ticks == 0) {
+      config.environment->state(t, &state);
+      measured->set_state(state);
+    }
     const Reference truth = truth_source->reference(g, t);
     Vec6 F_world = hand.sample(t, dt, truth.g_d);
     CycleInput in;

@@ -33,7 +33,11 @@ struct EstimatorConfig {
   double singular_threshold = 0.05;  // [-] sigma_min of J' below which lambda > 0 (flagged)
   bool compensate_friction = true;   // add the model's joint friction to eq. 29
   double max_gap = 0.02;             // [s] samples further apart than this are a gap
-  double decay_time = 0.02;          // [s] time constant of the estimate's decay in a gap
+  // A sample whose joints moved faster than this multiple of the URDF velocity limits since
+  // the last accepted one is an encoder glitch: rejected (a gap longer than max_gap restarts
+  // the filter from whatever the encoders then read, so a real re-zeroing is taken).
+  double max_speed_factor = 5.0;  // [-]
+  double decay_time = 0.02;       // [s] time constant of the estimate's decay in a gap
 };
 
 // Throws std::invalid_argument "<where>: ..." for a bad configuration.
@@ -49,19 +53,21 @@ struct WrenchEstimate {
 };
 
 struct EstimatorCounters {
-  long accepted = 0, non_finite = 0, backwards = 0, out_of_limits = 0, gaps = 0;
+  long accepted = 0, non_finite = 0, backwards = 0, out_of_limits = 0, jumps = 0, gaps = 0;
 };
 
 class WrenchEstimator {
  public:
   WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config);  // throws
   // One joint sample (n = dof values) at time t [s]. A non-finite sample, a time that does not
-  // advance, or angles outside the joint limits are rejected (counted, flagged, ignored).
+  // advance, angles outside the joint limits, or a jump past max_speed_factor times the
+  // velocity limits are rejected (counted, flagged kRejectedSample, ignored).
   // After a gap longer than max_gap the filter restarts from the new sample.
   uint32_t push(double t, const double* q) noexcept;
   // The latest estimate as seen at time t: past max_gap since the last accepted sample it
   // decays as exp(-(t - t_last - max_gap) / decay_time) and is flagged kStale; it is zero and
-  // kStale too until the filter's window has filled (at the start and after a gap).
+  // kStale too until the filter's window has filled (at the start and after a gap). A
+  // non-finite t gives zero, flagged kStale | kBadInput.
   WrenchEstimate estimate(double t) const noexcept;
   const EstimatorCounters& counters() const { return counters_; }
   // The filter's delay [s]: an estimate refers to the joints this long before its sample.
@@ -76,7 +82,7 @@ class WrenchEstimator {
   VecX c0_, c1_, c2_;                              // filter rows for q, qd, qdd (oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> ring_;  // the last `window` down-sampled samples
   int head_ = 0, filled_ = 0;                      // next row to write, rows written
-  VecX q_f_, qd_f_, qdd_f_, tau_, tau_f_;
+  VecX q_last_, q_f_, qd_f_, qdd_f_, tau_, tau_f_;
   Mat6X J_;
   bool started_ = false;
   double t_last_ = 0.0;

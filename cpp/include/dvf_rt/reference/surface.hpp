@@ -8,6 +8,8 @@
 
 #include "dvf_rt/common/status.hpp"
 #include "dvf_rt/math/se3.hpp"
+#include "dvf_rt/reference/environment_state.hpp"
+#include "dvf_rt/reference/shapes.hpp"
 
 namespace dvf_rt {
 
@@ -31,6 +33,9 @@ class Surface {
   virtual double time_scale() const { return 1.0; }
   // A point on or near the surface to start the first projection from.
   virtual Vec3 initial_guess(const Vec3& p, double /*t*/) const { return p; }
+  // The surface at t as measured state (environment_state.hpp) with exact time derivatives,
+  // for the closed-form kinds; false for a surface that has no such state.
+  virtual bool state(double /*t*/, EnvironmentState* /*out*/) const { return false; }
 
   static constexpr int max_newton_iterations = 30;
 };
@@ -45,7 +50,9 @@ class Sphere final : public Surface {
   uint32_t closest_point(const Vec3& p, double t, const Vec3& guess, const Vec3& fallback_normal,
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
+  bool state(double t, EnvironmentState* out) const override;
   double radius(double t) const { return r0_ + dr_ * std::sin(w_ * t); }
+  SphereShape shape(double t) const { return {center_, radius(t)}; }
 
  private:
   Vec3 center_;
@@ -62,6 +69,10 @@ class MovingPlane final : public Surface {
   uint32_t closest_point(const Vec3& p, double t, const Vec3& guess, const Vec3& fallback_normal,
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
+  bool state(double t, EnvironmentState* out) const override;
+  PlaneShape shape(double t) const {
+    return {point_ + amplitude_ * std::sin(w_ * t) * normal_, normal_};
+  }
 
  private:
   Vec3 point_, normal_;
@@ -78,6 +89,8 @@ class Ellipsoid final : public Surface {
   Mat3 hessian(const Vec3& x, double t) const override;
   double time_scale() const override;
   Vec3 initial_guess(const Vec3& p, double t) const override;
+  bool state(double t, EnvironmentState* out) const override;
+  EllipsoidShape shape(double t) const { return {center_, R_, axes(t)}; }
 
  private:
   Vec3 axes(double t) const { return a0_ + da_ * std::sin(w_ * t); }

@@ -14,6 +14,7 @@
 
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
+#include "dvf_rt/reference/measured_surface.hpp"
 #include "dvf_rt/sim/wrench_profile.hpp"
 
 namespace dvf_rt {
@@ -25,6 +26,11 @@ struct SimConfig {
   double transport_delay = 0.0;  // [s] command to proxy, a multiple of 1 / haptic_rate
   SE3 g0;                        // initial proxy pose
   ControllerConfig controller;
+  // > 0: the controller knows the environment only as states of `environment` sampled at this
+  // rate (exact derivatives) and extrapolated between them (measured_surface.hpp), as the
+  // daemon does; 0: it evaluates the closed form. The truth is always the closed form.
+  double environment_rate = 0.0;         // [Hz] a divisor of haptic_rate
+  const Surface* environment = nullptr;  // must outlive the run
   // Optional hardware-in-the-loop stand-in: the hand acts on this device (nullptr: directly on
   // the proxy). It must outlive the run.
   const DeviceModel* device = nullptr;

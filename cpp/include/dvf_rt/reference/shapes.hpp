@@ -1,0 +1,44 @@
+// The geometry of the closed-form surfaces at one instant: value f, gradient, Hessian and the
+// foot point. Shared by the time laws of surface.hpp and the measured state of
+// measured_surface.hpp, so both evaluate the same formulas.
+#pragma once
+
+#include <cstdint>
+
+#include "dvf_rt/common/status.hpp"
+#include "dvf_rt/math/se3.hpp"
+
+namespace dvf_rt {
+
+// f = |x - c| - r.
+struct SphereShape {
+  Vec3 c;
+  double r;
+  double value(const Vec3& x) const { return (x - c).norm() - r; }
+  Vec3 gradient(const Vec3& x) const { return (x - c).normalized(); }
+  Mat3 hessian(const Vec3& x) const;
+  // Radial projection; at the centre the normal is `fallback` (kDegenerateNormal).
+  uint32_t closest_point(const Vec3& p, const Vec3& fallback, Vec3* foot, Vec3* normal) const;
+};
+
+// f = n . (x - p), n a unit vector.
+struct PlaneShape {
+  Vec3 p;
+  Vec3 n;
+  double value(const Vec3& x) const { return n.dot(x - p); }
+  uint32_t closest_point(const Vec3& x, Vec3* foot, Vec3* normal) const;
+};
+
+// f = sum_i (y_i / a_i)^2 - 1 with y = R^T (x - c).
+struct EllipsoidShape {
+  Vec3 c;
+  Mat3 R;
+  Vec3 a;
+  double value(const Vec3& x) const;
+  Vec3 gradient(const Vec3& x) const;
+  Mat3 hessian() const;
+  // Radial scaling of p onto f = 0 (the Newton projection's start).
+  Vec3 initial_guess(const Vec3& p) const;
+};
+
+}  // namespace dvf_rt

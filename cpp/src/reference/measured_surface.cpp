@@ -1,0 +1,118 @@
+#include "dvf_rt/reference/measured_surface.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "dvf_rt/common/check.hpp"
+
+namespace dvf_rt {
+namespace {
+constexpr double kMinSize = 1e-6;  // [m] floor of an extrapolated radius or semi-axis
+}  // namespace
+
+MeasuredSurface::MeasuredSurface(const EnvironmentState& initial) : state_(initial) {
+  if (const char* problem = environment_state_problem(initial)) {
+    throw std::invalid_argument(std::string("MeasuredSurface: ") + problem);
+  }
+}
+
+bool MeasuredSurface::set_state(const EnvironmentState& state) noexcept {
+  if (state.kind != state_.kind || environment_state_problem(state) != nullptr) return false;
+  state_ = state;
+  return true;
+}
+
+SphereShape MeasuredSurface::sphere(double t) const {
+  double p[EnvironmentState::kMaxParams];
+  extrapolate(state_, t, p);
+  return {Vec3(p[0], p[1], p[2]), std::max(p[3], kMinSize)};
+}
+
+PlaneShape MeasuredSurface::plane(double t) const {
+  double p[EnvironmentState::kMaxParams];
+  extrapolate(state_, t, p);
+  const Vec3 n(p[3], p[4], p[5]);
+  const double norm = n.norm();
+  return {Vec3(p[0], p[1], p[2]),
+          norm > 1e-12 ? Vec3(n / norm)
+                       : Vec3(state_.params[3], state_.params[4], state_.params[5]).normalized()};
+}
+
+EllipsoidShape MeasuredSurface::ellipsoid(double t) const {
+  double p[EnvironmentState::kMaxParams];
+  extrapolate(state_, t, p);
+  Eigen::Quaterniond q(p[6], p[7], p[8], p[9]);
+  if (!(q.norm() > 1e-12)) {
+    q = Eigen::Quaterniond(state_.params[6], state_.params[7], state_.params[8], state_.params[9]);
+  }
+  const Vec3 a = Vec3(p[3], p[4], p[5]).cwiseMax(kMinSize);
+  return {Vec3(p[0], p[1], p[2]), q.normalized().toRotationMatrix(), a};
+}
+
+double MeasuredSurface::value(const Vec3& x, double t) const {
+  switch (state_.kind) {
+    case EnvironmentKind::kSphere:
+      return sphere(t).value(x);
+    case EnvironmentKind::kPlane:
+      return plane(t).value(x);
+    case EnvironmentKind::kEllipsoid:
+      return ellipsoid(t).value(x);
+  }
+  return 0.0;
+}
+
+Vec3 MeasuredSurface::gradient(const Vec3& x, double t) const {
+  switch (state_.kind) {
+    case EnvironmentKind::kSphere:
+      return sphere(t).gradient(x);
+    case EnvironmentKind::kPlane:
+      return plane(t).n;
+    case EnvironmentKind::kEllipsoid:
+      return ellipsoid(t).gradient(x);
+  }
+  return Vec3::Zero();
+}
+
+Mat3 MeasuredSurface::hessian(const Vec3& x, double t) const {
+  switch (state_.kind) {
+    case EnvironmentKind::kSphere:
+      return sphere(t).hessian(x);
+    case EnvironmentKind::kPlane:
+      return Mat3::Zero();
+    case EnvironmentKind::kEllipsoid:
+      return ellipsoid(t).hessian();
+  }
+  return Mat3::Zero();
+}
+
+uint32_t MeasuredSurface::closest_point(const Vec3& p, double t, const Vec3& guess,
+                                        const Vec3& fallback_normal, Vec3* foot,
+                                        Vec3* normal) const {
+  switch (state_.kind) {
+    case EnvironmentKind::kSphere:
+      return sphere(t).closest_point(p, fallback_normal, foot, normal);
+    case EnvironmentKind::kPlane:
+      return plane(t).closest_point(p, foot, normal);
+    case EnvironmentKind::kEllipsoid:
+      break;
+  }
+  return Surface::closest_point(p, t, guess, fallback_normal, foot, normal);
+}
+
+Vec3 MeasuredSurface::initial_guess(const Vec3& p, double t) const {
+  return state_.kind == EnvironmentKind::kEllipsoid ? ellipsoid(t).initial_guess(p) : p;
+}
+
+bool MeasuredSurface::state(double t, EnvironmentState* out) const {
+  // The model's own state at t: the extrapolated parameters and their derivatives there.
+  *out = state_;
+  const double h = t - state_.t_env;
+  out->t_env = t;
+  extrapolate(state_, t, out->params);
+  for (int i = 0; i < state_.num_params; ++i) {
+    out->dparams[i] = state_.dparams[i] + h * state_.ddparams[i];
+  }
+  return true;
+}
+
+}  // namespace dvf_rt

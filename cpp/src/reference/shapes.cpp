@@ -1,0 +1,54 @@
+#include "dvf_rt/reference/shapes.hpp"
+
+#include <cmath>
+
+namespace dvf_rt {
+
+Mat3 SphereShape::hessian(const Vec3& x) const {
+  const Vec3 d = x - c;
+  const double rho = d.norm();
+  const Vec3 n = d / rho;
+  return (Mat3::Identity() - n * n.transpose()) / rho;
+}
+
+uint32_t SphereShape::closest_point(const Vec3& p, const Vec3& fallback, Vec3* foot,
+                                    Vec3* normal) const {
+  const Vec3 d = p - c;
+  uint32_t status = kOk;
+  if (d.norm() <= 1e-9 * r) {
+    status |= kDegenerateNormal;
+    *normal = fallback.normalized();
+  } else {
+    *normal = d.normalized();
+  }
+  *foot = c + r * *normal;
+  return status;
+}
+
+uint32_t PlaneShape::closest_point(const Vec3& x, Vec3* foot, Vec3* normal) const {
+  *foot = x - value(x) * n;
+  *normal = n;
+  return kOk;
+}
+
+double EllipsoidShape::value(const Vec3& x) const {
+  const Vec3 y = R.transpose() * (x - c);
+  return (y.array() / a.array()).square().sum() - 1.0;
+}
+
+Vec3 EllipsoidShape::gradient(const Vec3& x) const {
+  const Vec3 y = R.transpose() * (x - c);
+  return R * (2.0 * y.array() / a.array().square()).matrix();
+}
+
+Mat3 EllipsoidShape::hessian() const {
+  return R * (2.0 / a.array().square()).matrix().asDiagonal() * R.transpose();
+}
+
+Vec3 EllipsoidShape::initial_guess(const Vec3& p) const {
+  const double f1 = value(p) + 1.0;  // sum (y_i / a_i)^2
+  if (!(f1 > 1e-24)) return c + a(2) * R.col(2);
+  return c + (p - c) / std::sqrt(f1);
+}
+
+}  // namespace dvf_rt
