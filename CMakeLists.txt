@@ -131,7 +131,9 @@ if(DVF_BUILD_PYTHON)
     cpp/bindings/compliance_py.cpp
     cpp/bindings/reference_py.cpp
     cpp/bindings/controller_py.cpp
-    cpp/bindings/device_py.cpp)
+    cpp/bindings/device_py.cpp
+    cpp/bindings/cycle_py.cpp
+    cpp/bindings/source_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)

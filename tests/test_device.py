@@ -298,3 +298,58 @@ def test_bad_device_files_raise(tmp_path):
         load_model(bad)
     with pytest.raises(ValueError, match=r"fk: q: expected shape \(6,\)"):
         load_model().fk(np.zeros(5))
+
+
+def test_an_encoder_jump_is_rejected_and_a_real_re_zero_is_taken(model):
+    est = core.WrenchEstimator(model)
+    for k in range(300):
+        est.push(k * 1e-3, Q_MID)
+    jumped = Q_MID.copy()
+    jumped[1] += 0.5  # 0.5 rad in 1 ms: 50x the URDF's 10 rad/s
+    assert est.push(0.300, jumped) & core.Status.REJECTED_SAMPLE
+    assert est.counters["jumps"] == 1
+    assert np.linalg.norm(est.estimate(0.300).F_S) < 1e-3  # no spike
+    # the encoders really read the new angle: after max_gap without an accepted sample the
+    # filter restarts from it
+    for k in range(1, 40):
+        flags = est.push(0.300 + k * 1e-3, jumped)
+    within_gap = sum(1 for k in range(40) if (0.300 + k * 1e-3) - 0.299 <= 0.02)
+    assert est.counters["gaps"] == 1 and est.counters["jumps"] == within_gap
+    assert flags & core.Status.STALE  # refilling its window
+    # a lone glitch costs one sample, nothing more
+    est = core.WrenchEstimator(model)
+    for k in range(300):
+        est.push(k * 1e-3, Q_MID)
+    assert est.push(0.300, jumped) & core.Status.REJECTED_SAMPLE
+    assert not est.push(0.301, Q_MID) & core.Status.REJECTED_SAMPLE
+    assert est.counters["gaps"] == 0
+
+
+@pytest.mark.parametrize("t", [np.nan, np.inf, -np.inf])
+def test_estimate_at_a_non_finite_time_is_zero_and_flagged(model, t):
+    est = core.WrenchEstimator(model)
+    device = core.VirtualDevice(model, Q_MID, seed=1)
+    run = device.run(core.WrenchProfile("constant", axis=[0, 0, 1.0], force=0.05), 0.5)
+    for tk, q in zip(run["t"], run["q_meas"]):
+        est.push(tk, q)
+    e = est.estimate(t)
+    assert e.status & core.Status.STALE and e.status & core.Status.BAD_INPUT
+    assert not e.F_S.any() and not e.F_B.any()
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>', 1), "joint 'shoulder' has a zero axis"),
+        ((r"<inertial>.*?</inertial>", "", 0), "the mass matrix is not positive definite"),
+    ],
+)
+def test_device_files_without_usable_axes_or_inertia_raise(tmp_path, edit, message):
+    import re
+
+    pattern, replacement, count = edit
+    text = re.sub(pattern, replacement, DEFAULT_URDF.read_text(), count=count, flags=re.S)
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        load_model(bad)

@@ -33,5 +33,6 @@ void bind_compliance(pybind11::module_& m);
 void bind_reference(pybind11::module_& m);
 void bind_controller(pybind11::module_& m);
 void bind_device(pybind11::module_& m);
+void bind_cycle(pybind11::module_& m);
 
 }  // namespace dvf_rt

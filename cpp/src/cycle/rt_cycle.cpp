@@ -93,6 +93,10 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   } else {
     out.F_T = in.F_T;
   }
+  if (!out.F_T.allFinite()) {  // a bad wrench sample moves nothing (and is never published)
+    out.F_T.setZero();
+    status |= kBadWrench;
+  }
 
   // 2. The DVF law at the control rate, its command through the delay line.
   // The forecast (dft) starts from the command the proxy executed over the last tick.

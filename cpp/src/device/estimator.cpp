@@ -83,14 +83,20 @@ uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
   }
   const bool gap = started_ && t - t_last_ > config_.max_gap;
   if (started_ && !gap) {
-    const double span = config_.max_speed_factor * (t - t_last_);
+    // After a rejected jump the allowed travel stays what it was at the jump: a lone glitch is
+    // skipped, a lasting offset is refused until the gap restarts the filter.
+    const double elapsed = (jump_pending_ ? t_jump_ : t) - t_last_;
+    const double span = config_.max_speed_factor * elapsed;
     for (int i = 0; i < n; ++i) {
       if (std::abs(q[i] - q_last_(i)) > span * model_.velocity_limit()(i)) {
         ++counters_.jumps;
+        if (!jump_pending_) t_jump_ = t;
+        jump_pending_ = true;
         return kRejectedSample;
       }
     }
   }
+  jump_pending_ = false;
   uint32_t flags = kOk;
   if (gap) {
     ++counters_.gaps;

@@ -86,7 +86,8 @@ std::vector<Vec6> sample_profile(const WrenchProfileConfig& config, double durat
   WrenchProfile hand(config);
   const long n = std::lround(duration * rate);
   std::vector<Vec6> out(static_cast<size_t>(n));
-  for (long k = 0; k < n; ++k) out[k] = hand.sample(k / rate, 1.0 / rate, g_d);
+  const double dt = 1.0 / rate;  // t = k dt, the clock of the cycle and the simulator
+  for (long k = 0; k < n; ++k) out[k] = hand.sample(k * dt, dt, g_d);
   return out;
 }
 

@@ -86,6 +86,8 @@ class WrenchEstimator {
   Mat6X J_;
   bool started_ = false;
   double t_last_ = 0.0;
+  bool jump_pending_ = false;  // a jump was rejected since the last accepted sample
+  double t_jump_ = 0.0;        // [s] its time
   long count_ = 0;
   uint32_t status_ = kOk;
   WrenchEstimate last_;

@@ -1,0 +1,125 @@
+// Python bindings of cycle/rt_cycle.hpp: the real-time cycle, tick by tick (replay, fuzzing).
+#include <memory>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "device_py.hpp"
+#include "dvf_rt/cycle/rt_cycle.hpp"
+#include "source_py.hpp"
+
+namespace dvf_rt {
+
+namespace py = pybind11;
+namespace cv = py_convert;
+
+namespace {
+
+// The cycle with the reference source it runs on.
+struct PyCycle {
+  std::unique_ptr<ReferenceSource> source;
+  std::unique_ptr<RtCycle> cycle;
+  int dof = 0;
+};
+
+}  // namespace
+
+void bind_cycle(py::module_& m) {
+  py::class_<CycleOutput>(m, "CycleOutput", "One tick of the real-time cycle.")
+      .def_readonly("tick", &CycleOutput::tick)
+      .def_readonly("t", &CycleOutput::t, "[s] run-relative time of the tick")
+      .def_property_readonly(
+          "X_WT", [](const CycleOutput& o) { return o.X_WT.matrix(); },
+          "proxy pose at the start of the tick (what the law saw)")
+      .def_readonly("F_T", &CycleOutput::F_T, "[N m, N] manual wrench the law saw, tool frame")
+      .def_readonly("estimate", &CycleOutput::estimate)
+      .def_readonly("control_ran", &CycleOutput::control_ran)
+      .def_property_readonly("terms", [](const CycleOutput& o) { return o.control.control.terms; })
+      .def_property_readonly("g_d",
+                             [](const CycleOutput& o) { return o.control.reference.g_d.matrix(); })
+      .def_property_readonly("V_d", [](const CycleOutput& o) { return o.control.reference.V_d; })
+      .def_property_readonly("t_ref", [](const CycleOutput& o) { return o.control.t_ref; })
+      .def_property_readonly(
+          "V_law_T", [](const CycleOutput& o) { return o.control.control.V_cmd; },
+          "the latest control cycle's command, before the delay line")
+      .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T, "command the proxy executed this tick")
+      .def_readonly("status", &CycleOutput::status);
+
+  py::class_<PyCycle>(m, "RtCycle",
+                      "The real-time cycle shared by simulate, the daemon and replay: estimator, "
+                      "DVF step at the control rate, transport delay, proxy.")
+      .def(py::init([](const py::object& environment, const py::object& X_WT0,
+                       const ControllerConfig& controller, double haptic_rate, double control_rate,
+                       double transport_delay, const py::object& screws, const py::object& device,
+                       const py::object& device_to_proxy, double force_scale) {
+             CycleConfig c;
+             c.haptic_rate = haptic_rate;
+             c.control_rate = control_rate;
+             c.transport_delay = transport_delay;
+             c.controller = controller;
+             c.estimator.sample_rate = haptic_rate;
+             c.device_to_proxy = cv::rotation(device_to_proxy, "RtCycle: device_to_proxy");
+             c.force_scale = force_scale;
+             auto out = std::make_unique<PyCycle>();
+             out->source = source_factory(environment, screws)();
+             const DeviceModel* model = nullptr;
+             if (!device.is_none()) {
+               model = &device.cast<const PyDevice&>().model;
+               out->dof = model->dof();
+             }
+             out->cycle = std::make_unique<RtCycle>(*out->source, c,
+                                                    cv::pose(X_WT0, "RtCycle: X_WT0"), model);
+             return out.release();
+           }),
+           py::arg("environment"), py::arg("X_WT0"),
+           py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
+           py::arg("haptic_rate") = 1000.0, py::arg("control_rate") = 200.0,
+           py::arg("transport_delay") = 0.0, py::arg("screws") = py::none(),
+           py::arg("device") = py::none(), py::arg("device_to_proxy") = Mat3(Mat3::Identity()),
+           py::arg("force_scale") = 1.0, py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
+      .def(
+          "update",
+          [](PyCycle& c, const py::object& q, double t_q, const py::object& F_T) {
+            CycleInput in;
+            Eigen::VectorXd qv;
+            if (!q.is_none()) {
+              // Non-finite values are the cycle's to reject, not the binding's.
+              const cv::Array a = cv::as_array(q, "RtCycle.update: q");
+              if (c.dof == 0 || a.ndim() != 1 || a.shape(0) != c.dof) {
+                throw py::value_error("RtCycle.update: q: expected shape (" +
+                                      std::to_string(c.dof) + ",) of a cycle with a device, got " +
+                                      cv::shape_str(a));
+              }
+              qv = Eigen::Map<const Eigen::VectorXd>(a.data(), c.dof);
+              in.q = qv.data();
+              in.t_q = t_q;
+            }
+            if (!F_T.is_none()) {
+              const cv::Array a = cv::as_array(F_T, "RtCycle.update: F_T");
+              if (a.ndim() != 1 || a.shape(0) != 6) {
+                throw py::value_error("RtCycle.update: F_T: expected shape (6,), got " +
+                                      cv::shape_str(a));
+              }
+              in.F_T = Eigen::Map<const Vec6>(a.data());
+            }
+            const CycleOutput out = c.cycle->update(in);
+            raise_kept_python_error();
+            return out;
+          },
+          py::arg("q") = py::none(), py::arg("t_q") = 0.0, py::arg("F_T") = py::none(),
+          "One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.")
+      .def(
+          "configure",
+          [](PyCycle& c, const ControllerConfig& cfg) { return c.cycle->configure(cfg); },
+          py::arg("config"), "Run-time change; False (the old one kept) when refused.")
+      .def_property(
+          "hold", [](const PyCycle& c) { return c.cycle->holding(); },
+          [](PyCycle& c, bool h) { c.cycle->set_hold(h); },
+          "HOLD: the command ramps to zero within the acceleration limits, the proxy holds.")
+      .def_property_readonly("pose", [](const PyCycle& c) { return c.cycle->pose().matrix(); })
+      .def_property_readonly("tick", [](const PyCycle& c) { return c.cycle->tick(); })
+      .def_property_readonly("dt", [](const PyCycle& c) { return c.cycle->dt(); })
+      .def_property_readonly("controller",
+                             [](const PyCycle& c) { return c.cycle->controller().config(); });
+}
+
+}  // namespace dvf_rt
