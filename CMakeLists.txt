@@ -117,9 +117,22 @@ target_compile_definitions(dvf-rt-lcm PRIVATE DVF_LCM_GEN_VERSION="${_lcm_gen_ve
 # ---- Benchmarks ---------------------------------------------------------------
 add_executable(dvf-rt-bench cpp/apps/bench.cpp)
 target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
-# Counts heap allocations in the real-time paths (tests/test_realtime.py).
-add_executable(dvf-rt-rtcheck cpp/apps/rtcheck.cpp)
-target_link_libraries(dvf-rt-rtcheck PRIVATE dvf_rt_core)
+# The allocation check (tests/test_realtime.py): a core built with Eigen's allocation guard
+# (EIGEN_RUNTIME_NO_MALLOC, its assertion counted instead of fatal), and the same core with one
+# hidden temporary in the estimator, on which the check must fail.
+foreach(variant IN ITEMS rtcheck rtcheck-faulty)
+  add_library(dvf_rt_core_${variant} STATIC EXCLUDE_FROM_ALL ${DVF_CORE_SOURCES})
+  target_include_directories(dvf_rt_core_${variant} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+  target_link_libraries(dvf_rt_core_${variant} PUBLIC Eigen3::Eigen dvf_kdl
+                        PRIVATE urdfdom::urdfdom_model)
+  target_compile_definitions(dvf_rt_core_${variant} PUBLIC EIGEN_RUNTIME_NO_MALLOC
+    PRIVATE DVF_RT_VERSION="${PROJECT_VERSION}" DVF_KDL_VERSION="${orocos_kdl_VERSION}")
+  target_compile_options(dvf_rt_core_${variant} PUBLIC
+    "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/rtcheck_assert.hpp")
+  add_executable(dvf-rt-${variant} cpp/apps/rtcheck.cpp)
+  target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant})
+endforeach()
+target_compile_definitions(dvf_rt_core_rtcheck-faulty PRIVATE DVF_RT_INJECT_ALLOCATION)
 
 # ---- Python module (no LCM inside: the PyPI lcm wheel embeds its own liblcm) --
 if(DVF_BUILD_PYTHON)
@@ -137,6 +150,7 @@ if(DVF_BUILD_PYTHON)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)
-  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck RUNTIME DESTINATION dvf_rt/bin)
+  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck dvf-rt-rtcheck-faulty
+          RUNTIME DESTINATION dvf_rt/bin)
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
 endif()

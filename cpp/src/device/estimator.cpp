@@ -145,6 +145,11 @@ void WrenchEstimator::update_estimate() noexcept {
     tau_ += tau_f_;
   }
   const SE3 g = device_jacobian(model_, *data_, q_f_, &J_);
+#ifdef DVF_RT_INJECT_ALLOCATION
+  // Only in dvf-rt-rtcheck-faulty: the hidden temporary the allocation check must catch.
+  const VecX hidden = q_f_ + qd_f_;
+  tau_(0) += 0.0 * hidden(0);
+#endif
   // J^T F = tau by damped least squares on J' = D J, D = diag(I, I / L), F' = D^-1 F:
   // J' = U S V^T gives F' = U S/(S^2 + l^2) V^T tau, with l^2 = l_max^2 (1 - (s_min / eps)^2)
   // below the threshold eps (Nakamura and Hanafusa), and F = D F'.
