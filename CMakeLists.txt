@@ -15,6 +15,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 
 option(DVF_BUILD_PYTHON "Build the pybind11 module" ON)
+option(DVF_BUILD_TESTS "Build the C++ tests (GoogleTest, run by ctest)" ON)
 
 # ---- Dependencies ---------------------------------------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -133,6 +134,20 @@ foreach(variant IN ITEMS rtcheck rtcheck-faulty)
   target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant})
 endforeach()
 target_compile_definitions(dvf_rt_core_rtcheck-faulty PRIVATE DVF_RT_INJECT_ALLOCATION)
+
+# ---- C++ tests: what Python cannot reach (GoogleTest; ./dvf.sh test runs ctest) -----------
+if(DVF_BUILD_TESTS)
+  find_package(GTest 1.10 REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+  add_executable(dvf_rt_cpp_tests
+    tests/cpp/test_cycle_clock.cpp
+    tests/cpp/test_delay_line.cpp
+    tests/cpp/test_loop_safety.cpp
+    tests/cpp/test_measured_surface.cpp)
+  target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_core GTest::gtest_main)
+  gtest_discover_tests(dvf_rt_cpp_tests)
+endif()
 
 # ---- Python module (no LCM inside: the PyPI lcm wheel embeds its own liblcm) --
 if(DVF_BUILD_PYTHON)

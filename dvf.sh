@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # dvf_rt's two commands, each setting everything up first on a fresh Debian 12 machine:
 #   ./dvf.sh demo            Debian packages, .venv, the package; then the main job
-#   ./dvf.sh test [ARGS]     the same set-up; then pytest (ARGS passed on)
+#   ./dvf.sh test [ARGS]     the same set-up; then ctest and pytest (ARGS passed to pytest)
 set -euo pipefail
 cd "$(dirname "$0")"
 PYTHON=${PYTHON:-python3}
@@ -25,6 +25,8 @@ case "${1:-}" in
   test)
     shift
     setup
+    # The C++ tests (GoogleTest) in the build tree the package was just built in.
+    ctest --test-dir build/*/ --output-on-failure
     "$VENV/bin/python" -m pytest "$@"
     ;;
   *)

@@ -105,7 +105,28 @@ def test_cpp_controller_config_decodes_in_python(samples):
     assert (m.utime, m.seq) == (1700000000400000, 3)
     assert (m.k_p, m.k_r, m.c_r, m.c_p) == (20.0, 4.0, 0.1, 0.1)
     assert (m.feedforward, m.law) == (m.FF_DFT, m.LAW_LOGARITHMIC)
-    assert (m.v_max, m.w_max, m.a_max, m.alpha_max) == (0.5, 3.0, 10.0, 60.0)
+    assert (m.v_max, m.w_max, m.a_max, m.alpha_max, m.blend_time) == (0.5, 3.0, 10.0, 60.0, 0.05)
+
+
+def test_message_constants_are_the_cores_codes():
+    """One source of truth: the LCM constants equal the C++ enums the core parses names into."""
+    from dvf_rt import core
+
+    m = lcmtypes.controller_config_t
+    for name, const in [("none", m.FF_NONE), ("dc", m.FF_DC), ("dft", m.FF_DFT)]:
+        assert core.ControllerConfig(feedforward=name).feedforward_code == const
+    for name, const in [
+        ("separate", m.LAW_SEPARATE),
+        ("double_geodesic", m.LAW_DOUBLE_GEODESIC),
+        ("logarithmic", m.LAW_LOGARITHMIC),
+    ]:
+        assert core.ControllerConfig(law=name).law_code == const
+    e = lcmtypes.environment_t
+    assert core.environment_kinds() == {
+        "sphere": (e.SPHERE, 4),
+        "plane": (e.PLANE, 6),
+        "ellipsoid": (e.ELLIPSOID, 10),
+    }
 
 
 def test_cpp_status_decodes_in_python(samples):

@@ -94,6 +94,7 @@ int encode_samples(const std::string& dir) {
   cc.w_max = 3.0;
   cc.a_max = 10.0;
   cc.alpha_max = 60.0;
+  cc.blend_time = 0.05;
 
   dvf_lcm::status_t st;
   st.utime = 1700000000500000;

@@ -312,6 +312,18 @@ void bind_reference(py::module_& m) {
            py::arg("center"), py::arg("R"), py::arg("a0"), py::arg("da") = Vec3(Vec3::Zero()),
            py::arg("w") = 0.0);
 
+  m.def(
+      "environment_kinds",
+      [] {
+        py::dict d;
+        for (const EnvironmentKind k :
+             {EnvironmentKind::kSphere, EnvironmentKind::kPlane, EnvironmentKind::kEllipsoid}) {
+          d[environment_kind_name(k)] = py::make_tuple(int(k), environment_param_count(k));
+        }
+        return d;
+      },
+      "{name: (environment_t kind code, number of parameters)}.");
+
   py::class_<MeasuredSurface, Surface>(
       m, "MeasuredSurface",
       "A surface known only as measured state, extrapolated to any t by its derivatives: "

@@ -8,6 +8,8 @@ import numpy as np
 
 from . import core
 
+# The controller's defaults are the C++ core's (ControllerConfig{}): one source of truth.
+_CONTROLLER = core.ControllerConfig()
 # The Omni's joints at the start: a well-conditioned pose in the middle of its workspace.
 DEVICE_START = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 
@@ -25,12 +27,17 @@ class Scenario:
     dr: float = _p(0.005, "m", "radius amplitude")
     w: float = _p(5.0, "rad/s", "deforming frequency")
     center: tuple = _p((0.0, 0.0, 0.0), "m", "sphere centre")
-    k_p: float = _p(10.0, "1/s", "log-feedback gain")
-    k_r: float = _p(1.0, "-", "rotation-translation (R-T) ratio")
-    c_r: float = _p(0.1, "rad/(s N m)", "rotational admittance gain")
-    c_p: float = _p(0.1, "m/(s N)", "translational admittance gain (100 mm/s per N)")
-    feedforward: str = _p("dft", "", "none | dc | dft")
-    law: str = _p("logarithmic", "", "separate | double_geodesic | logarithmic")
+    k_p: float = _p(_CONTROLLER.k_p, "1/s", "log-feedback gain")
+    k_r: float = _p(_CONTROLLER.k_r, "-", "rotation-translation (R-T) ratio")
+    c_r: float = _p(_CONTROLLER.c_r, "rad/(s N m)", "rotational admittance gain")
+    c_p: float = _p(_CONTROLLER.c_p, "m/(s N)", "translational admittance gain (100 mm/s per N)")
+    feedforward: str = _p(_CONTROLLER.feedforward, "", "none | dc | dft")
+    law: str = _p(_CONTROLLER.law, "", "separate | double_geodesic | logarithmic")
+    v_max: float = _p(_CONTROLLER.v_max, "m/s", "proxy speed limit (0: none)")
+    w_max: float = _p(_CONTROLLER.w_max, "rad/s", "proxy angular speed limit (0: none)")
+    a_max: float = _p(_CONTROLLER.a_max, "m/s^2", "proxy acceleration limit (0: none)")
+    alpha_max: float = _p(_CONTROLLER.alpha_max, "rad/s^2", "angular acceleration limit (0: none)")
+    blend_time: float = _p(_CONTROLLER.blend_time, "s", "bumpless transfer after a change")
     duration: float = _p(10.0, "s", "length of the run")
     haptic_rate: float = _p(1000.0, "Hz", "proxy, hand and device rate")
     control_rate: float = _p(200.0, "Hz", "DVF controller rate")
@@ -69,6 +76,11 @@ class Scenario:
             c_p=self.c_p,
             feedforward=self.feedforward,
             law=self.law,
+            v_max=self.v_max,
+            w_max=self.w_max,
+            a_max=self.a_max,
+            alpha_max=self.alpha_max,
+            blend_time=self.blend_time,
         )
 
     def profile(self) -> core.WrenchProfile:
