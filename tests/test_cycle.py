@@ -105,8 +105,9 @@ def wrench_from(kind, k):
 @given(st.lists(wrench_inputs, min_size=50, max_size=300), st.sampled_from([0.0, 0.005]))
 def test_invariant_holds_for_any_manual_wrench(inputs, delay):
     cfg = core.ControllerConfig(k_p=20.0, **LIMITS)
-    cycle = core.RtCycle(sphere(40.0), Scenario().initial_pose(), controller=cfg,
-                         transport_delay=delay)
+    cycle = core.RtCycle(
+        sphere(40.0), Scenario().initial_pose(), controller=cfg, transport_delay=delay
+    )
     prev = np.zeros(6)
     for k, kind in enumerate(inputs):
         out = cycle.update(F_T=wrench_from(kind, k))
@@ -195,8 +196,7 @@ def test_non_finite_reference_gives_the_stop_ramp_not_nan():
     huge = ctrl.update(g, g, np.full(6, 1e308), None, np.zeros(6), 0.005)
     assert huge.status & S.SPEED_LIMITED and np.all(np.isfinite(huge.V_cmd))
     # NaN cannot come in through the bindings' checks; it does from a reference source, so
-    # go through a cycle on a Python surface whose gradient is NaN.
-    out = ctrl.update(g, g, np.zeros(6), None, np.zeros(6), 0.005)
+    # go through a cycle on a Python surface whose value is NaN.
     cycle = core.RtCycle(NanSurface(), np.eye(4), controller=core.ControllerConfig(**LIMITS))
     for _ in range(20):
         out_c = cycle.update()
@@ -272,7 +272,9 @@ def test_python_surface_that_raises_is_reported_after_the_call():
         def value(self, x, t):
             raise ZeroDivisionError("no surface here")
 
-    with pytest.raises(RuntimeError, match="Surface.value raised: ZeroDivisionError: no surface here"):
+    with pytest.raises(
+        RuntimeError, match="Surface.value raised: ZeroDivisionError: no surface here"
+    ):
         core.SurfaceTracker(Broken()).update(np.eye(4), 0.0)
     with pytest.raises(RuntimeError, match="no surface here"):
         core.simulate(Broken(), duration=0.01)

@@ -194,3 +194,44 @@ def test_sim_cli_writes_metrics_and_png(tmp_path):
         timeout=60,
     )
     assert bad.returncode == 2 and "feedforward: 'x' is not one of" in bad.stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--settle", "nan"], "--settle nan: expected a finite time >= 0"),
+        (["--duration", "0.5"], "shorter than --duration 0.5"),
+        (["--k-p", "1e300"], r"k_p max\(k_r, 1\) T must be < 2"),
+        (["--v-max", "-1"], "limits v_max"),
+    ],
+)
+def test_sim_cli_never_exits_0_with_nan_metrics(args, message):
+    import re
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "sim", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2, done.stdout
+    assert re.search(message, done.stderr), done.stderr
+    assert "TTE" not in done.stdout
+
+
+def test_environment_seen_as_sampled_state_tracks_as_the_closed_form():
+    """The daemon's view (states at 1 kHz, extrapolated) against the closed form."""
+    sc = Scenario(w=40.0, k_p=20.0, duration=3.0, hand="script")
+    kw = dict(duration=3.0, g0=sc.initial_pose(), controller=sc.controller(), wrench=sc.profile())
+    closed = summary(core.simulate(sc.sphere(), **kw), settle=1.0)["TTE"]
+    # The forecast extrapolates the state T/2 = 2.5 ms ahead (and up to one sample period
+    # more): dr (w h)^3 / 6 = 2.3 um at 1 kHz, 0.1 mm of radius at 100 Hz (docs/math.md).
+    for rate, factor in [(1000.0, 1.15), (100.0, 3.0)]:
+        measured = summary(core.simulate(sc.sphere(), environment_rate=rate, **kw), settle=1.0)[
+            "TTE"
+        ]
+        assert measured < factor * closed, (rate, measured, closed)
+    with pytest.raises(ValueError, match="environment_rate needs a closed-form environment"):
+        core.simulate(np.eye(4), environment_rate=100.0, duration=0.1)

@@ -47,7 +47,15 @@ def correlation_table(V_C: np.ndarray, F_b: np.ndarray) -> np.ndarray:
 
 def summary(run: dict, settle: float = 0.0) -> dict[str, float]:
     """TTE [m], RTE [rad], RFI and TFI of a simulate() run, after `settle` seconds."""
-    keep = run["t"] >= settle
+    t = run["t"]
+    if not (np.isfinite(settle) and settle >= 0.0):
+        raise ValueError(f"summary: settle = {settle}: expected a finite time >= 0 [s]")
+    keep = t >= settle
+    if not keep.any():
+        raise ValueError(
+            f"summary: settle = {settle} s leaves no sample of a run that ends at "
+            f"{t[-1] if len(t) else 0.0:g} s; expected a shorter settle time"
+        )
     V_C = run["V_adm"][keep] + run["V_fb"][keep]
     rfi, tfi = following_indices(V_C, run["F_T"][keep])
     return {

@@ -1,0 +1,25 @@
+"""The dvf-rt command line: one module per command."""
+
+from __future__ import annotations
+
+import argparse
+
+from .. import core
+from . import bench, info, sim
+
+COMMANDS = (info, sim, bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="dvf-rt", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"dvf_rt {core.__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for command in COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Exit codes: 0 done, 1 the command ran and failed, 2 bad arguments or configuration."""
+    args = build_parser().parse_args(argv)
+    return args.func(args)

@@ -1,0 +1,75 @@
+"""dvf-rt sim: the in-process closed-loop simulator on the built-in scenario."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import fields
+
+import numpy as np
+
+from .. import core
+from ..config import Scenario
+from .scenario_options import add_scenario_options
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("sim", help=run.__doc__)
+    add_scenario_options(p)
+    p.add_argument("--out", default="out/dvf_sim.png", help="PNG of errors and wrench")
+    p.set_defaults(func=run)
+
+
+def fail(message: str) -> int:
+    print(f"dvf-rt sim: {message}", file=sys.stderr)
+    return 2
+
+
+def run(args: argparse.Namespace) -> int:
+    """Closed-loop run of the beating-heart sphere (built-in scenario); metrics and a PNG."""
+    from ..metrics import summary
+    from ..plot import plot_run
+
+    scenario = Scenario(**{f.name: getattr(args, f.name) for f in fields(Scenario)})
+    if not (math.isfinite(scenario.settle) and 0.0 <= scenario.settle < scenario.duration):
+        return fail(
+            f"--settle {scenario.settle:g}: expected a finite time >= 0 [s] and shorter than "
+            f"--duration {scenario.duration:g}"
+        )
+    try:
+        run = scenario.run()
+        m = summary(run, settle=scenario.settle)
+    except ValueError as err:
+        return fail(str(err))
+    if not (math.isfinite(m["TTE"]) and math.isfinite(m["RTE"])):
+        return fail("the run's errors are not finite; check the gains and the scenario")
+    print(
+        f"sphere r0 = {scenario.r0 * 1e3:g} mm, dr = {scenario.dr * 1e3:g} mm, "
+        f"w = {scenario.w:g} rad/s; {scenario.wrench} wrench ({scenario.intensity}); "
+        f"feed-forward {scenario.feedforward}, k_p = {scenario.k_p:g}, k_r = {scenario.k_r:g}"
+    )
+    if scenario.hand == "device":
+        print("  hand -> virtual PHANToM Omni -> wrench estimator (eq. 29) -> proxy")
+    else:
+        print("  hand -> proxy (scripted wrench applied directly)")
+
+    def index(x, why):
+        return f"{x:.4f}" if np.isfinite(x) else f"n/a ({why})"
+
+    print(
+        f"  TTE {m['TTE'] * 1e3:.4f} mm   RTE {m['RTE']:.5f} rad   "
+        f"RFI {index(m['RFI'], 'no manual moment')}   TFI {index(m['TFI'], 'no manual force')}"
+        f"   (after {scenario.settle:g} s)"
+    )
+    flags = int(np.bitwise_or.reduce(run["status"]))
+    print(f"  status flags seen: {', '.join(core.status_names(flags)) or 'none'}")
+    title = (
+        f"w = {scenario.w:g} rad/s, ff = {scenario.feedforward}, k_p = {scenario.k_p:g}, "
+        f"TTE = {m['TTE'] * 1e3:.3f} mm, RTE = {m['RTE']:.4f} rad"
+    )
+    try:
+        print(f"  wrote {plot_run(run, args.out, title)}")
+    except ImportError:
+        print("  no PNG: matplotlib is not installed (pip install 'dvf-rt[plot]')")
+    return 0
