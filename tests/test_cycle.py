@@ -192,7 +192,7 @@ class NanSurface(core.Surface):
 def test_non_finite_reference_gives_the_stop_ramp_not_nan():
     ctrl = core.Controller(core.ControllerConfig(**LIMITS))
     g = np.eye(4)
-    out = ctrl.update(g, g, np.zeros(6), None, np.zeros(6), 0.005)
+    ctrl.update(g, g, np.zeros(6), None, np.zeros(6), 0.005)  # the previous command: at rest
     huge = ctrl.update(g, g, np.full(6, 1e308), None, np.zeros(6), 0.005)
     assert huge.status & S.SPEED_LIMITED and np.all(np.isfinite(huge.V_cmd))
     # NaN cannot come in through the bindings' checks; it does from a reference source, so
