@@ -33,7 +33,7 @@ format:
 # Regenerate python/dvf_rt/core.pyi from the built module (tests/test_stub.py checks it).
 stubs: install
 	$(PY) -m pip install --quiet pybind11-stubgen
-	cd build && ../$(VENV)/bin/pybind11-stubgen dvf_rt.core -o stubs
+	$(VENV)/bin/pybind11-stubgen dvf_rt.core -o build/stubs
 	cp build/stubs/dvf_rt/core.pyi python/dvf_rt/core.pyi
 
 clean:

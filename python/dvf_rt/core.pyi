@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'DeviceModel', 'Ellipsoid', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -43,23 +43,35 @@ class Status:
       GAP
     
       STALE
+    
+      UNSAFE_COMMAND
+    
+      BAD_TIMING
+    
+      PROXY_HELD
+    
+      HOLD
     """
     ACCEL_LIMITED: typing.ClassVar[Status]
     AT_BOUNDARY: typing.ClassVar[Status]
     BAD_INPUT: typing.ClassVar[Status]
+    BAD_TIMING: typing.ClassVar[Status]
     BAD_WRENCH: typing.ClassVar[Status]
     BLENDING: typing.ClassVar[Status]
     DEGENERATE_NORMAL: typing.ClassVar[Status]
     GAP: typing.ClassVar[Status]
+    HOLD: typing.ClassVar[Status]
     ILL_CONDITIONED_NORMAL: typing.ClassVar[Status]
     NON_UNIQUE: typing.ClassVar[Status]
     NOT_CONVERGED: typing.ClassVar[Status]
     OK: typing.ClassVar[Status]
+    PROXY_HELD: typing.ClassVar[Status]
     REJECTED_SAMPLE: typing.ClassVar[Status]
     ROLL_AMBIGUOUS: typing.ClassVar[Status]
     SINGULAR: typing.ClassVar[Status]
     SPEED_LIMITED: typing.ClassVar[Status]
     STALE: typing.ClassVar[Status]
+    UNSAFE_COMMAND: typing.ClassVar[Status]
     __members__: typing.ClassVar[dict[str, Status]]
     @typing.overload
     def __and__(self, other: Status) -> int:
@@ -257,6 +269,10 @@ class Surface:
         ...
     def hessian(self, x: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         ...
+    def state(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Any:
+        """
+        The surface at t as measured state (kind, t_env, params, dparams, ddparams: environment_t's layout), exact derivatives; None for a surface without one.
+        """
     def value(self, x: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> float:
         ...
 class Sphere(Surface):
@@ -279,6 +295,16 @@ class Ellipsoid(Surface):
     """
     def __init__(self, center: typing.Any, R: typing.Any, a0: typing.Any, da: typing.Any = ..., w: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
+class MeasuredSurface(Surface):
+    """
+    A surface known only as measured state, extrapolated to any t by its derivatives: p(t) = p + dp (t - t_env) + ddp (t - t_env)^2 / 2.
+    """
+    def __init__(self, kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any = None, ddparams: typing.Any = None) -> None:
+        ...
+    def set_state(self, kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any = None, ddparams: typing.Any = None) -> bool:
+        """
+        False (the old state kept) for another kind.
+        """
 class SurfaceReference:
     @property
     def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
@@ -304,41 +330,69 @@ class ControllerConfig:
     """
     Gains, modes and limits of the DVF controller (eqs. 19, 23).
     """
-    def __init__(self, k_p: typing.SupportsFloat | typing.SupportsIndex = 10.0, k_r: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_r: typing.SupportsFloat | typing.SupportsIndex = 0.1, c_p: typing.SupportsFloat | typing.SupportsIndex = 0.1, feedforward: str = 'dc', law: str = 'logarithmic', v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, w_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, a_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, alpha_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, blend_time: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+    def __init__(self, k_p: typing.SupportsFloat | typing.SupportsIndex = 10.0, k_r: typing.SupportsFloat | typing.SupportsIndex = 1.0, c_r: typing.SupportsFloat | typing.SupportsIndex = 0.1, c_p: typing.SupportsFloat | typing.SupportsIndex = 0.1, feedforward: str = 'dft', law: str = 'logarithmic', v_max: typing.SupportsFloat | typing.SupportsIndex = 0.5, w_max: typing.SupportsFloat | typing.SupportsIndex = 10.0, a_max: typing.SupportsFloat | typing.SupportsIndex = 20.0, alpha_max: typing.SupportsFloat | typing.SupportsIndex = 400.0, blend_time: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
         ...
+    def problem(self, period: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+        """
+        What is wrong with it for a control period [s] (None: nothing).
+        """
     @property
     def a_max(self) -> float:
-        ...
+        """
+        [m/s^2]
+        """
     @property
     def alpha_max(self) -> float:
-        ...
+        """
+        [rad/s^2]
+        """
     @property
     def blend_time(self) -> float:
-        ...
+        """
+        [s]
+        """
     @property
     def c_p(self) -> float:
-        ...
+        """
+        [m/(s N)]
+        """
     @property
     def c_r(self) -> float:
-        ...
+        """
+        [rad/(s N m)]
+        """
     @property
     def feedforward(self) -> str:
         ...
     @property
-    def k_p(self) -> float:
+    def feedforward_code(self) -> int:
         ...
     @property
+    def k_p(self) -> float:
+        """
+        [1/s]
+        """
+    @property
     def k_r(self) -> float:
-        ...
+        """
+        [-]
+        """
     @property
     def law(self) -> str:
         ...
     @property
-    def v_max(self) -> float:
+    def law_code(self) -> int:
         ...
     @property
+    def v_max(self) -> float:
+        """
+        [m/s]
+        """
+    @property
     def w_max(self) -> float:
-        ...
+        """
+        [rad/s]
+        """
 class ControlTerms:
     @property
     def V_adm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
@@ -372,18 +426,29 @@ class Controller:
     """
     The law with limits and bumpless transfer.
     """
-    def __init__(self, config: ControllerConfig) -> None:
-        ...
+    def __init__(self, config: ControllerConfig, period: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        With the control period [s] the gains must satisfy k_p max(k_r, 1) period < 2.
+        """
     def configure(self, config: ControllerConfig) -> bool:
         """
         Run-time change of gains and modes; blends over blend_time. False if refused.
         """
-    def reset(self) -> None:
-        ...
+    def reset(self, V: typing.Any = ...) -> None:
+        """
+        The last command becomes V (at rest by default).
+        """
+    def stop(self, dt: typing.SupportsFloat | typing.SupportsIndex) -> ControllerOutput:
+        """
+        HOLD: the stop ramp from the last command.
+        """
     def update(self, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> ControllerOutput:
         ...
     @property
     def config(self) -> ControllerConfig:
+        ...
+    @property
+    def last_command(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
 class Proxy:
     """
@@ -391,12 +456,14 @@ class Proxy:
     """
     def __init__(self, g0: typing.Any = ...) -> None:
         ...
-    def run(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def run(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex) -> int:
         """
-        steps x step(V_b, dt), in C++.
+        steps x step(V_b, dt); their flags.
         """
-    def step(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
+    def step(self, V_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        """
+        One step; returns its status (a refused step leaves the pose as it was).
+        """
     @property
     def pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         ...
@@ -467,13 +534,13 @@ class DeviceModel:
         ...
 class WrenchEstimate:
     @property
-    def F_b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    def F_B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
     @property
-    def F_s(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    def F_S(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
     @property
-    def g(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    def X_BS(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         ...
     @property
     def status(self) -> int:
@@ -485,7 +552,7 @@ class WrenchEstimator:
     """
     The manual wrench from joints, eq. 29.
     """
-    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02) -> None:
+    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> None:
         ...
     def estimate(self, t: typing.SupportsFloat | typing.SupportsIndex) -> WrenchEstimate:
         ...
@@ -509,7 +576,7 @@ class VirtualDevice:
         ...
     def run(self, profile: WrenchProfile, duration: typing.SupportsFloat | typing.SupportsIndex) -> dict:
         """
-        Run at 1 kHz under a scripted hand (world axes at the stylus); per sample: t, true and measured joints, the applied wrench (stylus frame F_b and spatial F_s), pose.
+        Run at the device's rate under a scripted hand (world axes at the stylus); per sample: t, true and measured joints, the applied wrench (stylus frame F_S, about the base origin F_B), the stylus pose X_BS.
         """
     def step(self, F_b: typing.Any) -> None:
         """
@@ -525,6 +592,93 @@ class VirtualDevice:
         ...
     @property
     def time(self) -> float:
+        ...
+class CycleOutput:
+    """
+    One tick of the real-time cycle.
+    """
+    @property
+    def F_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [N m, N] manual wrench the law saw, tool frame
+        """
+    @property
+    def V_cmd_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        command the proxy executed this tick
+        """
+    @property
+    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def V_law_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        the latest control cycle's command, before the delay line
+        """
+    @property
+    def X_WT(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        proxy pose at the start of the tick (what the law saw)
+        """
+    @property
+    def control_ran(self) -> bool:
+        ...
+    @property
+    def estimate(self) -> WrenchEstimate:
+        ...
+    @property
+    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+    @property
+    def t(self) -> float:
+        """
+        [s] run-relative time of the tick
+        """
+    @property
+    def t_ref(self) -> float:
+        ...
+    @property
+    def terms(self) -> ControlTerms:
+        ...
+    @property
+    def tick(self) -> int:
+        ...
+class RtCycle:
+    """
+    The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy.
+    """
+    def __init__(self, environment: typing.Any, X_WT0: typing.Any, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    def configure(self, config: ControllerConfig) -> bool:
+        """
+        Run-time change; False (the old one kept) when refused.
+        """
+    def update(self, q: typing.Any = None, t_q: typing.SupportsFloat | typing.SupportsIndex = 0.0, F_T: typing.Any = None) -> CycleOutput:
+        """
+        One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.
+        """
+    @property
+    def controller(self) -> ControllerConfig:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def hold(self) -> bool:
+        """
+        HOLD: the command ramps to zero within the acceleration limits, the proxy holds.
+        """
+    @hold.setter
+    def hold(self, arg1: bool) -> None:
+        ...
+    @property
+    def pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def tick(self) -> int:
         ...
 def ad(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
     """
@@ -570,6 +724,10 @@ def dvf_law(config: ControllerConfig, g: typing.Any, g_d: typing.Any, V_d: typin
     """
     Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.
     """
+def environment_kinds() -> dict:
+    """
+    {name: (environment_t kind code, number of parameters)}.
+    """
 def feedback_twist(law: str, k_p: typing.SupportsFloat | typing.SupportsIndex, k_r: typing.SupportsFloat | typing.SupportsIndex, g: typing.Any, g_d: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     """
     Body-frame feedback of Table 2 (k_w = k_p k_r, k_v = k_p).
@@ -578,9 +736,9 @@ def hat(x: typing.Any) -> typing.Any:
     """
     Cross-product matrix of a 3-vector (3x3), or the 4x4 matrix [[psi^, q], [0, 0]] of a 6-vector (psi, q), eq. 1.
     """
-def map_wrench_to_proxy(F_b: typing.Any, g_stylus: typing.Any, g_proxy: typing.Any, R_map: typing.Any = ..., scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+def map_wrench_to_proxy(F_S: typing.Any, X_BS: typing.Any, X_WT: typing.Any, R_WB: typing.Any = ..., scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     """
-    Stylus-frame wrench to the proxy's body frame (parallel axes by default).
+    Stylus-frame wrench F_S (stylus pose X_BS in the device base B) to the proxy's tool frame T (pose X_WT); R_WB turns the base into the proxy's world (identity: parallel axes, as in the paper).
     """
 def numerical_rank(M: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> int:
     """
@@ -638,9 +796,9 @@ def se3_norm(x: typing.Any) -> float:
     """
     ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
     """
-def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
     """
-    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_b; the hand's true one is F_hand), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`.
+    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does.
     """
 def so3_exp(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
