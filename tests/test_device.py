@@ -353,3 +353,41 @@ def test_device_files_without_usable_axes_or_inertia_raise(tmp_path, edit, messa
     bad.write_text(text)
     with pytest.raises(ValueError, match=message):
         load_model(bad)
+
+
+def perturbed_model(tmp_path, mass=1.0, friction=1.0):
+    """The shipped Omni with its masses and inertias scaled by `mass` and its joint damping and
+    friction by `friction`: a device that differs from the estimator's model."""
+    import re
+
+    def scale(text, factor):
+        return re.sub(r'="([-0-9.e]+)"', lambda k: f'="{float(k.group(1)) * factor!r}"', text)
+
+    text = DEFAULT_URDF.read_text()
+    text = re.sub(r'<mass value="[^"]+"', lambda m: scale(m.group(0), mass), text)
+    text = re.sub(r"<inertia [^>]*", lambda m: scale(m.group(0), mass), text)
+    text = re.sub(r"<dynamics [^>]*", lambda m: scale(m.group(0), friction), text)
+    path = tmp_path / f"omni_m{mass}_f{friction}.urdf"
+    path.write_text(text)
+    return load_model(path)
+
+
+@pytest.mark.parametrize(
+    "mass, friction, bound",
+    # Measured (force along x, y, z, 0.5 Hz, aligned by the filter's delay): nominal 6.7, 3.6,
+    # 1.9 %; masses +-15 %: up to 8.4 %; friction +20 %: 16-17 % on every axis.
+    [(1.0, 1.0, 0.08), (1.15, 1.0, 0.10), (0.85, 1.0, 0.10), (1.0, 1.2, 0.20)],
+)
+def test_estimate_against_a_device_that_differs_from_the_model(
+    tmp_path, model, mass, friction, bound
+):
+    true_device = perturbed_model(tmp_path, mass, friction)
+    errors = []
+    for axis in ([1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]):
+        device = core.VirtualDevice(true_device, Q_MID, seed=0)
+        run = device.run(core.WrenchProfile("sinusoid", axis=axis, frequency=0.5), 6.0)
+        est, F, _ = estimate_run(model, run)
+        errors.append(aligned_error(est, F, run, "force"))
+    assert max(errors) < bound, errors
+    if friction != 1.0:  # the model error shows: a friction mismatch is not hidden by noise
+        assert min(errors) > 0.10, errors
