@@ -81,6 +81,7 @@ target_compile_definitions(dvf_rt_core PRIVATE
 
 # ---- LCM message types ----------------------------------------------------
 set(DVF_LCM_TYPES
+  command_t
   controller_config_t
   environment_t
   joint_state_t
@@ -115,6 +116,23 @@ target_link_libraries(dvf-rt-lcm PRIVATE dvf_rt_core dvf_lcm_types)
 target_compile_options(dvf-rt-lcm PRIVATE -Wall -Wextra)
 target_compile_definitions(dvf-rt-lcm PRIVATE DVF_LCM_GEN_VERSION="${_lcm_gen_version}")
 
+# The real-time daemon dvf-rtd: toml++, CLI11 and readerwriterqueue from Debian.
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_path(DVF_RWQ_INCLUDE readerwriterqueue/readerwriterqueue.h REQUIRED)
+find_package(Threads REQUIRED)
+add_library(dvf_rt_daemon STATIC
+  cpp/src/daemon/clock_map.cpp
+  cpp/src/daemon/config.cpp
+  cpp/src/daemon/daemon.cpp
+  cpp/src/daemon/safety.cpp)
+target_include_directories(dvf_rt_daemon SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
+target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PRIVATE dvf_lcm_types
+                      tomlplusplus::tomlplusplus Threads::Threads)
+target_compile_options(dvf_rt_daemon PRIVATE -Wall -Wextra)
+add_executable(dvf-rtd cpp/apps/dvf_rtd.cpp)
+target_link_libraries(dvf-rtd PRIVATE dvf_rt_daemon CLI11::CLI11)
+
 # ---- Benchmarks ---------------------------------------------------------------
 add_executable(dvf-rt-bench cpp/apps/bench.cpp)
 target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
@@ -144,8 +162,10 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_cycle_clock.cpp
     tests/cpp/test_delay_line.cpp
     tests/cpp/test_loop_safety.cpp
-    tests/cpp/test_measured_surface.cpp)
-  target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_core GTest::gtest_main)
+    tests/cpp/test_measured_surface.cpp
+    tests/cpp/test_safety.cpp
+    tests/cpp/test_clock_map.cpp)
+  target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_daemon GTest::gtest_main)
   gtest_discover_tests(dvf_rt_cpp_tests)
 endif()
 
@@ -165,7 +185,9 @@ if(DVF_BUILD_PYTHON)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)
-  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck dvf-rt-rtcheck-faulty
+  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck dvf-rt-rtcheck-faulty dvf-rtd
           RUNTIME DESTINATION dvf_rt/bin)
+  # dvf-rtd on the venv's PATH too (scikit-build-core's scripts directory).
+  install(TARGETS dvf-rtd RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
 endif()

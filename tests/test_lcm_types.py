@@ -10,7 +10,14 @@ import pytest
 from dvf_rt import lcm_io, lcmtypes
 
 LCM_DIR = Path(__file__).resolve().parents[1] / "lcm_types"
-TYPES = ["controller_config_t", "environment_t", "joint_state_t", "proxy_state_t", "status_t"]
+TYPES = [
+    "command_t",
+    "controller_config_t",
+    "environment_t",
+    "joint_state_t",
+    "proxy_state_t",
+    "status_t",
+]
 
 
 def test_every_lcm_file_is_generated_and_shipped():
@@ -98,6 +105,10 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     ]
     for field, f, n in arrays:
         assert list(getattr(m, field)) == [sample(f, i) for i in range(n)], field
+    assert (m.run_id, m.tick, m.t, m.safety, m.num_ticks) == (77, 1000, 1.0, 1, 5)
+    assert list(m.joint_seq) == [100, 101, 102, 103, 104]
+    assert list(m.t_joint) == [sample(16, i) for i in range(5)]
+    assert list(m.t_env) == [sample(17, i) for i in range(5)]
 
 
 def test_cpp_controller_config_decodes_in_python(samples):
@@ -139,6 +150,15 @@ def test_cpp_status_decodes_in_python(samples):
     )
     assert (m.fault_flags, m.cycles, m.overruns, m.max_latency) == (5, 123456789012, 3, 1.5e-4)
     assert m.message == "stall 120 ms \u03bc"
+    assert (m.run_id, m.safety, m.reason) == (77, m.SAFETY_HOLD, "joint stream stale")
+    assert list(m.channel) == ["DVF_JOINT_STATE", "DVF_ENVIRONMENT"]
+    assert (list(m.received), list(m.dropped), list(m.rejected)) == ([10, 20], [1, 2], [3, 4])
+
+
+def test_cpp_command_decodes_in_python(samples):
+    m = lcmtypes.command_t.decode(samples["command_t"])
+    assert (m.utime, m.seq, m.command, m.run_id) == (1700000000600000, 2, m.ARM, 77)
+    assert m.requester == "dvf-rt arm"
 
 
 def test_python_reencodes_cpp_bytes_identically(samples):

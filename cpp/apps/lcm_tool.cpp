@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dvf_lcm/command_t.hpp"
 #include "dvf_lcm/controller_config_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
@@ -80,6 +81,19 @@ int encode_samples(const std::string& dir) {
   fill(ps.V_ff_T, 13);
   fill(ps.V_cmd_T, 14);
   ps.status = 0x15;
+  ps.run_id = 77;
+  ps.tick = 1000;
+  ps.t = 1.0;
+  ps.safety = dvf_lcm::status_t::SAFETY_ARMED;
+  ps.num_ticks = 5;
+  for (int i = 0; i < 5; ++i) {
+    ps.joint_seq.push_back(100 + i);
+    ps.t_joint.push_back(sample(16, i));
+    ps.env_seq.push_back(7);
+    ps.t_env.push_back(sample(17, i));
+    ps.config_seq.push_back(-1);
+    ps.hold.push_back(0);
+  }
 
   dvf_lcm::controller_config_t cc;
   cc.utime = 1700000000400000;
@@ -106,11 +120,26 @@ int encode_samples(const std::string& dir) {
   st.overruns = 3;
   st.max_latency = 1.5e-4;
   st.message = "stall 120 ms \xce\xbc";  // UTF-8 survives the round trip
+  st.run_id = 77;
+  st.safety = dvf_lcm::status_t::SAFETY_HOLD;
+  st.reason = "joint stream stale";
+  st.num_channels = 2;
+  st.channel = {"DVF_JOINT_STATE", "DVF_ENVIRONMENT"};
+  st.received = {10, 20};
+  st.dropped = {1, 2};
+  st.rejected = {3, 4};
+
+  dvf_lcm::command_t cmd;
+  cmd.utime = 1700000000600000;
+  cmd.seq = 2;
+  cmd.command = dvf_lcm::command_t::ARM;
+  cmd.run_id = 77;
+  cmd.requester = "dvf-rt arm";
 
   const bool ok =
       write_encoded(dir, "joint_state_t", js) && write_encoded(dir, "environment_t", env) &&
       write_encoded(dir, "proxy_state_t", ps) && write_encoded(dir, "controller_config_t", cc) &&
-      write_encoded(dir, "status_t", st);
+      write_encoded(dir, "status_t", st) && write_encoded(dir, "command_t", cmd);
   if (!ok) std::fprintf(stderr, "dvf-rt-lcm: cannot write samples to %s\n", dir.c_str());
   return ok ? 0 : 1;
 }
@@ -170,6 +199,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "fingerprints" && argc == 2) {
+    print_fingerprint<dvf_lcm::command_t>("command_t");
     print_fingerprint<dvf_lcm::controller_config_t>("controller_config_t");
     print_fingerprint<dvf_lcm::environment_t>("environment_t");
     print_fingerprint<dvf_lcm::joint_state_t>("joint_state_t");

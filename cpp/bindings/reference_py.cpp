@@ -343,7 +343,7 @@ void bind_reference(py::module_& m) {
                 state_from(kind, t_env, params, dparams, ddparams, "MeasuredSurface.set_state"));
           },
           py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams") = py::none(),
-          py::arg("ddparams") = py::none(), "False (the old state kept) for another kind.");
+          py::arg("ddparams") = py::none(), "Replaces the state (the kind may change).");
 
   py::class_<SurfaceReference>(m, "SurfaceReference")
       .def_property_readonly("g_d", [](const SurfaceReference& r) { return r.g_d.matrix(); })

@@ -28,7 +28,8 @@ TEST(Controller, NonFinitePoseGivesTheStopRampWithEveryTermZeroed) {
   SE3 g;
   g.p << 0.01, 0.0, 0.0;
   Vec6 last = Vec6::Zero();
-  for (int k = 0; k < 20; ++k) last = ctrl.update(g, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005).V_cmd;
+  for (int k = 0; k < 20; ++k)
+    last = ctrl.update(g, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005).V_cmd;
   ASSERT_GT(last.norm(), 0.0);
   SE3 bad = g;
   bad.p(1) = kNaN;

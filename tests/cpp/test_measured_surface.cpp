@@ -32,17 +32,19 @@ TEST(EnvironmentState, ProblemsAreNamed) {
   EXPECT_STREQ(environment_state_problem(s), "the sphere's radius must be > 0");
 }
 
-TEST(MeasuredSurface, RefusesAnInvalidStateOrAnotherKindAndKeepsItsOwn) {
+TEST(MeasuredSurface, RefusesAnInvalidStateAndKeepsItsOwn) {
   MeasuredSurface surface(sphere_state());
   EnvironmentState bad = sphere_state();
   bad.params[3] = std::nan("");
   EXPECT_FALSE(surface.set_state(bad));
-  EnvironmentState plane;
+  EXPECT_DOUBLE_EQ(surface.value(Vec3(0.0, 0.0, 0.02), 0.5), 0.02 - (0.015 + 0.02 * 0.5));
+  EnvironmentState plane;  // z = 0.01: another kind is taken
   plane.kind = EnvironmentKind::kPlane;
   plane.num_params = 6;
+  plane.params[2] = 0.01;
   plane.params[5] = 1.0;
-  EXPECT_FALSE(surface.set_state(plane));
-  EXPECT_DOUBLE_EQ(surface.value(Vec3(0.0, 0.0, 0.02), 0.5), 0.02 - (0.015 + 0.02 * 0.5));
+  EXPECT_TRUE(surface.set_state(plane));
+  EXPECT_DOUBLE_EQ(surface.value(Vec3(0.0, 0.0, 0.03), 0.5), 0.02);
 }
 
 TEST(MeasuredSurface, ExtrapolatedRadiusNeverCollapses) {

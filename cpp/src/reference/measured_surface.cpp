@@ -17,7 +17,7 @@ MeasuredSurface::MeasuredSurface(const EnvironmentState& initial) : state_(initi
 }
 
 bool MeasuredSurface::set_state(const EnvironmentState& state) noexcept {
-  if (state.kind != state_.kind || environment_state_problem(state) != nullptr) return false;
+  if (environment_state_problem(state) != nullptr) return false;
   state_ = state;
   return true;
 }

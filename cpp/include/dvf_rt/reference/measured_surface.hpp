@@ -12,8 +12,8 @@ class MeasuredSurface final : public Surface {
  public:
   // Throws std::invalid_argument for an invalid initial state.
   explicit MeasuredSurface(const EnvironmentState& initial);
-  // Replaces the state; an invalid one, or one of another kind, is refused (false, the old
-  // one kept).
+  // Replaces the state (the kind may change: the daemon learns the constraint from messages);
+  // an invalid one is refused (false, the old one kept).
   bool set_state(const EnvironmentState& state) noexcept;
   const EnvironmentState& state() const { return state_; }
 

@@ -1,0 +1,52 @@
+// The daemon's configuration: a TOML file plus `--set key=value` flags over built-in defaults.
+// Every key has a unit, a default and a check; a bad value is refused at start with
+// "<file>:<key>: <what is wrong>; expected <what>" (ConfigError, exit code 2).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dvf_rt/cycle/rt_cycle.hpp"
+#include "dvf_rt/daemon/safety.hpp"
+
+namespace dvf_rt {
+
+struct ChannelNames {
+  std::string joint_state = "DVF_JOINT_STATE";
+  std::string environment = "DVF_ENVIRONMENT";
+  std::string config = "DVF_CONFIG";
+  std::string command = "DVF_COMMAND";
+  std::string proxy_state = "DVF_PROXY_STATE";
+  std::string status = "DVF_STATUS";
+};
+
+struct DaemonConfig {
+  std::string source = "flags";  // the file it was read from, for messages
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  ChannelNames channels;
+  CycleConfig cycle;  // rates, delay, controller, estimator, device-to-proxy mapping
+  std::string urdf;   // the device model ("": the shipped PHANToM Omni)
+  std::string base = "base", tip = "stylus";
+  Vec3 proxy_position = Vec3(0.0, 0.0, 0.017);  // [m] proxy start in W
+  Vec3 proxy_rpy = Vec3::Zero();                // [rad] its orientation, roll-pitch-yaw
+  Vec3 device_rpy = Vec3::Zero();               // [rad] device base in W (device_to_proxy)
+  SafetyConfig safety;
+  double status_rate = 20.0;  // [Hz]
+  bool realtime = true;       // SCHED_FIFO and mlockall when permitted
+  int priority = 80;          // [-] SCHED_FIFO priority
+  double duration = 0.0;      // [s] stop after this long, 0: at a signal
+};
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Defaults, then the file (if not empty), then each "key=value" (TOML value syntax) in order.
+// Throws ConfigError.
+DaemonConfig load_daemon_config(const std::string& file, const std::vector<std::string>& sets);
+// The effective configuration as TOML, every key with its unit and meaning.
+std::string config_as_toml(const DaemonConfig& config);
+
+}  // namespace dvf_rt

@@ -1,0 +1,63 @@
+// The daemon's safety state machine, judged on the cycle's clock (so it is tested in simulated
+// time). DISARMED at start; ARMED on an explicit request once the joint and environment
+// streams are fresh; HOLD when a stream goes stale, inputs are non-finite several times in a
+// row, or the loop itself stalled; ARMED again only after fresh data for `rearm_after`.
+// In every state but ARMED the cycle holds: its command ramps to zero within the
+// acceleration limits and the proxy comes to rest.
+#pragma once
+
+#include <cstdint>
+
+namespace dvf_rt {
+
+// Values match status_t's SAFETY_* constants.
+enum class SafetyState : int8_t { kDisarmed = 0, kArmed = 1, kHold = 2, kStopped = 3 };
+const char* safety_state_name(SafetyState state);
+
+struct SafetyConfig {
+  double joint_stale = 0.02;        // [s] joint stream older than this: HOLD
+  double environment_stale = 0.05;  // [s] environment older than this: HOLD
+  int bad_input_limit = 3;          // [-] non-finite inputs in a row that give HOLD
+  double rearm_after = 0.1;         // [s] fresh data needed before HOLD returns to ARMED
+  double stall_limit = 0.02;        // [s] a tick this late means the loop stalled: HOLD
+};
+
+// What the machine sees at one tick.
+struct SafetyInputs {
+  double now = 0.0;        // [s] the tick's time on the run clock
+  bool has_joint = false;  // a joint sample was ever accepted
+  double t_joint = 0.0;    // [s] the newest accepted one's time
+  bool has_environment = false;
+  double t_environment = 0.0;  // [s] the newest accepted environment state's time
+  int bad_in_a_row = 0;        // [-] non-finite inputs in a row, on any input stream
+  double lateness = 0.0;       // [s] how late the tick woke
+  bool arm = false;            // an arm request arrived
+  bool disarm = false;         // a disarm request arrived
+  bool stop = false;           // the daemon is stopping
+};
+
+class SafetyMachine {
+ public:
+  explicit SafetyMachine(const SafetyConfig& config) : config_(config) {}
+  // One tick; true when the state changed (or an arm request was refused): reason() says why.
+  bool update(const SafetyInputs& in) noexcept;
+  SafetyState state() const { return state_; }
+  const char* reason() const { return reason_; }
+  long transitions() const { return transitions_; }
+  long hold_episodes() const { return hold_episodes_; }
+
+ private:
+  // The first fault at `in`, or nullptr.
+  const char* fault(const SafetyInputs& in) const noexcept;
+  bool go(SafetyState next, const char* why) noexcept;
+
+  SafetyConfig config_;
+  SafetyState state_ = SafetyState::kDisarmed;
+  const char* reason_ = "started: waiting for an arm request";
+  bool fresh_ = false;
+  double fresh_since_ = 0.0;
+  long transitions_ = 0;
+  long hold_episodes_ = 0;
+};
+
+}  // namespace dvf_rt

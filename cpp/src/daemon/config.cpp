@@ -1,0 +1,371 @@
+#include "dvf_rt/daemon/config.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+namespace dvf_rt {
+namespace {
+
+enum class Check { kAny, kPositive, kNonNegative, kRotation };
+
+// One key of the file: where it lives, its unit and meaning, how to read and show it.
+struct Key {
+  std::string name;  // "section.key"
+  std::string unit;
+  std::string doc;
+  std::function<void(DaemonConfig&, const toml::node&, const std::string&)> read;
+  std::function<std::string(const DaemonConfig&)> show;
+};
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw ConfigError(where + ": " + what);
+}
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out.precision(17);
+  out << x;
+  std::string s = out.str();
+  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
+  return s;
+}
+
+Key number(std::string name, std::string unit, std::string doc, double& (*get)(DaemonConfig&),
+           Check check) {
+  Key k{name, unit, doc, nullptr, nullptr};
+  k.read = [get, check](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const std::optional<double> v = n.value<double>();
+    if (!v) fail(where, "not a number; expected a number");
+    const double x = *v;
+    if (!std::isfinite(x)) fail(where, "not finite; expected a finite number");
+    if (check == Check::kPositive && !(x > 0.0)) {
+      fail(where, "is " + number_text(x) + "; expected a number > 0");
+    }
+    if (check == Check::kNonNegative && !(x >= 0.0)) {
+      fail(where, "is " + number_text(x) + "; expected a number >= 0");
+    }
+    get(c) = x;
+  };
+  k.show = [get](const DaemonConfig& c) { return number_text(get(const_cast<DaemonConfig&>(c))); };
+  return k;
+}
+
+Key integer(std::string name, std::string unit, std::string doc, int& (*get)(DaemonConfig&), int lo,
+            int hi) {
+  Key k{name, unit, doc, nullptr, nullptr};
+  k.read = [get, lo, hi](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const std::optional<int64_t> v = n.value_exact<int64_t>();
+    if (!v || *v < lo || *v > hi) {
+      fail(where,
+           "expected a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+    }
+    get(c) = static_cast<int>(*v);
+  };
+  k.show = [get](const DaemonConfig& c) {
+    return std::to_string(get(const_cast<DaemonConfig&>(c)));
+  };
+  return k;
+}
+
+Key text(std::string name, std::string doc, std::string& (*get)(DaemonConfig&), bool non_empty) {
+  Key k{name, "", doc, nullptr, nullptr};
+  k.read = [get, non_empty](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const std::optional<std::string> v = n.value_exact<std::string>();
+    if (!v) fail(where, "not a string; expected a quoted string");
+    if (non_empty && v->empty()) fail(where, "is empty; expected a name");
+    get(c) = *v;
+  };
+  k.show = [get](const DaemonConfig& c) { return "\"" + get(const_cast<DaemonConfig&>(c)) + "\""; };
+  return k;
+}
+
+Key flag(std::string name, std::string doc, bool& (*get)(DaemonConfig&)) {
+  Key k{name, "", doc, nullptr, nullptr};
+  k.read = [get](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const std::optional<bool> v = n.value_exact<bool>();
+    if (!v) fail(where, "expected true or false");
+    get(c) = *v;
+  };
+  k.show = [get](const DaemonConfig& c) {
+    return get(const_cast<DaemonConfig&>(c)) ? "true" : "false";
+  };
+  return k;
+}
+
+Key vector3(std::string name, std::string unit, std::string doc, Vec3& (*get)(DaemonConfig&)) {
+  Key k{name, unit, doc, nullptr, nullptr};
+  k.read = [get](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const toml::array* a = n.as_array();
+    if (a == nullptr || a->size() != 3) fail(where, "expected an array of 3 numbers");
+    for (int i = 0; i < 3; ++i) {
+      const std::optional<double> v = (*a)[i].value<double>();
+      if (!v || !std::isfinite(*v)) fail(where, "expected an array of 3 finite numbers");
+      get(c)(i) = *v;
+    }
+  };
+  k.show = [get](const DaemonConfig& c) {
+    const Vec3& v = get(const_cast<DaemonConfig&>(c));
+    return "[" + number_text(v(0)) + ", " + number_text(v(1)) + ", " + number_text(v(2)) + "]";
+  };
+  return k;
+}
+
+template <typename E>
+Key mode(std::string name, std::string doc, E& (*get)(DaemonConfig&),
+         bool (*parse)(const std::string&, E*), const char* (*name_of)(E), std::string options) {
+  Key k{name, "", doc, nullptr, nullptr};
+  k.read = [get, parse, options](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const std::optional<std::string> v = n.value_exact<std::string>();
+    if (!v || !parse(*v, &get(c))) fail(where, "expected one of " + options);
+  };
+  k.show = [get, name_of](const DaemonConfig& c) {
+    return "\"" + std::string(name_of(get(const_cast<DaemonConfig&>(c)))) + "\"";
+  };
+  return k;
+}
+
+// Every key, in the order config_as_toml prints them.
+const std::vector<Key>& keys() {
+  using C = DaemonConfig;
+  static const std::vector<Key> all = {
+      text(
+          "lcm.url", "LCM provider URL", [](C& c) -> std::string& { return c.lcm_url; }, true),
+      text(
+          "channels.joint_state", "joint samples in (joint_state_t)",
+          [](C& c) -> std::string& { return c.channels.joint_state; }, true),
+      text(
+          "channels.environment", "environment states in (environment_t)",
+          [](C& c) -> std::string& { return c.channels.environment; }, true),
+      text(
+          "channels.config", "run-time controller configuration in (controller_config_t)",
+          [](C& c) -> std::string& { return c.channels.config; }, true),
+      text(
+          "channels.command", "arm and disarm requests in (command_t)",
+          [](C& c) -> std::string& { return c.channels.command; }, true),
+      text(
+          "channels.proxy_state", "proxy and controller state out (proxy_state_t)",
+          [](C& c) -> std::string& { return c.channels.proxy_state; }, true),
+      text(
+          "channels.status", "status out (status_t)",
+          [](C& c) -> std::string& { return c.channels.status; }, true),
+      number(
+          "timing.haptic_rate", "Hz", "estimator and proxy tick",
+          [](C& c) -> double& { return c.cycle.haptic_rate; }, Check::kPositive),
+      number(
+          "timing.control_rate", "Hz", "DVF law; divides haptic_rate",
+          [](C& c) -> double& { return c.cycle.control_rate; }, Check::kPositive),
+      number(
+          "timing.transport_delay", "s", "command to proxy, whole ticks",
+          [](C& c) -> double& { return c.cycle.transport_delay; }, Check::kNonNegative),
+      number(
+          "timing.status_rate", "Hz", "status reports",
+          [](C& c) -> double& { return c.status_rate; }, Check::kPositive),
+      number(
+          "controller.k_p", "1/s", "log-feedback gain (eq. 23)",
+          [](C& c) -> double& { return c.cycle.controller.k_p; }, Check::kPositive),
+      number(
+          "controller.k_r", "-", "rotation-translation ratio",
+          [](C& c) -> double& { return c.cycle.controller.k_r; }, Check::kPositive),
+      number(
+          "controller.c_r", "rad/(s N m)", "rotational admittance gain",
+          [](C& c) -> double& { return c.cycle.controller.c_r; }, Check::kNonNegative),
+      number(
+          "controller.c_p", "m/(s N)", "translational admittance gain",
+          [](C& c) -> double& { return c.cycle.controller.c_p; }, Check::kNonNegative),
+      mode<FeedForward>(
+          "controller.feedforward", "none | dc | dft",
+          [](C& c) -> FeedForward& { return c.cycle.controller.feedforward; }, parse_feedforward,
+          feedforward_name, "\"none\", \"dc\", \"dft\""),
+      mode<FeedbackLaw>(
+          "controller.law", "separate | double_geodesic | logarithmic",
+          [](C& c) -> FeedbackLaw& { return c.cycle.controller.law; }, parse_law, law_name,
+          "\"separate\", \"double_geodesic\", \"logarithmic\""),
+      number(
+          "controller.v_max", "m/s", "proxy speed limit, 0: none",
+          [](C& c) -> double& { return c.cycle.controller.v_max; }, Check::kNonNegative),
+      number(
+          "controller.w_max", "rad/s", "proxy angular speed limit, 0: none",
+          [](C& c) -> double& { return c.cycle.controller.w_max; }, Check::kNonNegative),
+      number(
+          "controller.a_max", "m/s^2", "proxy acceleration limit, 0: none",
+          [](C& c) -> double& { return c.cycle.controller.a_max; }, Check::kNonNegative),
+      number(
+          "controller.alpha_max", "rad/s^2", "proxy angular acceleration limit, 0: none",
+          [](C& c) -> double& { return c.cycle.controller.alpha_max; }, Check::kNonNegative),
+      number(
+          "controller.blend_time", "s", "bumpless transfer after a change",
+          [](C& c) -> double& { return c.cycle.controller.blend_time; }, Check::kNonNegative),
+      text(
+          "device.urdf", "device model, \"\": the shipped PHANToM Omni",
+          [](C& c) -> std::string& { return c.urdf; }, false),
+      text(
+          "device.base", "base link of the chain", [](C& c) -> std::string& { return c.base; },
+          true),
+      text(
+          "device.tip", "stylus link of the chain", [](C& c) -> std::string& { return c.tip; },
+          true),
+      vector3("device.rpy", "rad", "device base in the proxy's world (roll, pitch, yaw)",
+              [](C& c) -> Vec3& { return c.device_rpy; }),
+      number(
+          "device.force_scale", "-", "device wrench to proxy wrench",
+          [](C& c) -> double& { return c.cycle.force_scale; }, Check::kPositive),
+      integer(
+          "estimator.downsample", "-", "keep every n-th joint sample",
+          [](C& c) -> int& { return c.cycle.estimator.downsample; }, 1, 100),
+      integer(
+          "estimator.window", "-", "Savitzky-Golay window (odd)",
+          [](C& c) -> int& { return c.cycle.estimator.window; }, 3, 401),
+      integer(
+          "estimator.order", "-", "Savitzky-Golay polynomial order",
+          [](C& c) -> int& { return c.cycle.estimator.order; }, 2, 10),
+      number(
+          "estimator.damping", "-", "largest damping of the least squares",
+          [](C& c) -> double& { return c.cycle.estimator.damping; }, Check::kNonNegative),
+      number(
+          "estimator.singular_threshold", "-", "sigma_min below which it damps",
+          [](C& c) -> double& { return c.cycle.estimator.singular_threshold; }, Check::kPositive),
+      number(
+          "estimator.max_gap", "s", "samples further apart restart the filter",
+          [](C& c) -> double& { return c.cycle.estimator.max_gap; }, Check::kPositive),
+      number(
+          "estimator.max_speed_factor", "-", "joint jumps past this x velocity limit rejected",
+          [](C& c) -> double& { return c.cycle.estimator.max_speed_factor; }, Check::kPositive),
+      vector3("proxy.position", "m", "proxy start in the world",
+              [](C& c) -> Vec3& { return c.proxy_position; }),
+      vector3("proxy.rpy", "rad", "proxy start orientation (roll, pitch, yaw)",
+              [](C& c) -> Vec3& { return c.proxy_rpy; }),
+      number(
+          "safety.joint_stale", "s", "joint stream older than this: HOLD",
+          [](C& c) -> double& { return c.safety.joint_stale; }, Check::kPositive),
+      number(
+          "safety.environment_stale", "s", "environment older than this: HOLD",
+          [](C& c) -> double& { return c.safety.environment_stale; }, Check::kPositive),
+      integer(
+          "safety.bad_input_limit", "-", "non-finite inputs in a row that give HOLD",
+          [](C& c) -> int& { return c.safety.bad_input_limit; }, 1, 1000),
+      number(
+          "safety.rearm_after", "s", "fresh data needed to leave HOLD",
+          [](C& c) -> double& { return c.safety.rearm_after; }, Check::kNonNegative),
+      number(
+          "safety.stall_limit", "s", "a tick this late means the loop stalled: HOLD",
+          [](C& c) -> double& { return c.safety.stall_limit; }, Check::kPositive),
+      flag("realtime.enabled", "SCHED_FIFO and mlockall when permitted (a warning when not)",
+           [](C& c) -> bool& { return c.realtime; }),
+      integer(
+          "realtime.priority", "-", "SCHED_FIFO priority", [](C& c) -> int& { return c.priority; },
+          1, 99),
+      number(
+          "run.duration", "s", "stop after this long, 0: at SIGINT/SIGTERM",
+          [](C& c) -> double& { return c.duration; }, Check::kNonNegative),
+  };
+  return all;
+}
+
+const Key* find_key(const std::string& name) {
+  for (const Key& k : keys())
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
+void read_table(DaemonConfig& c, const toml::table& table, const std::string& source) {
+  for (const auto& [section, node] : table) {
+    const std::string sec(section.str());
+    const toml::table* inner = node.as_table();
+    if (inner == nullptr) fail(source + ":" + sec, "expected a [" + sec + "] table");
+    for (const auto& [name, value] : *inner) {
+      const std::string key = sec + "." + std::string(name.str());
+      const Key* k = find_key(key);
+      if (k == nullptr) fail(source + ":" + key, "unknown key; dvf-rtd --print-config lists them");
+      k->read(c, value, source + ":" + key);
+    }
+  }
+}
+
+// The conditions that tie keys together.
+void check_whole(DaemonConfig& c) {
+  const std::string& s = c.source;
+  c.cycle.estimator.sample_rate = c.cycle.haptic_rate;
+  if (c.cycle.control_rate > c.cycle.haptic_rate ||
+      whole_ticks(1.0 / c.cycle.control_rate, c.cycle.haptic_rate) <= 0) {
+    fail(s + ":timing.control_rate",
+         number_text(c.cycle.control_rate) + " Hz does not divide haptic_rate " +
+             number_text(c.cycle.haptic_rate) + " Hz; expected haptic_rate / n");
+  }
+  if (whole_ticks(1.0 / c.cycle.control_rate, c.cycle.haptic_rate) > 64) {
+    fail(s + ":timing.control_rate",
+         "more than 64 haptic ticks per control cycle; expected "
+         "control_rate >= haptic_rate / 64");
+  }
+  if (whole_ticks(c.cycle.transport_delay, c.cycle.haptic_rate) < 0) {
+    fail(s + ":timing.transport_delay", "not a whole number of haptic ticks");
+  }
+  const double period = 1.0 / c.cycle.control_rate;
+  if (const char* problem = config_problem(c.cycle.controller, period)) {
+    fail(s + ":controller", problem);
+  }
+  if (c.cycle.estimator.window % 2 == 0 || c.cycle.estimator.window < c.cycle.estimator.order + 2) {
+    fail(s + ":estimator.window", "expected an odd number of samples >= order + 2");
+  }
+  if (c.status_rate > c.cycle.haptic_rate) {
+    fail(s + ":timing.status_rate", "expected at most haptic_rate");
+  }
+  const Mat3 R = (Eigen::AngleAxisd(c.device_rpy(2), Vec3::UnitZ()) *
+                  Eigen::AngleAxisd(c.device_rpy(1), Vec3::UnitY()) *
+                  Eigen::AngleAxisd(c.device_rpy(0), Vec3::UnitX()))
+                     .toRotationMatrix();
+  c.cycle.device_to_proxy = R;
+}
+
+}  // namespace
+
+DaemonConfig load_daemon_config(const std::string& file, const std::vector<std::string>& sets) {
+  DaemonConfig c;
+  if (!file.empty()) {
+    c.source = file;
+    toml::table table;
+    try {
+      table = toml::parse_file(file);
+    } catch (const toml::parse_error& e) {
+      const auto& where = e.source().begin;
+      fail(file + ":" + std::to_string(where.line) + ":" + std::to_string(where.column),
+           std::string(e.description()) + "; expected TOML");
+    }
+    read_table(c, table, file);
+  }
+  for (const std::string& set : sets) {
+    const size_t eq = set.find('=');
+    if (eq == std::string::npos) fail("--set " + set, "expected KEY=VALUE, e.g. controller.k_p=20");
+    const std::string key = set.substr(0, eq);
+    const Key* k = find_key(key);
+    if (k == nullptr) fail("--set " + key, "unknown key; dvf-rtd --print-config lists them");
+    toml::table snippet;
+    try {
+      snippet = toml::parse("v = " + set.substr(eq + 1));
+    } catch (const toml::parse_error& e) {
+      fail("--set " + key,
+           std::string(e.description()) + "; expected a TOML value (strings in quotes)");
+    }
+    k->read(c, *snippet.get("v"), "--set " + key);
+  }
+  check_whole(c);
+  return c;
+}
+
+std::string config_as_toml(const DaemonConfig& c) {
+  std::string out, section;
+  for (const Key& k : keys()) {
+    const std::string sec = k.name.substr(0, k.name.find('.'));
+    if (sec != section) {
+      out += (out.empty() ? "[" : "\n[") + sec + "]\n";
+      section = sec;
+    }
+    const std::string unit = k.unit.empty() || k.unit == "-" ? "" : " [" + k.unit + "]";
+    out += k.name.substr(sec.size() + 1) + " = " + k.show(c) + "  # " + k.doc + unit + "\n";
+  }
+  return out;
+}
+
+}  // namespace dvf_rt

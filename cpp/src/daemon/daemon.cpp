@@ -1,0 +1,606 @@
+#include "dvf_rt/daemon/daemon.hpp"
+
+#include <pthread.h>
+#include <readerwriterqueue/readerwriterqueue.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <lcm/lcm-cpp.hpp>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "dvf_lcm/command_t.hpp"
+#include "dvf_lcm/controller_config_t.hpp"
+#include "dvf_lcm/environment_t.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/proxy_state_t.hpp"
+#include "dvf_lcm/status_t.hpp"
+#include "dvf_rt/daemon/clock_map.hpp"
+#include "dvf_rt/reference/measured_surface.hpp"
+
+namespace dvf_rt {
+namespace {
+
+constexpr int kMaxJoints = 16;
+constexpr int kMaxTicks = 64;
+constexpr size_t kMaxWindow = 10000;
+enum Channel : int { kJoint = 0, kEnvironment = 1, kConfig = 2, kCommand = 3, kChannels = 4 };
+
+double mono_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return 1e-9 * static_cast<double>(static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+}
+
+int64_t wall_us() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+// ---- Fixed-size records exchanged with the real-time thread ------------------------------
+
+struct JointIn {
+  int64_t seq;
+  double t;  // [s] sample time mapped onto the run clock
+  int n;
+  int32_t valid_mask;
+  double q[kMaxJoints];
+};
+
+struct EnvironmentIn {
+  int64_t seq;
+  bool decoded;            // the parameter arrays fit
+  EnvironmentState state;  // t_env mapped onto the run clock
+};
+
+struct ConfigIn {
+  int64_t seq;
+  ControllerConfig config;
+};
+
+struct CommandIn {
+  int64_t seq;
+  int8_t command;
+  int64_t run_id;
+};
+
+struct ProxyOut {
+  int64_t utime = 0, seq = 0, tick = 0;
+  double t = 0.0;
+  int8_t safety = 0;
+  SE3 X_WT, X_WD;
+  Vec6 log_e, F_T, V_WD, V_adm, V_fb, V_ff, V_cmd;
+  double e_p = 0.0, e_r = 0.0;
+  int32_t status = 0;
+  int32_t n = 0;
+  int64_t joint_seq[kMaxTicks];
+  double t_joint[kMaxTicks];
+  int64_t env_seq[kMaxTicks];
+  double t_env[kMaxTicks];
+  int64_t config_seq[kMaxTicks];
+  int8_t hold[kMaxTicks];
+};
+
+struct StatusOut {
+  int64_t utime = 0, seq = 0, cycles = 0, overruns = 0, transitions = 0, hold_episodes = 0;
+  int8_t state = 0, safety = 0;
+  const char* reason = "";
+  double window = 0.0, wake_p50 = 0.0, wake_p99 = 0.0, wake_max = 0.0;
+  double compute_p50 = 0.0, compute_p99 = 0.0, compute_max = 0.0;
+  int64_t received[kChannels] = {}, dropped[kChannels] = {}, rejected[kChannels] = {};
+  int64_t config_seq = -1;
+  bool config_applied = false;
+  const char* config_problem = nullptr;
+};
+
+template <typename T>
+using Queue = moodycamel::ReaderWriterQueue<T>;
+
+void to_quat(const Mat3& R, double* q) {
+  const Eigen::Quaterniond e(R);
+  q[0] = e.w();
+  q[1] = e.x();
+  q[2] = e.y();
+  q[3] = e.z();
+}
+
+template <size_t N>
+void copy6(const Vec6& v, double (&out)[N]) {
+  for (int i = 0; i < 6; ++i) out[i] = v(i);
+}
+
+// p-th quantile of the first n values of `v` (reorders them), no allocation.
+double quantile(std::array<double, kMaxWindow>& v, size_t n, double p) {
+  if (n == 0) return 0.0;
+  const size_t k = std::min(n - 1, static_cast<size_t>(std::floor(p * static_cast<double>(n - 1))));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.begin() + static_cast<long>(n));
+  return v[k];
+}
+
+}  // namespace
+
+struct Daemon::Impl {
+  DaemonConfig config;
+  const DeviceModel& device;
+  lcm::LCM lc;
+  int64_t run_id = 0;
+  double t0 = 0.0;       // CLOCK_MONOTONIC at the start of the run [s]: the run clock's zero
+  int64_t start_ns = 0;  // the same [ns]
+
+  Queue<JointIn> joints{1024};
+  Queue<EnvironmentIn> environments{256};
+  Queue<ConfigIn> configs{64};
+  Queue<CommandIn> commands{64};
+  Queue<ProxyOut> proxy_out{512};
+  Queue<StatusOut> status_out{256};
+  std::atomic<int64_t> received[kChannels] = {};
+  std::atomic<int64_t> dropped[kChannels] = {};
+  std::atomic<bool> rt_done{false};
+  std::atomic<bool> io_done{false};
+  ClockMap joint_clock, environment_clock;
+
+  // Real-time state (only the real-time thread touches it after start).
+  std::unique_ptr<MeasuredSurface> environment;
+  std::unique_ptr<SurfaceSource> source;
+  std::unique_ptr<RtCycle> cycle;
+  SafetyMachine safety;
+  int64_t rejected[kChannels] = {};
+  std::array<double, kMaxWindow> wake{}, compute{};
+  size_t window_n = 0;
+  double wake_max = 0.0, compute_max = 0.0;
+  int64_t overruns = 0, status_seq = 0, proxy_seq = 0;
+
+  Impl(const DaemonConfig& c, const DeviceModel& d)
+      : config(c), device(d), lc(c.lcm_url), safety(c.safety) {}
+
+  double run_time() const { return mono_seconds() - t0; }
+
+  // ---- receive thread: decode, stamp, map clocks, queue -----------------------------------
+  template <typename M>
+  bool decode(const lcm::ReceiveBuffer* rb, Channel ch, M* msg) {
+    if (msg->decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      ++dropped[ch];
+      return false;
+    }
+    ++received[ch];
+    return true;
+  }
+  template <typename T>
+  void queue(Queue<T>& q, Channel ch, const T& item) {
+    if (!q.try_enqueue(item)) ++dropped[ch];
+  }
+  void on_joint(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const double t_recv = run_time();
+    dvf_lcm::joint_state_t m;
+    if (!decode(rb, kJoint, &m)) return;
+    JointIn in{};
+    in.seq = m.seq;
+    in.t = joint_clock.map(1e-6 * static_cast<double>(m.utime), t_recv);
+    in.n = std::min<int>(m.num_joints, kMaxJoints);
+    in.valid_mask = m.valid_mask;
+    if (m.num_joints > kMaxJoints || static_cast<int>(m.position.size()) != m.num_joints) in.n = -1;
+    for (int i = 0; i < in.n; ++i) in.q[i] = m.position[i];
+    queue(joints, kJoint, in);
+  }
+  void on_environment(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const double t_recv = run_time();
+    dvf_lcm::environment_t m;
+    if (!decode(rb, kEnvironment, &m)) return;
+    EnvironmentIn in{};
+    in.seq = m.seq;
+    in.decoded = m.num_params >= 0 && m.num_params <= EnvironmentState::kMaxParams;
+    in.state.kind = static_cast<EnvironmentKind>(m.kind);
+    in.state.num_params = in.decoded ? m.num_params : 0;
+    in.state.t_env = environment_clock.map(1e-6 * static_cast<double>(m.utime), t_recv);
+    for (int i = 0; i < in.state.num_params; ++i) {
+      in.state.params[i] = m.params[i];
+      in.state.dparams[i] = m.dparams[i];
+      in.state.ddparams[i] = m.ddparams[i];
+    }
+    queue(environments, kEnvironment, in);
+  }
+  void on_config(const lcm::ReceiveBuffer* rb, const std::string&) {
+    dvf_lcm::controller_config_t m;
+    if (!decode(rb, kConfig, &m)) return;
+    ConfigIn in{};
+    in.seq = m.seq;
+    ControllerConfig& c = in.config;
+    c.k_p = m.k_p;
+    c.k_r = m.k_r;
+    c.c_r = m.c_r;
+    c.c_p = m.c_p;
+    c.feedforward = static_cast<FeedForward>(m.feedforward);
+    c.law = static_cast<FeedbackLaw>(m.law);
+    c.v_max = m.v_max;
+    c.w_max = m.w_max;
+    c.a_max = m.a_max;
+    c.alpha_max = m.alpha_max;
+    c.blend_time = m.blend_time;
+    queue(configs, kConfig, in);
+  }
+  void on_command(const lcm::ReceiveBuffer* rb, const std::string&) {
+    dvf_lcm::command_t m;
+    if (!decode(rb, kCommand, &m)) return;
+    queue(commands, kCommand, CommandIn{m.seq, m.command, m.run_id});
+  }
+
+  // ---- publish thread: fixed records to LCM messages ---------------------------------------
+  void publish(const ProxyOut& o) {
+    dvf_lcm::proxy_state_t m;
+    m.utime = o.utime;
+    m.seq = o.seq;
+    m.run_id = run_id;
+    m.tick = o.tick;
+    m.t = o.t;
+    m.safety = o.safety;
+    for (int i = 0; i < 3; ++i) {
+      m.p_WT[i] = o.X_WT.p(i);
+      m.p_WD[i] = o.X_WD.p(i);
+    }
+    to_quat(o.X_WT.R, m.quat_WT);
+    to_quat(o.X_WD.R, m.quat_WD);
+    copy6(o.log_e, m.log_e);
+    m.e_p = o.e_p;
+    m.e_r = o.e_r;
+    copy6(o.F_T, m.F_T);
+    copy6(o.V_WD, m.V_WD);
+    copy6(o.V_adm, m.V_adm_T);
+    copy6(o.V_fb, m.V_fb_T);
+    copy6(o.V_ff, m.V_ff_T);
+    copy6(o.V_cmd, m.V_cmd_T);
+    m.status = o.status;
+    m.num_ticks = o.n;
+    m.joint_seq.assign(o.joint_seq, o.joint_seq + o.n);
+    m.t_joint.assign(o.t_joint, o.t_joint + o.n);
+    m.env_seq.assign(o.env_seq, o.env_seq + o.n);
+    m.t_env.assign(o.t_env, o.t_env + o.n);
+    m.config_seq.assign(o.config_seq, o.config_seq + o.n);
+    m.hold.assign(o.hold, o.hold + o.n);
+    lc.publish(config.channels.proxy_state, &m);
+  }
+  void publish(const StatusOut& o) {
+    dvf_lcm::status_t m;
+    m.utime = o.utime;
+    m.seq = o.seq;
+    m.component = "dvf-rtd";
+    m.state = o.state;
+    m.fault_flags = 0;
+    m.cycles = o.cycles;
+    m.overruns = o.overruns;
+    m.max_latency = o.wake_max;
+    m.run_id = run_id;
+    m.safety = o.safety;
+    m.reason = o.reason;
+    m.message =
+        std::string(safety_state_name(static_cast<SafetyState>(o.safety))) + ": " + o.reason;
+    m.transitions = o.transitions;
+    m.hold_episodes = o.hold_episodes;
+    m.window = o.window;
+    m.wake_p50 = o.wake_p50;
+    m.wake_p99 = o.wake_p99;
+    m.compute_p50 = o.compute_p50;
+    m.compute_p99 = o.compute_p99;
+    m.compute_max = o.compute_max;
+    if (o.config_seq >= 0) {
+      m.config_result = o.config_applied ? "applied seq " + std::to_string(o.config_seq)
+                                         : "rejected seq " + std::to_string(o.config_seq) + ": " +
+                                               (o.config_problem ? o.config_problem : "invalid");
+    }
+    const ChannelNames& c = config.channels;
+    m.num_channels = kChannels;
+    m.channel = {c.joint_state, c.environment, c.config, c.command};
+    m.received.assign(o.received, o.received + kChannels);
+    m.dropped.assign(o.dropped, o.dropped + kChannels);
+    m.rejected.assign(o.rejected, o.rejected + kChannels);
+    lc.publish(config.channels.status, &m);
+  }
+  void publish_loop() {
+    ProxyOut p;
+    StatusOut s;
+    while (true) {
+      bool any = false;
+      while (proxy_out.try_dequeue(p)) {
+        publish(p);
+        any = true;
+      }
+      while (status_out.try_dequeue(s)) {
+        publish(s);
+        any = true;
+      }
+      if (!any) {
+        if (rt_done.load()) break;
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
+    }
+  }
+  void receive_loop() {
+    while (!io_done.load()) lc.handleTimeout(20);
+  }
+
+  // ---- real-time thread ------------------------------------------------------------------
+  int64_t joint_seq = -1, env_seq = -1, config_seq = -1;
+  bool has_joint = false, has_env = false;
+  double t_joint = 0.0, t_env = 0.0;
+  int bad_joint = 0, bad_env = 0;
+  int64_t last_config_seq = -1;
+  bool last_config_applied = false;
+  const char* last_config_problem = nullptr;
+  ProxyOut record;
+
+  StatusOut status(bool stopping) {
+    StatusOut s;
+    s.utime = wall_us();
+    s.seq = status_seq++;
+    s.cycles = cycle->tick() / cycle->ticks_per_control();
+    s.overruns = overruns;
+    s.transitions = safety.transitions();
+    s.hold_episodes = safety.hold_episodes();
+    s.safety = static_cast<int8_t>(safety.state());
+    s.state = stopping                               ? dvf_lcm::status_t::STOPPED
+              : safety.state() == SafetyState::kHold ? dvf_lcm::status_t::DEGRADED
+                                                     : dvf_lcm::status_t::OK;
+    s.reason = safety.reason();
+    s.window = static_cast<double>(window_n) * cycle->dt();
+    s.wake_max = wake_max;
+    s.compute_max = compute_max;
+    s.wake_p50 = quantile(wake, window_n, 0.5);
+    s.wake_p99 = quantile(wake, window_n, 0.99);
+    s.compute_p50 = quantile(compute, window_n, 0.5);
+    s.compute_p99 = quantile(compute, window_n, 0.99);
+    for (int c = 0; c < kChannels; ++c) {
+      s.received[c] = received[c].load(std::memory_order_relaxed);
+      s.dropped[c] = dropped[c].load(std::memory_order_relaxed);
+      s.rejected[c] = rejected[c];
+    }
+    s.config_seq = last_config_seq;
+    s.config_applied = last_config_applied;
+    s.config_problem = last_config_problem;
+    window_n = 0;
+    wake_max = compute_max = 0.0;
+    return s;
+  }
+
+  // One tick: drain the queues (newest by seq wins), safety, the cycle, outputs.
+  bool tick(long k, double lateness, bool stopping) noexcept {
+    const double t = k * cycle->dt();
+    bool new_joint = false;
+    JointIn j, newest{};
+    while (joints.try_dequeue(j)) {
+      if (j.seq <= joint_seq || (new_joint && j.seq <= newest.seq)) {
+        ++rejected[kJoint];  // stale or duplicate
+        continue;
+      }
+      newest = j;
+      new_joint = true;
+    }
+    if (new_joint) {
+      joint_seq = newest.seq;
+      bool ok = newest.n == device.dof() &&
+                (newest.valid_mask & ((1 << newest.n) - 1)) == ((1 << newest.n) - 1);
+      for (int i = 0; ok && i < newest.n; ++i) ok = std::isfinite(newest.q[i]);
+      if (ok && std::isfinite(newest.t)) {
+        bad_joint = 0;
+        has_joint = true;
+        t_joint = newest.t;
+      } else {
+        ++rejected[kJoint];
+        ++bad_joint;
+        new_joint = false;
+      }
+    }
+    EnvironmentIn e, newest_env{};
+    bool new_env = false;
+    while (environments.try_dequeue(e)) {
+      if (e.seq <= env_seq || (new_env && e.seq <= newest_env.seq)) {
+        ++rejected[kEnvironment];
+        continue;
+      }
+      newest_env = e;
+      new_env = true;
+    }
+    if (new_env) {
+      if (newest_env.decoded && environment->set_state(newest_env.state)) {
+        env_seq = newest_env.seq;
+        has_env = true;
+        t_env = newest_env.state.t_env;
+        bad_env = 0;
+      } else {
+        ++rejected[kEnvironment];
+        ++bad_env;
+      }
+    }
+    ConfigIn c, newest_config{};
+    bool new_config = false;
+    while (configs.try_dequeue(c)) {
+      if (new_config && c.seq <= newest_config.seq) continue;
+      newest_config = c;
+      new_config = true;
+    }
+    if (new_config) {
+      last_config_seq = newest_config.seq;
+      last_config_applied = cycle->configure(newest_config.config);
+      last_config_problem = last_config_applied ? nullptr
+                                                : config_problem(newest_config.config,
+                                                                 1.0 / config.cycle.control_rate);
+      if (last_config_applied) config_seq = newest_config.seq;
+      if (!last_config_applied) ++rejected[kConfig];
+    }
+    SafetyInputs in;
+    CommandIn cmd;
+    while (commands.try_dequeue(cmd)) {
+      if (cmd.run_id != 0 && cmd.run_id != run_id) {
+        ++rejected[kCommand];
+        continue;
+      }
+      in.arm |= cmd.command == dvf_lcm::command_t::ARM;
+      in.disarm |= cmd.command == dvf_lcm::command_t::DISARM;
+      if (cmd.command != dvf_lcm::command_t::ARM && cmd.command != dvf_lcm::command_t::DISARM) {
+        ++rejected[kCommand];
+      }
+    }
+    in.now = t;
+    in.has_joint = has_joint;
+    in.t_joint = t_joint;
+    in.has_environment = has_env;
+    in.t_environment = t_env;
+    in.bad_in_a_row = std::max(bad_joint, bad_env);
+    in.lateness = lateness;
+    in.stop = stopping;
+    const bool changed = safety.update(in);
+    const bool hold = safety.state() != SafetyState::kArmed;
+    cycle->set_hold(hold);
+
+    CycleInput input;
+    if (new_joint) {
+      input.q = newest.q;
+      input.t_q = newest.t;
+    }
+    const CycleOutput& out = cycle->update(input);
+
+    const long ratio = cycle->ticks_per_control();
+    const int i = static_cast<int>(k % ratio);
+    if (i == 0) {
+      record.utime = wall_us();
+      record.tick = k;
+      record.t = t;
+      record.safety = static_cast<int8_t>(safety.state());
+      record.X_WT = out.X_WT;
+      record.X_WD = out.control.reference.g_d;
+      const ControlTerms& terms = out.control.control.terms;
+      record.log_e = terms.log_e;
+      record.e_p = terms.e_p;
+      record.e_r = terms.e_r;
+      record.F_T = out.F_T;
+      record.V_WD = out.control.reference.V_d;
+      record.V_adm = terms.V_adm;
+      record.V_fb = terms.V_fb;
+      record.V_ff = terms.V_ff;
+      record.V_cmd = out.V_cmd_T;
+      record.status = static_cast<int32_t>(out.status);
+      record.n = static_cast<int32_t>(ratio);
+    }
+    record.joint_seq[i] = new_joint ? newest.seq : -1;
+    record.t_joint[i] = new_joint ? newest.t : 0.0;
+    record.env_seq[i] = has_env ? env_seq : -1;
+    record.t_env[i] = has_env ? t_env : 0.0;
+    record.config_seq[i] = config_seq;
+    record.hold[i] = hold ? 1 : 0;
+    if (i == ratio - 1) {
+      record.seq = proxy_seq++;
+      proxy_out.try_enqueue(record);
+    }
+    return changed;
+  }
+
+  void rt_loop(const std::atomic<bool>& stop) {
+    if (config.realtime) {
+      sched_param p{};
+      p.sched_priority = config.priority;
+      const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+      if (err != 0) {
+        std::fprintf(stderr,
+                     "dvf-rtd: warning: no SCHED_FIFO (%s); running without real-time "
+                     "priority\n",
+                     std::strerror(err));
+      }
+    }
+    const double dt = cycle->dt();
+    const long status_every =
+        std::max(1L, std::lround(config.cycle.haptic_rate / config.status_rate));
+    const long end_tick =
+        config.duration > 0.0 ? std::lround(config.duration * config.cycle.haptic_rate) : -1;
+    const int64_t dt_ns = std::llround(dt * 1e9);
+    for (long k = 0;; ++k) {
+      const int64_t due = start_ns + k * dt_ns;
+      const timespec wake_at{static_cast<time_t>(due / 1000000000),
+                             static_cast<long>(due % 1000000000)};
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake_at, nullptr) == EINTR) {
+      }
+      const double woke = run_time();
+      const double lateness = std::max(0.0, woke - k * dt);
+      if (lateness > dt) ++overruns;
+      const bool stopping =
+          stop.load(std::memory_order_relaxed) || (end_tick >= 0 && k >= end_tick);
+      const bool changed = tick(k, lateness, stopping);
+      const double spent = run_time() - woke;
+      if (window_n < kMaxWindow) {
+        wake[window_n] = lateness;
+        compute[window_n] = spent;
+        ++window_n;
+      }
+      wake_max = std::max(wake_max, lateness);
+      compute_max = std::max(compute_max, spent);
+      if (changed || (k + 1) % status_every == 0 || stopping)
+        status_out.try_enqueue(status(stopping));
+      if (stopping) break;
+    }
+  }
+};
+
+Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
+    : impl_(std::make_unique<Impl>(config, device)) {
+  Impl& d = *impl_;
+  if (!d.lc.good()) {
+    throw std::runtime_error("LCM could not start on " + config.lcm_url +
+                             "; for udpm a multicast route is needed, e.g. "
+                             "'ip route add 224.0.0.0/4 dev lo' (or set lcm.url)");
+  }
+  std::random_device rd;
+  d.run_id = (static_cast<int64_t>(rd()) << 31 ^ static_cast<int64_t>(rd())) & 0x7fffffffffffffff;
+  if (d.run_id == 0) d.run_id = 1;
+  // Until the first environment_t the cycle holds; this placeholder is never tracked.
+  EnvironmentState placeholder;
+  placeholder.kind = EnvironmentKind::kSphere;
+  placeholder.num_params = 4;
+  placeholder.params[3] = 1.0;
+  d.environment = std::make_unique<MeasuredSurface>(placeholder);
+  d.source = std::make_unique<SurfaceSource>(*d.environment);
+  SE3 X_WT0;
+  X_WT0.p = config.proxy_position;
+  X_WT0.R = (Eigen::AngleAxisd(config.proxy_rpy(2), Vec3::UnitZ()) *
+             Eigen::AngleAxisd(config.proxy_rpy(1), Vec3::UnitY()) *
+             Eigen::AngleAxisd(config.proxy_rpy(0), Vec3::UnitX()))
+                .toRotationMatrix();
+  d.cycle = std::make_unique<RtCycle>(*d.source, config.cycle, X_WT0, &device);
+  const ChannelNames& c = config.channels;
+  d.lc.subscribe(c.joint_state, &Impl::on_joint, &d);
+  d.lc.subscribe(c.environment, &Impl::on_environment, &d);
+  d.lc.subscribe(c.config, &Impl::on_config, &d);
+  d.lc.subscribe(c.command, &Impl::on_command, &d);
+}
+
+Daemon::~Daemon() = default;
+
+int64_t Daemon::run_id() const { return impl_->run_id; }
+
+int Daemon::run(const std::atomic<bool>& stop) {
+  Impl& d = *impl_;
+  if (d.config.realtime && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "dvf-rtd: warning: mlockall failed (%s); memory may page\n",
+                 std::strerror(errno));
+  }
+  timespec start;
+  clock_gettime(CLOCK_MONOTONIC, &start);
+  d.start_ns = static_cast<int64_t>(start.tv_sec) * 1000000000 + start.tv_nsec;
+  d.t0 = 1e-9 * static_cast<double>(d.start_ns);
+  std::thread receiver([&d] { d.receive_loop(); });
+  std::thread publisher([&d] { d.publish_loop(); });
+  std::thread rt([&d, &stop] { d.rt_loop(stop); });
+  rt.join();
+  d.rt_done = true;
+  publisher.join();
+  d.io_done = true;
+  receiver.join();
+  return kExitOk;
+}
+
+}  // namespace dvf_rt

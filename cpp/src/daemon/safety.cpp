@@ -1,0 +1,78 @@
+#include "dvf_rt/daemon/safety.hpp"
+
+namespace dvf_rt {
+
+const char* safety_state_name(SafetyState state) {
+  switch (state) {
+    case SafetyState::kDisarmed:
+      return "DISARMED";
+    case SafetyState::kArmed:
+      return "ARMED";
+    case SafetyState::kHold:
+      return "HOLD";
+    case SafetyState::kStopped:
+      return "STOPPED";
+  }
+  return "?";
+}
+
+const char* SafetyMachine::fault(const SafetyInputs& in) const noexcept {
+  if (!in.has_joint) return "no joint sample yet";
+  if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
+  if (!in.has_environment) return "no environment state yet";
+  if (in.now - in.t_environment > config_.environment_stale) return "environment stale";
+  if (in.bad_in_a_row >= config_.bad_input_limit) return "non-finite inputs in a row";
+  if (in.lateness > config_.stall_limit) return "loop stalled past the stale limit";
+  return nullptr;
+}
+
+bool SafetyMachine::go(SafetyState next, const char* why) noexcept {
+  const bool changed = next != state_ || why != reason_;
+  if (next != state_) {
+    ++transitions_;
+    if (next == SafetyState::kHold) ++hold_episodes_;
+  }
+  state_ = next;
+  reason_ = why;
+  return changed;
+}
+
+bool SafetyMachine::update(const SafetyInputs& in) noexcept {
+  if (state_ == SafetyState::kStopped) return false;
+  if (in.stop) return go(SafetyState::kStopped, "stopped by a signal");
+  if (in.disarm) return go(SafetyState::kDisarmed, "disarm requested");
+  const char* problem = fault(in);
+  switch (state_) {
+    case SafetyState::kDisarmed:
+      if (!in.arm) return false;
+      if (problem != nullptr) {
+        reason_ = problem;  // refused: the reason is published, the state stays
+        return true;
+      }
+      return go(SafetyState::kArmed, "armed on request");
+    case SafetyState::kArmed:
+      if (problem != nullptr) {
+        fresh_ = false;
+        return go(SafetyState::kHold, problem);
+      }
+      return false;
+    case SafetyState::kHold:
+      if (problem != nullptr) {
+        fresh_ = false;
+        return problem != reason_ ? go(SafetyState::kHold, problem) : false;
+      }
+      if (!fresh_) {
+        fresh_ = true;
+        fresh_since_ = in.now;
+      }
+      if (in.now - fresh_since_ >= config_.rearm_after) {
+        return go(SafetyState::kArmed, "inputs fresh again");
+      }
+      return false;
+    case SafetyState::kStopped:
+      break;
+  }
+  return false;
+}
+
+}  // namespace dvf_rt

@@ -1,0 +1,109 @@
+// The daemon's safety machine in simulated time (daemon/safety.hpp).
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "dvf_rt/daemon/safety.hpp"
+
+using namespace dvf_rt;
+
+namespace {
+// Inputs at time t with both streams last heard at `last`.
+SafetyInputs fresh_at(double t, double last) {
+  SafetyInputs in;
+  in.now = t;
+  in.has_joint = in.has_environment = true;
+  in.t_joint = in.t_environment = last;
+  return in;
+}
+}  // namespace
+
+TEST(Safety, StartsDisarmedAndRefusesToArmWithoutFreshStreams) {
+  SafetyMachine m({});
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  SafetyInputs in;
+  in.arm = true;
+  EXPECT_TRUE(m.update(in));
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  EXPECT_STREQ(m.reason(), "no joint sample yet");
+  in = fresh_at(1.0, 0.9);  // the joint stream is 100 ms old
+  in.arm = true;
+  m.update(in);
+  EXPECT_STREQ(m.reason(), "joint stream stale");
+  in = fresh_at(1.0, 0.999);
+  in.arm = true;
+  EXPECT_TRUE(m.update(in));
+  EXPECT_EQ(m.state(), SafetyState::kArmed);
+}
+
+TEST(Safety, StaleJointsGiveHoldWithinTheLimitPlusOneTickAndFreshDataRearms) {
+  SafetyConfig config;
+  SafetyMachine m(config);
+  SafetyInputs in = fresh_at(0.0, 0.0);
+  in.arm = true;
+  m.update(in);
+  ASSERT_EQ(m.state(), SafetyState::kArmed);
+  const double dt = 1e-3, stop = 0.5;  // the joint stream stops at 0.5 s
+  double entered = -1.0;
+  for (int k = 1; k < 2000 && entered < 0.0; ++k) {
+    SafetyInputs tick = fresh_at(k * dt, std::min(k * dt, stop));
+    tick.t_environment = k * dt;
+    m.update(tick);
+    if (m.state() == SafetyState::kHold) entered = k * dt;
+  }
+  EXPECT_STREQ(m.reason(), "joint stream stale");
+  EXPECT_LE(entered - stop, config.joint_stale + dt + 1e-12);
+  // fresh again: ARMED only after rearm_after of fresh data
+  double armed = -1.0;
+  for (int k = 0; k < 1000 && armed < 0.0; ++k) {
+    const double t = 1.0 + k * dt;
+    m.update(fresh_at(t, t));
+    if (m.state() == SafetyState::kArmed) armed = t;
+  }
+  EXPECT_NEAR(armed - 1.0, config.rearm_after, dt + 1e-12);
+  EXPECT_EQ(m.hold_episodes(), 1);
+}
+
+TEST(Safety, NonFiniteInputsInARowAndAStalledLoopGiveHold) {
+  SafetyMachine m({});
+  SafetyInputs in = fresh_at(0.0, 0.0);
+  in.arm = true;
+  m.update(in);
+  in = fresh_at(0.001, 0.001);
+  in.bad_in_a_row = 2;
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kArmed);
+  in.bad_in_a_row = 3;
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kHold);
+  EXPECT_STREQ(m.reason(), "non-finite inputs in a row");
+
+  SafetyMachine stalled({});
+  in = fresh_at(0.0, 0.0);
+  in.arm = true;
+  stalled.update(in);
+  in = fresh_at(0.2, 0.2);
+  in.lateness = 0.1;  // the host stalled the loop for 100 ms
+  stalled.update(in);
+  EXPECT_EQ(stalled.state(), SafetyState::kHold);
+  EXPECT_STREQ(stalled.reason(), "loop stalled past the stale limit");
+}
+
+TEST(Safety, DisarmAndStopWinOverEverything) {
+  SafetyMachine m({});
+  SafetyInputs in = fresh_at(0.0, 0.0);
+  in.arm = true;
+  m.update(in);
+  in.arm = false;
+  in.disarm = true;
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  in.disarm = false;
+  in.stop = true;
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kStopped);
+  in.stop = false;
+  in.arm = true;
+  EXPECT_FALSE(m.update(in));
+  EXPECT_EQ(m.state(), SafetyState::kStopped);
+}
