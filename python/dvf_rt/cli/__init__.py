@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from .. import core
-from . import bench, info, sim
+from . import arm, bench, device, env, info, log, sim, up
 
-COMMANDS = (info, sim, bench)
+COMMANDS = (info, sim, up, env, device, arm, log, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,44 @@
+"""Options and behaviour the LCM commands share."""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+from ..lcm_io import DEFAULT_URL
+
+
+def add_lcm_option(parser) -> None:
+    parser.add_argument("--lcm-url", default=DEFAULT_URL, help=f"LCM provider URL ({DEFAULT_URL})")
+
+
+def open_lcm(url: str, who: str):
+    """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause)."""
+    import lcm
+
+    try:
+        return lcm.LCM(url)
+    except (RuntimeError, OSError) as err:
+        print(
+            f"{who}: LCM could not start on {url}: {err}; for udpm a multicast route is "
+            "needed, e.g. 'ip route add 224.0.0.0/4 dev lo'",
+            file=sys.stderr,
+        )
+        sys.exit(3)
+
+
+def stop_on_signals():
+    """A callable that turns true after SIGINT or SIGTERM."""
+    stopped = []
+
+    def handler(_sig, _frame):
+        stopped.append(True)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+    return lambda: bool(stopped)
+
+
+def ready(who: str) -> None:
+    """The line `dvf-rt up` waits for."""
+    print(f"{who}: ready", flush=True)

@@ -1,0 +1,1 @@
+"""The daemon's LCM peers: environment generator, virtual device, logger, arm/disarm requests."""

@@ -1,0 +1,175 @@
+"""A daemon run read back from its LCM log: the proxy states as arrays, the status reports,
+and the errors measured against the true reference of the logged environment (not against the
+daemon's forecast), with the same metrics as simulate()."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import core
+
+
+def quat_to_matrix(q) -> np.ndarray:
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def pose(p, q) -> np.ndarray:
+    g = np.eye(4)
+    g[:3, :3] = quat_to_matrix(q)
+    g[:3, 3] = p
+    return g
+
+
+def read_events(path: Path, channels=None):
+    """(channel, decoded message) for each event of a log, in order."""
+    import lcm
+
+    from . import lcmtypes
+
+    types = {
+        "DVF_PROXY_STATE": lcmtypes.proxy_state_t,
+        "DVF_STATUS": lcmtypes.status_t,
+        "DVF_ENVIRONMENT": lcmtypes.environment_t,
+        "DVF_JOINT_STATE": lcmtypes.joint_state_t,
+        "DVF_CONFIG": lcmtypes.controller_config_t,
+        "DVF_COMMAND": lcmtypes.command_t,
+    }
+    for event in lcm.EventLog(str(path), "r"):
+        cls = types.get(event.channel)
+        if cls is None or (channels and event.channel not in channels):
+            continue
+        yield event.channel, cls.decode(event.data)
+
+
+def load_run(path: Path) -> dict:
+    """Arrays of a daemon run: one row per proxy_state_t (control cycle), plus the status
+    reports and the environment states by seq."""
+    proxies, statuses, envs = [], [], {}
+    for channel, m in read_events(path):
+        if channel == "DVF_PROXY_STATE":
+            proxies.append(m)
+        elif channel == "DVF_STATUS" and m.component == "dvf-rtd":
+            statuses.append(m)
+        elif channel == "DVF_ENVIRONMENT":
+            envs[m.seq] = m
+    if not proxies:
+        raise ValueError(f"{path}: no proxy_state_t in the log: did the daemon run?")
+    run = {
+        "t": np.array([m.t for m in proxies]),
+        "tick": np.array([m.tick for m in proxies]),
+        "g": np.array([pose(m.p_WT, m.quat_WT) for m in proxies]),
+        "g_d_forecast": np.array([pose(m.p_WD, m.quat_WD) for m in proxies]),
+        "F_T": np.array([m.F_T for m in proxies]),
+        "V_adm": np.array([m.V_adm_T for m in proxies]),
+        "V_fb": np.array([m.V_fb_T for m in proxies]),
+        "V_cmd": np.array([m.V_cmd_T for m in proxies]),
+        "safety": np.array([m.safety for m in proxies]),
+        "status": np.array([m.status for m in proxies], dtype=np.uint32),
+        "env_seq": np.array([m.env_seq[0] for m in proxies]),
+        "t_env": np.array([m.t_env[0] for m in proxies]),
+        "proxy_states": proxies,
+        "statuses": statuses,
+        "environments": envs,
+    }
+    run.update(true_errors(run))
+    return run
+
+
+def true_errors(run: dict) -> dict:
+    """e_p, e_r against the reference on the logged environment at each control tick (the
+    state in effect, extrapolated to the tick by its derivatives)."""
+    kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
+    surface, tracker = None, None
+    e_p, e_r, g_d = [], [], []
+    for k in range(len(run["t"])):
+        env = run["environments"].get(int(run["env_seq"][k]))
+        if env is None:
+            e_p.append(np.nan)
+            e_r.append(np.nan)
+            g_d.append(np.full((4, 4), np.nan))
+            continue
+        state = dict(
+            kind=kinds[env.kind],
+            t_env=float(run["t_env"][k]),
+            params=env.params,
+            dparams=env.dparams,
+            ddparams=env.ddparams,
+        )
+        if surface is None:
+            surface = core.MeasuredSurface(**state)
+            tracker = core.SurfaceTracker(surface)
+        else:
+            surface.set_state(**state)
+        ref = tracker.update(run["g"][k], float(run["t"][k]))
+        g = run["g"][k]
+        e_p.append(np.linalg.norm(g[:3, 3] - ref.g_d[:3, 3]))
+        e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref.g_d) @ g)[:3]))
+        g_d.append(ref.g_d)
+    return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d)}
+
+
+def run_summary(run: dict, settle: float = 1.0) -> dict:
+    """TTE [m], RTE [rad], RFI, TFI over the ARMED control cycles after `settle` seconds of
+    being armed (the metrics of simulate), with the run's timing and safety figures."""
+    from .metrics import following_indices, rte, tte
+
+    armed = run["safety"] == 1
+    t_armed = run["t"][armed][0] if armed.any() else np.inf
+    keep = armed & (run["t"] >= t_armed + settle) & np.isfinite(run["e_p"])
+    out = {"cycles": len(run["t"]), "armed_cycles": int(armed.sum()), "samples": int(keep.sum())}
+    if keep.any():
+        rfi, tfi = following_indices(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])
+        out.update(TTE=tte(run["e_p"][keep]), RTE=rte(run["e_r"][keep]), RFI=rfi, TFI=tfi)
+    else:
+        out.update(TTE=np.nan, RTE=np.nan, RFI=np.nan, TFI=np.nan)
+    st = run["statuses"]
+    if st:
+        last = st[-1]
+        out.update(
+            overruns=int(last.overruns),
+            hold_episodes=int(last.hold_episodes),
+            wake_p50=float(np.median([s.wake_p50 for s in st])),
+            wake_p99=float(np.max([s.wake_p99 for s in st])),
+            run_id=int(last.run_id),
+            final_safety=int(last.safety),
+        )
+    return out
+
+
+def plot_daemon_run(run: dict, path: Path, title: str) -> Path:
+    """Errors, manual wrench and safety state of a daemon run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    axes[0].plot(t, run["e_p"] * 1e3, lw=0.8)
+    axes[0].set_ylabel("e_p [mm]")
+    ax = axes[0].twinx()
+    ax.plot(t, run["e_r"], lw=0.6, color="C1")
+    ax.set_ylabel("e_r [rad]", color="C1")
+    for i, name in enumerate("xyz"):
+        axes[1].plot(t, run["F_T"][:, 3 + i], lw=0.7, label=f"f_{name}")
+    axes[1].set_ylabel("F_T force [N]")
+    axes[1].legend(loc="upper right", fontsize=8)
+    axes[2].step(t, run["safety"], where="post")
+    axes[2].set_yticks([0, 1, 2], ["DISARMED", "ARMED", "HOLD"])
+    axes[2].set_xlabel("run time [s]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
