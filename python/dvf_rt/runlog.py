@@ -118,13 +118,18 @@ def true_errors(run: dict) -> dict:
 
 
 def run_summary(run: dict, settle: float = 1.0) -> dict:
-    """TTE [m], RTE [rad], RFI, TFI over the ARMED control cycles after `settle` seconds of
-    being armed (the metrics of simulate), with the run's timing and safety figures."""
+    """TTE [m], RTE [rad], RFI, TFI over the control cycles that have been ARMED without a
+    break for at least `settle` seconds (the metrics of simulate; a HOLD episode restarts the
+    count), with the run's timing and safety figures."""
     from .metrics import following_indices, rte, tte
 
     armed = run["safety"] == 1
-    t_armed = run["t"][armed][0] if armed.any() else np.inf
-    keep = armed & (run["t"] >= t_armed + settle) & np.isfinite(run["e_p"])
+    since = np.full(len(armed), -np.inf)  # start of the current armed stretch
+    start = None
+    for k, a in enumerate(armed):
+        start = (run["t"][k] if start is None else start) if a else None
+        since[k] = run["t"][k] - start if a else -np.inf
+    keep = armed & (since >= settle) & np.isfinite(run["e_p"])
     out = {"cycles": len(run["t"]), "armed_cycles": int(armed.sum()), "samples": int(keep.sum())}
     if keep.any():
         rfi, tfi = following_indices(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])

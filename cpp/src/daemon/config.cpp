@@ -273,6 +273,7 @@ const Key* find_key(const std::string& name) {
 void read_table(DaemonConfig& c, const toml::table& table, const std::string& source) {
   for (const auto& [section, node] : table) {
     const std::string sec(section.str());
+    if (sec == "peers") continue;  // dvf-rt up's peers (environment, device): not the daemon's
     const toml::table* inner = node.as_table();
     if (inner == nullptr) fail(source + ":" + sec, "expected a [" + sec + "] table");
     for (const auto& [name, value] : *inner) {

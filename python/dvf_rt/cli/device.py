@@ -34,6 +34,15 @@ def add_parser(sub) -> None:
     p.add_argument("--rate", type=float, default=1000.0, help="joint samples per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--urdf", default=None, help="device model (default: the shipped Omni)")
+    p.add_argument(
+        "--pause",
+        type=float,
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("AT", "FOR"),
+        help="stop publishing at AT [s] for FOR [s] (a stalled driver; repeatable)",
+    )
     p.add_argument("--channel", default="DVF_JOINT_STATE")
     add_lcm_option(p)
     p.set_defaults(func=run)
@@ -61,7 +70,15 @@ def run(args: argparse.Namespace) -> int:
     stop = stop_on_signals()
     ready("dvf-rt device")
     sent = run_device(
-        lc, args.channel, profile, args.rate, args.duration, stop, seed=args.seed, urdf=args.urdf
+        lc,
+        args.channel,
+        profile,
+        args.rate,
+        args.duration,
+        stop,
+        seed=args.seed,
+        urdf=args.urdf,
+        pauses=[tuple(p) for p in args.pause],
     )
     print(f"dvf-rt device: sent {sent} joint samples", flush=True)
     return 0

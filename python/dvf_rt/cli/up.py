@@ -21,7 +21,17 @@ from .common import add_lcm_option, open_lcm
 
 PEER_KEYS = {
     "env": {"kind", "r0", "dr", "w", "rate", "center", "point", "normal"},
-    "device": {"wrench", "intensity", "axis", "frequency", "force", "moment", "seed", "rate"},
+    "device": {
+        "wrench",
+        "intensity",
+        "axis",
+        "frequency",
+        "force",
+        "moment",
+        "seed",
+        "rate",
+        "pause",
+    },
 }
 
 
@@ -77,6 +87,10 @@ def read_config(path: str | None) -> dict:
 def peer_args(table: dict) -> list[str]:
     out = []
     for key, value in table.items():
+        if key == "pause":  # a list of [at, for] pairs
+            for at, length in value:
+                out += ["--pause", str(at), str(length)]
+            continue
         out.append("--" + key)
         out.extend(str(v) for v in value) if isinstance(value, list) else out.append(str(value))
     return out
@@ -153,15 +167,11 @@ def run(args: argparse.Namespace) -> int:
     # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal.
     sc = Scenario(r0=float(env["r0"]), dr=float(env["dr"]), w=float(env["w"]))
     g0 = sc.initial_pose()
-    daemon_cmd = [
-        str(tool_path("dvf-rtd")),
-        "--lcm-url",
-        url,
-        "--set",
-        f"proxy.position=[{', '.join(repr(float(x)) for x in g0[:3, 3])}]",
-        "--set",
-        f"proxy.rpy=[{', '.join(repr(x) for x in rpy_of(g0[:3, :3]))}]",
-    ]
+    daemon_cmd = [str(tool_path("dvf-rtd")), "--lcm-url", url]
+    if "proxy" not in config:  # unless the file places it
+        position = ", ".join(repr(float(x)) for x in g0[:3, 3])
+        rpy = ", ".join(repr(x) for x in rpy_of(g0[:3, :3]))
+        daemon_cmd += ["--set", f"proxy.position=[{position}]", "--set", f"proxy.rpy=[{rpy}]"]
     if args.config:
         daemon_cmd += ["--config", args.config]
     me = [sys.executable, "-m", "dvf_rt.cli"]
@@ -188,10 +198,11 @@ def run(args: argparse.Namespace) -> int:
     failure = None
     lc = open_lcm(url, "dvf-rt up")
     try:
+        # One after the other, each once the one before is ready: the logger first, so the log
+        # holds every input the daemon uses (a replay needs them all).
         for name, cmd in peers.items():
-            procs[name] = Process(name, cmd)
-        deadline = time.monotonic() + 30.0
-        for name, p in procs.items():
+            procs[name] = p = Process(name, cmd)
+            deadline = time.monotonic() + 30.0
             while not p.ready.wait(0.05):
                 failure = p.died() or (
                     f"{name} not ready within 30 s" if time.monotonic() > deadline else None

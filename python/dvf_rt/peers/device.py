@@ -30,11 +30,21 @@ def joint_message(q: np.ndarray, seq: int, utime: int):
 
 
 def run_device(
-    lc, channel: str, profile, rate: float, duration: float, stop, seed: int = 0, urdf=None, q0=None
+    lc,
+    channel: str,
+    profile,
+    rate: float,
+    duration: float,
+    stop,
+    seed: int = 0,
+    urdf=None,
+    q0=None,
+    pauses=(),
 ) -> int:
     """Step the virtual device under `profile` at `rate` Hz and publish its encoder readings
-    until `duration` [s] (0: forever) or stop(); returns the number of samples sent."""
-
+    until `duration` [s] (0: forever) or stop(); returns the number of samples sent. During each
+    (start, length) [s] of `pauses` the device moves on but nothing is published: a stalled
+    driver."""
     from .clock import Periodic, wall_utime
 
     model = load_model(urdf)
@@ -50,7 +60,9 @@ def run_device(
         F[3:] -= HAND_STIFFNESS * (stylus[:3, 3] - start)
         device.step(core.body_wrench(stylus, F))
         q, utime = device.measured(), wall_utime()
-        lc.publish(channel, joint_message(q, seq, utime).encode())
+        t = clock.elapsed()
+        if not any(start <= t < start + length for start, length in pauses):
+            lc.publish(channel, joint_message(q, seq, utime).encode())
         seq += 1
         clock.wait()
     return seq

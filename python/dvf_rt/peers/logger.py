@@ -51,6 +51,7 @@ class Recorder:
         self.started = time.time()
         self.lc = lc
         self.subs = [lc.subscribe(c, self.on_message) for c in channels]
+        lc.fileno()  # LCM opens its receive socket lazily: open it now, before "ready"
 
     def on_message(self, channel: str, data: bytes) -> None:
         self.log.write_event(time.time_ns() // 1000, channel, data)

@@ -1,0 +1,232 @@
+"""dvf-rtd with its peers: real processes over real udpm LCM, each test in a network namespace
+of its own (its multicast stays on this machine and meets no other test's)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import uuid
+
+import numpy as np
+import pytest
+
+from dvf_rt import core, lcmtypes
+from dvf_rt.config import Scenario
+from dvf_rt.lcm_io import tool_path
+from dvf_rt.metrics import summary
+from dvf_rt.replay import replay
+from dvf_rt.runlog import load_run, read_events, run_summary
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+@pytest.fixture
+def netns():
+    """A command prefix that runs inside a fresh network namespace with multicast on lo."""
+    if os.geteuid() != 0 or shutil.which("ip") is None:
+        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
+    name = f"dvf_{uuid.uuid4().hex[:10]}"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    try:
+        prefix = ["ip", "netns", "exec", name]
+        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
+        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+        yield prefix
+    finally:
+        subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+def up(netns, tmp_path, *args, config=None, timeout=90):
+    log = tmp_path / "run.lcm"
+    cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--log", str(log), "--lcm-url", URL, *args]
+    if config is not None:
+        path = tmp_path / "daemon.toml"
+        path.write_text(config)
+        cmd += ["--config", str(path)]
+    done = subprocess.run(netns + cmd, capture_output=True, text=True, timeout=timeout)
+    return done, log
+
+
+def test_daemon_arms_tracks_the_sphere_and_matches_simulate(netns, tmp_path):
+    done, log = up(netns, tmp_path, "--duration", "4")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "arm: ARMED" in done.stdout and "summary:" in done.stdout
+    run = load_run(log)
+    assert len(run["statuses"]) >= 40  # 20 Hz
+    s = run_summary(run, settle=1.0)
+    assert s["samples"] > 300
+    sim = Scenario(duration=5.0, hand="device")
+    expected = summary(sim.run(), settle=1.0)["TTE"]
+    print(
+        f"TTE daemon {s['TTE'] * 1e3:.4f} mm, simulate {expected * 1e3:.4f} mm; "
+        f"overruns {s.get('overruns')}, HOLD episodes {s.get('hold_episodes')}"
+    )
+    assert s["TTE"] < 2.0 * expected
+    assert (tmp_path / "run.png").read_bytes()[:4] == b"\x89PNG"
+
+
+PLANE = """
+[controller]
+feedforward = "dc"
+
+[peers.env]
+kind = "plane"
+point = [0.0, 0.0, 0.015]
+normal = [0.3, 0.0, 1.0]
+dr = 0.003
+w = 5.0
+"""
+
+
+def test_a_surface_known_only_from_environment_messages_is_tracked(netns, tmp_path):
+    """A tilted moving plane: the daemon has never been told of it but through environment_t;
+    the reference it publishes lies on it (dc: the reference at the tick's own time)."""
+    done, log = up(netns, tmp_path, "--duration", "3", config=PLANE)
+    assert done.returncode == 0, done.stdout + done.stderr
+    run = load_run(log)
+    armed = run["safety"] == 1
+    assert armed.sum() > 200
+    n = np.array([0.3, 0.0, 1.0]) / np.linalg.norm([0.3, 0.0, 1.0])
+    offsets = []
+    for k in np.flatnonzero(armed):
+        m = run["proxy_states"][k]
+        env = run["environments"][m.env_seq[0]]
+        h = m.t - m.t_env[0]
+        p = np.array(env.params[:3]) + h * np.array(env.dparams[:3])
+        p += 0.5 * h * h * np.array(env.ddparams[:3])
+        offsets.append(n @ (np.array(m.p_WD) - p))
+    assert np.max(np.abs(offsets)) < 1e-9
+    assert run_summary(run)["TTE"] < 1e-4
+
+
+IDENTITY_START = """
+[proxy]
+position = [0.0, 0.0, 0.017]
+rpy = [0.0, 0.0, 0.0]
+"""
+
+
+def test_replaying_the_log_through_the_core_reproduces_the_daemon_bit_for_bit(netns, tmp_path):
+    done, log = up(netns, tmp_path, "--duration", "3", config=IDENTITY_START)
+    assert done.returncode == 0, done.stdout + done.stderr
+    result = replay(log)
+    assert result["cycles"] > 500
+    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+
+
+STALL = """
+[peers.device]
+pause = [[2.5, 0.1]]
+"""
+
+
+def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, tmp_path):
+    done, log = up(netns, tmp_path, "--duration", "4", config=STALL)
+    assert done.returncode == 0, done.stdout + done.stderr
+    ticks = []  # (tick time, joint seq or -1, its time, hold) per haptic tick
+    for m in load_run(log)["proxy_states"]:
+        for i in range(m.num_ticks):
+            ticks.append((m.t + i * 1e-3, m.joint_seq[i], m.t_joint[i], m.hold[i], m.safety))
+    t, seq, t_joint, hold, _ = (np.array(c) for c in zip(*ticks))
+    fed = seq >= 0
+    # the pause: the one gap of about 100 ms between consecutive fed samples
+    gaps = np.diff(t_joint[fed])
+    g = int(np.argmax(gaps))
+    assert 0.09 < gaps[g] < 0.12, gaps[g]
+    t_last = t_joint[fed][g]
+    after = (t > t_last) & (t < t_last + 0.2)
+    t_hold = t[after & (hold == 1)][0]
+    assert t_hold - t_last <= 0.020 + 0.001 + 1e-9  # stale limit plus one tick
+    # ARMED again once the stream is back, after rearm_after (0.1 s) of fresh data
+    resumed = t_joint[fed][g + 1]
+    rearmed = t[(t > resumed) & (hold == 0)][0]
+    assert 0.1 - 1e-9 <= rearmed - resumed <= 0.1 + 0.03
+    reasons = {s.reason for _, s in read_events(log, {"DVF_STATUS"})}
+    assert "joint stream stale" in reasons and "inputs fresh again" in reasons
+
+
+def test_bad_configuration_file_gives_exit_2_with_file_and_key(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[controller]\nk_p = -3.0\n")
+    done = subprocess.run(
+        [str(tool_path("dvf-rtd")), "-c", str(bad)], capture_output=True, text=True, timeout=30
+    )
+    assert done.returncode == 2
+    assert f"{bad}:controller.k_p: is -3.0; expected a number > 0" in done.stderr
+    bad.write_text("[timing]\ncontrol_rate = 300\n")
+    done = subprocess.run(
+        [str(tool_path("dvf-rtd")), "-c", str(bad)], capture_output=True, text=True, timeout=30
+    )
+    assert done.returncode == 2 and f"{bad}:timing.control_rate" in done.stderr
+    done = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--set", "safety.joint_stale=0"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert done.returncode == 2 and "--set safety.joint_stale" in done.stderr
+
+
+def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, tmp_path):
+    log = tmp_path / "run.lcm"
+    cmd = [
+        sys.executable,
+        "-m",
+        "dvf_rt.cli",
+        "up",
+        "--log",
+        str(log),
+        "--duration",
+        "60",
+        "--lcm-url",
+        URL,
+    ]
+    proc = subprocess.Popen(
+        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    deadline = time.monotonic() + 60
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if "arm: ARMED" in line or time.monotonic() > deadline:
+            break
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    out, _ = proc.communicate(timeout=60)
+    text = "".join(lines) + out
+    assert proc.returncode == 0, text
+    assert "stopped by SIGTERM" in text
+    manifest = json.loads((tmp_path / "run.lcm.json").read_text())
+    assert manifest["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
+    assert manifest["channels"]["DVF_PROXY_STATE"]["count"] > 100
+    assert manifest["run_id"] != 0
+    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    assert statuses[-1].state == lcmtypes.status_t.STOPPED
+    assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
+
+
+def test_daemon_help_and_exit_codes_are_documented():
+    done = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--help"], capture_output=True, text=True, timeout=30
+    )
+    assert done.returncode == 0
+    for code in ("0 stopped", "2 bad flags or configuration", "3 LCM could not start"):
+        assert code in done.stdout
+    assert core.ControllerConfig().k_p == float(
+        next(
+            line
+            for line in subprocess.run(
+                [str(tool_path("dvf-rtd")), "--print-config"],
+                capture_output=True,
+                text=True,
+                timeout=30,
+            ).stdout.splitlines()
+            if line.startswith("k_p = ")
+        ).split()[2]
+    )
