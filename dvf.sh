@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # dvf_rt's two commands, each setting everything up first on a fresh Debian 12 machine:
-#   ./dvf.sh demo            Debian packages, .venv, the package; then the main job
+#   ./dvf.sh demo [ARGS]     Debian packages, .venv, the package; then the main job: dvf-rt
+#                            info, and dvf-rt up (the daemon and its peers; ARGS passed on)
 #   ./dvf.sh test [ARGS]     the same set-up; then ctest and pytest (ARGS passed to pytest)
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -18,9 +19,10 @@ setup() {
 
 case "${1:-}" in
   demo)
+    shift
     setup
     "$VENV/bin/dvf-rt" info
-    "$VENV/bin/dvf-rt" sim
+    "$VENV/bin/dvf-rt" up "$@"
     ;;
   test)
     shift
