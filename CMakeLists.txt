@@ -53,6 +53,7 @@ set(DVF_CORE_SOURCES
   cpp/src/reference/curve.cpp
   cpp/src/reference/curve_search.cpp
   cpp/src/reference/environment_state.cpp
+  cpp/src/reference/measured_environment.cpp
   cpp/src/reference/measured_surface.cpp
   cpp/src/reference/projection.cpp
   cpp/src/reference/shapes.cpp

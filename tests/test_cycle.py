@@ -283,3 +283,29 @@ def test_python_surface_that_raises_is_reported_after_the_call():
 def test_default_configuration_has_limits():
     cfg = core.ControllerConfig()
     assert min(cfg.v_max, cfg.w_max, cfg.a_max, cfg.alpha_max) > 0
+
+
+def test_measured_environment_switches_kinds_and_its_circle_is_the_closed_form():
+    from dvf_rt.peers.environment import CircleProfile
+
+    profile = CircleProfile(
+        center=(0.01, 0.0, 0.0), normal=(0.2, 0.1, 1.0), r0=0.02, dr=0.004, w=8.0
+    )
+    closed = core.CircleCurve([0.01, 0.0, 0.0], [0.2, 0.1, 1.0], 0.02, 0.004, 8.0)
+    env = core.MeasuredEnvironment()
+    g = np.eye(4)
+    g[:3, 3] = [0.03, 0.004, 0.001]
+    for t in (0.0, 0.1, 0.25):
+        state = profile.state(t)
+        state["t_env"] = 0.0  # the circle at t, seen at the new cycle's first tick
+        assert env.set_state(**state)
+        assert env.kind == "circle"
+        cycle = core.RtCycle(env, g, controller=core.ControllerConfig(feedforward="none"))
+        out = cycle.update()
+        ref = core.CurveSearch(closed).update(g, t)
+        np.testing.assert_allclose(out.g_d, ref.g_d, atol=1e-12)
+        np.testing.assert_allclose(out.V_d, ref.V_d, atol=1e-6)
+    assert env.set_state(**core.Sphere([0, 0, 0], 0.015, 0.005, 5.0).state(0.3))
+    assert env.kind == "sphere"
+    with pytest.raises(ValueError, match=r"a circle takes 7 values, got shape \(6,\)"):
+        env.set_state("circle", 0.0, [0.0] * 6)

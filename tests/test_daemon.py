@@ -105,6 +105,37 @@ def test_a_surface_known_only_from_environment_messages_is_tracked(netns, tmp_pa
     assert run_summary(run)["TTE"] < 1e-4
 
 
+CIRCLE = """
+[controller]
+feedforward = "dc"
+
+[peers.env]
+kind = "circle"
+center = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+r0 = 0.02
+dr = 0.004
+w = 5.0
+"""
+
+
+def test_a_curve_known_only_from_environment_messages_is_tracked(netns, tmp_path):
+    """A breathing circle (holonomic, eq. 14): the published reference lies on it."""
+    done, log = up(netns, tmp_path, "--duration", "3", config=CIRCLE)
+    assert done.returncode == 0, done.stdout + done.stderr
+    run = load_run(log)
+    armed = np.flatnonzero(run["safety"] == 1)
+    assert len(armed) > 200
+    for k in armed:
+        m = run["proxy_states"][k]
+        env = run["environments"][m.env_seq[0]]
+        h = m.t - m.t_env[0]
+        r = env.params[6] + h * env.dparams[6] + 0.5 * h * h * env.ddparams[6]
+        p = np.array(m.p_WD)
+        assert abs(p[2]) < 1e-12 and abs(np.hypot(p[0], p[1]) - r) < 1e-12
+    assert run_summary(run)["samples"] > 100
+
+
 IDENTITY_START = """
 [proxy]
 position = [0.0, 0.0, 0.017]
@@ -149,6 +180,43 @@ def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, 
     assert 0.1 - 1e-9 <= rearmed - resumed <= 0.1 + 0.03
     reasons = {s.reason for _, s in read_events(log, {"DVF_STATUS"})}
     assert "joint stream stale" in reasons and "inputs fresh again" in reasons
+
+
+def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_path):
+    log = tmp_path / "run.lcm"
+    cmd = [
+        sys.executable,
+        "-m",
+        "dvf_rt.cli",
+        "up",
+        "--log",
+        str(log),
+        "--duration",
+        "4",
+        "--lcm-url",
+        URL,
+    ]
+    proc = subprocess.Popen(
+        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    for line in proc.stdout:
+        if "arm: ARMED" in line:
+            break
+    configure = [sys.executable, "-m", "dvf_rt.cli", "configure", "--lcm-url", URL]
+    good = subprocess.run(
+        netns + configure + ["--k-p", "20"], capture_output=True, text=True, timeout=30
+    )
+    bad = subprocess.run(
+        netns + configure + ["--k-p", "500"], capture_output=True, text=True, timeout=30
+    )
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, out
+    assert good.returncode == 0 and "applied seq" in good.stdout, good.stdout + good.stderr
+    assert bad.returncode == 1, bad.stdout + bad.stderr
+    assert "rejected seq" in bad.stdout and "k_p max(k_r, 1) T must be < 2" in bad.stdout
+    # the daemon ran on with the good one: the last cycles carry its seq
+    states = [m for _, m in read_events(log, {"DVF_PROXY_STATE"})]
+    assert states[-1].config_seq[0] >= 0 and states[-1].safety in (1, 3)
 
 
 def test_bad_configuration_file_gives_exit_2_with_file_and_key(tmp_path):
@@ -230,3 +298,26 @@ def test_daemon_help_and_exit_codes_are_documented():
             if line.startswith("k_p = ")
         ).split()[2]
     )
+
+
+def test_the_documented_configuration_is_the_daemons_and_loads(tmp_path):
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "dvf-rtd.toml"
+    printed = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--print-config"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        check=True,
+    ).stdout
+    body = "\n".join(ln for ln in doc.read_text().splitlines() if not ln.startswith("#")).strip()
+    assert body == printed.strip(), "regenerate docs/dvf-rtd.toml with dvf-rtd --print-config"
+    again = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--config", str(doc), "--print-config"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        check=True,
+    ).stdout
+    assert again == printed

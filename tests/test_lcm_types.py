@@ -137,6 +137,7 @@ def test_message_constants_are_the_cores_codes():
         "sphere": (e.SPHERE, 4),
         "plane": (e.PLANE, 6),
         "ellipsoid": (e.ELLIPSOID, 10),
+        "circle": (e.CIRCLE, 7),
     }
 
 

@@ -7,7 +7,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "dvf_rt/reference/curve_search.hpp"
-#include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
 #include "dvf_rt/reference/surface_tracker.hpp"
 
 namespace dvf_rt {
@@ -91,8 +91,8 @@ EnvironmentState state_from(const std::string& kind, double t_env, const py::obj
                             const py::object& dp, const py::object& ddp, const char* where) {
   EnvironmentState st;
   bool known = false;
-  for (const EnvironmentKind k :
-       {EnvironmentKind::kSphere, EnvironmentKind::kPlane, EnvironmentKind::kEllipsoid}) {
+  for (const EnvironmentKind k : {EnvironmentKind::kSphere, EnvironmentKind::kPlane,
+                                  EnvironmentKind::kEllipsoid, EnvironmentKind::kCircle}) {
     if (kind == environment_kind_name(k)) {
       st.kind = k;
       known = true;
@@ -100,7 +100,7 @@ EnvironmentState state_from(const std::string& kind, double t_env, const py::obj
   }
   if (!known) {
     throw py::value_error(std::string(where) + ": kind: '" + kind +
-                          "' is not one of sphere, plane, ellipsoid");
+                          "' is not one of sphere, plane, ellipsoid, circle");
   }
   st.t_env = t_env;
   const int n = environment_param_count(st.kind);
@@ -316,8 +316,8 @@ void bind_reference(py::module_& m) {
       "environment_kinds",
       [] {
         py::dict d;
-        for (const EnvironmentKind k :
-             {EnvironmentKind::kSphere, EnvironmentKind::kPlane, EnvironmentKind::kEllipsoid}) {
+        for (const EnvironmentKind k : {EnvironmentKind::kSphere, EnvironmentKind::kPlane,
+                                        EnvironmentKind::kEllipsoid, EnvironmentKind::kCircle}) {
           d[environment_kind_name(k)] = py::make_tuple(int(k), environment_param_count(k));
         }
         return d;
@@ -344,6 +344,32 @@ void bind_reference(py::module_& m) {
           },
           py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams") = py::none(),
           py::arg("ddparams") = py::none(), "Replaces the state (the kind may change).");
+
+  py::class_<MeasuredEnvironment>(
+      m, "MeasuredEnvironment",
+      "The environment as the daemon knows it: the surface or circle the latest state "
+      "describes (the kind may change), as a reference source for RtCycle.")
+      .def(py::init<>())
+      .def(
+          "set_state",
+          [](MeasuredEnvironment& e, const std::string& kind, double t_env,
+             const py::object& params, const py::object& dparams, const py::object& ddparams) {
+            return e.set_state(state_from(kind, t_env, params, dparams, ddparams,
+                                          "MeasuredEnvironment.set_state"));
+          },
+          py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams") = py::none(),
+          py::arg("ddparams") = py::none())
+      .def(
+          "reference",
+          [](MeasuredEnvironment& e, const py::object& g, double t) {
+            const Reference r = e.reference(cv::pose(g, "MeasuredEnvironment.reference: g"), t);
+            return py::make_tuple(r.g_d.matrix(), r.V_d, r.status);
+          },
+          py::arg("g"), py::arg("t"),
+          "(g_d, V_d, status): the reference for the tool pose g at t (warm-started).")
+      .def_property_readonly("kind", [](const MeasuredEnvironment& e) {
+        return std::string(environment_kind_name(e.kind()));
+      });
 
   py::class_<SurfaceReference>(m, "SurfaceReference")
       .def_property_readonly("g_d", [](const SurfaceReference& r) { return r.g_d.matrix(); })

@@ -1,6 +1,7 @@
 #include "source_py.hpp"
 
 #include "convert.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
 
 namespace dvf_rt {
 
@@ -21,7 +22,23 @@ ScrewSet screw_set_from(const py::object& S, const std::string& where) {
 }
 
 // A reference source factory from a Surface, a Curve or a fixed 4x4 pose (with its screws).
+namespace {
+// A reference source owned by Python (a MeasuredEnvironment): the cycle only borrows it.
+class Borrowed final : public ReferenceSource {
+ public:
+  explicit Borrowed(ReferenceSource& source) : source_(source) {}
+  Reference reference(const SE3& g, double t) noexcept override { return source_.reference(g, t); }
+
+ private:
+  ReferenceSource& source_;
+};
+}  // namespace
+
 SourceFactory source_factory(const py::object& env, const py::object& screws) {
+  if (py::isinstance<MeasuredEnvironment>(env)) {
+    MeasuredEnvironment* e = env.cast<MeasuredEnvironment*>();
+    return [e] { return std::make_unique<Borrowed>(*e); };
+  }
   if (py::isinstance<Surface>(env)) {
     const Surface* s = env.cast<const Surface*>();
     return [s] { return std::make_unique<SurfaceSource>(*s); };

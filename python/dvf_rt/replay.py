@@ -73,7 +73,7 @@ def replay(
     if X_WT0 is None:
         X_WT0 = pose(proxies[0].p_WT, proxies[0].quat_WT)
     kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
-    surface = core.MeasuredSurface("sphere", 0.0, [0.0, 0.0, 0.0, 1.0])  # the daemon's placeholder
+    surface = core.MeasuredEnvironment()  # as the daemon's: a placeholder until the first state
     cycle = core.RtCycle(
         surface,
         X_WT0,

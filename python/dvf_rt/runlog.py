@@ -88,7 +88,7 @@ def true_errors(run: dict) -> dict:
     """e_p, e_r against the reference on the logged environment at each control tick (the
     state in effect, extrapolated to the tick by its derivatives)."""
     kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
-    surface, tracker = None, None
+    environment = core.MeasuredEnvironment()
     e_p, e_r, g_d = [], [], []
     for k in range(len(run["t"])):
         env = run["environments"].get(int(run["env_seq"][k]))
@@ -104,16 +104,12 @@ def true_errors(run: dict) -> dict:
             dparams=env.dparams,
             ddparams=env.ddparams,
         )
-        if surface is None:
-            surface = core.MeasuredSurface(**state)
-            tracker = core.SurfaceTracker(surface)
-        else:
-            surface.set_state(**state)
-        ref = tracker.update(run["g"][k], float(run["t"][k]))
+        environment.set_state(**state)
         g = run["g"][k]
-        e_p.append(np.linalg.norm(g[:3, 3] - ref.g_d[:3, 3]))
-        e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref.g_d) @ g)[:3]))
-        g_d.append(ref.g_d)
+        ref, _, _ = environment.reference(g, float(run["t"][k]))
+        e_p.append(np.linalg.norm(g[:3, 3] - ref[:3, 3]))
+        e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ g)[:3]))
+        g_d.append(ref)
     return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d)}
 
 

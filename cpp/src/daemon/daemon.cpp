@@ -24,7 +24,7 @@
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/clock_map.hpp"
-#include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
 
 namespace dvf_rt {
 namespace {
@@ -149,8 +149,7 @@ struct Daemon::Impl {
   ClockMap joint_clock, environment_clock;
 
   // Real-time state (only the real-time thread touches it after start).
-  std::unique_ptr<MeasuredSurface> environment;
-  std::unique_ptr<SurfaceSource> source;
+  std::unique_ptr<MeasuredEnvironment> environment;
   std::unique_ptr<RtCycle> cycle;
   SafetyMachine safety;
   int64_t rejected[kChannels] = {};
@@ -557,20 +556,15 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
   std::random_device rd;
   d.run_id = (static_cast<int64_t>(rd()) << 31 ^ static_cast<int64_t>(rd())) & 0x7fffffffffffffff;
   if (d.run_id == 0) d.run_id = 1;
-  // Until the first environment_t the cycle holds; this placeholder is never tracked.
-  EnvironmentState placeholder;
-  placeholder.kind = EnvironmentKind::kSphere;
-  placeholder.num_params = 4;
-  placeholder.params[3] = 1.0;
-  d.environment = std::make_unique<MeasuredSurface>(placeholder);
-  d.source = std::make_unique<SurfaceSource>(*d.environment);
+  // Until the first environment_t the cycle holds: its placeholder is never tracked.
+  d.environment = std::make_unique<MeasuredEnvironment>();
   SE3 X_WT0;
   X_WT0.p = config.proxy_position;
   X_WT0.R = (Eigen::AngleAxisd(config.proxy_rpy(2), Vec3::UnitZ()) *
              Eigen::AngleAxisd(config.proxy_rpy(1), Vec3::UnitY()) *
              Eigen::AngleAxisd(config.proxy_rpy(0), Vec3::UnitX()))
                 .toRotationMatrix();
-  d.cycle = std::make_unique<RtCycle>(*d.source, config.cycle, X_WT0, &device);
+  d.cycle = std::make_unique<RtCycle>(*d.environment, config.cycle, X_WT0, &device);
   const ChannelNames& c = config.channels;
   d.lc.subscribe(c.joint_state, &Impl::on_joint, &d);
   d.lc.subscribe(c.environment, &Impl::on_environment, &d);

@@ -7,13 +7,7 @@
 #include "dvf_rt/common/check.hpp"
 
 namespace dvf_rt {
-namespace {
 
-// Step of the default time derivatives of curves [s]: truncation (w h)^4/30 stays below 1e-9
-// for w up to 100 rad/s; round-off is ~1e-16 |p| / h.
-constexpr double kCurveTimeStep = 1e-4;
-
-// Orthonormal frame whose z axis is the unit vector n.
 Mat3 frame_from_normal(const Vec3& n) {
   const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
   const Vec3 x = (helper - helper.dot(n) * n).normalized();
@@ -21,6 +15,12 @@ Mat3 frame_from_normal(const Vec3& n) {
   R << x, n.cross(x), n;
   return R;
 }
+
+namespace {
+
+// Step of the default time derivatives of curves [s]: truncation (w h)^4/30 stays below 1e-9
+// for w up to 100 rad/s; round-off is ~1e-16 |p| / h.
+constexpr double kCurveTimeStep = 1e-4;
 
 Mat3 rot_z(double a) {
   Mat3 R;
@@ -67,22 +67,27 @@ CircleCurve::CircleCurve(const Vec3& center, const Vec3& normal, double r0, doub
   R_plane_ = frame_from_normal(normal.normalized());
 }
 
-SE3 CircleCurve::pose(double lambda, double t) const {
-  const double r = r0_ + dr_ * std::sin(w_ * t);
+SE3 circle_pose(const Vec3& c, const Mat3& R_plane, double r, double lambda) {
   SE3 g;
-  g.R = R_plane_ * rot_z(lambda);
-  g.p = center_ + r * g.R.col(0);
+  g.R = R_plane * rot_z(lambda);
+  g.p = c + r * g.R.col(0);
   return g;
 }
 
-Vec6 CircleCurve::tangent(double lambda, double t) const {
-  const SE3 g = pose(lambda, t);
-  const double r = r0_ + dr_ * std::sin(w_ * t);
-  const Vec3 omega = R_plane_.col(2);
-  const Vec3 dp = r * g.R.col(1);
+Vec6 circle_tangent(const Vec3& c, const Mat3& R_plane, double r, double lambda) {
+  const SE3 g = circle_pose(c, R_plane, r, lambda);
+  const Vec3 omega = R_plane.col(2);
   Vec6 V;
-  V << omega, dp - omega.cross(g.p);
+  V << omega, r * g.R.col(1) - omega.cross(g.p);
   return V;
+}
+
+SE3 CircleCurve::pose(double lambda, double t) const {
+  return circle_pose(center_, R_plane_, r0_ + dr_ * std::sin(w_ * t), lambda);
+}
+
+Vec6 CircleCurve::tangent(double lambda, double t) const {
+  return circle_tangent(center_, R_plane_, r0_ + dr_ * std::sin(w_ * t), lambda);
 }
 
 Vec6 CircleCurve::velocity(double lambda, double t) const {

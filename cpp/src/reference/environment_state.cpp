@@ -12,8 +12,14 @@ int environment_param_count(EnvironmentKind kind) noexcept {
       return 6;
     case EnvironmentKind::kEllipsoid:
       return 10;
+    case EnvironmentKind::kCircle:
+      return 7;
   }
   return 0;
+}
+
+bool environment_is_curve(EnvironmentKind kind) noexcept {
+  return kind == EnvironmentKind::kCircle;
 }
 
 const char* environment_kind_name(EnvironmentKind kind) noexcept {
@@ -24,18 +30,26 @@ const char* environment_kind_name(EnvironmentKind kind) noexcept {
       return "plane";
     case EnvironmentKind::kEllipsoid:
       return "ellipsoid";
+    case EnvironmentKind::kCircle:
+      return "circle";
   }
   return nullptr;
 }
 
 const char* environment_state_problem(const EnvironmentState& s) noexcept {
   const int n = environment_param_count(s.kind);
-  if (n == 0) return "kind must be sphere (1), plane (2) or ellipsoid (3)";
+  if (n == 0) return "kind must be sphere (1), plane (2), ellipsoid (3) or circle (4)";
   if (s.num_params != n) {
-    return s.kind == EnvironmentKind::kSphere ? "a sphere takes 4 parameters (cx, cy, cz, r)"
-           : s.kind == EnvironmentKind::kPlane
-               ? "a plane takes 6 parameters (px, py, pz, nx, ny, nz)"
-               : "an ellipsoid takes 10 parameters (c, a, quaternion)";
+    switch (s.kind) {
+      case EnvironmentKind::kSphere:
+        return "a sphere takes 4 parameters (cx, cy, cz, r)";
+      case EnvironmentKind::kPlane:
+        return "a plane takes 6 parameters (px, py, pz, nx, ny, nz)";
+      case EnvironmentKind::kEllipsoid:
+        return "an ellipsoid takes 10 parameters (c, a, quaternion)";
+      case EnvironmentKind::kCircle:
+        return "a circle takes 7 parameters (cx, cy, cz, nx, ny, nz, r)";
+    }
   }
   if (!std::isfinite(s.t_env)) return "t_env must be finite";
   for (int i = 0; i < n; ++i) {
@@ -57,6 +71,10 @@ const char* environment_state_problem(const EnvironmentState& s) noexcept {
       if (!(std::hypot(std::hypot(p[6], p[7]), std::hypot(p[8], p[9])) > 1e-12)) {
         return "the ellipsoid's quaternion must be non-zero";
       }
+      break;
+    case EnvironmentKind::kCircle:
+      if (!(std::hypot(p[3], p[4], p[5]) > 1e-12)) return "the circle's normal must be non-zero";
+      if (!(p[6] > 0.0)) return "the circle's radius must be > 0";
       break;
   }
   return nullptr;

@@ -14,10 +14,13 @@ MeasuredSurface::MeasuredSurface(const EnvironmentState& initial) : state_(initi
   if (const char* problem = environment_state_problem(initial)) {
     throw std::invalid_argument(std::string("MeasuredSurface: ") + problem);
   }
+  require(!environment_is_curve(initial.kind), "MeasuredSurface: a circle is a curve");
 }
 
 bool MeasuredSurface::set_state(const EnvironmentState& state) noexcept {
-  if (environment_state_problem(state) != nullptr) return false;
+  if (environment_is_curve(state.kind) || environment_state_problem(state) != nullptr) {
+    return false;
+  }
   state_ = state;
   return true;
 }
@@ -57,6 +60,8 @@ double MeasuredSurface::value(const Vec3& x, double t) const {
       return plane(t).value(x);
     case EnvironmentKind::kEllipsoid:
       return ellipsoid(t).value(x);
+    case EnvironmentKind::kCircle:  // refused by the constructor and set_state
+      break;
   }
   return 0.0;
 }
@@ -69,6 +74,8 @@ Vec3 MeasuredSurface::gradient(const Vec3& x, double t) const {
       return plane(t).n;
     case EnvironmentKind::kEllipsoid:
       return ellipsoid(t).gradient(x);
+    case EnvironmentKind::kCircle:
+      break;
   }
   return Vec3::Zero();
 }
@@ -81,6 +88,8 @@ Mat3 MeasuredSurface::hessian(const Vec3& x, double t) const {
       return Mat3::Zero();
     case EnvironmentKind::kEllipsoid:
       return ellipsoid(t).hessian();
+    case EnvironmentKind::kCircle:
+      break;
   }
   return Mat3::Zero();
 }
@@ -94,6 +103,7 @@ uint32_t MeasuredSurface::closest_point(const Vec3& p, double t, const Vec3& gue
     case EnvironmentKind::kPlane:
       return plane(t).closest_point(p, foot, normal);
     case EnvironmentKind::kEllipsoid:
+    case EnvironmentKind::kCircle:
       break;
   }
   return Surface::closest_point(p, t, guess, fallback_normal, foot, normal);

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from .. import core
-from . import arm, bench, device, env, info, log, sim, up
+from . import arm, bench, configure, device, env, info, log, sim, up
 
-COMMANDS = (info, sim, up, env, device, arm, log, bench)
+COMMANDS = (info, sim, up, env, device, arm, configure, log, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -12,10 +12,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--kind",
         default="sphere",
-        choices=("sphere", "plane", "ellipsoid", "heart"),
+        choices=("sphere", "plane", "ellipsoid", "circle", "heart"),
         help="sphere r0 + dr sin(w t); plane moving dr sin(w t) along its normal; "
-        "ellipsoid with breathing semi-axes; heart: cardiac harmonics plus "
-        "respiration (see dvf_rt.peers.environment.HeartProfile)",
+        "ellipsoid with breathing semi-axes; circle: a breathing circle (a curve); heart: "
+        "cardiac harmonics plus respiration (see dvf_rt.peers.environment.HeartProfile)",
     )
     p.add_argument("--r0", type=float, default=0.015, help="mean radius [m] (sphere, heart)")
     p.add_argument(
@@ -67,6 +67,15 @@ def profile_from(args: argparse.Namespace):
         )
     if args.kind == "ellipsoid":
         return make_profile("ellipsoid", center=args.center, w=args.w)
+    if args.kind == "circle":
+        return make_profile(
+            "circle",
+            center=tuple(args.center),
+            normal=tuple(args.normal),
+            r0=args.r0,
+            dr=args.dr,
+            w=args.w,
+        )
     return make_profile("heart", center=tuple(args.center), r0=args.r0)
 
 

@@ -55,9 +55,32 @@ class HeartProfile:
         }
 
 
+@dataclass
+class CircleProfile:
+    """A circle of radius r0 + dr sin(w t) about `center`, normal `normal`: a curve (eq. 14)."""
+
+    center: tuple = (0.0, 0.0, 0.0)  # [m]
+    normal: tuple = (0.0, 0.0, 1.0)  # [-]
+    r0: float = 0.02  # [m]
+    dr: float = 0.005  # [m]
+    w: float = 5.0  # [rad/s]
+
+    def state(self, t: float) -> dict:
+        n = np.asarray(self.normal, float) / np.linalg.norm(self.normal)
+        s, c = math.sin(self.w * t), math.cos(self.w * t)
+        return {
+            "kind": "circle",
+            "t_env": t,
+            "params": np.r_[self.center, n, self.r0 + self.dr * s],
+            "dparams": np.r_[np.zeros(6), self.dr * self.w * c],
+            "ddparams": np.r_[np.zeros(6), -self.dr * self.w * self.w * s],
+        }
+
+
 def make_profile(kind: str, **kw):
     """An object with state(t) for `kind`: sphere (r0, dr, w, center), plane (point, normal,
-    amplitude, w), ellipsoid (a0, da, w, center) or heart (HeartProfile's fields)."""
+    amplitude, w), ellipsoid (a0, da, w, center), circle (center, normal, r0, dr, w) or heart
+    (HeartProfile's fields)."""
     if kind == "sphere":
         return core.Sphere(
             kw.get("center", (0.0, 0.0, 0.0)),
@@ -82,7 +105,11 @@ def make_profile(kind: str, **kw):
         )
     if kind == "heart":
         return HeartProfile(**kw)
-    raise ValueError(f"make_profile: kind '{kind}' is not one of sphere, plane, ellipsoid, heart")
+    if kind == "circle":
+        return CircleProfile(**kw)
+    raise ValueError(
+        f"make_profile: kind '{kind}' is not one of sphere, plane, ellipsoid, circle, heart"
+    )
 
 
 def environment_message(state: dict, seq: int, utime: int):

@@ -43,6 +43,14 @@ class Curve {
   bool periodic_;
 };
 
+// Orthonormal frame whose z axis is the unit vector n (x chosen from the world axes).
+Mat3 frame_from_normal(const Vec3& n);
+
+// A circle at one instant: centre c, radius r, in the plane of R_plane's x and y; the frame at
+// lambda is R_plane Rz(lambda) (x radial, z along the normal), eq. 13's V_t in closed form.
+SE3 circle_pose(const Vec3& c, const Mat3& R_plane, double r, double lambda);
+Vec6 circle_tangent(const Vec3& c, const Mat3& R_plane, double r, double lambda);
+
 // A circle of radius r(t) = r0 + dr sin(w t) about `center` in the plane with unit normal
 // `normal`. The frame at lambda has x radial, z along the normal: R = R_plane Rz(lambda).
 class CircleCurve final : public Curve {

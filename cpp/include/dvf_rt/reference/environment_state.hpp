@@ -9,6 +9,7 @@
 //   sphere    (cx, cy, cz, r)                          4 parameters
 //   plane     (px, py, pz, nx, ny, nz)                 6 (the normal is normalised)
 //   ellipsoid (cx, cy, cz, ax, ay, az, qw, qx, qy, qz) 10 (principal axes from the quaternion)
+//   circle    (cx, cy, cz, nx, ny, nz, r)              7 (a curve: eq. 14; normal normalised)
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@
 namespace dvf_rt {
 
 // Values match environment_t's kind constants.
-enum class EnvironmentKind : int8_t { kSphere = 1, kPlane = 2, kEllipsoid = 3 };
+enum class EnvironmentKind : int8_t { kSphere = 1, kPlane = 2, kEllipsoid = 3, kCircle = 4 };
 
 struct EnvironmentState {
   static constexpr int kMaxParams = 10;
@@ -29,6 +30,7 @@ struct EnvironmentState {
 };
 
 // Number of parameters of a kind (0: not a kind).
+bool environment_is_curve(EnvironmentKind kind) noexcept;
 int environment_param_count(EnvironmentKind kind) noexcept;
 const char* environment_kind_name(EnvironmentKind kind) noexcept;
 // What is wrong with a state, or nullptr (no allocation): an unknown kind, a parameter count

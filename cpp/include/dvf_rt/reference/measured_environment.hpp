@@ -1,0 +1,40 @@
+// The environment as the daemon knows it: whatever constraint the latest environment_t
+// describes, a deforming surface (eq. 15) or a moving circle (a curve, eq. 14), as one
+// reference source. The kind may change from one message to the next.
+#pragma once
+
+#include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/reference/source.hpp"
+
+namespace dvf_rt {
+
+// A circle known only as measured state: centre c, normal n and radius r extrapolated to t
+// (environment_state.hpp); its frame at lambda is frame_from_normal(n) Rz(lambda).
+class MeasuredCircle final : public Curve {
+ public:
+  explicit MeasuredCircle(const EnvironmentState& initial);  // throws for an invalid state
+  bool set_state(const EnvironmentState& state) noexcept;    // false: refused, old kept
+  SE3 pose(double lambda, double t) const override;
+  Vec6 tangent(double lambda, double t) const override;
+
+ private:
+  EnvironmentState state_;
+};
+
+class MeasuredEnvironment final : public ReferenceSource {
+ public:
+  MeasuredEnvironment();  // a placeholder: hold until the first set_state
+  // The constraint of `state` (an invalid one is refused: false, the old one kept).
+  bool set_state(const EnvironmentState& state) noexcept;
+  Reference reference(const SE3& g, double t) noexcept override;
+  EnvironmentKind kind() const { return kind_; }
+
+ private:
+  MeasuredSurface surface_;
+  MeasuredCircle circle_;
+  SurfaceSource surface_source_;
+  CurveSource circle_source_;
+  EnvironmentKind kind_ = EnvironmentKind::kSphere;
+};
+
+}  // namespace dvf_rt

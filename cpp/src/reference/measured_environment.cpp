@@ -1,0 +1,89 @@
+#include "dvf_rt/reference/measured_environment.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "dvf_rt/common/check.hpp"
+
+namespace dvf_rt {
+namespace {
+
+constexpr double kMinRadius = 1e-6;  // [m] floor of an extrapolated radius
+
+EnvironmentState placeholder(EnvironmentKind kind) {
+  EnvironmentState s;
+  s.kind = kind;
+  s.num_params = environment_param_count(kind);
+  if (kind == EnvironmentKind::kSphere) s.params[3] = 1.0;
+  if (kind == EnvironmentKind::kCircle) {
+    s.params[5] = 1.0;
+    s.params[6] = 1.0;
+  }
+  return s;
+}
+
+}  // namespace
+
+MeasuredCircle::MeasuredCircle(const EnvironmentState& initial)
+    : Curve(0.0, 2.0 * M_PI, true), state_(initial) {
+  require(initial.kind == EnvironmentKind::kCircle, "MeasuredCircle: the state is not a circle");
+  if (const char* problem = environment_state_problem(initial)) {
+    throw std::invalid_argument(std::string("MeasuredCircle: ") + problem);
+  }
+}
+
+bool MeasuredCircle::set_state(const EnvironmentState& state) noexcept {
+  if (state.kind != EnvironmentKind::kCircle || environment_state_problem(state) != nullptr) {
+    return false;
+  }
+  state_ = state;
+  return true;
+}
+
+namespace {
+void circle_at(const EnvironmentState& s, double t, Vec3* c, Mat3* R_plane, double* r) {
+  double p[EnvironmentState::kMaxParams];
+  extrapolate(s, t, p);
+  Vec3 n(p[3], p[4], p[5]);
+  if (!(n.norm() > 1e-12)) n = Vec3(s.params[3], s.params[4], s.params[5]);
+  *c = Vec3(p[0], p[1], p[2]);
+  *R_plane = frame_from_normal(n.normalized());
+  *r = std::max(p[6], kMinRadius);
+}
+}  // namespace
+
+SE3 MeasuredCircle::pose(double lambda, double t) const {
+  Vec3 c;
+  Mat3 R;
+  double r;
+  circle_at(state_, t, &c, &R, &r);
+  return circle_pose(c, R, r, wrap(lambda));
+}
+
+Vec6 MeasuredCircle::tangent(double lambda, double t) const {
+  Vec3 c;
+  Mat3 R;
+  double r;
+  circle_at(state_, t, &c, &R, &r);
+  return circle_tangent(c, R, r, wrap(lambda));
+}
+
+MeasuredEnvironment::MeasuredEnvironment()
+    : surface_(placeholder(EnvironmentKind::kSphere)),
+      circle_(placeholder(EnvironmentKind::kCircle)),
+      surface_source_(surface_),
+      circle_source_(circle_) {}
+
+bool MeasuredEnvironment::set_state(const EnvironmentState& state) noexcept {
+  const bool ok =
+      environment_is_curve(state.kind) ? circle_.set_state(state) : surface_.set_state(state);
+  if (ok) kind_ = state.kind;
+  return ok;
+}
+
+Reference MeasuredEnvironment::reference(const SE3& g, double t) noexcept {
+  return environment_is_curve(kind_) ? circle_source_.reference(g, t)
+                                     : surface_source_.reference(g, t);
+}
+
+}  // namespace dvf_rt

@@ -1,0 +1,79 @@
+"""dvf-rt configure: change the running daemon's controller; it applies the whole
+configuration (blended without a jump) or rejects it whole and says why."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from .common import add_lcm_option, open_lcm
+
+FIELDS = (
+    ("k_p", "1/s"),
+    ("k_r", "-"),
+    ("c_r", "rad/(s N m)"),
+    ("c_p", "m/(s N)"),
+    ("v_max", "m/s"),
+    ("w_max", "rad/s"),
+    ("a_max", "m/s^2"),
+    ("alpha_max", "rad/s^2"),
+    ("blend_time", "s"),
+)
+
+
+def add_parser(sub) -> None:
+    from .. import core
+
+    defaults = core.ControllerConfig()
+    p = sub.add_parser("configure", help=run.__doc__)
+    for name, unit in FIELDS:
+        p.add_argument(
+            "--" + name.replace("_", "-"),
+            dest=name,
+            type=float,
+            default=getattr(defaults, name),
+            help=f"[{unit}]",
+        )
+    p.add_argument("--feedforward", default=defaults.feedforward, choices=("none", "dc", "dft"))
+    p.add_argument(
+        "--law", default=defaults.law, choices=("separate", "double_geodesic", "logarithmic")
+    )
+    p.add_argument("--timeout", type=float, default=3.0, help="wait at most [s]")
+    p.add_argument("--config-channel", default="DVF_CONFIG")
+    p.add_argument("--status-channel", default="DVF_STATUS")
+    add_lcm_option(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Send a whole controller configuration; exit 0 once applied, 1 if rejected or no answer.
+    The values are not checked here: the daemon is the one that decides."""
+    from ..lcmtypes import controller_config_t, status_t
+    from ..peers.clock import wall_utime
+
+    lc = open_lcm(args.lcm_url, "dvf-rt configure")
+    answers = []
+    lc.subscribe(args.status_channel, lambda _c, d: answers.append(status_t.decode(d)))
+    m = controller_config_t()
+    for name, _ in FIELDS:
+        setattr(m, name, getattr(args, name))
+    m.feedforward = {"none": m.FF_NONE, "dc": m.FF_DC, "dft": m.FF_DFT}[args.feedforward]
+    m.law = {
+        "separate": m.LAW_SEPARATE,
+        "double_geodesic": m.LAW_DOUBLE_GEODESIC,
+        "logarithmic": m.LAW_LOGARITHMIC,
+    }[args.law]
+    m.utime = wall_utime()
+    m.seq = m.utime  # increasing across invocations: the newest by seq wins
+    lc.publish(args.config_channel, m.encode())
+    deadline = time.monotonic() + args.timeout
+    while time.monotonic() < deadline:
+        lc.handle_timeout(20)
+        for st in answers:
+            result = st.config_result
+            if result.startswith((f"applied seq {m.seq}", f"rejected seq {m.seq}")):
+                print(f"dvf-rt configure: {result}", flush=True)
+                return 0 if result.startswith("applied") else 1
+        answers.clear()
+    print(f"dvf-rt configure: no answer from dvf-rtd within {args.timeout:g} s", flush=True)
+    return 1
