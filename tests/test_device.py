@@ -378,7 +378,7 @@ def perturbed_model(tmp_path, mass=1.0, friction=1.0):
     # 1.9 %; masses +-15 %: up to 8.4 %; friction +20 %: 16-17 % on every axis.
     [(1.0, 1.0, 0.08), (1.15, 1.0, 0.10), (0.85, 1.0, 0.10), (1.0, 1.2, 0.20)],
 )
-def test_estimate_against_a_device_that_differs_from_the_model(
+def test_sg_estimate_against_a_device_that_differs_from_the_model(
     tmp_path, model, mass, friction, bound
 ):
     true_device = perturbed_model(tmp_path, mass, friction)
@@ -391,3 +391,102 @@ def test_estimate_against_a_device_that_differs_from_the_model(
     assert max(errors) < bound, errors
     if friction != 1.0:  # the model error shows: a friction mismatch is not hidden by noise
         assert min(errors) > 0.10, errors
+
+
+# ---- The momentum observer (estimator mode "observer") -------------------------------------
+
+
+def test_coriolis_transpose_matches_christoffel_symbols_by_finite_differences(model, rng):
+    """C(q, qd)^T qd, from Mdot = C + C^T, against C built from the Christoffel symbols of M
+    (numpy central differences of the mass matrix): C_ij = sum_k G_ijk qd_k with
+    G_ijk = (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) / 2."""
+    h = 1e-6
+    for _ in range(5):
+        q = Q_MID + rng.uniform(-0.2, 0.2, 6)
+        qd = rng.uniform(-1.0, 1.0, 6)
+        dM = np.empty((6, 6, 6))  # dM[:, :, k] = dM/dq_k
+        for k in range(6):
+            e = np.zeros(6)
+            e[k] = h
+            dM[:, :, k] = (model.mass_matrix(q + e) - model.mass_matrix(q - e)) / (2 * h)
+        G = 0.5 * (dM + dM.transpose(0, 2, 1) - dM.transpose(2, 0, 1))
+        C = np.einsum("ijk,k->ij", G, qd)
+        np.testing.assert_allclose(C @ qd, model.coriolis(q, qd), atol=1e-9)
+        np.testing.assert_allclose(model.coriolis_transpose(q, qd, h=1e-4), C.T @ qd, atol=1e-8)
+
+
+def phase_delay(F, ref, t, f):
+    """Delay [s] of the f-Hz component of F behind ref, weighted over the axes by power."""
+    E = np.exp(-2j * np.pi * f * t)[:, None]
+    a, b = (F * E).sum(0), (ref * E).sum(0)
+    return float(np.sum(np.angle(b / a) * np.abs(b) ** 2) / np.sum(np.abs(b) ** 2)) / (
+        2 * np.pi * f
+    )
+
+
+def observer_errors(model, quantization, **kw):
+    """Unaligned relative RMS force error per axis and the group delay at 0.5 Hz."""
+    out = []
+    for axis in ([1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]):
+        device = core.VirtualDevice(model, Q_MID, seed=0, quantization=quantization)
+        run = device.run(core.WrenchProfile("sinusoid", axis=axis, frequency=0.5), 8.0)
+        est, F, _ = estimate_run(model, run, mode="observer", **kw)
+        keep = slice(2000, None)
+        ref, Fk = run["F_S"][keep, 3:], F[keep, 3:]
+        err = np.sqrt(np.mean(np.sum((Fk - ref) ** 2, 1)) / np.mean(np.sum(ref**2, 1)))
+        out.append((err, phase_delay(Fk, ref, run["t"][keep], 0.5)))
+    return est, out
+
+
+def test_observer_is_exact_without_encoder_steps_and_its_delay_is_2_over_K(model):
+    est, rows = observer_errors(model, 0.0)
+    for _, delay in rows:
+        assert delay == pytest.approx(est.delay, abs=1.5e-3)
+    # aligned by its delay the estimate is the hand's wrench (the model is the device's)
+    device = core.VirtualDevice(model, Q_MID, seed=0, quantization=0.0)
+    run = device.run(core.WrenchProfile("sinusoid", axis=[0, 1.0, 0], frequency=0.5), 6.0)
+    est, F, _ = estimate_run(model, run, mode="observer")
+    d = int(round(est.delay * 1000))
+    ref = run["F_S"][1500 : len(F) - d, 3:]
+    err = F[1500 + d :, 3:] - ref
+    assert np.sqrt(np.mean(np.sum(err**2, 1)) / np.mean(np.sum(ref**2, 1))) < 0.01
+
+
+def test_observer_meets_the_lag_and_error_goals_with_fine_encoders(model):
+    """Encoder steps of 1e-5 rad, window 11, K 300: group delay 11 ms; unaligned error 5.2,
+    3.8, 3.7 % on x, y, z (goals: 15 ms; 15, 8, 8 %). With the default 1e-4 rad steps the
+    elbow moves only ~66 steps in this motion and x stays near 30 % (README)."""
+    est, rows = observer_errors(model, 1e-5, velocity_window=11)
+    (ex, dx), (ey, dy), (ez, dz) = rows
+    assert max(dx, dy, dz) <= 0.015
+    assert ex <= 0.15 and ey <= 0.08 and ez <= 0.08, rows
+
+
+def test_observer_held_still_is_quiet(model):
+    """Encoder noise of 1e-5 rad (the default virtual device has none: held still, its
+    quantised joints are constant and both modes give exactly zero): 3.1 mN at most (sg:
+    0.5 mN); with 2e-5 rad it is 6 mN."""
+    device = core.VirtualDevice(model, Q_MID, seed=3, noise=1e-5)
+    run = device.run(core.WrenchProfile("none"), 3.0)
+    _, F, _ = estimate_run(model, run, mode="observer")
+    assert np.abs(F[1000:, 3:]).max() < 5e-3
+
+
+def test_both_modes_drive_the_simulator(model):
+    from dvf_rt.config import DEVICE_START, Scenario
+    from dvf_rt.metrics import summary
+
+    sc = Scenario(duration=3.0)
+    kw = dict(
+        duration=3.0,
+        g0=sc.initial_pose(),
+        controller=sc.controller(),
+        wrench=sc.profile(),
+        device=model,
+        device_q0=DEVICE_START,
+    )
+    sg = summary(core.simulate(sc.sphere(), estimator="sg", **kw), settle=1.0)
+    obs = summary(core.simulate(sc.sphere(), estimator="observer", **kw), settle=1.0)
+    assert obs["TTE"] < 2 * sg["TTE"] and np.isfinite(obs["TFI"])
+    with pytest.raises(ValueError, match="estimator: 'kalman' is not one of sg, observer"):
+        core.simulate(sc.sphere(), estimator="kalman", **kw)

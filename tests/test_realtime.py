@@ -19,6 +19,7 @@ REAL_TIME_PATHS = {
     "step circle curve",
     "proxy step",
     "estimator push and estimate",
+    "estimator observer push and estimate",
     "daemon cycle (device, measured sphere, dft, delay, configure, hold)",
 }
 

@@ -163,11 +163,15 @@ int main(int argc, char** argv) {
     report("proxy step", [&](int) { proxy.step(V, 1e-3); });
   }
   const DeviceModel model = DeviceModel::from_urdf_file(argv[1], "base", "stylus");
-  {
-    WrenchEstimator estimator(model, EstimatorConfig{});
+  for (const auto& [name, mode] :
+       {std::pair{"estimator push and estimate", EstimatorMode::kSavitzkyGolay},
+        std::pair{"estimator observer push and estimate", EstimatorMode::kObserver}}) {
+    EstimatorConfig config;
+    config.mode = mode;
+    WrenchEstimator estimator(model, config);
     double q[6] = {0.0, 0.7, -1.0, 0.0, 0.5, 0.0};
     report(
-        "estimator push and estimate",
+        name,
         [&](int k) {
           q[1] = 0.7 + 0.05 * std::sin(1e-3 * k);
           estimator.push(1e-3 * k, q);

@@ -242,8 +242,13 @@ void bind_controller(py::module_& m) {
          double transport_delay, const py::object& g0, const ControllerConfig& controller,
          const WrenchProfileConfig& wrench, const py::object& screws, const py::object& device,
          const py::object& device_q0, double quantization, double noise, uint64_t seed,
-         const py::object& device_to_proxy, double force_scale, double environment_rate) {
+         const py::object& device_to_proxy, double force_scale, double environment_rate,
+         const std::string& estimator) {
         SimConfig config;
+        if (!parse_estimator_mode(estimator, &config.estimator.mode)) {
+          throw py::value_error("simulate: estimator: '" + estimator +
+                                "' is not one of sg, observer");
+        }
         config.environment_rate = environment_rate;
         if (environment_rate != 0.0 && py::isinstance<Surface>(environment)) {
           config.environment = environment.cast<const Surface*>();
@@ -298,6 +303,7 @@ void bind_controller(py::module_& m) {
       py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
       py::arg("device_to_proxy") = Mat3(Mat3::Identity()), py::arg("force_scale") = 1.0,
       py::arg("environment_rate") = 0.0,
+      py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "

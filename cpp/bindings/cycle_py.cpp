@@ -50,8 +50,13 @@ void bind_cycle(py::module_& m) {
       .def(py::init([](const py::object& environment, const py::object& X_WT0,
                        const ControllerConfig& controller, double haptic_rate, double control_rate,
                        double transport_delay, const py::object& screws, const py::object& device,
-                       const py::object& device_to_proxy, double force_scale) {
+                       const py::object& device_to_proxy, double force_scale,
+                       const std::string& estimator) {
              CycleConfig c;
+             if (!parse_estimator_mode(estimator, &c.estimator.mode)) {
+               throw py::value_error("RtCycle: estimator: '" + estimator +
+                                     "' is not one of sg, observer");
+             }
              c.haptic_rate = haptic_rate;
              c.control_rate = control_rate;
              c.transport_delay = transport_delay;
@@ -75,7 +80,9 @@ void bind_cycle(py::module_& m) {
            py::arg("haptic_rate") = 1000.0, py::arg("control_rate") = 200.0,
            py::arg("transport_delay") = 0.0, py::arg("screws") = py::none(),
            py::arg("device") = py::none(), py::arg("device_to_proxy") = Mat3(Mat3::Identity()),
-           py::arg("force_scale") = 1.0, py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
+           py::arg("force_scale") = 1.0,
+           py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
+           py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
       .def(
           "update",
           [](PyCycle& c, const py::object& q, double t_q, const py::object& F_T) {

@@ -80,6 +80,17 @@ void bind_device(py::module_& m) {
           },
           py::arg("q"), py::arg("qd"), "The vector C(q, qd) qd.")
       .def(
+          "coriolis_transpose",
+          [](PyDevice& d, const py::object& q, const py::object& qd, double h) {
+            VecX c(d.model.dof());
+            device_coriolis_transpose(d.model, *d.data, joints(d, q, "coriolis_transpose: q"),
+                                      joints(d, qd, "coriolis_transpose: qd"), h, &c);
+            return c;
+          },
+          py::arg("q"), py::arg("qd"), py::arg("h") = 1e-3,
+          "C(q, qd)^T qd = Mdot qd - C qd, Mdot along the motion by a central difference of "
+          "step h [s].")
+      .def(
           "gravity",
           [](PyDevice& d, const py::object& q) {
             VecX g;
@@ -107,8 +118,15 @@ void bind_device(py::module_& m) {
       .def(py::init([](const PyDevice& d, double sample_rate, int downsample, int window, int order,
                        double length_scale, double damping, double singular_threshold,
                        bool compensate_friction, double max_gap, double decay_time,
-                       double max_speed_factor) {
+                       double max_speed_factor, const std::string& mode, double observer_gain,
+                       int velocity_window) {
              EstimatorConfig c;
+             if (!parse_estimator_mode(mode, &c.mode)) {
+               throw py::value_error("WrenchEstimator: mode: '" + mode +
+                                     "' is not one of sg, observer");
+             }
+             c.observer_gain = observer_gain;
+             c.velocity_window = velocity_window;
              c.sample_rate = sample_rate;
              c.downsample = downsample;
              c.window = window;
@@ -126,7 +144,14 @@ void bind_device(py::module_& m) {
            py::arg("window") = 41, py::arg("order") = 4, py::arg("length_scale") = 0.1,
            py::arg("damping") = 0.05, py::arg("singular_threshold") = 0.05,
            py::arg("compensate_friction") = true, py::arg("max_gap") = 0.02,
-           py::arg("decay_time") = 0.02, py::arg("max_speed_factor") = 5.0, py::keep_alive<1, 2>())
+           py::arg("decay_time") = 0.02, py::arg("max_speed_factor") = 5.0,
+           py::arg("mode") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
+           py::arg("observer_gain") = EstimatorConfig{}.observer_gain,
+           py::arg("velocity_window") = EstimatorConfig{}.velocity_window, py::keep_alive<1, 2>())
+      .def_property_readonly("mode",
+                             [](const WrenchEstimator& e) {
+                               return std::string(estimator_mode_name(e.config().mode));
+                             })
       .def(
           "push",
           [](WrenchEstimator& e, double t, const py::object& q) {

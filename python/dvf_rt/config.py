@@ -55,6 +55,7 @@ class Scenario:
     )
     seed: int = _p(0, "-", "random seed (noise hand, device noise)")
     hand: str = _p("device", "", "device: through the virtual Omni and eq. 29 | script")
+    estimator: str = _p("sg", "", "with the device: sg (eq. 29, 100 ms delay) | observer")
     settle: float = _p(1.0, "s", "left out of the metrics (the initial approach)")
     start: tuple = _p((0.3, 0.0, 1.0), "-", "direction of the start from the centre")
 
@@ -114,7 +115,12 @@ class Scenario:
         if self.hand == "device":
             from .device import load_model
 
-            device = dict(device=load_model(), device_q0=DEVICE_START, seed=self.seed)
+            device = dict(
+                device=load_model(),
+                device_q0=DEVICE_START,
+                seed=self.seed,
+                estimator=self.estimator,
+            )
         return core.simulate(
             self.sphere(),
             duration=self.duration,

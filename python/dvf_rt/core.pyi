@@ -508,6 +508,10 @@ class DeviceModel:
         """
         The vector C(q, qd) qd.
         """
+    def coriolis_transpose(self, q: typing.Any, qd: typing.Any, h: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        C(q, qd)^T qd = Mdot qd - C qd, Mdot along the motion by a central difference of step h [s].
+        """
     def fk(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         """
         4x4 stylus pose in the base frame.
@@ -567,7 +571,7 @@ class WrenchEstimator:
     """
     The manual wrench from joints, eq. 29.
     """
-    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> None:
+    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, mode: str = 'sg', observer_gain: typing.SupportsFloat | typing.SupportsIndex = 300.0, velocity_window: typing.SupportsInt | typing.SupportsIndex = 21) -> None:
         ...
     def estimate(self, t: typing.SupportsFloat | typing.SupportsIndex) -> WrenchEstimate:
         ...
@@ -580,6 +584,9 @@ class WrenchEstimator:
         ...
     @property
     def delay(self) -> float:
+        ...
+    @property
+    def mode(self) -> str:
         ...
 class VirtualDevice:
     """
@@ -665,7 +672,7 @@ class RtCycle:
     """
     The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy.
     """
-    def __init__(self, environment: typing.Any, X_WT0: typing.Any, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, environment: typing.Any, X_WT0: typing.Any, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg') -> None:
         ...
     def configure(self, config: ControllerConfig) -> bool:
         """
@@ -811,7 +818,7 @@ def se3_norm(x: typing.Any) -> float:
     """
     ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
     """
-def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg') -> dict:
     """
     Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does.
     """

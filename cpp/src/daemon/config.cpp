@@ -212,14 +212,24 @@ const std::vector<Key>& keys() {
       number(
           "device.force_scale", "-", "device wrench to proxy wrench",
           [](C& c) -> double& { return c.cycle.force_scale; }, Check::kPositive),
+      mode<EstimatorMode>(
+          "estimator.mode", "sg (eq. 29) | observer (momentum observer)",
+          [](C& c) -> EstimatorMode& { return c.cycle.estimator.mode; }, parse_estimator_mode,
+          estimator_mode_name, "\"sg\", \"observer\""),
+      number(
+          "estimator.observer_gain", "1/s", "observer: K_O",
+          [](C& c) -> double& { return c.cycle.estimator.observer_gain; }, Check::kPositive),
       integer(
-          "estimator.downsample", "-", "keep every n-th joint sample",
+          "estimator.velocity_window", "-", "observer: velocity filter window (odd)",
+          [](C& c) -> int& { return c.cycle.estimator.velocity_window; }, 5, 401),
+      integer(
+          "estimator.downsample", "-", "sg: keep every n-th joint sample",
           [](C& c) -> int& { return c.cycle.estimator.downsample; }, 1, 100),
       integer(
-          "estimator.window", "-", "Savitzky-Golay window (odd)",
+          "estimator.window", "-", "sg: Savitzky-Golay window (odd)",
           [](C& c) -> int& { return c.cycle.estimator.window; }, 3, 401),
       integer(
-          "estimator.order", "-", "Savitzky-Golay polynomial order",
+          "estimator.order", "-", "sg: Savitzky-Golay polynomial order",
           [](C& c) -> int& { return c.cycle.estimator.order; }, 2, 10),
       number(
           "estimator.damping", "-", "largest damping of the least squares",

@@ -10,6 +10,20 @@ namespace dvf_rt {
 
 // ---- Estimator ----------------------------------------------------------------------------
 
+const char* estimator_mode_name(EstimatorMode mode) {
+  return mode == EstimatorMode::kObserver ? "observer" : "sg";
+}
+
+bool parse_estimator_mode(const std::string& name, EstimatorMode* mode) {
+  if (name == "sg")
+    *mode = EstimatorMode::kSavitzkyGolay;
+  else if (name == "observer")
+    *mode = EstimatorMode::kObserver;
+  else
+    return false;
+  return true;
+}
+
 void check_estimator_config(const EstimatorConfig& c, const std::string& where) {
   const auto require = [&](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(where + ": " + what);
@@ -27,18 +41,34 @@ void check_estimator_config(const EstimatorConfig& c, const std::string& where) 
   require(std::isfinite(c.decay_time) && c.decay_time > 0.0, "decay_time must be > 0 [s]");
   require(std::isfinite(c.max_speed_factor) && c.max_speed_factor >= 1.0,
           "max_speed_factor must be >= 1");
+  require(c.mode == EstimatorMode::kSavitzkyGolay || c.mode == EstimatorMode::kObserver,
+          "mode must be sg or observer");
+  require(std::isfinite(c.observer_gain) && c.observer_gain > 0.0 &&
+              c.observer_gain < 0.5 * c.sample_rate,
+          "observer_gain must be > 0 and < sample_rate / 2 [1/s] (the discrete observer)");
+  require(c.velocity_window % 2 == 1 && c.velocity_window >= 5,
+          "velocity_window must be odd and at least 5 samples");
 }
 
 WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config)
     : model_(model),
       config_(config),
       data_(make_device_data(model)),
+      downsample_(config.mode == EstimatorMode::kObserver ? 1 : config.downsample),
+      window_(config.mode == EstimatorMode::kObserver ? config.velocity_window : config.window),
       q_last_(model.dof()),
       q_f_(model.dof()),
       qd_f_(model.dof()),
       qdd_f_(model.dof()),
       tau_(model.dof()),
       tau_f_(model.dof()),
+      p0_(VecX::Zero(model.dof())),
+      integral_(VecX::Zero(model.dof())),
+      residual_(VecX::Zero(model.dof())),
+      m_filtered_(VecX::Zero(model.dof())),
+      p_(VecX::Zero(model.dof())),
+      beta_(VecX::Zero(model.dof())),
+      M_(model.dof(), model.dof()),
       J_(6, model.dof()) {
   check_estimator_config(config, "WrenchEstimator");
   if (model.dof() != 6) {
@@ -47,12 +77,13 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
   }
   // Savitzky-Golay rows: with A_kj = tau_k^j at tau_k = (k - h) dt, the least-squares
   // polynomial's value and derivatives at the centre are the rows of (A^T A)^-1 A^T.
-  const int N = config.window;
+  const int N = window_;
   const int h = (N - 1) / 2;
-  const double dt = config.downsample / config.sample_rate;
-  Eigen::MatrixXd A(N, config.order + 1);
+  const int order = config.mode == EstimatorMode::kObserver ? 2 : config.order;
+  const double dt = downsample_ / config.sample_rate;
+  Eigen::MatrixXd A(N, order + 1);
   for (int k = 0; k < N; ++k) {
-    for (int j = 0; j <= config.order; ++j) A(k, j) = std::pow((k - h) * dt, j);
+    for (int j = 0; j <= order; ++j) A(k, j) = std::pow((k - h) * dt, j);
   }
   const Eigen::MatrixXd P = A.completeOrthogonalDecomposition().pseudoInverse();
   c0_ = P.row(0).transpose();
@@ -62,7 +93,8 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
 }
 
 double WrenchEstimator::delay() const {
-  return 0.5 * (config_.window - 1) * config_.downsample / config_.sample_rate;
+  const double filter = 0.5 * (window_ - 1) * downsample_ / config_.sample_rate;
+  return config_.mode == EstimatorMode::kObserver ? filter + 2.0 / config_.observer_gain : filter;
 }
 
 uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
@@ -108,17 +140,18 @@ uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
   ++counters_.accepted;
   if (!started_) {
     started_ = true;
+    observer_started_ = false;
     count_ = 0;
     filled_ = 0;
     head_ = 0;
-  } else if (++count_ % config_.downsample != 0) {
+  } else if (++count_ % downsample_ != 0) {
     return flags;
   }
   ring_.row(head_) = Eigen::Map<const Eigen::Matrix<double, 1, 6>>(q);
-  head_ = (head_ + 1) % config_.window;
-  filled_ = std::min(filled_ + 1, config_.window);
+  head_ = (head_ + 1) % window_;
+  filled_ = std::min(filled_ + 1, window_);
   status_ = flags;
-  if (filled_ < config_.window) return flags | kStale;
+  if (filled_ < window_) return flags | kStale;
   update_estimate();
   return last_.status;
 }
@@ -127,11 +160,17 @@ void WrenchEstimator::update_estimate() noexcept {
   q_f_.setZero();
   qd_f_.setZero();
   qdd_f_.setZero();
-  for (int k = 0; k < config_.window; ++k) {  // oldest sample first
-    const auto row = ring_.row((head_ + k) % config_.window);
+  const bool sg = config_.mode == EstimatorMode::kSavitzkyGolay;
+  for (int k = 0; k < window_; ++k) {  // oldest sample first
+    const auto row = ring_.row((head_ + k) % window_);
     q_f_ += c0_(k) * row.transpose();
     qd_f_ += c1_(k) * row.transpose();
-    qdd_f_ += c2_(k) * row.transpose();
+    if (sg) qdd_f_ += c2_(k) * row.transpose();
+  }
+  if (!sg) {
+    observe();
+    solve_wrench();
+    return;
   }
   // eq. 29 right-hand side: M qdd + C qd (inverse dynamics without gravity) + joint friction.
   data_->q.data = q_f_;
@@ -144,6 +183,43 @@ void WrenchEstimator::update_estimate() noexcept {
     model_.friction_torque(qd_f_, &tau_f_);
     tau_ += tau_f_;
   }
+  solve_wrench();
+}
+
+void WrenchEstimator::observe() noexcept {
+  // The device compensates gravity (tau_m = G), so M qdd + C qd + tau_f = tau_ext and
+  // pdot = Mdot qd + M qdd = C^T qd - tau_f + tau_ext with p = M qd.
+  const double dt = 1.0 / config_.sample_rate;
+  data_->q.data = q_f_;
+  data_->dyn.JntToMass(data_->q, data_->M);
+  M_ = data_->M.data;
+  // beta = C^T qd - tau_f (C^T qd by Mdot = C + C^T, Mdot along the motion over one sample).
+  device_coriolis_transpose(model_, *data_, q_f_, qd_f_, dt, &beta_);
+  if (config_.compensate_friction) {
+    model_.friction_torque(qd_f_, &tau_f_);
+    beta_ -= tau_f_;
+  }
+  p_.noalias() = M_ * qd_f_;
+  // m = p - p(0) - int beta dt is int tau_ext dt (plus the noise of p). Its derivative through
+  // K^2 s / (s + K)^2 is the residual r = K^2 / (s + K)^2 tau_ext: a second-order observer,
+  // whose response to the momentum's noise falls off at high frequency (a first-order one
+  // passes it with gain K), group delay 2 / K. States: x1 follows m, x2 = r its derivative.
+  const double K = config_.observer_gain;
+  if (!observer_started_) {  // the residual starts at zero with the momentum of now
+    observer_started_ = true;
+    p0_ = p_;
+    integral_.setZero();
+    residual_.setZero();
+    m_filtered_.setZero();
+  } else {
+    integral_ += dt * beta_;
+    residual_ += dt * (K * K * (p_ - p0_ - integral_ - m_filtered_) - 2.0 * K * residual_);
+    m_filtered_ += dt * residual_;
+  }
+  tau_ = residual_;
+}
+
+void WrenchEstimator::solve_wrench() noexcept {
   const SE3 g = device_jacobian(model_, *data_, q_f_, &J_);
 #ifdef DVF_RT_INJECT_ALLOCATION
   // Only in dvf-rt-rtcheck-faulty: the hidden temporary the allocation check must catch.
@@ -183,7 +259,7 @@ WrenchEstimate WrenchEstimator::estimate(double t) const noexcept {
     out.status |= kStale | kBadInput;
     return out;
   }
-  if (!started_ || filled_ < config_.window) {
+  if (!started_ || filled_ < window_) {
     out.F_B.setZero();
     out.F_S.setZero();
     out.status |= kStale;

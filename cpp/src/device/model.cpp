@@ -203,6 +203,20 @@ void device_coriolis(const DeviceModel&, DeviceData& d, const VecX& q, const Vec
   *c = d.tau.data;
 }
 
+void device_coriolis_transpose(const DeviceModel&, DeviceData& d, const VecX& q, const VecX& qd,
+                               double h, VecX* ct_qd) {
+  d.q.data = q + h * qd;
+  d.dyn.JntToMass(d.q, d.M);
+  d.tmp.data.noalias() = d.M.data * qd;
+  d.q.data = q - h * qd;
+  d.dyn.JntToMass(d.q, d.M);
+  d.tmp.data.noalias() -= d.M.data * qd;
+  d.q.data = q;
+  d.qd.data = qd;
+  d.dyn.JntToCoriolis(d.q, d.qd, d.tau);
+  *ct_qd = d.tmp.data / (2.0 * h) - d.tau.data;
+}
+
 void device_gravity(const DeviceModel&, DeviceData& d, const VecX& q, VecX* g) {
   d.q.data = q;
   d.dyn.JntToGravity(d.q, d.tau);

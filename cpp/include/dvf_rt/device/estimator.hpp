@@ -15,7 +15,23 @@
 
 namespace dvf_rt {
 
+// How the joint torque of the hand is found from the joints.
+//   sg:       eq. 29, tau = M qdd + C qd, with qd and qdd from a Savitzky-Golay filter on the
+//             down-sampled joints (linear phase, a constant delay of 100 ms by default);
+//   observer: the generalized-momentum disturbance observer (De Luca and Mattone; Haddadin,
+//             De Luca and Albu-Schaeffer, T-RO 2017) at the full sample rate: with p = M qd,
+//             m = p - p(0) - int (C^T qd - tau_f) dt is the integral of the external torque,
+//             and the residual r, the derivative of m through K^2 s / (s + K)^2, follows it
+//             through K^2 / (s + K)^2 (second order: the momentum's noise is rolled off; group
+//             delay 2 / K), from joint positions and velocities only (no qdd).
+//             C^T qd = Mdot qd - C qd by the identity Mdot = C + C^T, Mdot by a central
+//             difference of M along the motion. qd comes from a short Savitzky-Golay filter.
+enum class EstimatorMode : int8_t { kSavitzkyGolay = 0, kObserver = 1 };
+const char* estimator_mode_name(EstimatorMode mode);
+bool parse_estimator_mode(const std::string& name, EstimatorMode* mode);
+
 struct EstimatorConfig {
+  EstimatorMode mode = EstimatorMode::kSavitzkyGolay;
   double sample_rate = 1000.0;  // [Hz] joint samples pushed (the Omni's servo loop)
   int downsample = 5;           // [-] keep every n-th sample (the paper: 200 Hz)
   // Savitzky-Golay filter on the down-sampled joints: a polynomial of `order` fitted by least
@@ -38,6 +54,10 @@ struct EstimatorConfig {
   // the filter from whatever the encoders then read, so a real re-zeroing is taken).
   double max_speed_factor = 5.0;  // [-]
   double decay_time = 0.02;       // [s] time constant of the estimate's decay in a gap
+  // observer: the gain K (group delay 2 / K) and the window of the order-2
+  // Savitzky-Golay filter for q and qd at the full rate (delay (window - 1) / 2 samples).
+  double observer_gain = 300.0;  // [1/s]
+  int velocity_window = 21;      // [-] odd
 };
 
 // Throws std::invalid_argument "<where>: ..." for a bad configuration.
@@ -70,11 +90,17 @@ class WrenchEstimator {
   // non-finite t gives zero, flagged kStale | kBadInput.
   WrenchEstimate estimate(double t) const noexcept;
   const EstimatorCounters& counters() const { return counters_; }
-  // The filter's delay [s]: an estimate refers to the joints this long before its sample.
+  const EstimatorConfig& config() const { return config_; }
+  // The estimate's delay [s]: sg, the filter's; observer, the velocity filter's plus 2 / K
+  // (its group delay at low frequency).
   double delay() const;
 
  private:
   void update_estimate() noexcept;
+  // tau_ext by the momentum observer at the filtered q_f_, qd_f_ (observer mode).
+  void observe() noexcept;
+  // J^T F = tau_ by damped least squares, then Ad* (eq. 29), into last_.
+  void solve_wrench() noexcept;
 
   const DeviceModel& model_;
   EstimatorConfig config_;
@@ -82,7 +108,12 @@ class WrenchEstimator {
   VecX c0_, c1_, c2_;                              // filter rows for q, qd, qdd (oldest first)
   Eigen::Matrix<double, Eigen::Dynamic, 6> ring_;  // the last `window` down-sampled samples
   int head_ = 0, filled_ = 0;                      // next row to write, rows written
+  int downsample_, window_;  // of the filter in use (observer: 1 and velocity_window)
   VecX q_last_, q_f_, qd_f_, qdd_f_, tau_, tau_f_;
+  // Momentum observer state and buffers (sized once).
+  bool observer_started_ = false;
+  VecX p0_, integral_, residual_, m_filtered_, p_, beta_;
+  Eigen::MatrixXd M_;
   Mat6X J_;
   bool started_ = false;
   double t_last_ = 0.0;

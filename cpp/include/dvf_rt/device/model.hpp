@@ -71,5 +71,9 @@ void device_mass_matrix(const DeviceModel& model, DeviceData& data, const VecX& 
 void device_coriolis(const DeviceModel& model, DeviceData& data, const VecX& q, const VecX& qd,
                      VecX* c);
 void device_gravity(const DeviceModel& model, DeviceData& data, const VecX& q, VecX* g);
+// C(q, qd)^T qd = Mdot qd - C qd (the identity Mdot = C + C^T), with Mdot qd the central
+// difference (M(q + h qd) - M(q - h qd)) qd / (2 h) along the motion; KDL gives only C qd.
+void device_coriolis_transpose(const DeviceModel& model, DeviceData& data, const VecX& q,
+                               const VecX& qd, double h, VecX* ct_qd);
 
 }  // namespace dvf_rt
