@@ -88,6 +88,12 @@ void bind_se3(py::module_& m) {
       "se3_inv", [](const py::object& g) { return cv::pose(g, "se3_inv: g").inverse().matrix(); },
       py::arg("g"), "Inverse pose.");
   m.def(
+      "rotation_from_rpy",
+      [](const py::object& rpy) {
+        return rotation_from_rpy(cv::vector<3>(rpy, "rotation_from_rpy: rpy"));
+      },
+      py::arg("rpy"), "Rz(yaw) Ry(pitch) Rx(roll): the orientation of configuration files.");
+  m.def(
       "adjoint", [](const py::object& g) { return adjoint(cv::pose(g, "adjoint: g")); },
       py::arg("g"), "Ad_g = [[R, 0], [p^ R, R]], eq. 4.");
   m.def(

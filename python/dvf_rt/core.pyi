@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -765,6 +765,10 @@ def map_wrench_to_proxy(F_S: typing.Any, X_BS: typing.Any, X_WT: typing.Any, R_W
 def numerical_rank(M: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> int:
     """
     Singular values above tol * the largest.
+    """
+def rotation_from_rpy(rpy: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rz(yaw) Ry(pitch) Rx(roll): the orientation of configuration files.
     """
 def screw_intersection(A: typing.Any, B: typing.Any, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
     """

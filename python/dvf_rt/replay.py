@@ -45,6 +45,42 @@ def cycle_values(out) -> dict:
     }
 
 
+def daemon_settings(log: Path) -> tuple[dict, str]:
+    """The cycle's settings for replaying `log`, from the daemon configuration recorded in its
+    manifest (dvf-rt up records it); without one, the defaults. Returns (settings, where from)."""
+    import json
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib
+
+    manifest = Path(str(log) + ".json")
+    text = None
+    if manifest.exists():
+        text = json.loads(manifest.read_text()).get("configuration", {}).get("text")
+    if not text:
+        return {}, (
+            "no daemon configuration recorded (not a dvf-rt up log): the defaults are "
+            "assumed and the start pose is the first proxy state's (exact for the identity)"
+        )
+    cfg = tomllib.loads(text)
+    c, t, p = cfg.get("controller", {}), cfg.get("timing", {}), cfg.get("proxy", {})
+    settings = {
+        "controller": core.ControllerConfig(**c),
+        "haptic_rate": t.get("haptic_rate", 1000.0),
+        "control_rate": t.get("control_rate", 200.0),
+        "transport_delay": t.get("transport_delay", 0.0),
+        "estimator": cfg.get("estimator", {}).get("mode", "sg"),
+    }
+    if "position" in p and "rpy" in p:
+        X = np.eye(4)
+        X[:3, :3] = core.rotation_from_rpy(p["rpy"])
+        X[:3, 3] = p["position"]
+        settings["X_WT0"] = X
+    return settings, f"the daemon configuration recorded in {manifest.name}"
+
+
 def replay(
     log: Path,
     X_WT0=None,
@@ -52,6 +88,7 @@ def replay(
     haptic_rate=1000.0,
     control_rate=200.0,
     transport_delay=0.0,
+    estimator="sg",
 ) -> dict:
     """Replays `log`; returns {"cycles": n, "max_diff": {field: largest |recorded - replayed|}}.
     X_WT0 defaults to the first recorded proxy pose (exact when its orientation is the
@@ -82,10 +119,18 @@ def replay(
         control_rate=control_rate,
         transport_delay=transport_delay,
         device=load_model(),
+        estimator=estimator,
     )
     env_seq, config_seq = -1, -1
     diffs = dict.fromkeys(FIELDS, 0.0)
-    for m in proxies:
+    stopped = None
+    for n, m in enumerate(proxies):
+        if m.tick != cycle.tick:  # a control cycle is missing: its ticks' inputs are unknown
+            stopped = (
+                f"the control cycle at tick {cycle.tick} is not in the log (the next one "
+                f"is at tick {m.tick}): replayed the {n} cycles before it"
+            )
+            break
         for i in range(m.num_ticks):
             if m.env_seq[i] != env_seq and m.env_seq[i] >= 0:
                 e = envs[m.env_seq[i]]
@@ -105,11 +150,11 @@ def replay(
             else:
                 out = cycle.update()
             if i == 0:
-                assert out.tick == m.tick, (out.tick, m.tick)
                 for name, value in cycle_values(out).items():
                     rec = np.asarray(getattr(m, name), float)
                     diffs[name] = max(diffs[name], float(np.max(np.abs(rec - np.asarray(value)))))
-    return {"cycles": len(proxies), "max_diff": diffs}
+    replayed = len(proxies) if stopped is None else n
+    return {"cycles": replayed, "max_diff": diffs, "stopped": stopped}
 
 
 def config_from(m) -> core.ControllerConfig:

@@ -4,6 +4,7 @@ daemon's forecast), with the same metrics as simulate()."""
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -29,13 +30,11 @@ def pose(p, q) -> np.ndarray:
     return g
 
 
-def read_events(path: Path, channels=None):
-    """(channel, decoded message) for each event of a log, in order."""
-    import lcm
-
+def message_types() -> dict:
+    """Channel -> message type, for the default channel names."""
     from . import lcmtypes
 
-    types = {
+    return {
         "DVF_PROXY_STATE": lcmtypes.proxy_state_t,
         "DVF_STATUS": lcmtypes.status_t,
         "DVF_ENVIRONMENT": lcmtypes.environment_t,
@@ -43,11 +42,22 @@ def read_events(path: Path, channels=None):
         "DVF_CONFIG": lcmtypes.controller_config_t,
         "DVF_COMMAND": lcmtypes.command_t,
     }
-    for event in lcm.EventLog(str(path), "r"):
+
+
+def read_events(path: Path, channels=None):
+    """(channel, decoded message) for each intact event of a log, in order (up to the first
+    damage, which logfile.scan locates; messages that do not decode are left out)."""
+    from .logfile import scan
+
+    types = message_types()
+    for event in scan(path).events:
         cls = types.get(event.channel)
         if cls is None or (channels and event.channel not in channels):
             continue
-        yield event.channel, cls.decode(event.data)
+        try:
+            yield event.channel, cls.decode(event.data)
+        except (ValueError, OSError, struct.error):
+            continue
 
 
 def load_run(path: Path) -> dict:

@@ -323,11 +323,7 @@ void check_whole(DaemonConfig& c) {
   if (c.status_rate > c.cycle.haptic_rate) {
     fail(s + ":timing.status_rate", "expected at most haptic_rate");
   }
-  const Mat3 R = (Eigen::AngleAxisd(c.device_rpy(2), Vec3::UnitZ()) *
-                  Eigen::AngleAxisd(c.device_rpy(1), Vec3::UnitY()) *
-                  Eigen::AngleAxisd(c.device_rpy(0), Vec3::UnitX()))
-                     .toRotationMatrix();
-  c.cycle.device_to_proxy = R;
+  c.cycle.device_to_proxy = rotation_from_rpy(c.device_rpy);
 }
 
 }  // namespace

@@ -560,10 +560,7 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
   d.environment = std::make_unique<MeasuredEnvironment>();
   SE3 X_WT0;
   X_WT0.p = config.proxy_position;
-  X_WT0.R = (Eigen::AngleAxisd(config.proxy_rpy(2), Vec3::UnitZ()) *
-             Eigen::AngleAxisd(config.proxy_rpy(1), Vec3::UnitY()) *
-             Eigen::AngleAxisd(config.proxy_rpy(0), Vec3::UnitX()))
-                .toRotationMatrix();
+  X_WT0.R = rotation_from_rpy(config.proxy_rpy);
   d.cycle = std::make_unique<RtCycle>(*d.environment, config.cycle, X_WT0, &device);
   const ChannelNames& c = config.channels;
   d.lc.subscribe(c.joint_state, &Impl::on_joint, &d);

@@ -4,6 +4,12 @@
 #include <cmath>
 
 namespace dvf_rt {
+
+Mat3 rotation_from_rpy(const Vec3& rpy) {
+  return (Eigen::AngleAxisd(rpy(2), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy(1), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy(0), Vec3::UnitX()))
+      .toRotationMatrix();
+}
 namespace {
 
 // Below this angle the coefficient functions use their Taylor series. The series are

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from .. import core
-from . import arm, bench, configure, device, env, info, log, sim, up
+from . import arm, bench, configure, device, env, info, log, replay, report, sim, up
 
-COMMANDS = (info, sim, up, env, device, arm, configure, log, bench)
+COMMANDS = (info, sim, up, env, device, arm, configure, log, replay, report, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

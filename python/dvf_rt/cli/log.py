@@ -1,4 +1,7 @@
-"""dvf-rt log: record channels to a standard LCM log, with a manifest beside it."""
+"""dvf-rt log OUT: record channels to a standard LCM log, with a manifest beside it.
+dvf-rt log verify LOG: say whether a log is intact, and where its damage starts.
+Exit codes of verify: 0 intact, 1 damaged (structure, a message that does not decode, or a
+manifest that does not match), 2 bad arguments or no such file."""
 
 from __future__ import annotations
 
@@ -10,8 +13,13 @@ from .common import add_lcm_option, open_lcm, ready, stop_on_signals
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("log", help=run.__doc__)
-    p.add_argument("out", help="the log file (its manifest: OUT.json)")
+    p = sub.add_parser("log", help="record LCM channels to a log (or: log verify LOG)")
+    p.add_argument(
+        "out",
+        nargs="+",
+        metavar="OUT | verify LOG",
+        help="the log file to write (its manifest: OUT.json), or 'verify LOG'",
+    )
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--channels", nargs="+", default=None, help="default: every DVF_ channel")
     p.add_argument("--config", default=None, help="a configuration file to record in the manifest")
@@ -19,10 +27,46 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Record LCM channels to a log readable by lcm-logplayer and lcm.EventLog."""
+def verify(path: str) -> int:
+    import sys
     from pathlib import Path
 
+    from ..logcheck import verify as check
+
+    if not Path(path).exists():
+        print(f"dvf-rt log verify: {path}: no such file", file=sys.stderr)
+        return 2
+    r = check(Path(path))
+    print(f"{path}: {r['events']} intact events, {r['size']} bytes")
+    if r["damage"]:
+        print(
+            f"  DAMAGED at byte {r['damage_offset']} (event {r['damage_event']}): "
+            f"{r['damage']}; {r['size'] - r['damage_offset']} bytes after it are lost"
+        )
+    for number, offset, channel in r["undecodable"]:
+        print(f"  event {number} at byte {offset} on {channel} does not decode")
+    for problem in r["manifest"]:
+        print(f"  {problem}")
+    for channel, lost in r["seq_gaps"].items():
+        print(f"  {channel}: {lost} messages missing by seq (lost before the logger)")
+    print("  intact" if r["intact"] else "  NOT intact")
+    return 0 if r["intact"] else 1
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record LCM channels to a log readable by lcm-logplayer and lcm.EventLog."""
+    import sys
+    from pathlib import Path
+
+    if args.out[0] == "verify":
+        if len(args.out) != 2:
+            print("dvf-rt log verify: expected one LOG", file=sys.stderr)
+            return 2
+        return verify(args.out[1])
+    if len(args.out) != 1:
+        print("dvf-rt log: expected one OUT file (or: verify LOG)", file=sys.stderr)
+        return 2
+    args.out = args.out[0]
     from ..peers.logger import DVF_CHANNELS, Recorder
 
     lc = open_lcm(args.lcm_url, "dvf-rt log")

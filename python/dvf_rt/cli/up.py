@@ -174,12 +174,20 @@ def run(args: argparse.Namespace) -> int:
         daemon_cmd += ["--set", f"proxy.position=[{position}]", "--set", f"proxy.rpy=[{rpy}]"]
     if args.config:
         daemon_cmd += ["--config", args.config]
+    # The daemon's effective configuration, exact, goes into the log's manifest: a replay
+    # rebuilds the very same cycle from it.
+    effective = log.with_suffix(".daemon.toml")
+    effective.parent.mkdir(parents=True, exist_ok=True)
+    printed = subprocess.run(daemon_cmd + ["--print-config"], capture_output=True, text=True)
+    if printed.returncode != 0:
+        print(f"dvf-rt up: {printed.stderr.strip()}", file=sys.stderr)
+        return 2
+    effective.write_text(printed.stdout)
     me = [sys.executable, "-m", "dvf_rt.cli"]
     channel_flag = {"env": channels.get("environment"), "device": channels.get("joint_state")}
     peers = {
         "log": me
-        + ["log", str(log), "--lcm-url", url]
-        + (["--config", args.config] if args.config else [])
+        + ["log", str(log), "--lcm-url", url, "--config", str(effective)]
         + (["--channels", *channels_all(channels)] if config.get("channels") else []),
         "dvf-rtd": daemon_cmd,
         "env": me

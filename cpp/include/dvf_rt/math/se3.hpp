@@ -36,6 +36,10 @@ struct SE3 {
 // Every entry of R and p finite.
 inline bool is_finite(const SE3& g) { return g.R.allFinite() && g.p.allFinite(); }
 
+// The rotation Rz(yaw) Ry(pitch) Rx(roll) of rpy = (roll, pitch, yaw): how configuration files
+// give an orientation (the daemon and replay build it with this one function).
+Mat3 rotation_from_rpy(const Vec3& rpy);
+
 // Cross-product matrix: hat(x) y = x cross y.
 Mat3 hat(const Vec3& x);
 // Inverse of hat; uses the skew-symmetric part of M.

@@ -1,0 +1,89 @@
+"""dvf-rt replay: a daemon's log fed back through the bound C++ core, compared with what the
+daemon published; or, with --publish, re-published over LCM like lcm-logplayer.
+Exit codes: 0 reproduced within --tolerance (or published), 1 differences beyond it or a log
+that cannot be replayed, 2 bad arguments."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .common import add_lcm_option, open_lcm
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("replay", help="replay a daemon log through the core; compare")
+    p.add_argument("log")
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.0,
+        help="largest difference accepted per field (bit for bit: 0)",
+    )
+    p.add_argument(
+        "--publish",
+        action="store_true",
+        help="re-publish the log's messages over LCM with their timing instead",
+    )
+    p.add_argument("--speed", type=float, default=1.0, help="with --publish: x real time")
+    add_lcm_option(p)
+    p.set_defaults(func=run)
+
+
+def publish(log: Path, url: str, speed: float) -> int:
+    from ..logfile import scan
+
+    if not speed > 0:
+        print(f"dvf-rt replay: --speed {speed}: expected > 0", file=sys.stderr)
+        return 2
+    s = scan(log)
+    lc = open_lcm(url, "dvf-rt replay")
+    start, first = time.monotonic(), s.events[0].utime if s.events else 0
+    for e in s.events:
+        due = start + (e.utime - first) * 1e-6 / speed
+        if due > time.monotonic():
+            time.sleep(due - time.monotonic())
+        lc.publish(e.channel, e.data)
+    print(
+        f"dvf-rt replay: published {len(s.events)} events at {speed:g}x"
+        + (f"; the log is damaged at byte {s.damage_offset}: {s.damage}" if s.damage else "")
+    )
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..logfile import scan
+    from ..replay import daemon_settings, replay
+
+    log = Path(args.log)
+    if not log.exists():
+        print(f"dvf-rt replay: {log}: no such file", file=sys.stderr)
+        return 2
+    if args.publish:
+        return publish(log, args.lcm_url, args.speed)
+    s = scan(log)
+    if s.damage:
+        print(
+            f"{log}: damaged at byte {s.damage_offset} (event {s.damage_event}): {s.damage}; "
+            f"replaying the {len(s.events)} events before it"
+        )
+    settings, source = daemon_settings(log)
+    print(f"{log}: cycle settings from {source}")
+    try:
+        result = replay(log, **settings)
+    except ValueError as err:
+        print(f"dvf-rt replay: {err}", file=sys.stderr)
+        return 1
+    if result["stopped"]:
+        print(f"{log}: {result['stopped']}")
+    worst = max(result["max_diff"].values())
+    print(f"replayed {result['cycles']} control cycles; largest difference per field:")
+    for name, d in result["max_diff"].items():
+        print(f"  {name:8s} {d:.3g}")
+    if worst <= args.tolerance:
+        print("reproduced " + ("bit for bit" if worst == 0 else f"within {args.tolerance:g}"))
+        return 0
+    print(f"NOT reproduced: {worst:.3g} > tolerance {args.tolerance:g}")
+    return 1

@@ -1,0 +1,156 @@
+"""Logs of daemon runs: replay through the core, verification of damaged logs, the report."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dvf_rt.logcheck import verify
+from dvf_rt.logfile import scan
+from dvf_rt.runlog import load_run, run_summary
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+DVF = [sys.executable, "-m", "dvf_rt.cli"]
+
+
+@pytest.fixture(scope="module")
+def netns():
+    if os.geteuid() != 0 or shutil.which("ip") is None:
+        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
+    name = f"dvf_{uuid.uuid4().hex[:10]}"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    prefix = ["ip", "netns", "exec", name]
+    subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
+    subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    yield prefix
+    subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+@pytest.fixture(scope="module")
+def runs(netns, tmp_path_factory):
+    """One dvf-rt up run, recorded by dvf-rt log and, alongside, by Debian's lcm-logger."""
+    out = tmp_path_factory.mktemp("runs")
+    debian = out / "debian.lcm"
+    logger = subprocess.Popen(
+        netns + ["/usr/bin/lcm-logger", f"--lcm-url={URL}", str(debian)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    time.sleep(0.5)
+    done = subprocess.run(
+        netns + DVF + ["up", "--duration", "2.5", "--lcm-url", URL, "--log", str(out / "run.lcm")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    logger.send_signal(signal.SIGINT)
+    logger.wait(timeout=10)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return {"dvf": out / "run.lcm", "debian": debian}
+
+
+def cli(*args):
+    return subprocess.run(DVF + list(args), capture_output=True, text=True, timeout=120)
+
+
+def test_replay_reproduces_the_daemon_bit_for_bit(runs):
+    done = cli("replay", str(runs["dvf"]))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "recorded in run.lcm.json" in done.stdout and "reproduced bit for bit" in done.stdout
+
+
+def test_a_log_written_by_debians_lcm_logger_replays(runs):
+    assert scan(runs["debian"]).damage is None
+    done = cli("replay", str(runs["debian"]))
+    assert "no daemon configuration recorded" in done.stdout  # what it could not check
+    assert done.returncode == 0, done.stdout + done.stderr
+    verified = cli("log", "verify", str(runs["debian"]))
+    assert verified.returncode == 0 and "no manifest" in verified.stdout
+
+
+def mutate(src: Path, dst: Path, how: str, k: int) -> int:
+    """A copy of src damaged at event k; returns that event's byte offset."""
+    raw = bytearray(src.read_bytes())
+    event = scan(src).events[k]
+    o = event.offset
+    if how == "truncate":
+        raw = raw[: o + 10]
+    elif how == "sync":
+        raw[o] ^= 0xFF
+    elif how == "length":
+        raw[o + 24 : o + 28] = (1 << 30).to_bytes(4, "big")
+    elif how == "payload":  # the message's fingerprint: it no longer decodes
+        start = o + 28 + len(event.channel)
+        raw[start] ^= 0xFF
+    dst.write_bytes(bytes(raw))
+    shutil.copy(str(src) + ".json", str(dst) + ".json")
+    return o
+
+
+@pytest.mark.parametrize("how", ["truncate", "sync", "length", "payload"])
+def test_each_kind_of_damage_is_found_where_it_starts(runs, tmp_path, how):
+    src = runs["dvf"]
+    events = scan(src).events
+    k = next(
+        i for i in range(len(events) // 2, len(events)) if events[i].channel == "DVF_PROXY_STATE"
+    )
+    bad = tmp_path / "bad.lcm"
+    offset = mutate(src, bad, how, k)
+    r = verify(bad)
+    assert not r["intact"]
+    if how == "payload":
+        assert r["undecodable"] == [(k, offset, "DVF_PROXY_STATE")]
+    else:
+        assert (r["damage_offset"], r["damage_event"]) == (offset, k), r
+        assert r["events"] == k  # every event before it is kept
+    assert any("sha256" in p for p in r["manifest"])
+    done = cli("log", "verify", str(bad))
+    assert done.returncode == 1
+    assert (f"byte {offset}" in done.stdout) and ("NOT intact" in done.stdout)
+    # replay keeps what is intact and says what was lost
+    replayed = cli("replay", str(bad))
+    assert replayed.returncode == 0, replayed.stdout + replayed.stderr
+    if how != "payload":
+        assert f"damaged at byte {offset} (event {k})" in replayed.stdout
+    else:
+        assert "is not in the log" in replayed.stdout
+
+
+def test_report_metrics_agree_with_numpy(runs):
+    run = load_run(runs["dvf"])
+    s = run_summary(run, settle=1.0)
+    # independent: the sphere's reference in closed form from the logged states
+    armed = run["safety"] == 1
+    start = run["t"][np.argmax(armed)]
+    keep = armed & (run["t"] >= start + 1.0)
+    e_p, V_C, F = [], [], []
+    for k in np.flatnonzero(keep):
+        m = run["proxy_states"][k]
+        env = run["environments"][m.env_seq[0]]
+        h = m.t - m.t_env[0]
+        c = np.array(env.params[:3])
+        r = env.params[3] + h * env.dparams[3] + 0.5 * h * h * env.ddparams[3]
+        p = np.array(m.p_WT)
+        e_p.append(abs(np.linalg.norm(p - c) - r))
+        V_C.append(np.add(m.V_adm_T, m.V_fb_T))
+        F.append(m.F_T)
+    V_C, F = np.array(V_C), np.array(F)
+    assert s["TTE"] == pytest.approx(np.sqrt(np.mean(np.square(e_p))), rel=1e-9)
+
+    def corr(a, b):
+        a, b = a - a.mean(0), b - b.mean(0)
+        return np.sum(a * b) / np.sqrt(np.sum(a * a) * np.sum(b * b))
+
+    assert s["TFI"] == pytest.approx(corr(V_C[:, 3:], F[:, 3:]), rel=1e-12)
+    done = cli("report", str(runs["dvf"]))
+    assert done.returncode == 0 and f"TTE {s['TTE'] * 1e3:.4f} mm" in done.stdout
+    assert "Table 5" in done.stdout and "settling time" in done.stdout
