@@ -1,5 +1,6 @@
 #include "dvf_rt/control/delay_line.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <string>
 
@@ -32,6 +33,26 @@ const Vec6& DelayLine::release(long k) noexcept {
     --size_;
   }
   return active_;
+}
+
+SE3 DelayLine::carry(const SE3& g, long k, long ticks, double dt, const Vec6& active,
+                     Vec6* last) const noexcept {
+  SE3 out = g;
+  Vec6 current = active;
+  size_t next = 0;  // the first command in flight not yet in effect
+  const long end = k + ticks;
+  for (long j = k; j < end;) {
+    while (next < size_ && ring_[(head_ + next) % ring_.size()].release <= j) {
+      current = ring_[(head_ + next) % ring_.size()].V;
+      ++next;
+    }
+    const long until =
+        next < size_ ? std::min(end, ring_[(head_ + next) % ring_.size()].release) : end;
+    out = out * se3_exp((static_cast<double>(until - j) * dt) * current);
+    j = until;
+  }
+  *last = current;
+  return out;
 }
 
 void DelayLine::reset(const Vec6& active) noexcept {

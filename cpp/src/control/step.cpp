@@ -19,13 +19,19 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
 }
 
 StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept {
+  const double horizon = timing_.transport_delay + 0.5 * timing_.control_period;
+  const bool dft = controller_.config().feedforward == FeedForward::kDFT;
+  return update_forecast(t, g, F_T, dft ? g * se3_exp(horizon * V_active) : g);
+}
+
+StepOutput DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
+                                    const SE3& g_forecast) noexcept {
   StepOutput out;
   SE3 g_at = g;
   out.t_ref = t;
   if (controller_.config().feedforward == FeedForward::kDFT) {
-    const double horizon = timing_.transport_delay + 0.5 * timing_.control_period;
-    out.t_ref = t + horizon;
-    g_at = g * se3_exp(horizon * V_active);
+    out.t_ref = t + timing_.transport_delay + 0.5 * timing_.control_period;
+    g_at = g_forecast;
   }
   out.reference = source_.reference(g_at, out.t_ref);
   last_reference_ = out.reference;

@@ -102,7 +102,16 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   // The forecast (dft) starts from the command the proxy executed over the last tick.
   if (k % ratio_ == 0) {
     const Vec6 active = out.V_cmd_T;
-    out.control = hold_ ? step_.stop() : step_.update(out.t, out.X_WT, out.F_T, active);
+    if (hold_) {
+      out.control = step_.stop();
+    } else {
+      // dft's forecast pose: carried through the transport delay by the commands in flight,
+      // then half a period by the newest of them (this command's best guess).
+      Vec6 newest;
+      const SE3 carried = delay_.carry(out.X_WT, k, delay_.delay(), dt_, active, &newest);
+      const SE3 forecast = carried * se3_exp((0.5 * step_.timing().control_period) * newest);
+      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, forecast);
+    }
     out.control_ran = true;
     delay_.push(k, out.control.control.V_cmd);
   }

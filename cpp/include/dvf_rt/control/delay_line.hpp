@@ -17,6 +17,11 @@ class DelayLine {
   void push(long k, const Vec6& V) noexcept;
   // The command in effect at tick k: the newest released by k (zero before the first).
   const Vec6& release(long k) noexcept;
+  // The pose g at the start of tick k carried `ticks` ticks forward (eq. 28) by the commands
+  // that will be in effect: `active` until the first command in flight is released, then each
+  // from its release tick (a Smith predictor of the delay). *last: the one in effect at the end.
+  SE3 carry(const SE3& g, long k, long ticks, double dt, const Vec6& active,
+            Vec6* last) const noexcept;
   // Forget the commands in flight; `active` becomes the command in effect.
   void reset(const Vec6& active = Vec6::Zero()) noexcept;
   long delay() const { return delay_; }

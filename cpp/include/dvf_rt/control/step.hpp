@@ -30,6 +30,10 @@ class DvfStep {
   // One control cycle at run-relative time t [s] on the proxy pose g, the manual wrench in the
   // tool frame F_T and the command the proxy is executing, V_active.
   StepOutput update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
+  // The same with the proxy's pose at the forecast instant given (dft; ignored otherwise): the
+  // real-time cycle predicts it over the commands in flight (DelayLine::carry).
+  StepOutput update_forecast(double t, const SE3& g, const Vec6& F_T,
+                             const SE3& g_forecast) noexcept;
   // HOLD: the stop ramp over one period; the reference is not looked up (the last one kept).
   StepOutput stop() noexcept;
   // Run-time change, validated against the period; refused whole (false) when invalid.
