@@ -36,6 +36,7 @@ def test_forecast_over_commands_in_flight_cancels_the_delay(delay):
     """At 40 rad/s, k_p 20, through the device: the forecast carries the proxy through the
     commands still in the delay line (a Smith predictor), so the delay costs almost nothing
     (0.029 mm without it; before this forecast 0.12 mm at 5 ms, 0.27 mm at 10 ms)."""
+
     def tte_at(d):
         s = Scenario(w=40.0, k_p=20.0, feedforward="dft", duration=4.0, transport_delay=d)
         return summary(s.run(), settle=s.settle)["TTE"]
