@@ -5,9 +5,22 @@ from __future__ import annotations
 import argparse
 
 from .. import core
-from . import arm, bench, configure, device, env, info, log, replay, report, sim, up
+from . import (
+    arm,
+    bench,
+    configure,
+    device,
+    env,
+    experiment,
+    info,
+    log,
+    replay,
+    report,
+    sim,
+    up,
+)
 
-COMMANDS = (info, sim, up, env, device, arm, configure, log, replay, report, bench)
+COMMANDS = (info, sim, up, env, device, arm, configure, log, replay, report, experiment, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,39 @@
+"""The paper's experiments, short versions: files written, and the trends the paper claims."""
+
+import csv
+
+import pytest
+
+from dvf_rt.experiments import EXPERIMENTS
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    out = tmp_path_factory.mktemp("experiments")
+    rows = {name: exp.run(out, short=True, jobs=2) for name, exp in EXPERIMENTS.items()}
+    return out, rows
+
+
+def test_every_experiment_writes_csv_markdown_and_png(results):
+    out, _ = results
+    for name in EXPERIMENTS:
+        for ext in ("csv", "md", "png"):
+            assert (out / f"{name}.{ext}").stat().st_size > 0, (name, ext)
+    with open(out / "fig5.csv") as f:
+        assert next(csv.reader(f)) == ["omega_rad_s", "mode", "kp", "tte_mm", "rte_rad"]
+
+
+def tte(rows, w, mode):
+    return next(r[3] for r in rows if r[0] == w and r[1] == mode)
+
+
+def test_fig5_tte_without_feedforward_grows_and_dft_beats_dc_beats_none(results):
+    rows = results[1]["fig5"]
+    assert tte(rows, 0.0, "none") < tte(rows, 20.0, "none") < tte(rows, 40.0, "none")
+    assert tte(rows, 40.0, "dft") < tte(rows, 40.0, "dc") < tte(rows, 40.0, "none")
+
+
+def test_the_forecast_over_commands_in_flight_carries_the_delay(results):
+    rows = {(r[0], r[1]): r[2] for r in results[1]["delay"]}
+    assert rows[(10.0, "dft")] < 1.1 * rows[(0.0, "dft")]
+    assert rows[(10.0, "dc")] > 3 * rows[(0.0, "dc")]  # dc pays for the delay
