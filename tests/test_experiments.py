@@ -37,3 +37,23 @@ def test_the_forecast_over_commands_in_flight_carries_the_delay(results):
     rows = {(r[0], r[1]): r[2] for r in results[1]["delay"]}
     assert rows[(10.0, "dft")] < 1.1 * rows[(0.0, "dft")]
     assert rows[(10.0, "dc")] > 3 * rows[(0.0, "dc")]  # dc pays for the delay
+
+
+def test_table2_double_geodesic_takes_the_shortest_path_and_rotation_is_shared(results):
+    rows = {r[0]: r for r in results[1]["table2"]}
+    path = {law: r[3] for law, r in rows.items()}
+    assert path["double_geodesic"] < path["logarithmic"] < path["separate"]
+    assert path["double_geodesic"] == pytest.approx(50.0, rel=1e-3)  # the straight line
+    rte = [r[2] for r in rows.values()]
+    assert max(rte) == pytest.approx(min(rte), rel=1e-9)
+
+
+def test_fig4_k_p_sets_the_speed_of_convergence(results):
+    settling = [r[1] for r in results[1]["fig4"]]
+    assert all(a > b for a, b in zip(settling, settling[1:]))
+
+
+def test_table5_the_operator_owns_the_preferred_directions(results):
+    t = {r[0]: r[1:] for r in results[1]["table5"]}
+    assert t["wz"][2] > 0.95 and t["vx"][3] > 0.95 and t["vy"][4] > 0.95
+    assert abs(t["vz"][5]) < 0.5  # the controller owns the deforming direction

@@ -3,6 +3,13 @@
 
 from __future__ import annotations
 
-from . import delay, fig5, table3
+from . import delay, fig4, fig5, table2, table3, table5
 
-EXPERIMENTS = {"fig5": fig5, "table3": table3, "delay": delay}
+EXPERIMENTS = {
+    "table2": table2,
+    "fig4": fig4,
+    "fig5": fig5,
+    "table3": table3,
+    "table5": table5,
+    "delay": delay,
+}
