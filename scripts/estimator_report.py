@@ -5,30 +5,20 @@ scripts/estimator_report.py"""
 
 from __future__ import annotations
 
-import re
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from dvf_rt import core
-from dvf_rt.device import DEFAULT_URDF, load_model
+from dvf_rt.device import load_model, perturbed_urdf
 
 Q = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 def perturbed(mass: float, friction: float):
-    def scale(text, factor):
-        return re.sub(r'="([-0-9.e]+)"', lambda k: f'="{float(k.group(1)) * factor!r}"', text)
-
-    text = DEFAULT_URDF.read_text()
-    text = re.sub(r'<mass value="[^"]+"', lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<inertia [^>]*", lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<dynamics [^>]*", lambda m: scale(m.group(0), friction), text)
-    path = Path(tempfile.mkdtemp()) / "omni.urdf"
-    path.write_text(text)
-    return load_model(path)
+    return load_model(perturbed_urdf(Path(tempfile.mkdtemp()) / "omni.urdf", mass, friction))
 
 
 def measure(model, device_model, mode, profile, quantization=1e-4, duration=8.0, **kw):

@@ -1,5 +1,11 @@
 """Shared fixtures and strategies. Hypothesis runs derandomized: every run is the same."""
 
+import contextlib
+import os
+import shutil
+import subprocess
+import uuid
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
@@ -42,3 +48,32 @@ def twists(max_angle=np.pi - 1e-3, scale=1.0):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)
+
+
+@contextlib.contextmanager
+def network_namespace():
+    """A command prefix running inside a fresh network namespace with multicast routed on lo:
+    the test's LCM traffic stays on this machine and meets no other test's."""
+    if os.geteuid() != 0 or shutil.which("ip") is None:
+        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
+    name = f"dvf_{uuid.uuid4().hex[:10]}"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    try:
+        prefix = ["ip", "netns", "exec", name]
+        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
+        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+        yield prefix
+    finally:
+        subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+@pytest.fixture
+def netns():
+    with network_namespace() as prefix:
+        yield prefix
+
+
+@pytest.fixture(scope="module")
+def module_netns():
+    with network_namespace() as prefix:
+        yield prefix

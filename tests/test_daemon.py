@@ -5,16 +5,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
-import uuid
 
 import numpy as np
-import pytest
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -26,20 +22,29 @@ from dvf_rt.runlog import load_run, read_events, run_summary
 URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
-@pytest.fixture
-def netns():
-    """A command prefix that runs inside a fresh network namespace with multicast on lo."""
-    if os.geteuid() != 0 or shutil.which("ip") is None:
-        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
-    name = f"dvf_{uuid.uuid4().hex[:10]}"
-    subprocess.run(["ip", "netns", "add", name], check=True)
-    try:
-        prefix = ["ip", "netns", "exec", name]
-        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
-        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
-        yield prefix
-    finally:
-        subprocess.run(["ip", "netns", "del", name], check=False)
+def start_up(netns, log, duration):
+    """dvf-rt up in the background; returns the process once it reports the daemon ARMED."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "dvf_rt.cli",
+        "up",
+        "--log",
+        str(log),
+        "--duration",
+        str(duration),
+        "--lcm-url",
+        URL,
+    ]
+    proc = subprocess.Popen(
+        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    proc.lines = []
+    for line in proc.stdout:
+        proc.lines.append(line)
+        if "arm: ARMED" in line:
+            break
+    return proc
 
 
 def up(netns, tmp_path, *args, config=None, timeout=90):
@@ -184,24 +189,7 @@ def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, 
 
 def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_path):
     log = tmp_path / "run.lcm"
-    cmd = [
-        sys.executable,
-        "-m",
-        "dvf_rt.cli",
-        "up",
-        "--log",
-        str(log),
-        "--duration",
-        "4",
-        "--lcm-url",
-        URL,
-    ]
-    proc = subprocess.Popen(
-        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
-    for line in proc.stdout:
-        if "arm: ARMED" in line:
-            break
+    proc = start_up(netns, log, 4)
     configure = [sys.executable, "-m", "dvf_rt.cli", "configure", "--lcm-url", URL]
     good = subprocess.run(
         netns + configure + ["--k-p", "20"], capture_output=True, text=True, timeout=30
@@ -243,31 +231,11 @@ def test_bad_configuration_file_gives_exit_2_with_file_and_key(tmp_path):
 
 def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, tmp_path):
     log = tmp_path / "run.lcm"
-    cmd = [
-        sys.executable,
-        "-m",
-        "dvf_rt.cli",
-        "up",
-        "--log",
-        str(log),
-        "--duration",
-        "60",
-        "--lcm-url",
-        URL,
-    ]
-    proc = subprocess.Popen(
-        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
-    deadline = time.monotonic() + 60
-    lines = []
-    for line in proc.stdout:
-        lines.append(line)
-        if "arm: ARMED" in line or time.monotonic() > deadline:
-            break
+    proc = start_up(netns, log, 60)
     time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
     out, _ = proc.communicate(timeout=60)
-    text = "".join(lines) + out
+    text = "".join(proc.lines) + out
     assert proc.returncode == 0, text
     assert "stopped by SIGTERM" in text
     manifest = json.loads((tmp_path / "run.lcm.json").read_text())

@@ -356,20 +356,9 @@ def test_device_files_without_usable_axes_or_inertia_raise(tmp_path, edit, messa
 
 
 def perturbed_model(tmp_path, mass=1.0, friction=1.0):
-    """The shipped Omni with its masses and inertias scaled by `mass` and its joint damping and
-    friction by `friction`: a device that differs from the estimator's model."""
-    import re
+    from dvf_rt.device import perturbed_urdf
 
-    def scale(text, factor):
-        return re.sub(r'="([-0-9.e]+)"', lambda k: f'="{float(k.group(1)) * factor!r}"', text)
-
-    text = DEFAULT_URDF.read_text()
-    text = re.sub(r'<mass value="[^"]+"', lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<inertia [^>]*", lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<dynamics [^>]*", lambda m: scale(m.group(0), friction), text)
-    path = tmp_path / f"omni_m{mass}_f{friction}.urdf"
-    path.write_text(text)
-    return load_model(path)
+    return load_model(perturbed_urdf(tmp_path / f"omni_m{mass}_f{friction}.urdf", mass, friction))
 
 
 @pytest.mark.parametrize(

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
-import uuid
 from pathlib import Path
 
 import numpy as np
@@ -23,21 +21,9 @@ DVF = [sys.executable, "-m", "dvf_rt.cli"]
 
 
 @pytest.fixture(scope="module")
-def netns():
-    if os.geteuid() != 0 or shutil.which("ip") is None:
-        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
-    name = f"dvf_{uuid.uuid4().hex[:10]}"
-    subprocess.run(["ip", "netns", "add", name], check=True)
-    prefix = ["ip", "netns", "exec", name]
-    subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
-    subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
-    yield prefix
-    subprocess.run(["ip", "netns", "del", name], check=False)
-
-
-@pytest.fixture(scope="module")
-def runs(netns, tmp_path_factory):
+def runs(module_netns, tmp_path_factory):
     """One dvf-rt up run, recorded by dvf-rt log and, alongside, by Debian's lcm-logger."""
+    netns = module_netns
     out = tmp_path_factory.mktemp("runs")
     debian = out / "debian.lcm"
     logger = subprocess.Popen(
@@ -129,9 +115,14 @@ def test_report_metrics_agree_with_numpy(runs):
     run = load_run(runs["dvf"])
     s = run_summary(run, settle=1.0)
     # independent: the sphere's reference in closed form from the logged states
+    # the cycles armed without a break for at least 1 s (a HOLD, e.g. after a host stall,
+    # restarts the count)
     armed = run["safety"] == 1
-    start = run["t"][np.argmax(armed)]
-    keep = armed & (run["t"] >= start + 1.0)
+    keep = np.zeros(len(armed), bool)
+    stretch_start = None
+    for k, a in enumerate(armed):
+        stretch_start = (run["t"][k] if stretch_start is None else stretch_start) if a else None
+        keep[k] = a and run["t"][k] - stretch_start >= 1.0
     e_p, V_C, F = [], [], []
     for k in np.flatnonzero(keep):
         m = run["proxy_states"][k]
