@@ -104,13 +104,15 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
     const Vec6 active = out.V_cmd_T;
     if (hold_) {
       out.control = step_.stop();
-    } else {
+    } else if (step_.controller().config().feedforward == FeedForward::kDFT) {
       // dft's forecast pose: carried through the transport delay by the commands in flight,
       // then half a period by the newest of them (this command's best guess).
       Vec6 newest;
       const SE3 carried = delay_.carry(out.X_WT, k, delay_.delay(), dt_, active, &newest);
       const SE3 forecast = carried * se3_exp((0.5 * step_.timing().control_period) * newest);
       out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, forecast);
+    } else {
+      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT);
     }
     out.control_ran = true;
     delay_.push(k, out.control.control.V_cmd);
