@@ -57,3 +57,14 @@ def test_table5_the_operator_owns_the_preferred_directions(results):
     t = {r[0]: r[1:] for r in results[1]["table5"]}
     assert t["wz"][2] > 0.95 and t["vx"][3] > 0.95 and t["vy"][4] > 0.95
     assert abs(t["vz"][5]) < 0.5  # the controller owns the deforming direction
+
+
+def test_table4_rte_grows_as_the_rt_ratio_falls(results):
+    for intensity in ("low", "medium", "high"):
+        rte = [r[4] for r in results[1]["table4"] if r[0] == intensity]  # ratios 4, 2, 1, 0.5
+        assert all(a < b for a, b in zip(rte, rte[1:])), (intensity, rte)
+
+
+def test_fig6_the_pivot_tilts_the_shaft_less_than_the_drag_turns_the_normal(results):
+    rows = {r[0]: r for r in results[1]["fig6"]}
+    assert rows["pivot"][2] < rows["force"][2]

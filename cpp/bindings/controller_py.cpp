@@ -39,9 +39,13 @@ std::string enum_name(E value, const std::map<std::string, E>& names) {
 }
 
 const std::map<std::string, WrenchKind> kWrenchKind = {
-    {"none", WrenchKind::kNone},         {"constant", WrenchKind::kConstant},
-    {"sinusoid", WrenchKind::kSinusoid}, {"figure8", WrenchKind::kFigureEight},
-    {"pivot", WrenchKind::kPivot},       {"noise", WrenchKind::kNoise}};
+    {"none", WrenchKind::kNone},
+    {"constant", WrenchKind::kConstant},
+    {"sinusoid", WrenchKind::kSinusoid},
+    {"figure8", WrenchKind::kFigureEight},
+    {"pivot", WrenchKind::kPivot},
+    {"noise", WrenchKind::kNoise},
+    {"figure8_twist", WrenchKind::kFigureEightTwist}};
 const std::map<std::string, Intensity> kIntensity = {
     {"low", Intensity::kLow}, {"medium", Intensity::kMedium}, {"high", Intensity::kHigh}};
 

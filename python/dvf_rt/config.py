@@ -42,7 +42,9 @@ class Scenario:
     haptic_rate: float = _p(1000.0, "Hz", "proxy, hand and device rate")
     control_rate: float = _p(200.0, "Hz", "DVF controller rate")
     transport_delay: float = _p(0.0, "s", "command to proxy")
-    wrench: str = _p("sinusoid", "", "none | constant | sinusoid | figure8 | pivot | noise")
+    wrench: str = _p(
+        "sinusoid", "", "none | constant | sinusoid | figure8 | figure8_twist | pivot | noise"
+    )
     intensity: str = _p("medium", "", "low | medium | high (x 0.5, 1, 2)")
     axis: tuple = _p((1.0, 0.0, 0.0), "-", "force direction or pivot axis (world)")
     frequency: float = _p(0.5, "Hz", "of the hand's motion")

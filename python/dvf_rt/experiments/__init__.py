@@ -3,13 +3,15 @@
 
 from __future__ import annotations
 
-from . import delay, fig4, fig5, table2, table3, table5
+from . import delay, fig4, fig5, fig6, table2, table3, table4, table5
 
 EXPERIMENTS = {
     "table2": table2,
     "fig4": fig4,
     "fig5": fig5,
     "table3": table3,
+    "table4": table4,
     "table5": table5,
+    "fig6": fig6,
     "delay": delay,
 }

@@ -12,7 +12,17 @@
 
 namespace dvf_rt {
 
-enum class WrenchKind { kNone, kConstant, kSinusoid, kFigureEight, kPivot, kNoise };
+// kFigureEightTwist: the figure-eight drag while twisting the pen, as a person's hand does: a
+// moment about the shaft (r_z) M sin(wt + pi/3) and across it (about r_x) M/2 sin(2wt).
+enum class WrenchKind {
+  kNone,
+  kConstant,
+  kSinusoid,
+  kFigureEight,
+  kPivot,
+  kNoise,
+  kFigureEightTwist
+};
 enum class Intensity { kLow, kMedium, kHigh };  // amplitude x 0.5, 1, 2
 
 struct WrenchProfileConfig {

@@ -1,0 +1,100 @@
+"""Table 4: the figure-8 drag, with the pen twisted about its shaft and across it, at three
+intensities and R-T ratios 4, 2, 1, 0.5 (k_p 10, 5 rad/s): following indices and errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .runner import markdown_table, run_cases, write_csv
+
+PAPER = {  # (intensity, R-T ratio): (RFI, TFI, RTE [rad], TTE [mm])
+    ("low", 4.0): (0.1296, 0.6148, 0.0093, 0.1046),
+    ("low", 2.0): (0.8138, 0.8333, 0.0260, 0.1693),
+    ("low", 1.0): (0.6554, 0.8647, 0.0575, 0.2633),
+    ("low", 0.5): (0.8008, 0.9087, 0.0856, 0.3404),
+    ("medium", 4.0): (0.1815, 0.7453, 0.0180, 0.1567),
+    ("medium", 2.0): (0.7633, 0.9374, 0.0452, 0.1876),
+    ("medium", 1.0): (0.6231, 0.8815, 0.0712, 0.2847),
+    ("medium", 0.5): (0.7000, 0.9407, 0.1226, 0.3455),
+    ("high", 4.0): (0.1692, 0.8519, 0.0291, 0.1140),
+    ("high", 2.0): (0.8190, 0.9440, 0.0727, 0.1832),
+    ("high", 1.0): (0.7173, 0.7725, 0.0812, 0.2728),
+    ("high", 0.5): (0.6133, 0.8714, 0.1755, 0.3303),
+}
+
+
+def case(args):
+    from ..config import Scenario
+    from ..metrics import summary
+
+    intensity, kr, duration = args
+    # The hand on the proxy directly: through the virtual Omni's passive gimbal little of the
+    # twist would arrive (README), and the paper's RFI needs it.
+    s = Scenario(
+        w=5.0,
+        k_p=10.0,
+        k_r=kr,
+        wrench="figure8_twist",
+        intensity=intensity,
+        hand="script",
+        moment=0.5,
+        duration=duration,
+    )
+    m = summary(s.run(), settle=s.settle)
+    return [intensity, kr, m["RFI"], m["TFI"], m["RTE"], m["TTE"] * 1e3]
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+    cases = [
+        (i, k, 4.0 if short else 10.0)
+        for i in ("low", "medium", "high")
+        for k in (4.0, 2.0, 1.0, 0.5)
+    ]
+    rows = run_cases(case, cases, jobs, "table4")
+    header = ["intensity", "rt_ratio", "rfi", "tfi", "rte_rad", "tte_mm"]
+    write_csv(out / "table4.csv", header, rows)
+    fmt = []
+    for r in rows:
+        p = PAPER[(r[0], r[1])]
+        fmt.append(
+            [
+                r[0],
+                f"{r[1]:g}",
+                f"{r[2]:.3f} ({p[0]:.3f})",
+                f"{r[3]:.3f} ({p[1]:.3f})",
+                f"{r[4]:.4f} ({p[2]:.4f})",
+                f"{r[5]:.4f} ({p[3]:.4f})",
+            ]
+        )
+    (out / "table4.md").write_text(
+        "# Table 4: figure-8 operation with the DVF\n\n"
+        + __doc__.split("\n", 1)[1]
+        + "\nEach cell: ours (paper).\n\n"
+        + markdown_table(["intensity", "R-T ratio", "RFI", "TFI", "RTE [rad]", "TTE [mm]"], fmt)
+        + "\n\nAs in the paper, RTE grows as the R-T ratio falls, and translation follows the "
+        "drag (TFI). RFI does not reproduce: it is small and negative at every ratio. The "
+        "rotational command here is dominated by the log-error feedback that turns the shaft "
+        "with the normal as the tool slides (k_p k_r e_r, 0.1-2 rad/s), not by the admittance "
+        "to the shaft moment (c_r m_z, at most 0.1 rad/s), and the twist across the shaft is "
+        "filtered out by the compliance (only the rotation about the shaft is allowable). The "
+        "paper's RFI of 0.13-0.82 implies a person's moments large against that feedback, and "
+        "a person couples twist and drag where the scripted operator does not.\n\n"
+        "![table4](table4.png)\n"
+    )
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for intensity in ("low", "medium", "high"):
+        sel = [r for r in rows if r[0] == intensity]
+        ax.plot([r[1] for r in sel], [r[2] for r in sel], "o-", label=f"RFI, {intensity}")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("R-T ratio k_r")
+    ax.set_ylabel("RFI")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "table4.png", dpi=110)
+    plt.close(fig)
+    return rows
