@@ -65,6 +65,6 @@ def test_table4_rte_grows_as_the_rt_ratio_falls(results):
         assert all(a < b for a, b in zip(rte, rte[1:])), (intensity, rte)
 
 
-def test_fig6_the_pivot_tilts_the_shaft_less_than_the_drag_turns_the_normal(results):
+def test_fig6_the_compliance_keeps_the_shaft_on_the_normal_under_a_pivot(results):
     rows = {r[0]: r for r in results[1]["fig6"]}
     assert rows["pivot"][2] < rows["force"][2]

@@ -41,11 +41,13 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             ["operation", "TTE [mm]", "RTE [rad]"],
             [[r[0], f"{r[1]:.4f}", f"{r[2]:.4f}"] for r in rows],
         )
-        + "\n\nAs in the paper, the size and direction of the manual force and torque show in "
-        "the errors: the drag along x moves the tool along the tangent plane and the normal "
-        "turns under it (rotational error), the pivot tilts the shaft off the normal directly. "
-        "The hand here acts on the proxy directly (the virtual Omni's gimbal passes little "
-        "torque).\n\n![fig6](fig6.png)\n"
+        + "\n\nThe drag along x moves the tool in the tangent plane, and the normal turning under "
+        "it gives the rotational error. The pivot, unlike the paper's, barely tilts the shaft "
+        "(RTE about 0.003 rad): the compliance lets only the rotation about the shaft through, "
+        "and the log-error feedback returns any tilt. In the paper the shaft deviates under the "
+        "pivot, which a person's coupled drag and the test bed's delays allow. The hand here "
+        "acts on the proxy directly (the virtual Omni's gimbal passes little torque).\n\n"
+        "![fig6](fig6.png)\n"
     )
     import matplotlib
 
