@@ -375,3 +375,50 @@ def test_surface_bad_input():
         core.MovingPlane([0, 0, 0.0], [0, 0, 0.0])
     with pytest.raises(ValueError, match=r"SurfaceTracker.update: g: expected shape \(4, 4\)"):
         core.SurfaceTracker(core.Sphere([0, 0, 0.0], 0.01)).update(np.eye(3), 0.0)
+
+
+def reference_rate_by_finite_differences(surface, g, t, h=1e-5):
+    """(d g_d/dt) g_d^-1 with the tool held, by the 5-point stencil on log(g_d(t+s) g_d(t)^-1)
+    of fresh trackers (no warm start shared with the one under test)."""
+
+    def g_d(s):
+        return core.SurfaceTracker(surface).update(g, t + s).g_d
+
+    inv = core.se3_inv(g_d(0.0))
+    Y = {s: core.se3_log(g_d(s * h) @ inv) for s in (-2, -1, 1, 2)}
+    return (8 * (Y[1] - Y[-1]) - (Y[2] - Y[-2])) / (12 * h)
+
+
+@pytest.mark.parametrize(
+    "surface",
+    [
+        core.Sphere([0.001, -0.002, 0.0], 0.015, 0.005, 40.0),
+        core.MovingPlane([0.0, 0.0, 0.01], [0.3, -0.1, 1.0], 0.003, 30.0),
+        core.MeasuredSurface(
+            "sphere", 0.05, [0.0, 0.0, 0.0, 0.015], [0, 0, 0, 0.2], [0, 0, 0, -3.0]
+        ),
+        core.MeasuredSurface(
+            "plane",
+            0.05,
+            [0, 0, 0.01, 0.2, 0.0, 1.0],
+            [0.01, 0, 0.02, 0, 0, 0],
+            [0, 0.5, 0, 0, 0, 0],
+        ),
+        # the centre moves: the normal turns, V_d by the numerical path
+        core.MeasuredSurface(
+            "sphere", 0.05, [0.0, 0.0, 0.0, 0.015], [0.02, 0, 0.01, 0.2], [0, 0, 0, -3.0]
+        ),
+        core.Ellipsoid([0, 0, 0], np.eye(3), [0.02, 0.016, 0.015], [0.002, 0.002, 0.003], 5.0),
+    ],
+    ids=["sphere", "plane", "measured-sphere", "measured-plane", "moving-centre", "ellipsoid"],
+)
+def test_reference_velocity_agrees_with_a_finite_difference_in_time(surface, rng):
+    for _ in range(5):
+        g = core.se3_exp(np.r_[rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.01, 0.01, 2), 0.02])
+        t = rng.uniform(0.0, 0.2)
+        V_d = core.SurfaceTracker(surface).update(g, t).V_d
+        np.testing.assert_allclose(
+            V_d,
+            reference_rate_by_finite_differences(surface, g, t),
+            atol=1e-7 * max(1.0, np.abs(V_d).max()),
+        )

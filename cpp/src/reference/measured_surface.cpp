@@ -113,6 +113,29 @@ Vec3 MeasuredSurface::initial_guess(const Vec3& p, double t) const {
   return state_.kind == EnvironmentKind::kEllipsoid ? ellipsoid(t).initial_guess(p) : p;
 }
 
+bool MeasuredSurface::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) const {
+  // The first derivative of the extrapolated parameters at t: p' + p'' (t - t_env).
+  const double h = t - state_.t_env;
+  const auto rate = [&](int i) { return state_.dparams[i] + h * state_.ddparams[i]; };
+  switch (state_.kind) {
+    case EnvironmentKind::kSphere:
+      if (rate(0) != 0.0 || rate(1) != 0.0 || rate(2) != 0.0) return false;  // the centre moves
+      if (state_.params[3] + h * (state_.dparams[3] + 0.5 * h * state_.ddparams[3]) <= 1e-6) {
+        return false;  // the radius is held at its floor
+      }
+      *v = rate(3) * normal;
+      return true;
+    case EnvironmentKind::kPlane:
+      if (rate(3) != 0.0 || rate(4) != 0.0 || rate(5) != 0.0) return false;  // the normal turns
+      *v = normal.dot(Vec3(rate(0), rate(1), rate(2))) * normal;
+      return true;
+    case EnvironmentKind::kEllipsoid:
+    case EnvironmentKind::kCircle:
+      break;
+  }
+  return false;
+}
+
 bool MeasuredSurface::state(double t, EnvironmentState* out) const {
   // The model's own state at t: the extrapolated parameters and their derivatives there.
   *out = state_;

@@ -49,6 +49,13 @@ bool Sphere::state(double t, EnvironmentState* out) const {
   return true;
 }
 
+// The centre is fixed: the normal (p - c) / |p - c| does not turn and the foot c + r n moves
+// at r'(t) n.
+bool Sphere::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) const {
+  *v = dr_ * w_ * std::cos(w_ * t) * normal;
+  return true;
+}
+
 MovingPlane::MovingPlane(const Vec3& point, const Vec3& normal, double amplitude, double w)
     : point_(point), amplitude_(amplitude), w_(w) {
   require(point.allFinite() && std::isfinite(amplitude) && std::isfinite(w),
@@ -81,6 +88,12 @@ bool MovingPlane::state(double t, EnvironmentState* out) const {
     out->ddparams[i] = ddp(i);
     out->params[3 + i] = normal_(i);
   }
+  return true;
+}
+
+// The normal is fixed: the foot p - n (n . (p - p0(t))) moves at (n . p0'(t)) n.
+bool MovingPlane::foot_velocity(const Vec3&, const Vec3&, double t, Vec3* v) const {
+  *v = amplitude_ * w_ * std::cos(w_ * t) * normal_;
   return true;
 }
 

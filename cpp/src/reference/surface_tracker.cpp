@@ -60,14 +60,20 @@ SurfaceReference SurfaceTracker::update(const SE3& g, double t) noexcept {
   }
   SurfaceReference ref;
   ref.g_d = reference_at(g, t, &foot_, &ref.status);
-  // eq. 12 with the tool held: differentiate the construction in time.
-  const Vec3 warm = foot_;
-  auto at = [&](double s) {
-    Vec3 f = warm;
-    uint32_t ignored;
-    return reference_at(g, t + s, &f, &ignored);
-  };
-  ref.V_d = spatial_derivative(at, 0.0, 1e-3 * surface_.time_scale());
+  // eq. 12 with the tool held: in closed form where the normal does not turn, else by
+  // differentiating the construction in time.
+  Vec3 v_foot;
+  if (surface_.foot_velocity(g.p, ref.g_d.R.col(2), t, &v_foot) && v_foot.allFinite()) {
+    ref.V_d << Vec3::Zero(), v_foot;
+  } else {
+    const Vec3 warm = foot_;
+    auto at = [&](double s) {
+      Vec3 f = warm;
+      uint32_t ignored;
+      return reference_at(g, t + s, &f, &ignored);
+    };
+    ref.V_d = spatial_derivative(at, 0.0, 1e-3 * surface_.time_scale());
+  }
   ref.screws = screws_surface(ref.g_d, 1.0, 1.0);
   last_ = ref;
   return ref;

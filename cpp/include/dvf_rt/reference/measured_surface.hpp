@@ -27,6 +27,8 @@ class MeasuredSurface final : public Surface {
   // 5-point derivative is exact.
   double time_scale() const override { return 0.1; }
   bool state(double t, EnvironmentState* out) const override;
+  // Sphere with a fixed centre, plane with a fixed normal (at t); false otherwise.
+  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
 
   // The shapes at t; extrapolated radii and semi-axes are kept >= 1e-6 m.
   SphereShape sphere(double t) const;

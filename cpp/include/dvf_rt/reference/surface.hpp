@@ -33,6 +33,13 @@ class Surface {
   virtual double time_scale() const { return 1.0; }
   // A point on or near the surface to start the first projection from.
   virtual Vec3 initial_guess(const Vec3& p, double /*t*/) const { return p; }
+  // The foot point's velocity at t for the tool held at p, when the normal there does not turn
+  // (then R_d is fixed and V_d = (0, v_foot) exactly, eq. 12); false where it may turn: the
+  // tracker then differentiates the reference in time numerically.
+  virtual bool foot_velocity(const Vec3& /*p*/, const Vec3& /*normal*/, double /*t*/,
+                             Vec3* /*v_foot*/) const {
+    return false;
+  }
   // The surface at t as measured state (environment_state.hpp) with exact time derivatives,
   // for the closed-form kinds; false for a surface that has no such state.
   virtual bool state(double /*t*/, EnvironmentState* /*out*/) const { return false; }
@@ -51,6 +58,7 @@ class Sphere final : public Surface {
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
   bool state(double t, EnvironmentState* out) const override;
+  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
   double radius(double t) const { return r0_ + dr_ * std::sin(w_ * t); }
   SphereShape shape(double t) const { return {center_, radius(t)}; }
 
@@ -70,6 +78,7 @@ class MovingPlane final : public Surface {
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
   bool state(double t, EnvironmentState* out) const override;
+  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
   PlaneShape shape(double t) const {
     return {point_ + amplitude_ * std::sin(w_ * t) * normal_, normal_};
   }
