@@ -39,7 +39,7 @@ def rel(F, ref):
 def delay(F, ref, t, f):
     E = np.exp(-2j * np.pi * f * t)[:, None]
     a, b = (F * E).sum(0), (ref * E).sum(0)
-    return float(np.sum(np.angle(b / a) * np.abs(b) ** 2) / np.sum(np.abs(b) ** 2)) / (
+    return float(np.sum(np.angle(b * np.conj(a)) * np.abs(b) ** 2) / np.sum(np.abs(b) ** 2)) / (
         2 * np.pi * f
     )
 

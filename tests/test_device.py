@@ -408,7 +408,7 @@ def phase_delay(F, ref, t, f):
     """Delay [s] of the f-Hz component of F behind ref, weighted over the axes by power."""
     E = np.exp(-2j * np.pi * f * t)[:, None]
     a, b = (F * E).sum(0), (ref * E).sum(0)
-    return float(np.sum(np.angle(b / a) * np.abs(b) ** 2) / np.sum(np.abs(b) ** 2)) / (
+    return float(np.sum(np.angle(b * np.conj(a)) * np.abs(b) ** 2) / np.sum(np.abs(b) ** 2)) / (
         2 * np.pi * f
     )
 

@@ -1,6 +1,7 @@
 #include "dvf_rt/device/estimator.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -227,24 +228,25 @@ void WrenchEstimator::solve_wrench() noexcept {
   tau_(0) += 0.0 * hidden(0);
 #endif
   // J^T F = tau by damped least squares on J' = D J, D = diag(I, I / L), F' = D^-1 F:
-  // J' = U S V^T gives F' = U S/(S^2 + l^2) V^T tau, with l^2 = l_max^2 (1 - (s_min / eps)^2)
-  // below the threshold eps (Nakamura and Hanafusa), and F = D F'.
+  // F' = (J' J'^T + l^2 I)^-1 J' tau (with J' = U S V^T that is U S/(S^2 + l^2) V^T tau), with
+  // l^2 = l_max^2 (1 - (s_min / eps)^2) below the threshold eps (Nakamura and Hanafusa), and
+  // F = D F'. s_min^2 is the smallest eigenvalue of J' J'^T; an LDLT solves the system.
   Mat6 J6 = J_;
   J6.bottomRows<3>() /= config_.length_scale;
-  const Eigen::JacobiSVD<Mat6> svd(J6, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec6 s = svd.singularValues();
+  Mat6 A = J6 * J6.transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat6> eigen(A, Eigen::EigenvaluesOnly);
   const double eps = config_.singular_threshold;
-  const double s_min = s(5);
+  const double s_min = std::sqrt(std::max(0.0, eigen.eigenvalues()(0)));
   double lambda2 = 0.0;
   uint32_t status = status_;
   if (s_min < eps) {
     lambda2 = config_.damping * config_.damping * (1.0 - (s_min / eps) * (s_min / eps));
     status |= kSingular;
   }
-  Vec6 scaled = svd.matrixV().transpose() * Eigen::Map<const Vec6>(tau_.data());
-  for (int i = 0; i < 6; ++i) scaled(i) *= s(i) / (s(i) * s(i) + lambda2);
+  A.diagonal().array() += lambda2;
+  const Vec6 scaled = A.ldlt().solve(J6 * Eigen::Map<const Vec6>(tau_.data()));
   last_.t = t_last_ - delay();
-  last_.F_B = svd.matrixU() * scaled;
+  last_.F_B = scaled;
   last_.F_B.tail<3>() /= config_.length_scale;
   last_.F_S = dual_adjoint(g) * last_.F_B;  // F^b = Ad*_g F^s, eq. 29
   last_.X_BS = g;
