@@ -91,8 +91,7 @@ EnvironmentState state_from(const std::string& kind, double t_env, const py::obj
                             const py::object& dp, const py::object& ddp, const char* where) {
   EnvironmentState st;
   bool known = false;
-  for (const EnvironmentKind k : {EnvironmentKind::kSphere, EnvironmentKind::kPlane,
-                                  EnvironmentKind::kEllipsoid, EnvironmentKind::kCircle}) {
+  for (const EnvironmentKind k : kEnvironmentKinds) {
     if (kind == environment_kind_name(k)) {
       st.kind = k;
       known = true;
@@ -316,8 +315,7 @@ void bind_reference(py::module_& m) {
       "environment_kinds",
       [] {
         py::dict d;
-        for (const EnvironmentKind k : {EnvironmentKind::kSphere, EnvironmentKind::kPlane,
-                                        EnvironmentKind::kEllipsoid, EnvironmentKind::kCircle}) {
+        for (const EnvironmentKind k : kEnvironmentKinds) {
           d[environment_kind_name(k)] = py::make_tuple(int(k), environment_param_count(k));
         }
         return d;

@@ -80,6 +80,11 @@ const char* environment_state_problem(const EnvironmentState& s) noexcept {
   return nullptr;
 }
 
+void extrapolate_rate(const EnvironmentState& s, double t, double* out) noexcept {
+  const double h = t - s.t_env;
+  for (int i = 0; i < s.num_params; ++i) out[i] = s.dparams[i] + h * s.ddparams[i];
+}
+
 void extrapolate(const EnvironmentState& s, double t, double* out) noexcept {
   const double h = t - s.t_env;
   for (int i = 0; i < s.num_params; ++i) {

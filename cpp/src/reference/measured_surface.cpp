@@ -114,20 +114,18 @@ Vec3 MeasuredSurface::initial_guess(const Vec3& p, double t) const {
 }
 
 bool MeasuredSurface::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) const {
-  // The first derivative of the extrapolated parameters at t: p' + p'' (t - t_env).
-  const double h = t - state_.t_env;
-  const auto rate = [&](int i) { return state_.dparams[i] + h * state_.ddparams[i]; };
+  double p[EnvironmentState::kMaxParams], rate[EnvironmentState::kMaxParams];
+  extrapolate(state_, t, p);
+  extrapolate_rate(state_, t, rate);
   switch (state_.kind) {
     case EnvironmentKind::kSphere:
-      if (rate(0) != 0.0 || rate(1) != 0.0 || rate(2) != 0.0) return false;  // the centre moves
-      if (state_.params[3] + h * (state_.dparams[3] + 0.5 * h * state_.ddparams[3]) <= 1e-6) {
-        return false;  // the radius is held at its floor
-      }
-      *v = rate(3) * normal;
+      if (rate[0] != 0.0 || rate[1] != 0.0 || rate[2] != 0.0) return false;  // the centre moves
+      if (p[3] <= kMinSize) return false;  // the radius is held at its floor
+      *v = rate[3] * normal;
       return true;
     case EnvironmentKind::kPlane:
-      if (rate(3) != 0.0 || rate(4) != 0.0 || rate(5) != 0.0) return false;  // the normal turns
-      *v = normal.dot(Vec3(rate(0), rate(1), rate(2))) * normal;
+      if (rate[3] != 0.0 || rate[4] != 0.0 || rate[5] != 0.0) return false;  // the normal turns
+      *v = normal.dot(Vec3(rate[0], rate[1], rate[2])) * normal;
       return true;
     case EnvironmentKind::kEllipsoid:
     case EnvironmentKind::kCircle:
@@ -139,12 +137,9 @@ bool MeasuredSurface::foot_velocity(const Vec3&, const Vec3& normal, double t, V
 bool MeasuredSurface::state(double t, EnvironmentState* out) const {
   // The model's own state at t: the extrapolated parameters and their derivatives there.
   *out = state_;
-  const double h = t - state_.t_env;
   out->t_env = t;
   extrapolate(state_, t, out->params);
-  for (int i = 0; i < state_.num_params; ++i) {
-    out->dparams[i] = state_.dparams[i] + h * state_.ddparams[i];
-  }
+  extrapolate_rate(state_, t, out->dparams);
   return true;
 }
 

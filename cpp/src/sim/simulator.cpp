@@ -113,9 +113,9 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
       q_measured = device->measured();
       in.q = q_measured.data();
       in.t_q = device->time();
-    } else {
-      in.F_T = body_wrench(g, F_world);
     }
+    const Vec6 F_hand_T = body_wrench(g, F_world);  // the hand's wrench, the arm's spring in
+    if (!device) in.F_T = F_hand_T;
     const CycleOutput& out = cycle.update(in);
 
     const Vec6 log_e = se3_log(truth.g_d.inverse() * g);
@@ -126,7 +126,7 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     log.e_p[k] = (g.p - truth.g_d.p).norm();
     log.e_r[k] = log_e.head<3>().norm();
     put(log.F_T, k, out.F_T);
-    put(log.F_hand_T, k, body_wrench(g, F_world));
+    put(log.F_hand_T, k, F_hand_T);
     put(log.V_adm, k, out.control.control.terms.V_adm);
     put(log.V_fb, k, out.control.control.terms.V_fb);
     put(log.V_ff, k, out.control.control.terms.V_ff);

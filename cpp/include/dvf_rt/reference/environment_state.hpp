@@ -18,6 +18,9 @@ namespace dvf_rt {
 
 // Values match environment_t's kind constants.
 enum class EnvironmentKind : int8_t { kSphere = 1, kPlane = 2, kEllipsoid = 3, kCircle = 4 };
+constexpr EnvironmentKind kEnvironmentKinds[] = {EnvironmentKind::kSphere, EnvironmentKind::kPlane,
+                                                 EnvironmentKind::kEllipsoid,
+                                                 EnvironmentKind::kCircle};
 
 struct EnvironmentState {
   static constexpr int kMaxParams = 10;
@@ -39,5 +42,7 @@ const char* environment_kind_name(EnvironmentKind kind) noexcept;
 const char* environment_state_problem(const EnvironmentState& state) noexcept;
 // The parameters extrapolated to t (num_params values into out).
 void extrapolate(const EnvironmentState& state, double t, double* out) noexcept;
+// Their rates there, p' + p'' (t - t_env) (num_params values into out).
+void extrapolate_rate(const EnvironmentState& state, double t, double* out) noexcept;
 
 }  // namespace dvf_rt
