@@ -131,11 +131,9 @@ def main() -> None:
     ]
     (DOCS / "estimator.md").write_text("\n".join(lines) + "\n")
 
-    import matplotlib
+    from dvf_rt.plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.5))
     for m, style in (("sg", "C1"), ("observer", "C2")):
         t, F, ref, est = measure(model, model, m, core.WrenchProfile("sinusoid", axis=axes["y"]))
@@ -144,8 +142,7 @@ def main() -> None:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("f_y, stylus frame [N]")
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(DOCS / "estimator.png", dpi=110)
+    save_figure(fig, DOCS / "estimator.png")
     print((DOCS / "estimator.md").read_text())
 
 

@@ -45,6 +45,14 @@ def correlation_table(V_C: np.ndarray, F_b: np.ndarray) -> np.ndarray:
     return zv.T @ zf / V_C.shape[0]
 
 
+def last_outside_band(e_p: np.ndarray, band: float, counted: np.ndarray | None = None) -> int:
+    """Index of the last (counted) sample with e_p above `band` [m], -1 when there is none: the
+    error has settled from the next sample on."""
+    outside = e_p > band if counted is None else (e_p > band) & counted
+    idx = np.flatnonzero(outside)
+    return int(idx[-1]) if len(idx) else -1
+
+
 def summary(run: dict, settle: float = 0.0) -> dict[str, float]:
     """TTE [m], RTE [rad], RFI and TFI of a simulate() run, after `settle` seconds."""
     t = run["t"]

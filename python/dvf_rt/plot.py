@@ -7,12 +7,30 @@ from pathlib import Path
 import numpy as np
 
 
-def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
-    """Write a PNG of e_p [mm], e_r [rad] and the manual wrench F^b of a simulate() run."""
+def pyplot():
+    """matplotlib.pyplot on the headless Agg backend (raises ImportError without matplotlib)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path: str | Path, tight: bool = True) -> Path:
+    """Write fig as a PNG at `path` (its folder made), then close it."""
+    if tight:
+        fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    pyplot().close(fig)
+    return path
+
+
+def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
+    """Write a PNG of e_p [mm], e_r [rad] and the manual wrench F^b of a simulate() run."""
+    plt = pyplot()
 
     t = run["t"]
     fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
@@ -37,9 +55,4 @@ def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
         ax.grid(alpha=0.3)
     if title:
         axes[0].set_title(title, fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

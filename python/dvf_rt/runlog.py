@@ -158,10 +158,9 @@ def run_summary(run: dict, settle: float = 1.0) -> dict:
 
 def plot_daemon_run(run: dict, path: Path, title: str) -> Path:
     """Errors, manual wrench and safety state of a daemon run."""
-    import matplotlib
+    from .plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     t = run["t"]
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
@@ -178,9 +177,4 @@ def plot_daemon_run(run: dict, path: Path, title: str) -> Path:
     axes[2].set_yticks([0, 1, 2], ["DISARMED", "ARMED", "HOLD"])
     axes[2].set_xlabel("run time [s]")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

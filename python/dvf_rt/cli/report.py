@@ -23,9 +23,10 @@ def settling_time(run: dict, band: float) -> float:
     armed = np.flatnonzero(run["safety"] == 1)
     if len(armed) == 0:
         return float("nan")
+    from ..metrics import last_outside_band
+
     k0 = armed[0]
-    outside = np.flatnonzero((run["e_p"][k0:] > band) & (run["safety"][k0:] == 1))
-    k = k0 + (outside[-1] + 1 if len(outside) else 0)
+    k = k0 + 1 + last_outside_band(run["e_p"][k0:], band, run["safety"][k0:] == 1)
     return float(run["t"][min(k, len(run["t"]) - 1)] - run["t"][k0])
 
 

@@ -32,10 +32,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + markdown_table(header, fmt)
         + "\n\n![delay](delay.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for mode in ("none", "dc", "dft"):
@@ -44,7 +43,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.set_xlabel("transport delay [ms]")
     ax.set_ylabel("TTE [mm]")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "delay.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "delay.png")
     return rows

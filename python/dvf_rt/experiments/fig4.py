@@ -39,10 +39,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + "\n\nAs in the paper, k_p sets the speed of convergence (eq. 24: e^(-k_p t) for the "
         "translation); the paper shows curves only.\n\n![fig4](fig4.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     for row, (t, e_p, e_r) in results:
@@ -52,7 +51,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     axes[1].set_ylabel("e_r [rad]")
     axes[1].set_xlabel("t [s]")
     axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "fig4.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig4.png")
     return rows

@@ -43,10 +43,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
 
 
 def plot(path: Path, rows: list, gains: list) -> None:
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for mode, marker in (("none", "o"), ("dc", "s"), ("dft", "^")):
@@ -63,6 +62,4 @@ def plot(path: Path, rows: list, gains: list) -> None:
         ax.set_xlabel("deforming frequency [rad/s]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

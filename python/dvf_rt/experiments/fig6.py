@@ -49,10 +49,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "acts on the proxy directly (the virtual Omni's gimbal passes little torque).\n\n"
         "![fig6](fig6.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     for col, (row, (t, F, e_p, e_r)) in enumerate(results):
@@ -68,7 +67,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         axes[1, col].set_xlabel("t [s]")
     axes[0, 0].set_ylabel("manual wrench, tool frame")
     axes[1, 0].set_ylabel("error")
-    fig.tight_layout()
-    fig.savefig(out / "fig6.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig6.png")
     return rows

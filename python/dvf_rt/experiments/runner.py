@@ -49,12 +49,10 @@ def markdown_table(header: list[str], rows: list[list]) -> str:
 
 
 def settling_time(run: dict, band: float) -> float:
-    """Seconds until e_p enters `band` [m] and stays there."""
-    import numpy as np
+    """Seconds until e_p enters `band` [m] and stays there (NaN if it never does)."""
+    from ..metrics import last_outside_band
 
-    outside = np.flatnonzero(run["e_p"] > band)
-    return (
-        float(run["t"][outside[-1] + 1])
-        if len(outside) and outside[-1] + 1 < len(run["t"])
-        else (0.0 if not len(outside) else float("nan"))
-    )
+    k = last_outside_band(run["e_p"], band)
+    if k < 0:
+        return 0.0
+    return float(run["t"][k + 1]) if k + 1 < len(run["t"]) else float("nan")

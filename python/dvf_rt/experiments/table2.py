@@ -81,10 +81,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "after 5 s at 5 1/s (e^-25 of the start): the paper's residuals reflect its test bed's "
         "run length and arithmetic, not the laws.\n\n![table2](table2.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 4))
     for (row, xy), style in zip(results, ("-", "--", ":")):
@@ -94,7 +93,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.set_ylabel("y [mm]")
     ax.set_aspect("equal")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "table2.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "table2.png")
     return rows

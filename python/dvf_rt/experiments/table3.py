@@ -57,10 +57,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + WHY_DIFFERENT
         + "\n\n![table3](table3.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ax.plot([r[0] for r in rows], [r[2] for r in rows], "o-", label="ours")
@@ -68,7 +67,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.set_xlabel("R-T ratio k_r")
     ax.set_ylabel("settling time [s]")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "table3.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "table3.png")
     return rows

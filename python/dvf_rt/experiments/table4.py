@@ -81,10 +81,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "a person couples twist and drag where the scripted operator does not.\n\n"
         "![table4](table4.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
     for intensity in ("low", "medium", "high"):
@@ -94,7 +93,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.set_xlabel("R-T ratio k_r")
     ax.set_ylabel("RFI")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "table4.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "table4.png")
     return rows

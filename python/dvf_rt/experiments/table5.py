@@ -78,10 +78,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "drag. The moment columns mx, my differ: the scripted operator's moments are noise "
         "independent of its forces, a person's are not.\n\n![table5](table5.png)\n"
     )
-    import matplotlib
+    from ..plot import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 4))
     for ax, data, title in ((axes[0], table, "ours"), (axes[1], PAPER, "paper")):
@@ -90,6 +89,5 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         ax.set_yticks(range(6), ROWS)
         ax.set_title(title)
     fig.colorbar(im, ax=axes, shrink=0.8)
-    fig.savefig(out / "table5.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "table5.png", tight=False)
     return rows
