@@ -50,6 +50,14 @@ def rng():
     return np.random.default_rng(20261212)
 
 
+def logged_environment_at(run: dict, m) -> np.ndarray:
+    """The parameters of the environment state a proxy_state_t's control tick used, extrapolated
+    to that tick (p + p' h + p'' h^2 / 2, h = t - t_env), computed here, not by the core."""
+    env = run["environments"][m.env_seq[0]]
+    h = m.t - m.t_env[0]
+    return np.array(env.params) + h * np.array(env.dparams) + 0.5 * h * h * np.array(env.ddparams)
+
+
 @contextlib.contextmanager
 def network_namespace():
     """A command prefix running inside a fresh network namespace with multicast routed on lo:

@@ -11,6 +11,7 @@ import sys
 import time
 
 import numpy as np
+from conftest import logged_environment_at
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -101,10 +102,7 @@ def test_a_surface_known_only_from_environment_messages_is_tracked(netns, tmp_pa
     offsets = []
     for k in np.flatnonzero(armed):
         m = run["proxy_states"][k]
-        env = run["environments"][m.env_seq[0]]
-        h = m.t - m.t_env[0]
-        p = np.array(env.params[:3]) + h * np.array(env.dparams[:3])
-        p += 0.5 * h * h * np.array(env.ddparams[:3])
+        p = logged_environment_at(run, m)[:3]
         offsets.append(n @ (np.array(m.p_WD) - p))
     assert np.max(np.abs(offsets)) < 1e-9
     assert run_summary(run)["TTE"] < 1e-4
@@ -133,9 +131,7 @@ def test_a_curve_known_only_from_environment_messages_is_tracked(netns, tmp_path
     assert len(armed) > 200
     for k in armed:
         m = run["proxy_states"][k]
-        env = run["environments"][m.env_seq[0]]
-        h = m.t - m.t_env[0]
-        r = env.params[6] + h * env.dparams[6] + 0.5 * h * h * env.ddparams[6]
+        r = logged_environment_at(run, m)[6]
         p = np.array(m.p_WD)
         assert abs(p[2]) < 1e-12 and abs(np.hypot(p[0], p[1]) - r) < 1e-12
     assert run_summary(run)["samples"] > 100

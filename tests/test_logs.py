@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import logged_environment_at
 
 from dvf_rt.logcheck import verify
 from dvf_rt.logfile import scan
@@ -126,10 +127,8 @@ def test_report_metrics_agree_with_numpy(runs):
     e_p, V_C, F = [], [], []
     for k in np.flatnonzero(keep):
         m = run["proxy_states"][k]
-        env = run["environments"][m.env_seq[0]]
-        h = m.t - m.t_env[0]
-        c = np.array(env.params[:3])
-        r = env.params[3] + h * env.dparams[3] + 0.5 * h * h * env.ddparams[3]
+        params = logged_environment_at(run, m)
+        c, r = params[:3], params[3]
         p = np.array(m.p_WT)
         e_p.append(abs(np.linalg.norm(p - c) - r))
         V_C.append(np.add(m.V_adm_T, m.V_fb_T))
