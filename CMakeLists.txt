@@ -135,7 +135,9 @@ add_executable(dvf-rtd cpp/apps/dvf_rtd.cpp)
 target_link_libraries(dvf-rtd PRIVATE dvf_rt_daemon CLI11::CLI11)
 
 # ---- Benchmarks ---------------------------------------------------------------
-add_executable(dvf-rt-bench cpp/apps/bench.cpp)
+add_executable(dvf-rt-bench cpp/bench/bench_main.cpp)
+# The KDL baselines call the solvers of the core's device workspace (cpp/src/device).
+target_include_directories(dvf-rt-bench PRIVATE cpp/src)
 target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
 # The allocation check (tests/test_realtime.py): a core built with Eigen's allocation guard
 # (EIGEN_RUNTIME_NO_MALLOC, its assertion counted instead of fatal), and the same core with one
@@ -191,4 +193,6 @@ if(DVF_BUILD_PYTHON)
   # dvf-rtd on the venv's PATH too (scikit-build-core's scripts directory).
   install(TARGETS dvf-rtd RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
+  # dvf-rt bench compiles its Pinocchio baseline with the suite's own timing header.
+  install(FILES cpp/bench/timing.hpp DESTINATION dvf_rt/bench)
 endif()

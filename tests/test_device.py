@@ -1,7 +1,5 @@
-"""The haptic device: KDL model against a numpy Newton-Euler oracle, the wrench estimator of
-eq. 29 against the virtual device, and its behaviour under bad input."""
-
-import xml.etree.ElementTree as ET
+"""The haptic device: KDL model against the numpy Newton-Euler oracle (dvf_rt.oracle.device),
+the wrench estimator of eq. 29 against the virtual device, and its behaviour under bad input."""
 
 import numpy as np
 import pytest
@@ -10,98 +8,10 @@ from scipy.spatial.transform import Rotation
 
 from dvf_rt import core
 from dvf_rt.device import DEFAULT_URDF, load_model
+from dvf_rt.oracle.device import chain, fk_frames, rne
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 Q_MID = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])  # a well-conditioned pose
-
-
-# ---- independent oracle: the URDF read with xml.etree, Newton-Euler in numpy ---------------
-
-
-def floats(text, n=3):
-    return np.array([float(x) for x in (text or " ".join(["0"] * n)).split()])
-
-
-def origin(elem):
-    o = elem.find("origin")
-    T = np.eye(4)
-    if o is not None:
-        T[:3, :3] = Rotation.from_euler("xyz", floats(o.get("rpy"))).as_matrix()
-        T[:3, 3] = floats(o.get("xyz"))
-    return T
-
-
-def chain(path):
-    """[(origin 4x4, axis, mass, com, inertia about com in the link frame)] base -> stylus."""
-    root = ET.parse(path).getroot()
-    links = {lk.get("name"): lk for lk in root.findall("link")}
-    joints = {j.find("child").get("link"): j for j in root.findall("joint")}
-    out, name = [], "stylus"
-    while name in joints:
-        j = joints[name]
-        inertial = links[name].find("inertial")
-        T_in = origin(inertial)
-        i = inertial.find("inertia").attrib
-        I = np.array(
-            [
-                [float(i["ixx"]), float(i["ixy"]), float(i["ixz"])],
-                [float(i["ixy"]), float(i["iyy"]), float(i["iyz"])],
-                [float(i["ixz"]), float(i["iyz"]), float(i["izz"])],
-            ]
-        )
-        R_in = T_in[:3, :3]
-        out.append(
-            (
-                origin(j),
-                floats(j.find("axis").get("xyz")),
-                float(inertial.find("mass").get("value")),
-                T_in[:3, 3],
-                R_in @ I @ R_in.T,
-            )
-        )
-        name = j.find("parent").get("link")
-    return out[::-1]
-
-
-def fk_frames(links, q):
-    T, frames = np.eye(4), []
-    for (T0, axis, *_), qi in zip(links, q):
-        R = np.eye(4)
-        R[:3, :3] = Rotation.from_rotvec(qi * axis).as_matrix()
-        T = T @ T0 @ R
-        frames.append(T)
-    return frames
-
-
-def rne(links, q, qd, qdd, g):
-    """Joint torques of M qdd + C qd + G by Newton-Euler in world axes."""
-    frames = fk_frames(links, q)
-    w, al, a, p_prev = np.zeros(3), np.zeros(3), -g, np.zeros(3)
-    kin = []
-    for (_, axis, m, c, I), T, qdi, qddi in zip(links, frames, qd, qdd):
-        p, R = T[:3, 3], T[:3, :3]
-        z = R @ axis
-        a = a + np.cross(al, p - p_prev) + np.cross(w, np.cross(w, p - p_prev))
-        al = al + z * qddi + np.cross(w, z * qdi)
-        w = w + z * qdi
-        r = R @ c
-        a_c = a + np.cross(al, r) + np.cross(w, np.cross(w, r))
-        kin.append((p, z, r, w, al, a_c, m, R @ I @ R.T))
-        p_prev = p
-    tau, f, n, p_next = np.zeros(len(q)), np.zeros(3), np.zeros(3), None
-    for i in reversed(range(len(q))):
-        p, z, r, w, al, a_c, m, Iw = kin[i]
-        f_i = m * a_c + f
-        n = (
-            n
-            + (np.cross(p_next - p, f) if p_next is not None else 0)
-            + np.cross(r, m * a_c)
-            + Iw @ al
-            + np.cross(w, Iw @ w)
-        )
-        f, p_next = f_i, p
-        tau[i] = z @ n
-    return tau
 
 
 @pytest.fixture(scope="module")

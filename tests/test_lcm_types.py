@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dvf_rt import lcm_io, lcmtypes
@@ -109,6 +110,7 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     assert list(m.joint_seq) == [100, 101, 102, 103, 104]
     assert list(m.t_joint) == [sample(16, i) for i in range(5)]
     assert list(m.t_env) == [sample(17, i) for i in range(5)]
+    np.testing.assert_allclose(m.wake, [sample(18, i) / 1e4 for i in range(5)], rtol=1e-7)
 
 
 def test_cpp_controller_config_decodes_in_python(samples):

@@ -5,6 +5,10 @@
 //                            tests/test_lcm_types.py expects field by field
 //   echo URL IN OUT N MS     republish N status_t messages from IN on OUT ("echo: " + message),
 //                            giving up after MS milliseconds without a message
+//   pong URL IN OUT SIZE N MS
+//                            answer N raw messages on IN with SIZE bytes on OUT whose first
+//                            8 are the request's (the bare LCM round trip of dvf-rt bench)
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -93,6 +97,7 @@ int encode_samples(const std::string& dir) {
     ps.t_env.push_back(sample(17, i));
     ps.config_seq.push_back(-1);
     ps.hold.push_back(0);
+    ps.wake.push_back(static_cast<float>(sample(18, i) / 1e4));
   }
 
   dvf_lcm::controller_config_t cc;
@@ -181,10 +186,38 @@ int echo(const std::string& url, const std::string& in, const std::string& out, 
   return 0;
 }
 
+int pong(const std::string& url, const std::string& in, const std::string& out, int size, int n,
+         int ms) {
+  lcm::LCM lc(url);
+  if (!lc.good() || size < 8) {
+    std::fprintf(stderr, "dvf-rt-lcm: cannot open LCM at %s (or SIZE < 8)\n", url.c_str());
+    return 1;
+  }
+  struct Pong {
+    lcm::LCM& lc;
+    const std::string& out;
+    std::string reply;
+    int count = 0;
+    void handle(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+      std::copy_n(static_cast<const char*>(rbuf->data), std::min<size_t>(8, rbuf->data_size),
+                  reply.begin());
+      lc.publish(out, reply.data(), static_cast<unsigned>(reply.size()));
+      ++count;
+    }
+  } p{lc, out, std::string(static_cast<size_t>(size), '\0')};
+  lc.subscribe(in, &Pong::handle, &p);
+  std::printf("ready\n");
+  std::fflush(stdout);
+  while (p.count < n) {
+    if (lc.handleTimeout(ms) <= 0) return 1;
+  }
+  return 0;
+}
+
 int usage() {
   std::fprintf(stderr,
                "usage: dvf-rt-lcm version | fingerprints | encode-samples DIR | "
-               "echo URL IN OUT COUNT TIMEOUT_MS\n");
+               "echo URL IN OUT COUNT TIMEOUT_MS | pong URL IN OUT SIZE COUNT TIMEOUT_MS\n");
   return 2;
 }
 
@@ -208,6 +241,10 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "encode-samples" && argc == 3) return encode_samples(argv[2]);
+  if (cmd == "pong" && argc == 8) {
+    return pong(argv[2], argv[3], argv[4], std::atoi(argv[5]), std::atoi(argv[6]),
+                std::atoi(argv[7]));
+  }
   if (cmd == "echo" && argc == 7) {
     return echo(argv[2], argv[3], argv[4], std::atoi(argv[5]), std::atoi(argv[6]));
   }

@@ -14,9 +14,14 @@ namespace {
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 
 // |x| without overflow for any finite x (a huge error must scale down, not turn into NaN).
-double safe_norm(const Vec3& x) {
+[[gnu::noinline]] double scaled_norm(const Vec3& x) {
   const double m = x.cwiseAbs().maxCoeff();
   return (m == 0.0 || !std::isfinite(m)) ? m : m * (x / m).norm();
+}
+
+inline double safe_norm(const Vec3& x) {
+  const double n2 = x.squaredNorm();
+  return n2 > 1e-280 && n2 < 1e280 ? std::sqrt(n2) : scaled_norm(x);  // no under/overflow
 }
 
 // Largest s in (0, 1] with |s x| <= limit (limit 0: none).
@@ -26,7 +31,10 @@ double limit_scale(const Vec3& x, double limit) {
 }
 
 bool within(const Vec3& x, double limit) {
-  return limit <= 0.0 || safe_norm(x) <= limit * (1.0 + 1e-9);
+  if (limit <= 0.0) return true;
+  const double bound = limit * (1.0 + 1e-9);
+  const double n2 = x.squaredNorm();  // no square root unless it could overflow
+  return n2 < 1e280 ? n2 <= bound * bound : safe_norm(x) <= bound;
 }
 
 constexpr std::pair<FeedForward, const char*> kFeedForwardNames[] = {
@@ -120,6 +128,13 @@ Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& g, co
   return V;
 }
 
+// Ad_{g^-1} V = (R^T w, R^T (v - p x w)) for V = (w, v), without forming the 6x6 matrix.
+inline Vec6 to_body(const SE3& g, const Vec6& V) {
+  Vec6 out;
+  out << g.R.transpose() * V.head<3>(), g.R.transpose() * (V.tail<3>() - g.p.cross(V.head<3>()));
+  return out;
+}
+
 }  // namespace
 
 Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
@@ -133,16 +148,20 @@ Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const
 ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
                      const ScrewSet& screws, const Vec6& F_b) noexcept {
   ControlTerms out;
-  const SE3 g_inv = g.inverse();
-  const Mat6 Ad_inv = adjoint(g_inv);
-  // C^b from the spatial screws: each screw moved to the body frame, eq. 18.
-  ScrewSet body = screws;
-  for (int i = 0; i < body.size; ++i) body.S.col(i) = Ad_inv * screws.S.col(i);
-  const Vec6 CF = compliance(body) * F_b;
+  // C^b F^b = Ad_{g^-1} C^s Ad_{g^-1}^T F^b (eq. 18): the wrench to the spatial frame,
+  // F^s = (R m + p x R f, R f), C^s F^s = sum_i c_i S_i (S_i . F^s) (eq. 16), and back.
+  Vec6 F_s;
+  F_s.tail<3>() = g.R * F_b.tail<3>();
+  F_s.head<3>() = g.R * F_b.head<3>() + g.p.cross(F_s.tail<3>());
+  Vec6 CF_s = Vec6::Zero();
+  for (int i = 0; i < screws.size; ++i) {
+    CF_s += (screws.c(i) * screws.S.col(i).dot(F_s)) * screws.S.col(i);
+  }
+  const Vec6 CF = to_body(g, CF_s);
   out.V_adm << c.c_r * CF.head<3>(), c.c_p * CF.tail<3>();
   out.log_e = se3_log(g_d.inverse() * g);
   out.V_fb = feedback_from_log(c.law, c.k_p, c.k_r, g, g_d, out.log_e);
-  if (c.feedforward != FeedForward::kNone) out.V_ff = Ad_inv * V_d;
+  if (c.feedforward != FeedForward::kNone) out.V_ff = to_body(g, V_d);
   out.e_p = (g.p - g_d.p).norm();
   out.e_r = out.log_e.head<3>().norm();
   return out;
@@ -168,7 +187,7 @@ void Controller::reset(const Vec6& V) noexcept {
   blend_left_ = 0.0;
 }
 
-ControllerOutput Controller::finish(ControllerOutput out, Vec6 V, double dt) noexcept {
+void Controller::finish(ControllerOutput& out, Vec6 V, double dt) noexcept {
   // The invariant, checked where the command leaves: finite and within every limit, or the
   // stop ramp with every term zeroed (nothing non-finite is ever handed out).
   if (!within_limits(config_, V, V_prev_, dt)) {
@@ -178,7 +197,6 @@ ControllerOutput Controller::finish(ControllerOutput out, Vec6 V, double dt) noe
   }
   out.V_cmd = V;
   V_prev_ = V;
-  return out;
 }
 
 ControllerOutput Controller::stop(double dt) noexcept {
@@ -189,7 +207,8 @@ ControllerOutput Controller::stop(double dt) noexcept {
     out.V_cmd = V_prev_;
     return out;
   }
-  return finish(out, stop_ramp(config_, V_prev_, dt), dt);
+  finish(out, stop_ramp(config_, V_prev_, dt), dt);
+  return out;
 }
 
 ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d,
@@ -207,7 +226,10 @@ ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_
   }
   out.terms = dvf_law(config_, g, g_d, V_d, screws, F);
   Vec6 V = out.terms.V_adm + out.terms.V_fb + out.terms.V_ff;
-  if (!V.allFinite()) return finish(out, V, dt);
+  if (!V.allFinite()) {
+    finish(out, V, dt);
+    return out;
+  }
 
   if (blend_pending_) {
     blend_offset_ = V_prev_ - V;
@@ -233,7 +255,8 @@ ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_
     V = V_prev_ + s_acc * dV;
     out.status |= kAccelLimited;
   }
-  return finish(out, V, dt);
+  finish(out, V, dt);
+  return out;
 }
 
 }  // namespace dvf_rt

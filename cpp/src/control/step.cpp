@@ -18,15 +18,16 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
   }
 }
 
-StepOutput DvfStep::update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept {
+const StepOutput& DvfStep::update(double t, const SE3& g, const Vec6& F_T,
+                                  const Vec6& V_active) noexcept {
   const double horizon = timing_.transport_delay + 0.5 * timing_.control_period;
   const bool dft = controller_.config().feedforward == FeedForward::kDFT;
   return update_forecast(t, g, F_T, dft ? g * se3_exp(horizon * V_active) : g);
 }
 
-StepOutput DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
-                                    const SE3& g_forecast) noexcept {
-  StepOutput out;
+const StepOutput& DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
+                                           const SE3& g_forecast) noexcept {
+  StepOutput& out = out_;
   SE3 g_at = g;
   out.t_ref = t;
   if (controller_.config().feedforward == FeedForward::kDFT) {
@@ -34,18 +35,16 @@ StepOutput DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
     g_at = g_forecast;
   }
   out.reference = source_.reference(g_at, out.t_ref);
-  last_reference_ = out.reference;
   const Reference& r = out.reference;
   out.control = controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, timing_.control_period);
   out.control.status |= r.status;
   return out;
 }
 
-StepOutput DvfStep::stop() noexcept {
-  StepOutput out;
-  out.reference = last_reference_;
-  out.control = controller_.stop(timing_.control_period);
-  return out;
+const StepOutput& DvfStep::stop() noexcept {
+  out_.t_ref = 0.0;
+  out_.control = controller_.stop(timing_.control_period);
+  return out_;
 }
 
 }  // namespace dvf_rt

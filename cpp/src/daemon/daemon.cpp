@@ -1,10 +1,12 @@
 #include "dvf_rt/daemon/daemon.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <readerwriterqueue/readerwriterqueue.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -88,6 +90,7 @@ struct ProxyOut {
   double t_env[kMaxTicks];
   int64_t config_seq[kMaxTicks];
   int8_t hold[kMaxTicks];
+  float wake[kMaxTicks];
 };
 
 struct StatusOut {
@@ -264,6 +267,7 @@ struct Daemon::Impl {
     m.t_env.assign(o.t_env, o.t_env + o.n);
     m.config_seq.assign(o.config_seq, o.config_seq + o.n);
     m.hold.assign(o.hold, o.hold + o.n);
+    m.wake.assign(o.wake, o.wake + o.n);
     lc.publish(config.channels.proxy_state, &m);
   }
   void publish(const StatusOut& o) {
@@ -493,6 +497,7 @@ struct Daemon::Impl {
     record.t_env[i] = has_env ? t_env : 0.0;
     record.config_seq[i] = config_seq;
     record.hold[i] = hold ? 1 : 0;
+    record.wake[i] = static_cast<float>(lateness);
     if (i == ratio - 1) {
       record.seq = proxy_seq++;
       proxy_out.try_enqueue(record);
@@ -578,6 +583,22 @@ int Daemon::run(const std::atomic<bool>& stop) {
   if (d.config.realtime && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     std::fprintf(stderr, "dvf-rtd: warning: mlockall failed (%s); memory may page\n",
                  std::strerror(errno));
+  }
+  // As cyclictest does: ask for no deep idle states while the loop runs (the request holds
+  // while the file stays open); a wake-up from deep idle costs tens of microseconds.
+  struct DmaLatency {
+    int fd = -1;
+    ~DmaLatency() {
+      if (fd >= 0) close(fd);
+    }
+  } dma;
+  if (d.config.realtime) {
+    dma.fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    const int32_t zero = 0;
+    if (dma.fd < 0 || write(dma.fd, &zero, sizeof zero) != static_cast<ssize_t>(sizeof zero)) {
+      std::fprintf(stderr, "dvf-rtd: note: /dev/cpu_dma_latency not set (%s); idle states stay\n",
+                   std::strerror(errno));
+    }
   }
   timespec start;
   clock_gettime(CLOCK_MONOTONIC, &start);

@@ -230,20 +230,23 @@ void WrenchEstimator::solve_wrench() noexcept {
   // J^T F = tau by damped least squares on J' = D J, D = diag(I, I / L), F' = D^-1 F:
   // F' = (J' J'^T + l^2 I)^-1 J' tau (with J' = U S V^T that is U S/(S^2 + l^2) V^T tau), with
   // l^2 = l_max^2 (1 - (s_min / eps)^2) below the threshold eps (Nakamura and Hanafusa), and
-  // F = D F'. s_min^2 is the smallest eigenvalue of J' J'^T; an LDLT solves the system.
+  // F = D F'. s_min^2 is the smallest eigenvalue of A = J' J'^T, so s_min >= eps exactly when
+  // A - eps^2 I is positive definite: one Cholesky decides it, and only a singular pose pays
+  // for the eigenvalue that sets l.
   Mat6 J6 = J_;
   J6.bottomRows<3>() /= config_.length_scale;
   Mat6 A = J6 * J6.transpose();
-  const Eigen::SelfAdjointEigenSolver<Mat6> eigen(A, Eigen::EigenvaluesOnly);
   const double eps = config_.singular_threshold;
-  const double s_min = std::sqrt(std::max(0.0, eigen.eigenvalues()(0)));
-  double lambda2 = 0.0;
   uint32_t status = status_;
-  if (s_min < eps) {
-    lambda2 = config_.damping * config_.damping * (1.0 - (s_min / eps) * (s_min / eps));
+  Mat6 shifted = A;
+  shifted.diagonal().array() -= eps * eps;
+  if (Eigen::LLT<Mat6>(shifted).info() != Eigen::Success) {
+    const Eigen::SelfAdjointEigenSolver<Mat6> eigen(A, Eigen::EigenvaluesOnly);
+    const double s_min = std::sqrt(std::max(0.0, eigen.eigenvalues()(0)));
+    const double r = std::min(1.0, s_min / eps);
+    A.diagonal().array() += config_.damping * config_.damping * (1.0 - r * r);
     status |= kSingular;
   }
-  A.diagonal().array() += lambda2;
   const Vec6 scaled = A.ldlt().solve(J6 * Eigen::Map<const Vec6>(tau_.data()));
   last_.t = t_last_ - delay();
   last_.F_B = scaled;

@@ -175,10 +175,17 @@ ScrewSet screws_plane(const Vec3& v1, const Vec3& v2, const Vec3& r, double c_tr
 
 ScrewSet screws_surface(const SE3& g_d, double c_translation, double c_rotation) {
   ScrewSet set;
-  set.push(screw_translation(g_d.R.col(0)), c_translation);
-  set.push(screw_translation(g_d.R.col(1)), c_translation);
-  set.push(screw_rotation_about_line(g_d.R.col(2), g_d.p), c_rotation);
+  screws_surface(g_d, c_translation, c_rotation, &set);
   return set;
+}
+
+void screws_surface(const SE3& g_d, double c_translation, double c_rotation, ScrewSet* out) {
+  out->S.block<3, 2>(0, 0).setZero();
+  out->S.block<3, 2>(3, 0) = g_d.R.leftCols<2>();
+  out->S.block<3, 1>(0, 2) = g_d.R.col(2);
+  out->S.block<3, 1>(3, 2) = g_d.p.cross(g_d.R.col(2));
+  out->c.head<3>() << c_translation, c_translation, c_rotation;
+  out->size = 3;
 }
 
 ScrewSet screws_line(const Vec3& s, const Vec3& r, bool allow_roll, double c_translation,

@@ -104,20 +104,6 @@ Mat4 SE3::matrix() const {
   return g;
 }
 
-SE3 SE3::inverse() const {
-  SE3 out;
-  out.R = R.transpose();
-  out.p = -(out.R * p);
-  return out;
-}
-
-SE3 SE3::operator*(const SE3& h) const {
-  SE3 out;
-  out.R = R * h.R;
-  out.p = R * h.p + p;
-  return out;
-}
-
 Mat3 hat(const Vec3& x) {
   Mat3 M;
   M << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
@@ -191,29 +177,46 @@ Mat3 so3_project(const Mat3& M) {
 }
 
 SE3 se3_exp(const Vec6& X) {
+  // eqs. 6-8 with one sin and one cos of t/2 shared by R and A(psi): sin t = 2 s c,
+  // 1 - cos t = 2 s^2, and psi^2 = psi psi^T - t^2 I (no 3x3 products).
   const Vec3 psi = X.head<3>();
+  const Vec3 q = X.tail<3>();
+  const double t2 = psi.squaredNorm();
+  const double t = std::sqrt(t2);
+  double a, b, c;  // sin(t)/t, (1 - cos t)/t^2, (t - sin t)/t^3
+  if (t < kSeriesAngle) {
+    a = even_series(t2, 1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880);
+    b = even_series(t2, 0.5, -1.0 / 24, 1.0 / 720, -1.0 / 40320, 1.0 / 3628800);
+    c = even_series(t2, 1.0 / 6, -1.0 / 120, 1.0 / 5040, -1.0 / 362880, 1.0 / 39916800);
+  } else {
+    const double s = std::sin(0.5 * t), co = std::cos(0.5 * t);
+    const double sin_t = 2.0 * s * co;
+    a = sin_t / t;
+    b = 2.0 * s * s / t2;
+    c = (t - sin_t) / (t2 * t);
+  }
   SE3 g;
-  g.R = so3_exp(psi);
-  g.p = so3_left_jacobian(psi) * X.tail<3>();
+  g.R = (b * psi) * psi.transpose();
+  g.R.diagonal().array() += 1.0 - b * t2;
+  g.R(0, 1) -= a * psi.z();
+  g.R(1, 0) += a * psi.z();
+  g.R(0, 2) += a * psi.y();
+  g.R(2, 0) -= a * psi.y();
+  g.R(1, 2) -= a * psi.x();
+  g.R(2, 1) += a * psi.x();
+  const Vec3 pq = psi.cross(q);
+  g.p = q + b * pq + c * psi.cross(pq);
   return g;
 }
 
 Vec6 se3_log(const SE3& g) {
+  // q = A(psi)^-1 p applied as cross products: p - psi x p / 2 + coef_cot psi x (psi x p).
   const Vec3 psi = so3_log(g.R);
+  const Vec3 pp = psi.cross(g.p);
   Vec6 X;
-  X << psi, so3_left_jacobian_inv(psi) * g.p;
+  X << psi, g.p - 0.5 * pp + coef_cot(psi.norm()) * psi.cross(pp);
   return X;
 }
-
-Mat6 adjoint(const SE3& g) {
-  Mat6 A = Mat6::Zero();
-  A.topLeftCorner<3, 3>() = g.R;
-  A.bottomLeftCorner<3, 3>() = hat(g.p) * g.R;
-  A.bottomRightCorner<3, 3>() = g.R;
-  return A;
-}
-
-Mat6 dual_adjoint(const SE3& g) { return adjoint(g).transpose(); }
 
 Mat6 ad(const Vec6& X) {
   const Mat3 W = hat(Vec3(X.head<3>()));

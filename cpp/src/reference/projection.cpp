@@ -29,6 +29,14 @@ Mat3 Surface::hessian(const Vec3& x, double t) const {
   return 0.5 * (H + H.transpose());
 }
 
+uint32_t Surface::foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
+                                    const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
+                                    Vec3* v_foot, bool* has_velocity) const {
+  const uint32_t status = closest_point(p, t, guess, fallback_normal, foot, normal);
+  *has_velocity = foot_velocity(p, *normal, t, v_foot);
+  return status;
+}
+
 uint32_t Surface::closest_point(const Vec3& p, double t, const Vec3& guess,
                                 const Vec3& fallback_normal, Vec3* foot, Vec3* normal) const {
   uint32_t status = kOk;

@@ -3,7 +3,7 @@
 namespace dvf_rt {
 
 Reference SurfaceSource::reference(const SE3& g, double t) noexcept {
-  const SurfaceReference r = tracker_.update(g, t);
+  const SurfaceReference& r = tracker_.update(g, t);
   return {r.g_d, r.V_d, r.screws, r.status};
 }
 

@@ -56,6 +56,18 @@ bool Sphere::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) c
   return true;
 }
 
+// r(t) and r'(t) from one sine and cosine of w t.
+uint32_t Sphere::foot_and_velocity(const Vec3& p, double t, const Vec3&,
+                                   const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
+                                   Vec3* v_foot, bool* has_velocity) const {
+  const double s = std::sin(w_ * t), c = std::cos(w_ * t);
+  const uint32_t status =
+      SphereShape{center_, r0_ + dr_ * s}.closest_point(p, fallback_normal, foot, normal);
+  *v_foot = dr_ * w_ * c * *normal;
+  *has_velocity = true;
+  return status;
+}
+
 MovingPlane::MovingPlane(const Vec3& point, const Vec3& normal, double amplitude, double w)
     : point_(point), amplitude_(amplitude), w_(w) {
   require(point.allFinite() && std::isfinite(amplitude) && std::isfinite(w),

@@ -15,20 +15,36 @@ Mat3 swing_rotation(const Vec3& a, const Vec3& b, const Vec3& perpendicular, boo
     const Vec3 u = (perpendicular - perpendicular.dot(a) * a).normalized();
     return 2.0 * u * u.transpose() - Mat3::Identity();
   }
-  // Rotation about a x b by the angle between a and b; so3_exp keeps it orthonormal.
+  // Rotation about a x b by the angle between the unit vectors a and b, without
+  // trigonometry: the unit quaternion (w, v) ~ (1 + a.b, a x b) (the half angle), and
+  // R = (w^2 - v.v) I + 2 v v^T + 2 w v^ (eq. 6 in Euler-Rodrigues form), orthonormal to
+  // round-off for any unit (w, v).
   const Vec3 k = a.cross(b);
-  const double s = k.norm();
-  if (s == 0.0) return Mat3::Identity();
-  return so3_exp(std::atan2(s, c) / s * k);
+  const double s = 1.0 / std::sqrt((1.0 + c) * (1.0 + c) + k.squaredNorm());
+  const double w = (1.0 + c) * s;
+  const Vec3 v = k * s;
+  Mat3 R = (2.0 * v) * v.transpose();
+  R.diagonal().array() += w * w - v.squaredNorm();
+  const Vec3 u = 2.0 * w * v;
+  R(0, 1) -= u.z();
+  R(1, 0) += u.z();
+  R(0, 2) += u.y();
+  R(2, 0) -= u.y();
+  R(1, 2) -= u.x();
+  R(2, 1) += u.x();
+  return R;
 }
 
 SurfaceTracker::SurfaceTracker(const Surface& surface) : surface_(surface) {}
 
-SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status) const {
+SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status, Vec3* v_foot,
+                                 bool* has_velocity) const {
   const Vec3 axis = g.R.col(2);
   Vec3 n;
   Vec3 warm = *foot;
-  *status = surface_.closest_point(g.p, t, warm, axis, foot, &n);
+  bool has_v = false;
+  Vec3 v;
+  *status = surface_.foot_and_velocity(g.p, t, warm, axis, foot, &n, &v, &has_v);
   if (*status & kNotConverged) {
     // The last foot point may lie in another basin after a jump: retry from the cold start.
     Vec3 cold_foot, cold_n;
@@ -38,7 +54,12 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
       *status = cold;
       *foot = cold_foot;
       n = cold_n;
+      has_v = surface_.foot_velocity(g.p, n, t, &v);
     }
+  }
+  if (v_foot != nullptr) {
+    *v_foot = v;
+    *has_velocity = has_v;
   }
   bool ambiguous = false;
   SE3 g_d;
@@ -48,22 +69,22 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
   return g_d;
 }
 
-SurfaceReference SurfaceTracker::update(const SE3& g, double t) noexcept {
+const SurfaceReference& SurfaceTracker::update(const SE3& g, double t) noexcept {
+  SurfaceReference& ref = last_;
   if (!is_finite(g) || !std::isfinite(t)) {
-    SurfaceReference held = last_;
-    held.status = kBadInput;
-    return held;
+    ref.status = kBadInput;
+    return ref;
   }
   if (!has_foot_) {
     foot_ = surface_.initial_guess(g.p, t);
     has_foot_ = true;
   }
-  SurfaceReference ref;
-  ref.g_d = reference_at(g, t, &foot_, &ref.status);
   // eq. 12 with the tool held: in closed form where the normal does not turn, else by
   // differentiating the construction in time.
   Vec3 v_foot;
-  if (surface_.foot_velocity(g.p, ref.g_d.R.col(2), t, &v_foot) && v_foot.allFinite()) {
+  bool has_velocity = false;
+  ref.g_d = reference_at(g, t, &foot_, &ref.status, &v_foot, &has_velocity);
+  if (has_velocity && v_foot.allFinite()) {
     ref.V_d << Vec3::Zero(), v_foot;
   } else {
     const Vec3 warm = foot_;
@@ -74,8 +95,7 @@ SurfaceReference SurfaceTracker::update(const SE3& g, double t) noexcept {
     };
     ref.V_d = spatial_derivative(at, 0.0, 1e-3 * surface_.time_scale());
   }
-  ref.screws = screws_surface(ref.g_d, 1.0, 1.0);
-  last_ = ref;
+  screws_surface(ref.g_d, 1.0, 1.0, &ref.screws);
   return ref;
 }
 

@@ -1,38 +1,132 @@
-"""dvf-rt bench: cost per call of the reference search (C++ timing)."""
+"""dvf-rt bench: the benchmark suite, each figure beside a baseline from the same run."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import subprocess
+import sys
+from pathlib import Path
 
-from ..device import DEFAULT_URDF
-from ..lcm_io import tool_path
+# Why a goal may not be met here, said in the report beside the figures.
+EXPLAIN = {
+    "wake": "The daemon's wake-up is measured by its real-time thread at every tick while its "
+    "LCM threads and a Python subscriber share the two cores; cyclictest's thread runs alone. "
+    "Both ask for SCHED_FIFO 80, mlockall and /dev/cpu_dma_latency 0; the host's stalls "
+    "(60-130 ms, a few every 10 s) set the max and p99.9 of both.",
+    "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
+    "5 ticks, so a joint sample waits up to a period for its message: the goal allows that.",
+    "step": "The step keeps what the hand-written one leaves out: every term of the command "
+    "for the log (V_adm, V_fb, V_ff, log e, e_p, e_r), the status flags, a general screw set "
+    "and reference source behind virtual calls, and the finite-and-within-limits check of "
+    "every command it hands out.",
+}
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help=run.__doc__)
-    p.add_argument("--cycles", type=int, default=20000, help="tool poses per kind")
+    p.add_argument("--reps", type=int, default=25, help="repetitions of every timing row")
+    p.add_argument("--calls", type=int, default=2000, help="calls per repetition")
+    p.add_argument("--quick", action="store_true", help="3 repetitions of 200 calls (a smoke run)")
+    p.add_argument("--system", action="store_true", help="also the daemon's latencies, sweep")
+    p.add_argument("--seconds", type=float, default=10.0, help="length of each latency turn [s]")
+    p.add_argument(
+        "--long",
+        type=float,
+        default=0.0,
+        help="with --system: a run of this many seconds for "
+        "the memory and replay rows (600 for the report; 0: skip)",
+    )
+    p.add_argument("--no-pinocchio", action="store_true", help="skip the Pinocchio baseline")
+    p.add_argument("--json", default=None, help="write every row to this JSON file")
+    p.add_argument("--write", default=None, help="regenerate this markdown (docs/benchmarks.md)")
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Cost per call of the reference search, per curve and surface kind (C++ timing)."""
-    out = subprocess.run(
-        [str(tool_path("dvf-rt-bench")), str(args.cycles), str(DEFAULT_URDF)],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
-    rows = [json.loads(line) for line in out.splitlines()]
-    header = ("kind", "method", "median", "p99", "worst", "ratio", "evals")
-    print("{:32s} {:40s} {:>9s} {:>9s} {:>9s} {:>7s} {:>5s}".format(*header))
+def _against(row: dict, base: list[float], name: str) -> dict:
+    out = dict(row, baseline=name, base_ns=base)
+    out["ratio"] = [
+        row["ours_ns"][0] / base[0],
+        row["ours_ns"][1] / base[2],
+        row["ours_ns"][2] / base[1],
+    ]
+    return out
+
+
+def timing_rows(reps: int, calls: int, pinocchio: bool, log) -> list[dict]:
+    from ..bench import baselines, core
+
+    log(f"C++ suite: {reps} repetitions of {calls} calls")
+    rows = core.run_core(reps, calls)
+    out: list[dict] = []
+    scipy = baselines.scipy_se3(max(3, reps // 5), min(calls, 500))
+    log("numpy oracle of the cycle")
+    numpy = baselines.numpy_cycle(max(3, reps // 5), max(20, calls // 50))
+    pin = core.with_pinocchio(reps, calls, log=log) if pinocchio else []
     for r in rows:
-        print(
-            f"{r['kind']:32s} {r['method']:40s} {r['median_ns'] / 1e3:7.2f}us "
-            f"{r['p99_ns'] / 1e3:7.2f}us {r['max_ns'] / 1e3:7.1f}us "
-            f"{r['ratio_to_baseline']:7.4f} {r['max_evaluations'] or '':>5}"
-        )
-    print("ratio: median against the baseline of the same block; worst includes host stalls;")
-    print("evals: most objective evaluations of one local search (cap 64)")
+        if r["group"] == "se3":
+            out += [p for p in pin if p["group"] == "se3" and p["name"] == r["name"]]
+            out.append(_against(r, scipy[r["name"]], "scipy.linalg expm/logm, numpy Ad (Python)"))
+        elif r["group"] == "cycle":
+            out.append(
+                _against(r, numpy[r["name"]], "numpy oracle of the same cycle (dvf_rt.oracle)")
+            )
+        else:
+            out.append(r)
+            out += [p for p in pin if p["group"] == r["group"] and p["name"] == r["name"]]
+    return out
+
+
+def system_rows(seconds: float, long: float, out_dir: Path, log) -> list[dict]:
+    from ..bench import system
+
+    rows = system.wake_rows(seconds, log=log)
+    rows.append(system.e2e_row(seconds, log=log))
+    if long > 0:
+        r = system.long_run(long, out_dir, log=log)
+        rows += [r["replay"], r["rss"]]
+    rows.append(system.sweep_row(log=log))
+    return rows
+
+
+def notes(timing: list[dict], system: list[dict]) -> list[str]:
+    from ..bench.report import goal_of, system_lines
+
+    out = []
+    for r in timing:
+        goal, ok = goal_of(r)
+        if ok is False and r["group"] in EXPLAIN:
+            out.append(f"{r['group']}: {r['name']}: {EXPLAIN[r['group']]}")
+    for line in system_lines(system):
+        if "NOT met" in line[-1]:
+            key = "wake" if "wake" in line[0] else "end-to-end" if "end-to-end" in line[0] else ""
+            if key:
+                out.append(f"{line[0]}: {EXPLAIN[key]}")
+    out.append(
+        "Pinocchio is the PyPI `pin` wheel (its C++ headers and libraries), compiled by dvf-rt "
+        "bench on first use; without it those rows are left out."
+    )
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """The benchmark suite: each figure a ratio to a baseline measured in the same run."""
+    from ..bench import report
+
+    def log(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    reps, calls = (3, 200) if args.quick else (args.reps, args.calls)
+    if reps < 1 or calls < 100:
+        print("dvf-rt bench: --reps must be >= 1 and --calls >= 100", file=sys.stderr)
+        return 2
+    timing = timing_rows(reps, calls, not args.no_pinocchio, log)
+    system = system_rows(args.seconds, args.long, Path("out"), log) if args.system else []
+    report.print_table(timing, system)
+    if args.json:
+        Path(args.json).write_text(json.dumps({"timing": timing, "system": system}, indent=1))
+    if args.write:
+        argv = " ".join(a for a in sys.argv[1:] if a != args.write)
+        command = "dvf-rt " + argv.replace("--write", "--write " + args.write)
+        Path(args.write).write_text(report.markdown(timing, system, command, notes(timing, system)))
+        log(f"wrote {args.write}")
     return 0

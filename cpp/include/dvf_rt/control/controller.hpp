@@ -109,7 +109,8 @@ class Controller {
   void reset(const Vec6& V = Vec6::Zero()) noexcept;
 
  private:
-  ControllerOutput finish(ControllerOutput out, Vec6 V, double dt) noexcept;
+  // Checks V against every limit (the stop ramp if it fails) and makes it out's command.
+  void finish(ControllerOutput& out, Vec6 V, double dt) noexcept;
 
   ControllerConfig config_;
   double period_;

@@ -29,13 +29,14 @@ class DvfStep {
   DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing);
   // One control cycle at run-relative time t [s] on the proxy pose g, the manual wrench in the
   // tool frame F_T and the command the proxy is executing, V_active.
-  StepOutput update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
+  // The result lives in the step until its next call.
+  const StepOutput& update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
   // The same with the proxy's pose at the forecast instant given (dft; ignored otherwise): the
   // real-time cycle predicts it over the commands in flight (DelayLine::carry).
-  StepOutput update_forecast(double t, const SE3& g, const Vec6& F_T,
-                             const SE3& g_forecast) noexcept;
+  const StepOutput& update_forecast(double t, const SE3& g, const Vec6& F_T,
+                                    const SE3& g_forecast) noexcept;
   // HOLD: the stop ramp over one period; the reference is not looked up (the last one kept).
-  StepOutput stop() noexcept;
+  const StepOutput& stop() noexcept;
   // Run-time change, validated against the period; refused whole (false) when invalid.
   bool configure(const ControllerConfig& config) noexcept { return controller_.configure(config); }
   const Controller& controller() const { return controller_; }
@@ -45,7 +46,7 @@ class DvfStep {
   ReferenceSource& source_;
   Controller controller_;
   StepTiming timing_;
-  Reference last_reference_;
+  StepOutput out_;  // the last cycle's (its reference is what stop() keeps)
 };
 
 }  // namespace dvf_rt

@@ -87,6 +87,8 @@ ScrewSet screws_plane(const Vec3& v1, const Vec3& v2, const Vec3& r, double c_tr
 // The sphere experiment (and any surface with free roll): with r_x, r_y, r_z the axes of g_d
 // and p_d its origin, S1 = (0, r_x), S2 = (0, r_y), S3 = (r_z, p_d x r_z).
 ScrewSet screws_surface(const SE3& g_d, double c_translation, double c_rotation);
+// The same, written over *out in place (the real-time path: no 6x6 set built and copied).
+void screws_surface(const SE3& g_d, double c_translation, double c_rotation, ScrewSet* out);
 // Stay on a line through r with direction s: slide along it, optionally roll about it.
 ScrewSet screws_line(const Vec3& s, const Vec3& r, bool allow_roll, double c_translation,
                      double c_rotation);

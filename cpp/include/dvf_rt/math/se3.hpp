@@ -27,8 +27,18 @@ struct SE3 {
   static SE3 identity() { return SE3{}; }
   static SE3 from_matrix(const Mat4& g);
   Mat4 matrix() const;
-  SE3 inverse() const;
-  SE3 operator*(const SE3& h) const;
+  SE3 inverse() const {
+    SE3 out;
+    out.R = R.transpose();
+    out.p = -(out.R * p);
+    return out;
+  }
+  SE3 operator*(const SE3& h) const {
+    SE3 out;
+    out.R = R * h.R;
+    out.p = R * h.p + p;
+    return out;
+  }
   // The point x moved by g: R x + p.
   Vec3 act(const Vec3& x) const { return R * x + p; }
 };
@@ -69,10 +79,18 @@ SE3 se3_exp(const Vec6& X);
 // log(R, p) = (log(R), A(psi)^-1 p), eq. 10.
 Vec6 se3_log(const SE3& g);
 
-// Ad_g = [[R, 0], [p^ R, R]], eq. 4: V_1 = Ad_g V_2 changes the frame of a twist.
-Mat6 adjoint(const SE3& g);
+// Ad_g = [[R, 0], [p^ R, R]], eq. 4: V_1 = Ad_g V_2 changes the frame of a twist. Column j
+// of p^ R is p x R e_j.
+inline Mat6 adjoint(const SE3& g) {
+  Mat6 A;
+  A.topLeftCorner<3, 3>() = g.R;
+  A.topRightCorner<3, 3>().setZero();
+  for (int j = 0; j < 3; ++j) A.block<3, 1>(3, j) = g.p.cross(g.R.col(j));
+  A.bottomRightCorner<3, 3>() = g.R;
+  return A;
+}
 // Ad*_g = Ad_g^T = [[R^T, -R^T p^], [0, R^T]] (eq. 5 corrected): F_2 = Ad*_g F_1.
-Mat6 dual_adjoint(const SE3& g);
+inline Mat6 dual_adjoint(const SE3& g) { return adjoint(g).transpose(); }
 // ad_X = [[w^, 0], [v^, w^]], eq. 4: ad_X Y = [X, Y].
 Mat6 ad(const Vec6& X);
 

@@ -40,6 +40,11 @@ class Surface {
                              Vec3* /*v_foot*/) const {
     return false;
   }
+  // closest_point and foot_velocity (at the normal found) in one call, so that a closed form
+  // can share their work; *has_velocity is foot_velocity's answer. Default: the two calls.
+  virtual uint32_t foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
+                                     const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
+                                     Vec3* v_foot, bool* has_velocity) const;
   // The surface at t as measured state (environment_state.hpp) with exact time derivatives,
   // for the closed-form kinds; false for a surface that has no such state.
   virtual bool state(double /*t*/, EnvironmentState* /*out*/) const { return false; }
@@ -59,6 +64,9 @@ class Sphere final : public Surface {
   double time_scale() const override;
   bool state(double t, EnvironmentState* out) const override;
   bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
+  uint32_t foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
+                             const Vec3& fallback_normal, Vec3* foot, Vec3* normal, Vec3* v_foot,
+                             bool* has_velocity) const override;
   double radius(double t) const { return r0_ + dr_ * std::sin(w_ * t); }
   SphereShape shape(double t) const { return {center_, radius(t)}; }
 

@@ -25,12 +25,15 @@ struct SurfaceReference {
 class SurfaceTracker {
  public:
   explicit SurfaceTracker(const Surface& surface);
-  // A non-finite pose or time holds the last reference, flagged kBadInput.
-  SurfaceReference update(const SE3& g, double t) noexcept;
+  // A non-finite pose or time holds the last reference, flagged kBadInput. The result lives
+  // in the tracker until the next call.
+  const SurfaceReference& update(const SE3& g, double t) noexcept;
 
  private:
-  // g_d at time t for a fixed tool pose; warm-starts from and updates `foot`.
-  SE3 reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status) const;
+  // g_d at time t for a fixed tool pose; warm-starts from and updates `foot`. With v_foot,
+  // also the surface's closed-form foot velocity (*has_velocity: whether it has one).
+  SE3 reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status, Vec3* v_foot = nullptr,
+                   bool* has_velocity = nullptr) const;
 
   const Surface& surface_;
   bool has_foot_ = false;

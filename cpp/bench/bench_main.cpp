@@ -1,0 +1,382 @@
+// dvf-rt-bench: the core's costs, each beside a baseline timed in the same process (see
+// timing.hpp). Groups: se3, dynamics, estimator, reference, step, cycle, simulator.
+//   dvf-rt-bench DEVICE_URDF [--reps R] [--calls N] [--only GROUP]
+// Rows whose baseline lives elsewhere (Pinocchio, numpy) print ours alone; dvf-rt bench joins
+// them with those baselines.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "device/device_data.hpp"
+#include "dvf_rt/control/proxy.hpp"
+#include "dvf_rt/control/step.hpp"
+#include "dvf_rt/cycle/rt_cycle.hpp"
+#include "dvf_rt/device/estimator.hpp"
+#include "dvf_rt/reference/curve_search.hpp"
+#include "dvf_rt/reference/source.hpp"
+#include "dvf_rt/reference/surface_tracker.hpp"
+#include "dvf_rt/sim/simulator.hpp"
+#include "hand_written.hpp"
+#include "timing.hpp"
+
+using namespace dvf_rt;
+using namespace dvf_rt::bench;
+
+namespace {
+
+double sink = 0.0;  // keeps every result alive
+
+// The tool's pose at cycle k (1 kHz): circling at 2 cm with a slow wobble.
+SE3 tool_pose(int k) {
+  const double t = 1e-3 * k;
+  Vec6 X;
+  X << 0.2 * std::sin(t), 0.1, 0.3 * t, 0.025 * std::cos(2 * t), 0.025 * std::sin(2 * t), 0.004;
+  return se3_exp(X);
+}
+
+// The joint stream of the cycle rows (and of the numpy oracle in dvf_rt.bench): a smooth
+// motion about a well-conditioned pose of the Omni.
+void joint_sample(int k, double* q) {
+  const double q_mid[6] = {0.0, 0.7, -1.0, 0.0, 0.5, 0.0};
+  const double t = 1e-3 * k;
+  for (int i = 0; i < 6; ++i) {
+    q[i] = q_mid[i] + 0.05 * std::sin(2 * M_PI * 0.7 * t + i) + 0.01 * std::sin(2 * M_PI * 3 * t);
+  }
+}
+
+// 1024 twists with angles spread over (0, 2.5) rad: both branches of every coefficient.
+std::vector<Vec6> twists() {
+  std::vector<Vec6> out;
+  for (int i = 0; i < 1024; ++i) {
+    Vec6 X;
+    const double a = 2.5 * (i + 0.5) / 1024;
+    X << a * std::cos(0.7 * i), a * std::sin(0.7 * i) * std::cos(0.3 * i),
+        a * std::sin(0.7 * i) * std::sin(0.3 * i), 0.1 * std::sin(i), 0.2 * std::cos(i), 0.05;
+    out.push_back(X);
+  }
+  return out;
+}
+
+void group_se3(const Options& o) {
+  const std::vector<Vec6> X = twists();
+  std::vector<SE3> g;
+  for (const Vec6& x : X) g.push_back(se3_exp(x));
+  alone("se3", "exp", o, [&](int i) { sink += se3_exp(X[i & 1023]).p.x(); });
+  alone("se3", "log", o, [&](int i) { sink += se3_log(g[i & 1023])(0); });
+  alone("se3", "adjoint", o, [&](int i) { sink += adjoint(g[i & 1023]).sum(); });
+}
+
+void group_dynamics(const Options& o, const DeviceModel& model) {
+  DeviceDataPtr ours = make_device_data(model), kdl = make_device_data(model);
+  VecX q(6), qd(6), out(6);
+  Eigen::MatrixXd M(6, 6);
+  Mat6X J(6, 6);
+  const auto set = [&](int i) {
+    joint_sample(i, q.data());
+    for (int j = 0; j < 6; ++j) qd(j) = std::cos(0.01 * i + j);
+  };
+  const auto kdl_set = [&](int i) {
+    set(i);
+    kdl->q.data = q;
+    kdl->qd.data = qd;
+  };
+  compare(
+      "dynamics", "mass matrix M(q)", "KDL ChainDynParam::JntToMass", o,
+      [&](int i) { set(i), device_mass_matrix(model, *ours, q, &M), sink += M(0, 0); },
+      [&](int i) { kdl_set(i), kdl->dyn.JntToMass(kdl->q, kdl->M), sink += kdl->M(0, 0); });
+  compare(
+      "dynamics", "Coriolis C(q, qd) qd", "KDL ChainDynParam::JntToCoriolis", o,
+      [&](int i) { set(i), device_coriolis(model, *ours, q, qd, &out), sink += out(0); },
+      [&](int i) {
+        kdl_set(i), kdl->dyn.JntToCoriolis(kdl->q, kdl->qd, kdl->tau), sink += kdl->tau(0);
+      });
+  compare(
+      "dynamics", "gravity G(q)", "KDL ChainDynParam::JntToGravity", o,
+      [&](int i) { set(i), device_gravity(model, *ours, q, &out), sink += out(0); },
+      [&](int i) { kdl_set(i), kdl->dyn.JntToGravity(kdl->q, kdl->tau), sink += kdl->tau(0); });
+  compare(
+      "dynamics", "spatial Jacobian and pose", "KDL JntToJac + JntToCart", o,
+      [&](int i) { set(i), sink += device_jacobian(model, *ours, q, &J).p.x() + J(0, 0); },
+      [&](int i) {
+        kdl_set(i), kdl->jac.JntToJac(kdl->q, kdl->J), kdl->fk.JntToCart(kdl->q, kdl->frame);
+        sink += kdl->J(0, 0) + kdl->frame.p.x();
+      });
+}
+
+void group_estimator(const Options& o, const DeviceModel& model) {
+  // One solving sample (downsample 1: every push solves): the Savitzky-Golay filter, inverse
+  // dynamics, friction and the damped least squares, against the KDL calls it makes.
+  EstimatorConfig cfg;
+  cfg.downsample = 1;
+  WrenchEstimator est(model, cfg);
+  double q[6];
+  long k = 0;
+  for (; k < 200; ++k) joint_sample(k, q), est.push(1e-3 * (k + 1), q);
+  DeviceDataPtr kdl = make_device_data(model);
+  compare(
+      "estimator", "solving sample (filter, inverse dynamics, damped least squares)",
+      "the KDL calls it makes: RNE without gravity, FK, Jacobian", o,
+      [&](int) {
+        joint_sample(k, q);
+        est.push(1e-3 * (k + 1), q);
+        sink += est.estimate(1e-3 * (k + 1)).F_S(3);
+        ++k;
+      },
+      [&](int i) {
+        joint_sample(i, kdl->q.data.data());
+        for (int j = 0; j < 6; ++j) kdl->qd(j) = kdl->qdd(j) = std::cos(0.01 * i + j);
+        for (auto& w : kdl->f_ext) w = KDL::Wrench::Zero();
+        kdl->id_no_gravity.CartToJnt(kdl->q, kdl->qd, kdl->qdd, kdl->f_ext, kdl->tau);
+        kdl->fk.JntToCart(kdl->q, kdl->frame);
+        kdl->jac.JntToJac(kdl->q, kdl->J);
+        sink += kdl->tau(0) + kdl->frame.p.x() + kdl->J(0, 0);
+      });
+  // The default configuration: 4 of 5 samples only enter the ring.
+  WrenchEstimator light(model, EstimatorConfig{});
+  long m = 0;
+  compare(
+      "estimator", "sample kept in the ring (4 of 5 at downsample 5)", "the solving sample", o,
+      [&](int) {
+        if (m % 5 == 0) ++m;  // step over the solving samples
+        joint_sample(m, q);
+        light.push(1e-3 * (m + 1), q);
+        ++m;
+      },
+      [&](int) {
+        joint_sample(k, q);
+        est.push(1e-3 * (k + 1), q);
+        sink += est.estimate(1e-3 * (k + 1)).F_S(3);
+        ++k;
+      });
+}
+
+// The same ellipsoid through the generic path: value() only, finite-difference derivatives.
+class ValueOnlyEllipsoid final : public Surface {
+ public:
+  explicit ValueOnlyEllipsoid(const Ellipsoid& e) : e_(e) {}
+  double value(const Vec3& x, double t) const override { return e_.value(x, t); }
+  double time_scale() const override { return e_.time_scale(); }
+  Vec3 initial_guess(const Vec3& p, double t) const override { return e_.initial_guess(p, t); }
+
+ private:
+  const Ellipsoid& e_;
+};
+
+void group_reference(const Options& o) {
+  const Vec3 c(0.0, 0.0, 0.0);
+  const Sphere sphere(c, 0.015, 0.005, 40.0);
+  const HandSphere hand{c, 0.015, 0.005, 40.0};
+  SurfaceTracker tracker(sphere);
+  double worst = 0.0;  // our reference against the hand-written one, over the poses timed
+  for (int i = 0; i < o.calls; ++i) {
+    const SurfaceReference r = tracker.update(tool_pose(i), 1e-3 * i);
+    SE3 gd;
+    Vec6 Vd;
+    hand_sphere_reference(hand, tool_pose(i), 1e-3 * i, &gd, &Vd);
+    worst = std::max({worst, (r.g_d.R - gd.R).cwiseAbs().maxCoeff(),
+                      (r.g_d.p - gd.p).cwiseAbs().maxCoeff(), (r.V_d - Vd).cwiseAbs().maxCoeff()});
+  }
+  std::vector<SE3> poses;
+  for (int i = 0; i < 1024; ++i) poses.push_back(tool_pose(i));
+  char extra[64];
+  std::snprintf(extra, sizeof extra, ", \"max_difference\": %.3g", worst);
+  compare(
+      "reference", "sphere (SurfaceTracker::update)",
+      "hand-written: foot point, minimal swing, analytic V_d", o,
+      [&](int i) { sink += tracker.update(poses[i & 1023], 1e-3 * i).V_d(3); },
+      [&](int i) {
+        SE3 gd;
+        Vec6 Vd;
+        hand_sphere_reference(hand, poses[i & 1023], 1e-3 * i, &gd, &Vd);
+        sink += Vd(3) + gd.p.x();
+      },
+      extra);
+
+  const Ellipsoid ellipsoid(c, Mat3::Identity(), Vec3(0.02, 0.015, 0.012),
+                            Vec3(0.003, 0.002, 0.001), 5.0);
+  const ValueOnlyEllipsoid generic(ellipsoid);
+  SurfaceTracker fast(ellipsoid), slow(generic);
+  compare(
+      "reference", "ellipsoid (Newton, analytic derivatives)",
+      "the same ellipsoid given by value only (finite differences)", o,
+      [&](int i) { sink += fast.update(poses[i & 1023], 1e-3 * i).V_d(3); },
+      [&](int i) { sink += slow.update(poses[i & 1023], 1e-3 * i).V_d(3); });
+
+  const CircleCurve circle(Vec3::Zero(), Vec3(0.1, 0.2, 1.0), 0.02, 0.005, 5.0);
+  CurveSearch search(circle);
+  search.initialize(poses[0], 0.0);
+  compare(
+      "reference", "circle curve (local search)", "global traversal of the curve", o,
+      [&](int i) { sink += search.update(poses[i & 1023], 1e-3 * i).distance; },
+      [&](int i) {
+        CurveSearch fresh(circle);
+        sink += fresh.initialize(poses[i & 1023], 1e-3 * i).distance;
+      },
+      "", o.calls / 10);
+}
+
+void group_step(const Options& o) {
+  // Limits tight enough to bind: the 40 rad/s sphere moves its surface at up to 0.2 m/s.
+  ControllerConfig cfg;
+  cfg.k_p = 20.0;
+  cfg.feedforward = FeedForward::kDFT;
+  cfg.v_max = 0.1;
+  cfg.w_max = 2.0;
+  cfg.a_max = 5.0;
+  cfg.alpha_max = 50.0;
+  const double T = 0.005;
+  const Sphere sphere(Vec3::Zero(), 0.015, 0.005, 40.0);
+  const HandSphere hand{Vec3::Zero(), 0.015, 0.005, 40.0};
+  SurfaceSource source(sphere);
+  DvfStep step(source, cfg, {T, 0.0});
+  Vec6 F;
+  F << 0.002, -0.001, 0.003, 0.3, -0.2, 0.1;
+  // Agreement and how often the limits bind, on one closed loop of 2000 steps.
+  Proxy proxy(tool_pose(0));
+  Vec6 V = Vec6::Zero(), V_hand_prev = Vec6::Zero();
+  double worst = 0.0;
+  int limited = 0;
+  std::vector<SE3> poses;
+  std::vector<Vec6> active;
+  for (int k = 0; k < 2000; ++k) {
+    const SE3 g = proxy.pose();
+    poses.push_back(g);
+    active.push_back(V);
+    const StepOutput out = step.update(T * k, g, F, V);
+    const Vec6 V_hand = hand_step(hand, cfg, T, T * k, g, F, V, &V_hand_prev);
+    worst = std::max(worst, (out.control.V_cmd - V_hand).cwiseAbs().maxCoeff());
+    limited += (out.control.status & (kSpeedLimited | kAccelLimited)) != 0;
+    V = out.control.V_cmd;
+    proxy.step(V, T);
+  }
+  char extra[96];
+  std::snprintf(extra, sizeof extra, ", \"max_difference\": %.3g, \"limited_fraction\": %.3f",
+                worst, limited / 2000.0);
+  DvfStep timed(source, cfg, {T, 0.0});
+  Vec6 V_prev = Vec6::Zero();
+  compare(
+      "step", "DVF step (DvfStep::update: sphere, dft, limits binding)",
+      "hand-written step with the same outputs", o,
+      [&](int i) {
+        const int k = i % 2000;
+        sink += timed.update(T * k, poses[k], F, active[k]).control.V_cmd(3);
+      },
+      [&](int i) {
+        const int k = i % 2000;
+        sink += hand_step(hand, cfg, T, T * k, poses[k], F, active[k], &V_prev)(3);
+      },
+      extra);
+}
+
+void group_cycle(const Options& o, const DeviceModel& model) {
+  // The daemon's tick: 1 kHz joint samples, the law at 200 Hz (every 5th tick, with the
+  // estimator's solving sample), dft, default limits, k_p 20, the 40 rad/s sphere. The numpy
+  // oracle of the same cycle (dvf_rt.oracle.cycle) is its baseline, timed by dvf-rt bench.
+  const Sphere sphere(Vec3::Zero(), 0.015, 0.005, 40.0);
+  SurfaceSource source(sphere);
+  CycleConfig cfg;
+  cfg.controller.k_p = 20.0;
+  SE3 g0;
+  g0.p = Vec3(0.005, 0.0, 0.0163);  // beside the sphere's pole, tilted off its normal
+  g0.R = rotation_from_rpy(Vec3(0.05, 0.34, 0.0));
+  RtCycle cycle(source, cfg, g0, &model);
+  double q[6];
+  long k = 0;
+  const auto tick = [&] {
+    joint_sample(k, q);
+    CycleInput in;
+    in.q = q;
+    in.t_q = 1e-3 * k;
+    ++k;
+    sink += cycle.update(in).V_cmd_T(3);
+  };
+  while (k < 400) tick();  // the estimator's window filled, the loop settled
+  std::vector<double> full;
+  for (int rep = 0; rep < o.reps; ++rep) {
+    std::vector<double> one;
+    for (int i = 0; i < o.calls / 5; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      tick();  // k % 5 == 0: estimator solve, reference, DVF law, proxy
+      one.push_back(
+          std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
+      for (int j = 0; j < 4; ++j) tick();
+    }
+    double sum = 0.0;
+    for (double x : one) sum += x;
+    full.push_back(sum / one.size());
+  }
+  print_row("cycle", "control tick (estimator solve, reference, DVF law, proxy)", "", o,
+            o.calls / 5, spread(full), nullptr, nullptr);
+  alone(
+      "cycle", "one 5 ms control period (5 ticks)", o,
+      [&](int) {
+        for (int j = 0; j < 5; ++j) tick();
+      },
+      o.calls / 5);
+}
+
+void group_simulator(const Options& o) {
+  // A 10 s run at 1 kHz on the beating sphere, against the bare proxy loop of the same length.
+  const Sphere sphere(Vec3::Zero(), 0.015, 0.005, 5.0);
+  Options few = o;
+  few.reps = std::max(3, o.reps / 4);
+  compare(
+      "simulator", "simulate: 10 s at 1 kHz, sphere, dft, sinusoid hand",
+      "bare proxy loop of 10 000 steps", few,
+      [&](int) {
+        SimConfig config;
+        config.g0.p = Vec3(0.0, 0.0, 0.017);
+        const SimLog log = simulate([&] { return std::make_unique<SurfaceSource>(sphere); }, config,
+                                    WrenchProfileConfig{});
+        sink += log.e_p.back();
+      },
+      [&](int) {
+        Proxy proxy(SE3{});
+        Vec6 V;
+        V << 0.1, 0.0, 0.0, 0.01, 0.0, 0.0;
+        for (int k = 0; k < 10000; ++k) proxy.step(V, 1e-3);
+        sink += proxy.pose().p.x();
+      },
+      "", 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  std::string only, urdf;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--reps" || a == "--calls" || a == "--only") && i + 1 < argc) {
+      const char* v = argv[++i];
+      if (a == "--only")
+        only = v;
+      else
+        (a == "--reps" ? o.reps : o.calls) = std::atoi(v);
+    } else if (urdf.empty() && a[0] != '-') {
+      urdf = a;
+    } else {
+      urdf.clear();
+      break;
+    }
+  }
+  if (urdf.empty() || o.reps < 1 || o.calls < 100) {
+    std::fprintf(stderr,
+                 "usage: dvf-rt-bench DEVICE_URDF [--reps R(>=1)] [--calls N(>=100)] "
+                 "[--only se3|dynamics|estimator|reference|step|cycle|simulator]\n");
+    return 2;
+  }
+  const DeviceModel model = DeviceModel::from_urdf_file(urdf, "base", "stylus");
+  const auto want = [&](const char* g) { return only.empty() || only == g; };
+  if (want("se3")) group_se3(o);
+  if (want("dynamics")) group_dynamics(o, model);
+  if (want("estimator")) group_estimator(o, model);
+  if (want("reference")) group_reference(o);
+  if (want("step")) group_step(o);
+  if (want("cycle")) group_cycle(o, model);
+  if (want("simulator")) group_simulator(o);
+  return sink == 12345.678 ? 1 : 0;
+}

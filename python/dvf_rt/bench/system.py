@@ -1,0 +1,380 @@
+"""System rows: the daemon's wake-up latency against cyclictest, the end-to-end latency over
+udpm against a bare LCM round trip, replay speed, resident memory over a long run, and the
+parallel speed-up of the Fig. 5 sweep. Real processes, real LCM; as root each measurement runs
+in a network namespace of its own (multicast routed on lo), so its traffic meets no other's.
+
+`python -m dvf_rt.bench.system wake|e2e ...` is the part that runs inside the namespace."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from ..lcm_io import DEFAULT_URL, tool_path
+
+PCTS = (50, 99, 99.9, 100)
+
+
+def program(name: str) -> str:
+    """dvf-rtd or dvf-rt: beside this Python (its venv's scripts) or on PATH."""
+    here = Path(sys.executable).parent / name
+    return str(here) if here.exists() else name
+
+
+def quantiles_us(x_s) -> list[float]:
+    """p50, p99, p99.9 and max in microseconds."""
+    return [float(v) for v in np.percentile(np.asarray(x_s) * 1e6, PCTS)]
+
+
+@contextlib.contextmanager
+def isolated():
+    """A command prefix for a fresh network namespace (root), or [] (then the default udpm
+    group is shared with whatever else runs)."""
+    if os.geteuid() != 0 or shutil.which("ip") is None:
+        yield []
+        return
+    name = f"dvf_bench_{uuid.uuid4().hex[:8]}"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    try:
+        prefix = ["ip", "netns", "exec", name]
+        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
+        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+        yield prefix
+    finally:
+        subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+def _inside(prefix: list[str], *args: str, timeout: float) -> dict:
+    cmd = prefix + [sys.executable, "-m", "dvf_rt.bench.system", *args]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _daemon(rate: float, seconds: float, realtime: bool) -> subprocess.Popen:
+    cmd = [program("dvf-rtd"), "--duration", str(seconds), "--set", f"timing.haptic_rate={rate}"]
+    if not realtime:
+        cmd.append("--no-realtime")
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+# ---- inside the namespace ---------------------------------------------------------------
+
+
+def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
+    import lcm
+
+    from ..lcmtypes import proxy_state_t
+
+    lc = lcm.LCM(DEFAULT_URL)
+    wake: list[float] = []
+    lc.subscribe("DVF_PROXY_STATE", lambda ch, data: wake.extend(proxy_state_t.decode(data).wake))
+    d = _daemon(rate, seconds + 1.0, realtime)
+    end = time.monotonic() + seconds + 3.0
+    while d.poll() is None and time.monotonic() < end:
+        lc.handle_timeout(100)
+    d.wait(timeout=10)
+    skip = int(rate * 0.5)  # the start-up half second
+    return {"wake_s": wake[skip:], "stderr": d.stderr.read()[-500:]}
+
+
+def _round_trips(lc, publish, channel: str, expect, rate: float, seconds: float) -> list[float]:
+    """publish(k) at `rate` for `seconds`; expect(data) of a reply on `channel` gives the k it
+    answers. Returns the round-trip times [s]."""
+    sent: dict[int, float] = {}
+    lat: list[float] = []
+
+    def on_reply(ch, data):
+        now = time.monotonic()
+        for s in expect(data):
+            if s in sent:
+                lat.append(now - sent.pop(s))
+
+    lc.subscribe(channel, on_reply)
+    period, n = 1.0 / rate, int(rate * seconds)
+    t0 = time.monotonic()
+    for k in range(n):
+        while True:
+            left = t0 + k * period - time.monotonic()
+            if left <= 0:
+                break
+            lc.handle_timeout(max(1, int(left * 1e3)))
+        sent[k] = time.monotonic()
+        publish(k)
+    end = time.monotonic() + 0.1
+    while time.monotonic() < end:
+        lc.handle_timeout(10)
+    return lat
+
+
+def _collect_e2e(seconds: float) -> dict:
+    import lcm
+
+    from ..lcmtypes import proxy_state_t
+    from ..peers.device import joint_message
+
+    q = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
+    request = joint_message(q, 0, 0).encode()
+    reply = proxy_state_t()
+    reply.num_ticks = 5
+    for f in ("joint_seq", "t_joint", "env_seq", "t_env", "config_seq", "hold", "wake"):
+        setattr(reply, f, [0] * 5)
+    sizes = (len(request), len(reply.encode()))
+
+    # The bare round trip: the C++ pong answers each request with a proxy_state_t-sized reply.
+    pong = subprocess.Popen(
+        [str(tool_path()), "pong", DEFAULT_URL, "BENCH_REQUEST", "BENCH_REPLY", str(sizes[1])]
+        + [str(int(1000 * seconds) + 10), "3000"],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    pong.stdout.readline()
+    lc = lcm.LCM(DEFAULT_URL)
+    body = bytearray(request)
+
+    def pong_seqs(data):
+        return [int.from_bytes(data[:8], "little")]
+
+    def ping(k):
+        body[:8] = k.to_bytes(8, "little")
+        lc.publish("BENCH_REQUEST", bytes(body))
+
+    bare = _round_trips(lc, ping, "BENCH_REPLY", pong_seqs, 1000.0, seconds)
+    pong.kill()
+    pong.wait()
+
+    # The daemon: a joint sample out, the proxy state that used it back.
+    d = _daemon(1000.0, seconds + 2.0, True)
+    time.sleep(0.5)
+    lc2 = lcm.LCM(DEFAULT_URL)
+
+    def daemon_seqs(data):
+        return [s for s in proxy_state_t.decode(data).joint_seq if s >= 0]
+
+    def sample(k):
+        lc2.publish("DVF_JOINT_STATE", joint_message(q, k, int(time.time() * 1e6)).encode())
+
+    e2e = _round_trips(lc2, sample, "DVF_PROXY_STATE", daemon_seqs, 1000.0, seconds)
+    d.terminate()
+    d.wait(timeout=10)
+    return {"bare_s": bare, "e2e_s": e2e, "sizes": sizes}
+
+
+# ---- the rows ----------------------------------------------------------------------------
+
+
+def _cyclictest(rate: float, seconds: float, realtime: bool) -> list[float] | None:
+    if shutil.which("cyclictest") is None:
+        return None
+    loops = int(rate * seconds)
+    cmd = ["cyclictest", "-q", "-t1", f"-i{int(1e6 / rate)}", f"-l{loops}", "-v"]
+    if realtime:
+        cmd += ["-p80", "-m"]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds + 30).stdout
+    # -v: "<thread>: <loop>: <latency us>" per loop.
+    lat = [int(m.group(1)) for m in re.finditer(r"^\s*\d+:\s+\d+:\s+(\d+)", out, re.M)]
+    return [x * 1e-6 for x in lat[int(rate * 0.5) :]]
+
+
+def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
+    """The daemon's wake-up latency at 1 and 10 kHz against cyclictest at the same rate and
+    priority (SCHED_FIFO 80 with mlockall as root), in alternating turns."""
+    realtime = os.geteuid() == 0
+    rows = []
+    for rate in (1000.0, 10000.0):
+        ours, base = [], []
+        for turn in range(turns):
+            log(f"wake-up latency at {rate / 1e3:g} kHz: turn {turn + 1} of {turns}")
+            with isolated() as prefix:
+                r = _inside(
+                    prefix,
+                    "wake",
+                    str(rate),
+                    str(seconds),
+                    str(int(realtime)),
+                    timeout=seconds + 60,
+                )
+            ours.extend(r["wake_s"])
+            ct = _cyclictest(rate, seconds, realtime)
+            if ct is None:
+                log("cyclictest not found (apt-get install rt-tests): no baseline")
+            else:
+                base.extend(ct)
+        rows.append(
+            {
+                "group": "system",
+                "name": f"daemon wake-up latency at {rate / 1e3:g} kHz",
+                "baseline": "cyclictest (rt-tests) at the same rate and priority",
+                "detail": f"{turns} turns of {seconds:g} s each, first 0.5 s dropped; "
+                + ("SCHED_FIFO 80, mlockall" if realtime else "not root: SCHED_OTHER"),
+                "ours_us": quantiles_us(ours),
+                "base_us": quantiles_us(base) if base else None,
+                "samples": len(ours),
+            }
+        )
+    return rows
+
+
+def e2e_row(seconds: float, log=print) -> dict:
+    log("end-to-end latency: bare LCM round trip, then the daemon")
+    with isolated() as prefix:
+        r = _inside(prefix, "e2e", str(seconds), timeout=3 * seconds + 60)
+    return {
+        "group": "system",
+        "name": "end-to-end latency: joint sample out, proxy state that used it back (udpm)",
+        "baseline": "bare LCM round trip, same message sizes (C++ pong)",
+        "detail": f"{seconds:g} s at 1 kHz each; messages {r['sizes'][0]} B out, "
+        f"{r['sizes'][1]} B back; the proxy state leaves once per 5 ms control period",
+        "ours_us": quantiles_us(r["e2e_s"]),
+        "base_us": quantiles_us(r["bare_s"]),
+        "samples": len(r["e2e_s"]),
+    }
+
+
+def rss_kib(pid: int) -> int | None:
+    try:
+        text = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    m = re.search(r"VmRSS:\s+(\d+) kB", text)
+    return int(m.group(1)) if m else None
+
+
+def _daemon_pid(root: int) -> int | None:
+    """The dvf-rtd below process `root` (dvf-rt up starts it)."""
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            text = status.read_text()
+        except OSError:
+            continue
+        if re.search(r"^Name:\s+dvf-rtd$", text, re.M):
+            pid = int(status.parent.name)
+            p = pid
+            while p > 1:
+                try:
+                    p = int(
+                        re.search(
+                            r"^PPid:\s+(\d+)", Path(f"/proc/{p}/status").read_text(), re.M
+                        ).group(1)
+                    )
+                except (OSError, AttributeError):
+                    break
+                if p == root:
+                    return pid
+    return None
+
+
+def long_run(seconds: float, out: Path, log=print) -> dict:
+    """`dvf-rt up --duration S` with the daemon's resident memory sampled every second, then
+    `dvf-rt replay` of its log timed against the run's length."""
+    out.mkdir(parents=True, exist_ok=True)
+    logfile = out / "bench_long.lcm"
+    log(f"long run: dvf-rt up --duration {seconds:g} (memory sampled each second)")
+    with isolated() as prefix:
+        up = subprocess.Popen(
+            prefix + [program("dvf-rt"), "up", "--duration", str(seconds), "--log", str(logfile)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        tail: list[str] = []
+        reader = threading.Thread(target=lambda: tail.extend(up.stdout), daemon=True)
+        reader.start()
+        samples: list[tuple[float, int]] = []
+        t0, pid = time.monotonic(), None
+        while up.poll() is None:
+            pid = pid or _daemon_pid(up.pid)
+            kib = rss_kib(pid) if pid else None
+            if kib is not None:
+                samples.append((time.monotonic() - t0, kib))
+            time.sleep(1.0)
+        reader.join(timeout=5)
+    if up.returncode != 0:
+        raise RuntimeError("dvf-rt up failed:\n" + "".join(tail[-20:]))
+    log("replaying the long run's log")
+    t1 = time.monotonic()
+    rep = subprocess.run(
+        [program("dvf-rt"), "replay", str(logfile)], capture_output=True, text=True
+    )
+    replay_s = time.monotonic() - t1
+    t = np.array([s[0] for s in samples])
+    kib = np.array([s[1] for s in samples], float)
+    first = kib[(t > 1.0) & (t < 3.0)]
+    late = kib[t > t.max() - 60.0]
+    return {
+        "rss": {
+            "group": "system",
+            "name": f"daemon resident memory over a {seconds / 60:g}-minute run",
+            "baseline": "its size after the first second",
+            "detail": f"VmRSS of dvf-rtd each second under dvf-rt up ({len(kib)} samples)",
+            "first_kib": float(np.median(first)) if len(first) else float(kib[0]),
+            "last_kib": float(np.median(late)),
+            "max_kib": float(kib.max()),
+        },
+        "replay": {
+            "group": "system",
+            "name": f"replay of a {seconds / 60:g}-minute 1 kHz log (dvf-rt replay, bit for bit)",
+            "baseline": "real time",
+            "detail": f"{logfile.stat().st_size / 1e6:.1f} MB log; replay exit {rep.returncode}",
+            "seconds": replay_s,
+            "speed": seconds / replay_s,
+            "ok": rep.returncode == 0,
+        },
+    }
+
+
+def sweep_row(log=print) -> dict:
+    """The short Fig. 5 sweep on one process and on all cores."""
+    times = {}
+    cores = os.cpu_count() or 1
+    for jobs in (1, cores):
+        with tempfile.TemporaryDirectory() as d:
+            log(f"fig5 sweep (short) with {jobs} process(es)")
+            t0 = time.monotonic()
+            subprocess.run(
+                [
+                    program("dvf-rt"),
+                    "experiment",
+                    "fig5",
+                    "--short",
+                    "--jobs",
+                    str(jobs),
+                    "--out",
+                    d,
+                ],
+                check=True,
+                capture_output=True,
+            )
+            times[jobs] = time.monotonic() - t0
+    return {
+        "group": "system",
+        "name": "the Fig. 5 sweep (dvf-rt experiment fig5 --short)",
+        "baseline": "the same sweep on one process",
+        "detail": f"{cores} cores",
+        "one_s": times[1],
+        "all_s": times[cores],
+        "speedup": times[1] / times[cores],
+        "cores": cores,
+    }
+
+
+if __name__ == "__main__":
+    what = sys.argv[1]
+    if what == "wake":
+        result = _collect_wake(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1")
+    elif what == "e2e":
+        result = _collect_e2e(float(sys.argv[2]))
+    else:
+        raise SystemExit(f"unknown measurement {what!r}: wake or e2e")
+    print(json.dumps(result))
