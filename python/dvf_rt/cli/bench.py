@@ -15,6 +15,12 @@ EXPLAIN = {
     "(60-130 ms, a few every 10 s) set the max and p99.9 of both.",
     "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
     "5 ticks, so a joint sample waits up to a period for its message: the goal allows that.",
+    "replay": "dvf-rt replay drives the bound core tick by tick from Python (decoding each "
+    "event, one pybind11 call per tick, the comparison field by field): the per-tick Python "
+    "loop, not the cycle (4 us), sets its speed. A replay loop inside C++ is what is left.",
+    "sweep": "The short sweep has few cases of well under a second each; process start-up "
+    "(importing numpy and the core) is a large share of each, so two processes gain less "
+    "than twice; the full sweep (dvf-rt experiment fig5) has the longer cases.",
     "step": "The step keeps what the hand-written one leaves out: every term of the command "
     "for the log (V_adm, V_fb, V_ff, log e, e_p, e_r), the status flags, a general screw set "
     "and reference source behind virtual calls, and the finite-and-within-limits check of "
@@ -98,7 +104,8 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
             out.append(f"{r['group']}: {r['name']}: {EXPLAIN[r['group']]}")
     for line in system_lines(system):
         if "NOT met" in line[-1]:
-            key = "wake" if "wake" in line[0] else "end-to-end" if "end-to-end" in line[0] else ""
+            key = next((k for k in ("wake", "end-to-end", "replay") if k in line[0]), "")
+            key = "sweep" if "sweep" in line[0] else key
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")
     out.append(
