@@ -228,7 +228,7 @@ def test_bad_configuration_file_gives_exit_2_with_file_and_key(tmp_path):
 def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, tmp_path):
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 60)
-    time.sleep(1.0)
+    time.sleep(2.5)  # armed past the summary's 1 s settle even with a host stall on the way
     proc.send_signal(signal.SIGTERM)
     out, _ = proc.communicate(timeout=60)
     text = "".join(proc.lines) + out
