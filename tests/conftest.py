@@ -1,16 +1,15 @@
 """Shared fixtures and strategies. Hypothesis runs derandomized: every run is the same."""
 
 import contextlib
-import os
-import shutil
-import subprocess
-import uuid
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from scipy.linalg import logm
+
+from dvf_rt import netns as netns_module
 
 settings.register_profile(
     "dvf",
@@ -62,17 +61,10 @@ def logged_environment_at(run: dict, m) -> np.ndarray:
 def network_namespace():
     """A command prefix running inside a fresh network namespace with multicast routed on lo:
     the test's LCM traffic stays on this machine and meets no other test's."""
-    if os.geteuid() != 0 or shutil.which("ip") is None:
+    if not netns_module.available():
         pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
-    name = f"dvf_{uuid.uuid4().hex[:10]}"
-    subprocess.run(["ip", "netns", "add", name], check=True)
-    try:
-        prefix = ["ip", "netns", "exec", name]
-        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
-        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    with netns_module.network_namespace() as prefix:
         yield prefix
-    finally:
-        subprocess.run(["ip", "netns", "del", name], check=False)
 
 
 @pytest.fixture
@@ -85,3 +77,13 @@ def netns():
 def module_netns():
     with network_namespace() as prefix:
         yield prefix
+
+
+def vee4(M):
+    """(omega, v) of a 4x4 twist matrix [[omega^, v], [0, 0]]."""
+    return np.r_[M[2, 1], M[0, 2], M[1, 0], M[:3, 3]]
+
+
+def fd_spatial(f, x, h):
+    """(d/dx f) f^-1 by a central difference of the matrix logarithm (second order)."""
+    return vee4(np.real(logm(f(x + h) @ np.linalg.inv(f(x - h))))) / (2 * h)

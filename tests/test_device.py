@@ -3,7 +3,7 @@ the wrench estimator of eq. 29 against the virtual device, and its behaviour und
 
 import numpy as np
 import pytest
-from scipy.linalg import logm
+from conftest import fd_spatial
 from scipy.spatial.transform import Rotation
 
 from dvf_rt import core
@@ -44,11 +44,8 @@ def test_spatial_jacobian_by_finite_differences(model, rng):
     for _ in range(10):
         q = random_q(model, rng)
         J = model.jacobian(q)
-        h = 1e-6
         for j in range(6):
-            e = np.eye(6)[j] * h
-            D = logm(model.fk(q + e) @ np.linalg.inv(model.fk(q - e)))
-            col = np.r_[D[2, 1], D[0, 2], D[1, 0], D[:3, 3]].real / (2 * h)
+            col = fd_spatial(lambda s, j=j, q=q: model.fk(q + s * np.eye(6)[j]), 0.0, 1e-6)
             np.testing.assert_allclose(J[:, j], col, atol=1e-8)
 
 

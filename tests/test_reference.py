@@ -6,20 +6,11 @@ minimisation for foot points, central differences through scipy's logm for V_t a
 
 import numpy as np
 import pytest
-from scipy.linalg import logm
+from conftest import fd_spatial
 from scipy.optimize import minimize, minimize_scalar
 from scipy.spatial.transform import Rotation
 
 from dvf_rt import core
-
-
-def vee4(M):
-    return np.r_[M[2, 1], M[0, 2], M[1, 0], M[:3, 3]]
-
-
-def fd_spatial(f, x, h):
-    """(d/dx f) f^-1 by a central difference of the matrix logarithm (second order)."""
-    return vee4(np.real(logm(f(x + h) @ np.linalg.inv(f(x - h))))) / (2 * h)
 
 
 def dist(curve, lam, t, g):
@@ -307,16 +298,23 @@ def test_sphere_and_plane_V_d_are_analytic(rng):
     np.testing.assert_allclose(ref.V_d, np.r_[0, 0, 0, 0.003 * 7 * np.cos(2.8) * n], atol=1e-12)
 
 
-@pytest.mark.parametrize("kind", ["ellipsoid", "implicit"])
+@pytest.mark.parametrize("kind", sorted(SURFACES))
 def test_V_d_is_the_time_derivative_of_g_d(kind, rng):
+    """V_d is d/dt g_d with the tool held (eq. 12): in closed form for the sphere and the plane,
+    checked at several poses and times; by the tracker's own time differentiation for the
+    others, checked at one (near the ellipsoid's medial axis its step does not resolve the
+    foot's motion: issue 14's closed form is the remedy)."""
     surface = SURFACES[kind]()
-    g = tool_pose(rng, 0.01)
+    cases = [(tool_pose(rng, 0.01), 0.5)]
+    if kind in ("sphere", "plane"):
+        cases += [(tool_pose(rng, 0.01), t) for t in rng.uniform(0.0, 1.0, 10)]
+    for g, t in cases:
 
-    def g_d(t):
-        return core.SurfaceTracker(surface).update(g, t).g_d
+        def g_d(s, g=g):
+            return core.SurfaceTracker(surface).update(g, s).g_d
 
-    ref = core.SurfaceTracker(surface).update(g, 0.5)
-    np.testing.assert_allclose(ref.V_d, fd_spatial(g_d, 0.5, 1e-5), atol=1e-7)
+        ref = core.SurfaceTracker(surface).update(g, t)
+        np.testing.assert_allclose(ref.V_d, fd_spatial(g_d, t, 1e-5), atol=1e-7)
 
 
 def test_screws_are_the_sphere_set_at_g_d(rng):

@@ -6,7 +6,7 @@ logarithm, quadrature for A(psi), the Bernoulli series of eq. 25 and finite diff
 
 import numpy as np
 import pytest
-from conftest import rotation_vectors, twists, unit_vectors
+from conftest import rotation_vectors, twists, unit_vectors, vee4
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.linalg import expm, logm
@@ -27,10 +27,6 @@ def hat4(X):
 
 def skew(w):
     return hat4(np.r_[w, 0, 0, 0])[:3, :3]
-
-
-def vee4(M):
-    return np.r_[M[2, 1], M[0, 2], M[1, 0], M[:3, 3]]
 
 
 def pose(X):

@@ -75,6 +75,14 @@ double coef_q3(double t) {
   return (2.0 * t - 3.0 * std::sin(t) + t * std::cos(t)) / (2.0 * t2 * t2 * t);
 }
 
+// I + a psi^ + b psi^2 (eq. 6 with a = sin(t)/t, b = (1 - cos t)/t^2), with
+// psi^2 = psi psi^T - t^2 I: no 3x3 products.
+Mat3 rodrigues(const Vec3& psi, double a, double b) {
+  Mat3 R = (b * psi) * psi.transpose();
+  R.diagonal().array() += 1.0 - b * psi.squaredNorm();
+  return R + hat(Vec3(a * psi));
+}
+
 // The coupling block Q(psi, q) of the left Jacobian of SE(3), rotation first:
 // J_l(X) = [[A(psi), 0], [Q(psi, q), A(psi)]] (Barfoot and Furgale, 2014).
 Mat3 left_jacobian_coupling(const Vec3& psi, const Vec3& q) {
@@ -104,12 +112,6 @@ Mat4 SE3::matrix() const {
   return g;
 }
 
-Mat3 hat(const Vec3& x) {
-  Mat3 M;
-  M << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
-  return M;
-}
-
 Vec3 vee(const Mat3& M) {
   return 0.5 * Vec3(M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1));
 }
@@ -129,8 +131,7 @@ Vec6 vee(const Mat4& M) {
 
 Mat3 so3_exp(const Vec3& psi) {
   const double t = psi.norm();
-  const Mat3 P = hat(psi);
-  return Mat3::Identity() + coef_sin(t) * P + coef_cos(t) * P * P;
+  return rodrigues(psi, coef_sin(t), coef_cos(t));
 }
 
 Vec3 so3_log(const Mat3& R) {
@@ -185,9 +186,9 @@ SE3 se3_exp(const Vec6& X) {
   const double t = std::sqrt(t2);
   double a, b, c;  // sin(t)/t, (1 - cos t)/t^2, (t - sin t)/t^3
   if (t < kSeriesAngle) {
-    a = even_series(t2, 1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880);
-    b = even_series(t2, 0.5, -1.0 / 24, 1.0 / 720, -1.0 / 40320, 1.0 / 3628800);
-    c = even_series(t2, 1.0 / 6, -1.0 / 120, 1.0 / 5040, -1.0 / 362880, 1.0 / 39916800);
+    a = coef_sin(t);
+    b = coef_cos(t);
+    c = coef_tsin(t);
   } else {
     const double s = std::sin(0.5 * t), co = std::cos(0.5 * t);
     const double sin_t = 2.0 * s * co;
@@ -196,14 +197,7 @@ SE3 se3_exp(const Vec6& X) {
     c = (t - sin_t) / (t2 * t);
   }
   SE3 g;
-  g.R = (b * psi) * psi.transpose();
-  g.R.diagonal().array() += 1.0 - b * t2;
-  g.R(0, 1) -= a * psi.z();
-  g.R(1, 0) += a * psi.z();
-  g.R(0, 2) += a * psi.y();
-  g.R(2, 0) -= a * psi.y();
-  g.R(1, 2) -= a * psi.x();
-  g.R(2, 1) += a * psi.x();
+  g.R = rodrigues(psi, a, b);
   const Vec3 pq = psi.cross(q);
   g.p = q + b * pq + c * psi.cross(pq);
   return g;

@@ -25,14 +25,7 @@ Mat3 swing_rotation(const Vec3& a, const Vec3& b, const Vec3& perpendicular, boo
   const Vec3 v = k * s;
   Mat3 R = (2.0 * v) * v.transpose();
   R.diagonal().array() += w * w - v.squaredNorm();
-  const Vec3 u = 2.0 * w * v;
-  R(0, 1) -= u.z();
-  R(1, 0) += u.z();
-  R(0, 2) += u.y();
-  R(2, 0) -= u.y();
-  R(1, 2) -= u.x();
-  R(2, 1) += u.x();
-  return R;
+  return R + hat(Vec3(2.0 * w * v));
 }
 
 SurfaceTracker::SurfaceTracker(const Surface& surface) : surface_(surface) {}
@@ -44,7 +37,8 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
   Vec3 warm = *foot;
   bool has_v = false;
   Vec3 v;
-  *status = surface_.foot_and_velocity(g.p, t, warm, axis, foot, &n, &v, &has_v);
+  *status = v_foot != nullptr ? surface_.foot_and_velocity(g.p, t, warm, axis, foot, &n, &v, &has_v)
+                              : surface_.closest_point(g.p, t, warm, axis, foot, &n);
   if (*status & kNotConverged) {
     // The last foot point may lie in another basin after a jump: retry from the cold start.
     Vec3 cold_foot, cold_n;
@@ -54,7 +48,7 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
       *status = cold;
       *foot = cold_foot;
       n = cold_n;
-      has_v = surface_.foot_velocity(g.p, n, t, &v);
+      if (v_foot != nullptr) has_v = surface_.foot_velocity(g.p, n, t, &v);
     }
   }
   if (v_foot != nullptr) {

@@ -94,13 +94,17 @@ def with_pinocchio(reps: int, calls: int, turns: int = 5, log=print) -> list[dic
         theirs.append([json.loads(line) for line in out.splitlines()])
     import pinocchio
 
+    def median_ns(runs: list[list[dict]], row: dict) -> np.ndarray:
+        key = (row["group"], row["name"])
+        return np.array(
+            [next(r for r in t if (r["group"], r["name"]) == key)["ours_ns"][0] for t in runs]
+        )
+
     rows = []
-    for i, row in enumerate(ours[0]):
-        a = np.array([t[i]["ours_ns"][0] for t in ours])
-        match = [r for r in theirs[0] if r["name"] == row["name"] and r["group"] == row["group"]]
-        if not match:
+    for row in ours[0]:
+        if not any((r["group"], r["name"]) == (row["group"], row["name"]) for r in theirs[0]):
             continue
-        b = np.array([next(r for r in t if r["name"] == row["name"])["ours_ns"][0] for t in theirs])
+        a, b = median_ns(ours, row), median_ns(theirs, row)
         ratio = a / b
         rows.append(
             {

@@ -17,11 +17,11 @@ import sys
 import tempfile
 import threading
 import time
-import uuid
 from pathlib import Path
 
 import numpy as np
 
+from .. import netns
 from ..lcm_io import DEFAULT_URL, tool_path
 
 PCTS = (50, 99, 99.9, 100)
@@ -42,18 +42,11 @@ def quantiles_us(x_s) -> list[float]:
 def isolated():
     """A command prefix for a fresh network namespace (root), or [] (then the default udpm
     group is shared with whatever else runs)."""
-    if os.geteuid() != 0 or shutil.which("ip") is None:
+    if not netns.available():
         yield []
         return
-    name = f"dvf_bench_{uuid.uuid4().hex[:8]}"
-    subprocess.run(["ip", "netns", "add", name], check=True)
-    try:
-        prefix = ["ip", "netns", "exec", name]
-        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
-        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    with netns.network_namespace("dvf_bench") as prefix:
         yield prefix
-    finally:
-        subprocess.run(["ip", "netns", "del", name], check=False)
 
 
 def _inside(prefix: list[str], *args: str, timeout: float) -> dict:

@@ -51,7 +51,11 @@ inline bool is_finite(const SE3& g) { return g.R.allFinite() && g.p.allFinite();
 Mat3 rotation_from_rpy(const Vec3& rpy);
 
 // Cross-product matrix: hat(x) y = x cross y.
-Mat3 hat(const Vec3& x);
+inline Mat3 hat(const Vec3& x) {
+  Mat3 M;
+  M << 0.0, -x.z(), x.y(), x.z(), 0.0, -x.x(), -x.y(), x.x(), 0.0;
+  return M;
+}
 // Inverse of hat; uses the skew-symmetric part of M.
 Vec3 vee(const Mat3& M);
 // se(3) element (psi, q) as the 4x4 matrix [[psi^, q], [0, 0]], eq. 1.

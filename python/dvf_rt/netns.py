@@ -1,0 +1,28 @@
+"""A fresh network namespace with multicast routed on lo, for LCM traffic that must stay on
+this machine and meet no other run's (the tests, the benchmarks). Needs root and iproute2."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import subprocess
+import uuid
+
+
+def available() -> bool:
+    return os.geteuid() == 0 and shutil.which("ip") is not None
+
+
+@contextlib.contextmanager
+def network_namespace(tag: str = "dvf"):
+    """Yields the command prefix (`ip netns exec NAME`) that runs a program inside it."""
+    name = f"{tag}_{uuid.uuid4().hex[:10]}"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    try:
+        prefix = ["ip", "netns", "exec", name]
+        subprocess.run(prefix + ["ip", "link", "set", "lo", "up"], check=True)
+        subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+        yield prefix
+    finally:
+        subprocess.run(["ip", "netns", "del", name], check=False)
