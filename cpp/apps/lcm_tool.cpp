@@ -188,9 +188,16 @@ int echo(const std::string& url, const std::string& in, const std::string& out, 
 
 int pong(const std::string& url, const std::string& in, const std::string& out, int size, int n,
          int ms) {
+  if (size < 8 || n < 1 || ms < 1) {
+    std::fprintf(stderr,
+                 "dvf-rt-lcm pong: SIZE must be >= 8 bytes, COUNT and TIMEOUT_MS >= 1; "
+                 "got %d, %d, %d\n",
+                 size, n, ms);
+    return 2;
+  }
   lcm::LCM lc(url);
-  if (!lc.good() || size < 8) {
-    std::fprintf(stderr, "dvf-rt-lcm: cannot open LCM at %s (or SIZE < 8)\n", url.c_str());
+  if (!lc.good()) {
+    std::fprintf(stderr, "dvf-rt-lcm: cannot open LCM at %s\n", url.c_str());
     return 1;
   }
   struct Pong {

@@ -126,6 +126,13 @@ def run(args: argparse.Namespace) -> int:
     if reps < 1 or calls < 100:
         print("dvf-rt bench: --reps must be >= 1 and --calls >= 100", file=sys.stderr)
         return 2
+    if not (args.seconds >= 1.0 and args.long >= 0.0):
+        print(
+            f"dvf-rt bench: --seconds must be >= 1 (got {args.seconds}) and --long >= 0 "
+            f"(got {args.long}) [s]",
+            file=sys.stderr,
+        )
+        return 2
     timing = timing_rows(reps, calls, not args.no_pinocchio, log)
     system = system_rows(args.seconds, args.long, Path("out"), log) if args.system else []
     report.print_table(timing, system)
