@@ -300,21 +300,34 @@ def test_sphere_and_plane_V_d_are_analytic(rng):
 
 @pytest.mark.parametrize("kind", sorted(SURFACES))
 def test_V_d_is_the_time_derivative_of_g_d(kind, rng):
-    """V_d is d/dt g_d with the tool held (eq. 12): in closed form for the sphere and the plane,
-    checked at several poses and times; by the tracker's own time differentiation for the
-    others, checked at one (near the ellipsoid's medial axis its step does not resolve the
-    foot's motion: issue 14's closed form is the remedy)."""
+    """V_d is d/dt g_d with the tool held (eq. 12), at many poses and times: in closed form for
+    the sphere, the plane and the ellipsoid (whose normal turns as it deforms: the implicit
+    derivative of the foot point and the swing's rate), by the tracker's own time
+    differentiation for the value-only surface. Poses whose projection is flagged are left
+    out: the oracle differentiates the same unconverged foot."""
     surface = SURFACES[kind]()
-    cases = [(tool_pose(rng, 0.01), 0.5)]
-    if kind in ("sphere", "plane"):
-        cases += [(tool_pose(rng, 0.01), t) for t in rng.uniform(0.0, 1.0, 10)]
-    for g, t in cases:
+    checked = 0
+    for _ in range(20):
+        g, t = tool_pose(rng, 0.02), rng.uniform(0.0, 1.0)
+        ref = core.SurfaceTracker(surface).update(g, t)
+        if ref.status != core.Status.OK:
+            continue
 
         def g_d(s, g=g):
             return core.SurfaceTracker(surface).update(g, s).g_d
 
-        ref = core.SurfaceTracker(surface).update(g, t)
-        np.testing.assert_allclose(ref.V_d, fd_spatial(g_d, t, 1e-5), atol=1e-7)
+        np.testing.assert_allclose(ref.V_d, fd_spatial(g_d, t, 1e-6), atol=1e-7)
+        checked += 1
+    assert checked >= 15
+
+
+def test_ellipsoid_V_d_turns_with_the_normal(rng):
+    """The breathing ellipsoid's normal turns: V_d has a rotation part, and it is the rate of
+    R_d (not zero, as a fixed-normal closed form would give)."""
+    g = core.se3_exp(np.r_[0.3, -0.2, 0.1, 0.012, 0.009, 0.011])
+    ref = core.SurfaceTracker(SURFACES["ellipsoid"]()).update(g, 0.3)
+    assert ref.status == core.Status.OK
+    assert np.linalg.norm(ref.V_d[:3]) > 1e-3
 
 
 def test_screws_are_the_sphere_set_at_g_d(rng):
@@ -402,13 +415,46 @@ def reference_rate_by_finite_differences(surface, g, t, h=1e-5):
             [0.01, 0, 0.02, 0, 0, 0],
             [0, 0.5, 0, 0, 0, 0],
         ),
-        # the centre moves: the normal turns, V_d by the numerical path
+        # the centre moves: the normal turns
         core.MeasuredSurface(
             "sphere", 0.05, [0.0, 0.0, 0.0, 0.015], [0.02, 0, 0.01, 0.2], [0, 0, 0, -3.0]
         ),
+        # the normal turns
+        core.MeasuredSurface(
+            "plane",
+            0.05,
+            [0, 0, 0.01, 0.2, 0.0, 1.0],
+            [0.01, 0, 0.02, 0.5, -0.3, 0.1],
+            [0, 0.5, 0, 1.0, 0, 0],
+        ),
         core.Ellipsoid([0, 0, 0], np.eye(3), [0.02, 0.016, 0.015], [0.002, 0.002, 0.003], 5.0),
+        core.MeasuredSurface(
+            "ellipsoid",
+            0.05,
+            [0, 0, 0, 0.02, 0.016, 0.015, 1, 0, 0, 0],
+            [0, 0, 0, 0.01, -0.02, 0.03, 0, 0, 0, 0],
+            [0, 0, 0, -0.5, 0.2, 0.1, 0, 0, 0, 0],
+        ),
+        # the centre moves and the axes turn: V_d by the numerical path
+        core.MeasuredSurface(
+            "ellipsoid",
+            0.05,
+            [0, 0, 0, 0.02, 0.016, 0.015, 1, 0, 0, 0],
+            [0.01, 0, 0, 0.01, -0.02, 0.03, 0, 0.3, 0, 0],
+            [0, 0, 0, -0.5, 0.2, 0.1, 0, 0, 0, 0],
+        ),
     ],
-    ids=["sphere", "plane", "measured-sphere", "measured-plane", "moving-centre", "ellipsoid"],
+    ids=[
+        "sphere",
+        "plane",
+        "measured-sphere",
+        "measured-plane",
+        "moving-centre",
+        "turning-plane",
+        "ellipsoid",
+        "measured-ellipsoid",
+        "moving-ellipsoid",
+    ],
 )
 def test_reference_velocity_agrees_with_a_finite_difference_in_time(surface, rng):
     for _ in range(5):

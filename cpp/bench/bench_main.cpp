@@ -172,7 +172,7 @@ void group_reference(const Options& o) {
   SurfaceTracker tracker(sphere);
   double worst = 0.0;  // our reference against the hand-written one, over the poses timed
   for (int i = 0; i < o.calls; ++i) {
-    const SurfaceReference r = tracker.update(tool_pose(i), 1e-3 * i);
+    const Reference& r = tracker.update(tool_pose(i), 1e-3 * i);
     SE3 gd;
     Vec6 Vd;
     hand_sphere_reference(hand, tool_pose(i), 1e-3 * i, &gd, &Vd);

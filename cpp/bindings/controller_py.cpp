@@ -142,10 +142,11 @@ void bind_controller(py::module_& m) {
       "dvf_law",
       [](const ControllerConfig& c, const py::object& g, const py::object& g_d,
          const py::object& V_d, const py::object& screws, const py::object& F_b) {
-        return dvf_law(c, cv::pose(g, "dvf_law: g"), cv::pose(g_d, "dvf_law: g_d"),
-                       cv::vector<6>(V_d, "dvf_law: V_d"),
-                       screw_set_from(screws, "dvf_law: screws"),
-                       cv::vector<6>(F_b, "dvf_law: F_b"));
+        ControlTerms out;
+        dvf_law(c, cv::pose(g, "dvf_law: g"), cv::pose(g_d, "dvf_law: g_d"),
+                cv::vector<6>(V_d, "dvf_law: V_d"), screw_set_from(screws, "dvf_law: screws"),
+                cv::vector<6>(F_b, "dvf_law: F_b"), out);
+        return out;
       },
       py::arg("config"), py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"),
       py::arg("F_b"), "Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.");
@@ -159,15 +160,23 @@ void bind_controller(py::module_& m) {
           "update",
           [](Controller& c, const py::object& g, const py::object& g_d, const py::object& V_d,
              const py::object& screws, const py::object& F_b, double dt) {
-            return c.update(cv::pose(g, "Controller.update: g"),
-                            cv::pose(g_d, "Controller.update: g_d"),
-                            cv::vector<6>(V_d, "Controller.update: V_d"),
-                            screw_set_from(screws, "Controller.update: screws"),
-                            cv::vector<6>(F_b, "Controller.update: F_b"), dt);
+            ControllerOutput out;
+            c.update(cv::pose(g, "Controller.update: g"), cv::pose(g_d, "Controller.update: g_d"),
+                     cv::vector<6>(V_d, "Controller.update: V_d"),
+                     screw_set_from(screws, "Controller.update: screws"),
+                     cv::vector<6>(F_b, "Controller.update: F_b"), dt, out);
+            return out;
           },
           py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"), py::arg("F_b"),
           py::arg("dt"))
-      .def("stop", &Controller::stop, py::arg("dt"), "HOLD: the stop ramp from the last command.")
+      .def(
+          "stop",
+          [](Controller& c, double dt) {
+            ControllerOutput out;
+            c.stop(dt, out);
+            return out;
+          },
+          py::arg("dt"), "HOLD: the stop ramp from the last command.")
       .def_property_readonly("last_command", &Controller::last_command)
       .def(
           "reset",

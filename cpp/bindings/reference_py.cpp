@@ -360,7 +360,7 @@ void bind_reference(py::module_& m) {
       .def(
           "reference",
           [](MeasuredEnvironment& e, const py::object& g, double t) {
-            const Reference r = e.reference(cv::pose(g, "MeasuredEnvironment.reference: g"), t);
+            const Reference& r = e.reference(cv::pose(g, "MeasuredEnvironment.reference: g"), t);
             return py::make_tuple(r.g_d.matrix(), r.V_d, r.status);
           },
           py::arg("g"), py::arg("t"),
@@ -369,15 +369,15 @@ void bind_reference(py::module_& m) {
         return std::string(environment_kind_name(e.kind()));
       });
 
-  py::class_<SurfaceReference>(m, "SurfaceReference")
-      .def_property_readonly("g_d", [](const SurfaceReference& r) { return r.g_d.matrix(); })
-      .def_readonly("V_d", &SurfaceReference::V_d)
+  py::class_<Reference>(m, "Reference", "g_d, V_d (eq. 12), allowable screws, status.")
+      .def_property_readonly("g_d", [](const Reference& r) { return r.g_d.matrix(); })
+      .def_readonly("V_d", &Reference::V_d)
       .def_property_readonly("screws",
-                             [](const SurfaceReference& r) {
+                             [](const Reference& r) {
                                return Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>(
                                    r.screws.S.leftCols(r.screws.size).transpose());
                              })
-      .def_readonly("status", &SurfaceReference::status);
+      .def_readonly("status", &Reference::status);
 
   py::class_<SurfaceTracker>(m, "SurfaceTracker",
                              "Reference on a surface, eq. 15: foot point, normal as z, nearest "

@@ -27,7 +27,9 @@ namespace {
 class Borrowed final : public ReferenceSource {
  public:
   explicit Borrowed(ReferenceSource& source) : source_(source) {}
-  Reference reference(const SE3& g, double t) noexcept override { return source_.reference(g, t); }
+  const Reference& reference(const SE3& g, double t) noexcept override {
+    return source_.reference(g, t);
+  }
 
  private:
   ReferenceSource& source_;

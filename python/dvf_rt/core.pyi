@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceReference', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -320,7 +320,10 @@ class MeasuredEnvironment:
     @property
     def kind(self) -> str:
         ...
-class SurfaceReference:
+class Reference:
+    """
+    g_d, V_d (eq. 12), allowable screws, status.
+    """
     @property
     def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
@@ -339,7 +342,7 @@ class SurfaceTracker:
     """
     def __init__(self, surface: Surface) -> None:
         ...
-    def update(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> SurfaceReference:
+    def update(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> Reference:
         ...
 class ControllerConfig:
     """

@@ -27,13 +27,13 @@ TEST(Controller, NonFinitePoseGivesTheStopRampWithEveryTermZeroed) {
   Controller ctrl(limited(), 0.005);
   SE3 g;
   g.p << 0.01, 0.0, 0.0;
-  Vec6 last = Vec6::Zero();
-  for (int k = 0; k < 20; ++k)
-    last = ctrl.update(g, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005).V_cmd;
+  ControllerOutput out;
+  for (int k = 0; k < 20; ++k) ctrl.update(g, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005, out);
+  const Vec6 last = out.V_cmd;
   ASSERT_GT(last.norm(), 0.0);
   SE3 bad = g;
   bad.p(1) = kNaN;
-  const ControllerOutput out = ctrl.update(bad, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005);
+  ctrl.update(bad, SE3{}, Vec6::Zero(), {}, Vec6::Zero(), 0.005, out);
   EXPECT_TRUE(out.status & kUnsafeCommand);
   EXPECT_TRUE(out.V_cmd.allFinite());
   EXPECT_TRUE(out.terms.V_fb.allFinite() && out.terms.log_e.allFinite());

@@ -24,10 +24,11 @@ inline double safe_norm(const Vec3& x) {
   return n2 > 1e-280 && n2 < 1e280 ? std::sqrt(n2) : scaled_norm(x);  // no under/overflow
 }
 
-// Largest s in (0, 1] with |s x| <= limit (limit 0: none).
+// Largest s in (0, 1] with |s x| <= limit (limit 0: none); a square root only when it binds.
 double limit_scale(const Vec3& x, double limit) {
+  if (limit <= 0.0 || x.squaredNorm() <= limit * limit) return 1.0;
   const double n = safe_norm(x);
-  return (limit > 0.0 && n > limit) ? limit / n : 1.0;
+  return n > limit ? limit / n : 1.0;
 }
 
 bool within(const Vec3& x, double limit) {
@@ -129,10 +130,9 @@ Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& g, co
 }
 
 // Ad_{g^-1} V = (R^T w, R^T (v - p x w)) for V = (w, v), without forming the 6x6 matrix.
-inline Vec6 to_body(const SE3& g, const Vec6& V) {
-  Vec6 out;
-  out << g.R.transpose() * V.head<3>(), g.R.transpose() * (V.tail<3>() - g.p.cross(V.head<3>()));
-  return out;
+[[gnu::always_inline]] inline void to_body(const SE3& g, const Vec6& V, Vec3* w_b, Vec3* v_b) {
+  w_b->noalias() = g.R.transpose() * V.head<3>();
+  v_b->noalias() = g.R.transpose() * (V.tail<3>() - g.p.cross(V.head<3>()));
 }
 
 }  // namespace
@@ -145,9 +145,8 @@ Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const
   return feedback_from_log(law, k_p, k_r, g, g_d, se3_log(g_d.inverse() * g));
 }
 
-ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
-                     const ScrewSet& screws, const Vec6& F_b) noexcept {
-  ControlTerms out;
+void dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
+             const ScrewSet& screws, const Vec6& F_b, ControlTerms& out) noexcept {
   // C^b F^b = Ad_{g^-1} C^s Ad_{g^-1}^T F^b (eq. 18): the wrench to the spatial frame,
   // F^s = (R m + p x R f, R f), C^s F^s = sum_i c_i S_i (S_i . F^s) (eq. 16), and back.
   Vec6 F_s;
@@ -157,14 +156,19 @@ ControlTerms dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, co
   for (int i = 0; i < screws.size; ++i) {
     CF_s += (screws.c(i) * screws.S.col(i).dot(F_s)) * screws.S.col(i);
   }
-  const Vec6 CF = to_body(g, CF_s);
-  out.V_adm << c.c_r * CF.head<3>(), c.c_p * CF.tail<3>();
+  Vec3 w_b, v_b;
+  to_body(g, CF_s, &w_b, &v_b);
+  out.V_adm << c.c_r * w_b, c.c_p * v_b;
   out.log_e = se3_log(g_d.inverse() * g);
   out.V_fb = feedback_from_log(c.law, c.k_p, c.k_r, g, g_d, out.log_e);
-  if (c.feedforward != FeedForward::kNone) out.V_ff = to_body(g, V_d);
+  if (c.feedforward != FeedForward::kNone) {
+    to_body(g, V_d, &w_b, &v_b);
+    out.V_ff << w_b, v_b;
+  } else {
+    out.V_ff.setZero();
+  }
   out.e_p = (g.p - g_d.p).norm();
   out.e_r = out.log_e.head<3>().norm();
-  return out;
 }
 
 Controller::Controller(const ControllerConfig& config, double period)
@@ -199,36 +203,36 @@ void Controller::finish(ControllerOutput& out, Vec6 V, double dt) noexcept {
   V_prev_ = V;
 }
 
-ControllerOutput Controller::stop(double dt) noexcept {
-  ControllerOutput out;
+void Controller::stop(double dt, ControllerOutput& out) noexcept {
+  out.terms = ControlTerms{};
   out.status = kHold;
   if (!(std::isfinite(dt) && dt > 0.0)) {
     out.status |= kBadTiming;
     out.V_cmd = V_prev_;
-    return out;
+    return;
   }
   finish(out, stop_ramp(config_, V_prev_, dt), dt);
-  return out;
 }
 
-ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d,
-                                    const ScrewSet& screws, const Vec6& F_b, double dt) noexcept {
-  ControllerOutput out;
+void Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d, const ScrewSet& screws,
+                        const Vec6& F_b, double dt, ControllerOutput& out) noexcept {
+  out.status = kOk;
   if (!(std::isfinite(dt) && dt > 0.0)) {  // no time passes: nothing may change
+    out.terms = ControlTerms{};
     out.status |= kBadTiming;
     out.V_cmd = V_prev_;
-    return out;
+    return;
   }
   Vec6 F = F_b;
   if (!F.allFinite()) {  // a bad wrench sample moves nothing: the admittance part is zero
     F.setZero();
     out.status |= kBadWrench;
   }
-  out.terms = dvf_law(config_, g, g_d, V_d, screws, F);
+  dvf_law(config_, g, g_d, V_d, screws, F, out.terms);
   Vec6 V = out.terms.V_adm + out.terms.V_fb + out.terms.V_ff;
   if (!V.allFinite()) {
     finish(out, V, dt);
-    return out;
+    return;
   }
 
   if (blend_pending_) {
@@ -256,7 +260,6 @@ ControllerOutput Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_
     out.status |= kAccelLimited;
   }
   finish(out, V, dt);
-  return out;
 }
 
 }  // namespace dvf_rt

@@ -27,23 +27,19 @@ const StepOutput& DvfStep::update(double t, const SE3& g, const Vec6& F_T,
 
 const StepOutput& DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
                                            const SE3& g_forecast) noexcept {
-  StepOutput& out = out_;
-  SE3 g_at = g;
-  out.t_ref = t;
-  if (controller_.config().feedforward == FeedForward::kDFT) {
-    out.t_ref = t + timing_.transport_delay + 0.5 * timing_.control_period;
-    g_at = g_forecast;
-  }
-  out.reference = source_.reference(g_at, out.t_ref);
-  const Reference& r = out.reference;
-  out.control = controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, timing_.control_period);
-  out.control.status |= r.status;
-  return out;
+  const bool dft = controller_.config().feedforward == FeedForward::kDFT;
+  out_.t_ref = dft ? t + timing_.transport_delay + 0.5 * timing_.control_period : t;
+  const SE3& g_at = dft ? g_forecast : g;
+  const Reference& r = source_.reference(g_at, out_.t_ref);
+  controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, timing_.control_period, out_.control);
+  out_.control.status |= r.status;
+  out_.reference = r;
+  return out_;
 }
 
 const StepOutput& DvfStep::stop() noexcept {
   out_.t_ref = 0.0;
-  out_.control = controller_.stop(timing_.control_period);
+  controller_.stop(timing_.control_period, out_.control);
   return out_;
 }
 

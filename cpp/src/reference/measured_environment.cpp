@@ -81,7 +81,7 @@ bool MeasuredEnvironment::set_state(const EnvironmentState& state) noexcept {
   return ok;
 }
 
-Reference MeasuredEnvironment::reference(const SE3& g, double t) noexcept {
+const Reference& MeasuredEnvironment::reference(const SE3& g, double t) noexcept {
   return environment_is_curve(kind_) ? circle_source_.reference(g, t)
                                      : surface_source_.reference(g, t);
 }

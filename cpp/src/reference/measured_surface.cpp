@@ -113,25 +113,55 @@ Vec3 MeasuredSurface::initial_guess(const Vec3& p, double t) const {
   return state_.kind == EnvironmentKind::kEllipsoid ? ellipsoid(t).initial_guess(p) : p;
 }
 
-bool MeasuredSurface::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) const {
+bool MeasuredSurface::foot_velocity(const Vec3& x, const Vec3& foot, const Vec3& normal, double t,
+                                    Vec3* v_foot, Vec3* n_dot) const {
   double p[EnvironmentState::kMaxParams], rate[EnvironmentState::kMaxParams];
   extrapolate(state_, t, p);
   extrapolate_rate(state_, t, rate);
   switch (state_.kind) {
-    case EnvironmentKind::kSphere:
-      if (rate[0] != 0.0 || rate[1] != 0.0 || rate[2] != 0.0) return false;  // the centre moves
+    case EnvironmentKind::kSphere: {
+      // foot = c + r n with n = (x - c) / |x - c|: n' = -(I - n n^T) c' / |x - c|.
       if (p[3] <= kMinSize) return false;  // the radius is held at its floor
-      *v = rate[3] * normal;
+      const Vec3 c(p[0], p[1], p[2]), c_dot(rate[0], rate[1], rate[2]);
+      const double rho = (x - c).norm();
+      if (!(rho > 1e-9 * p[3])) return false;  // the tool at the centre: no normal
+      *n_dot = -(c_dot - normal.dot(c_dot) * normal) / rho;
+      *v_foot = c_dot + rate[3] * normal + p[3] * *n_dot;
       return true;
-    case EnvironmentKind::kPlane:
-      if (rate[3] != 0.0 || rate[4] != 0.0 || rate[5] != 0.0) return false;  // the normal turns
-      *v = normal.dot(Vec3(rate[0], rate[1], rate[2])) * normal;
+    }
+    case EnvironmentKind::kPlane: {
+      // foot = x - d n with d = n . (x - p0) and n the normalised normal parameter m.
+      const Vec3 m(p[3], p[4], p[5]), m_dot(rate[3], rate[4], rate[5]);
+      const double m_norm = m.norm();
+      if (!(m_norm > 1e-12)) return false;
+      *n_dot = (m_dot - normal.dot(m_dot) * normal) / m_norm;
+      const Vec3 r = x - Vec3(p[0], p[1], p[2]);
+      const double d = normal.dot(r);
+      const double d_dot = n_dot->dot(r) - normal.dot(Vec3(rate[0], rate[1], rate[2]));
+      *v_foot = -d_dot * normal - d * *n_dot;
       return true;
+    }
     case EnvironmentKind::kEllipsoid:
+      return Surface::foot_velocity(x, foot, normal, t, v_foot, n_dot);
     case EnvironmentKind::kCircle:
       break;
   }
   return false;
+}
+
+bool MeasuredSurface::time_derivative(const Vec3& x, double t, double* f_t, Vec3* grad_t) const {
+  if (state_.kind != EnvironmentKind::kEllipsoid) return false;
+  double p[EnvironmentState::kMaxParams], rate[EnvironmentState::kMaxParams];
+  extrapolate(state_, t, p);
+  extrapolate_rate(state_, t, rate);
+  for (int i : {0, 1, 2, 6, 7, 8, 9}) {
+    if (rate[i] != 0.0) return false;  // the centre moves or the axes turn: numerical
+  }
+  for (int i = 3; i < 6; ++i) {
+    if (p[i] <= kMinSize) return false;  // a semi-axis held at its floor
+  }
+  ellipsoid(t).time_derivative(x, Vec3(rate[3], rate[4], rate[5]), f_t, grad_t);
+  return true;
 }
 
 bool MeasuredSurface::state(double t, EnvironmentState* out) const {

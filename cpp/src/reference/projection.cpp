@@ -29,11 +29,34 @@ Mat3 Surface::hessian(const Vec3& x, double t) const {
   return 0.5 * (H + H.transpose());
 }
 
+bool Surface::foot_velocity(const Vec3& p, const Vec3& x, const Vec3& n, double t, Vec3* v_foot,
+                            Vec3* n_dot) const {
+  double f_t;
+  Vec3 grad_t;
+  if (!time_derivative(x, t, &f_t, &grad_t)) return false;
+  const Vec3 grad = gradient(x, t);
+  const double g2 = grad.squaredNorm();
+  if (!(g2 > 0.0)) return false;
+  const Mat3 H = hessian(x, t);
+  const double mu = (p - x).dot(grad) / g2;  // x - p + mu grad f = 0
+  // d/dt of the conditions: (I + mu H) x' + mu' grad f = -mu d(grad f)/dt, grad f . x' = -df/dt.
+  Eigen::Matrix4d J;
+  J << Mat3::Identity() + mu * H, grad, grad.transpose(), 0.0;
+  Eigen::Vector4d rhs;
+  rhs << -mu * grad_t, -f_t;
+  const Eigen::Vector4d d = J.partialPivLu().solve(rhs);
+  // n = grad f / |grad f|: n' = (I - n n^T) (H x' + d(grad f)/dt) / |grad f|.
+  const Vec3 dgrad = H * d.head<3>() + grad_t;
+  *v_foot = d.head<3>();
+  *n_dot = (dgrad - n.dot(dgrad) * n) / std::sqrt(g2);
+  return v_foot->allFinite() && n_dot->allFinite();
+}
+
 uint32_t Surface::foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
                                     const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
-                                    Vec3* v_foot, bool* has_velocity) const {
+                                    Vec3* v_foot, Vec3* n_dot, bool* has_velocity) const {
   const uint32_t status = closest_point(p, t, guess, fallback_normal, foot, normal);
-  *has_velocity = foot_velocity(p, *normal, t, v_foot);
+  *has_velocity = foot_velocity(p, *foot, *normal, t, v_foot, n_dot);
   return status;
 }
 

@@ -45,6 +45,16 @@ Mat3 EllipsoidShape::hessian() const {
   return R * (2.0 / a.array().square()).matrix().asDiagonal() * R.transpose();
 }
 
+// f = sum_i y_i^2 / a_i^2 - 1: df/dt = -2 sum_i y_i^2 a_i' / a_i^3, and grad f = R (2 y_i / a_i^2)
+// gives d(grad f)/dt = R (-4 y_i a_i' / a_i^3).
+void EllipsoidShape::time_derivative(const Vec3& x, const Vec3& a_dot, double* f_t,
+                                     Vec3* grad_t) const {
+  const Vec3 y = R.transpose() * (x - c);
+  const Eigen::Array3d rate = a_dot.array() / a.array().cube();
+  *f_t = -2.0 * (y.array().square() * rate).sum();
+  *grad_t = R * (-4.0 * y.array() * rate).matrix();
+}
+
 Vec3 EllipsoidShape::initial_guess(const Vec3& p) const {
   const double f1 = value(p) + 1.0;  // sum (y_i / a_i)^2
   if (!(f1 > 1e-24)) return c + a(2) * R.col(2);

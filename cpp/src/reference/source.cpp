@@ -2,20 +2,20 @@
 
 namespace dvf_rt {
 
-Reference SurfaceSource::reference(const SE3& g, double t) noexcept {
-  const SurfaceReference& r = tracker_.update(g, t);
-  return {r.g_d, r.V_d, r.screws, r.status};
+const Reference& SurfaceSource::reference(const SE3& g, double t) noexcept {
+  return tracker_.update(g, t);
 }
 
-Reference CurveSource::reference(const SE3& g, double t) noexcept {
+const Reference& CurveSource::reference(const SE3& g, double t) noexcept {
   const CurveReference r = search_.update(g, t);
-  Reference out{r.g_d, r.V_d, {}, r.status};
-  if (r.V_t.norm() > 0.0) out.screws.push(unit_screw_at(r.V_t, r.g_d), 1.0);
-  return out;
+  out_.g_d = r.g_d;
+  out_.V_d = r.V_d;
+  out_.status = r.status;
+  out_.screws.size = 0;
+  if (r.V_t.norm() > 0.0) out_.screws.push(unit_screw_at(r.V_t, r.g_d), 1.0);
+  return out_;
 }
 
-Reference FixedSource::reference(const SE3&, double) noexcept {
-  return {g_d_, Vec6::Zero(), screws_, kOk};
-}
+const Reference& FixedSource::reference(const SE3&, double) noexcept { return out_; }
 
 }  // namespace dvf_rt

@@ -51,19 +51,22 @@ bool Sphere::state(double t, EnvironmentState* out) const {
 
 // The centre is fixed: the normal (p - c) / |p - c| does not turn and the foot c + r n moves
 // at r'(t) n.
-bool Sphere::foot_velocity(const Vec3&, const Vec3& normal, double t, Vec3* v) const {
-  *v = dr_ * w_ * std::cos(w_ * t) * normal;
+bool Sphere::foot_velocity(const Vec3&, const Vec3&, const Vec3& normal, double t, Vec3* v_foot,
+                           Vec3* n_dot) const {
+  *v_foot = dr_ * w_ * std::cos(w_ * t) * normal;
+  n_dot->setZero();
   return true;
 }
 
 // r(t) and r'(t) from one sine and cosine of w t.
 uint32_t Sphere::foot_and_velocity(const Vec3& p, double t, const Vec3&,
                                    const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
-                                   Vec3* v_foot, bool* has_velocity) const {
+                                   Vec3* v_foot, Vec3* n_dot, bool* has_velocity) const {
   const double s = std::sin(w_ * t), c = std::cos(w_ * t);
   const uint32_t status =
       SphereShape{center_, r0_ + dr_ * s}.closest_point(p, fallback_normal, foot, normal);
   *v_foot = dr_ * w_ * c * *normal;
+  n_dot->setZero();
   *has_velocity = true;
   return status;
 }
@@ -104,8 +107,10 @@ bool MovingPlane::state(double t, EnvironmentState* out) const {
 }
 
 // The normal is fixed: the foot p - n (n . (p - p0(t))) moves at (n . p0'(t)) n.
-bool MovingPlane::foot_velocity(const Vec3&, const Vec3&, double t, Vec3* v) const {
-  *v = amplitude_ * w_ * std::cos(w_ * t) * normal_;
+bool MovingPlane::foot_velocity(const Vec3&, const Vec3&, const Vec3&, double t, Vec3* v_foot,
+                                Vec3* n_dot) const {
+  *v_foot = amplitude_ * w_ * std::cos(w_ * t) * normal_;
+  n_dot->setZero();
   return true;
 }
 
@@ -129,6 +134,11 @@ Mat3 Ellipsoid::hessian(const Vec3&, double t) const { return shape(t).hessian()
 double Ellipsoid::time_scale() const { return w_ > 0.0 ? 1.0 / w_ : 1.0; }
 
 Vec3 Ellipsoid::initial_guess(const Vec3& p, double t) const { return shape(t).initial_guess(p); }
+
+bool Ellipsoid::time_derivative(const Vec3& x, double t, double* f_t, Vec3* grad_t) const {
+  shape(t).time_derivative(x, da_ * w_ * std::cos(w_ * t), f_t, grad_t);
+  return true;
+}
 
 bool Ellipsoid::state(double t, EnvironmentState* out) const {
   *out = empty_state(EnvironmentKind::kEllipsoid, t);

@@ -28,17 +28,28 @@ Mat3 swing_rotation(const Vec3& a, const Vec3& b, const Vec3& perpendicular, boo
   return R + hat(Vec3(2.0 * w * v));
 }
 
+// The unit quaternion of the swing is q = q_u / |q_u| with q_u = (1 + a.b, a x b), and the
+// spatial rate of a unit quaternion is w = 2 vec(q' q*); the normalisation drops out:
+// w = 2 vec(q_u' q_u*) / |q_u|^2 with q_u' = (a.b', a x b').
+Vec3 swing_rate(const Vec3& a, const Vec3& b, const Vec3& b_dot) {
+  const double w = 1.0 + a.dot(b);
+  const Vec3 v = a.cross(b);
+  const Vec3 k = a.cross(b_dot);
+  return 2.0 * (w * k - a.dot(b_dot) * v - k.cross(v)) / (w * w + v.squaredNorm());
+}
+
 SurfaceTracker::SurfaceTracker(const Surface& surface) : surface_(surface) {}
 
-SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status, Vec3* v_foot,
+SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* status, Vec6* V_d,
                                  bool* has_velocity) const {
   const Vec3 axis = g.R.col(2);
   Vec3 n;
   Vec3 warm = *foot;
   bool has_v = false;
-  Vec3 v;
-  *status = v_foot != nullptr ? surface_.foot_and_velocity(g.p, t, warm, axis, foot, &n, &v, &has_v)
-                              : surface_.closest_point(g.p, t, warm, axis, foot, &n);
+  Vec3 v, n_dot;
+  *status = V_d != nullptr
+                ? surface_.foot_and_velocity(g.p, t, warm, axis, foot, &n, &v, &n_dot, &has_v)
+                : surface_.closest_point(g.p, t, warm, axis, foot, &n);
   if (*status & kNotConverged) {
     // The last foot point may lie in another basin after a jump: retry from the cold start.
     Vec3 cold_foot, cold_n;
@@ -48,23 +59,31 @@ SE3 SurfaceTracker::reference_at(const SE3& g, double t, Vec3* foot, uint32_t* s
       *status = cold;
       *foot = cold_foot;
       n = cold_n;
-      if (v_foot != nullptr) has_v = surface_.foot_velocity(g.p, n, t, &v);
+      if (V_d != nullptr) has_v = surface_.foot_velocity(g.p, *foot, n, t, &v, &n_dot);
     }
-  }
-  if (v_foot != nullptr) {
-    *v_foot = v;
-    *has_velocity = has_v;
   }
   bool ambiguous = false;
   SE3 g_d;
   g_d.R = swing_rotation(axis, n, g.R.col(0), &ambiguous) * g.R;
   g_d.p = *foot;
   if (ambiguous) *status |= kRollAmbiguous;
+  if (V_d != nullptr) {
+    // eq. 12 with the tool held: R_d = S(n) R turns at the swing's rate, p_d moves at v (at
+    // a foot that solves the Lagrange conditions, whose derivative gave v).
+    *has_velocity = has_v && !ambiguous && !(*status & kNotConverged);
+    if (*has_velocity && n_dot.isZero(0.0)) {
+      *V_d << Vec3::Zero(), v;  // the normal holds: R_d is fixed
+    } else if (*has_velocity) {
+      const Vec3 w_d = swing_rate(axis, n, n_dot);
+      *V_d << w_d, v - w_d.cross(*foot);
+    }
+    *has_velocity = *has_velocity && V_d->allFinite();
+  }
   return g_d;
 }
 
-const SurfaceReference& SurfaceTracker::update(const SE3& g, double t) noexcept {
-  SurfaceReference& ref = last_;
+const Reference& SurfaceTracker::update(const SE3& g, double t) noexcept {
+  Reference& ref = last_;
   if (!is_finite(g) || !std::isfinite(t)) {
     ref.status = kBadInput;
     return ref;
@@ -73,14 +92,11 @@ const SurfaceReference& SurfaceTracker::update(const SE3& g, double t) noexcept 
     foot_ = surface_.initial_guess(g.p, t);
     has_foot_ = true;
   }
-  // eq. 12 with the tool held: in closed form where the normal does not turn, else by
+  // eq. 12 with the tool held: in closed form where the surface knows how it moves, else by
   // differentiating the construction in time.
-  Vec3 v_foot;
   bool has_velocity = false;
-  ref.g_d = reference_at(g, t, &foot_, &ref.status, &v_foot, &has_velocity);
-  if (has_velocity && v_foot.allFinite()) {
-    ref.V_d << Vec3::Zero(), v_foot;
-  } else {
+  ref.g_d = reference_at(g, t, &foot_, &ref.status, &ref.V_d, &has_velocity);
+  if (!has_velocity) {
     const Vec3 warm = foot_;
     auto at = [&](double s) {
       Vec3 f = warm;

@@ -103,7 +103,7 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
       config.environment->state(t, &state);
       measured->set_state(state);
     }
-    const Reference truth = truth_source->reference(g, t);
+    const Reference& truth = truth_source->reference(g, t);
     Vec6 F_world = hand.sample(t, dt, truth.g_d);
     CycleInput in;
     if (device) {

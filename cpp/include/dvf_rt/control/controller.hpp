@@ -75,10 +75,10 @@ struct ControlTerms {
 // Throws std::invalid_argument unless k_p and k_r are finite and > 0.
 Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d);
 
-// Eqs. 19 and 23 without limits. `screws` are the allowable screws in the spatial frame (their
-// compliances c_i included); C^b = Ad_{g^-1} C^s Ad_{g^-1}^T (eq. 18 corrected).
-ControlTerms dvf_law(const ControllerConfig& config, const SE3& g, const SE3& g_d, const Vec6& V_d,
-                     const ScrewSet& screws, const Vec6& F_b) noexcept;
+// Eqs. 19 and 23 without limits, into `out`. `screws` are the allowable screws in the spatial
+// frame (their compliances c_i included); C^b = Ad_{g^-1} C^s Ad_{g^-1}^T (eq. 18 corrected).
+void dvf_law(const ControllerConfig& config, const SE3& g, const SE3& g_d, const Vec6& V_d,
+             const ScrewSet& screws, const Vec6& F_b, ControlTerms& out) noexcept;
 
 struct ControllerOutput {
   ControlTerms terms;
@@ -96,13 +96,14 @@ class Controller {
   explicit Controller(const ControllerConfig& config, double period = 0.0);
   // Run-time change; an invalid config is refused whole (returns false, the old one stays).
   bool configure(const ControllerConfig& config) noexcept;
-  // One evaluation over the period dt. A non-finite or non-positive dt repeats the last command
-  // (kBadTiming); a non-finite law output or one the limits cannot tame gives the stop ramp
-  // (kUnsafeCommand) with every term zeroed.
-  ControllerOutput update(const SE3& g, const SE3& g_d, const Vec6& V_d, const ScrewSet& screws,
-                          const Vec6& F_b, double dt) noexcept;
+  // One evaluation over the period dt, written whole into `out` (the caller's block: nothing is
+  // copied). A non-finite or non-positive dt repeats the last command (kBadTiming); a
+  // non-finite law output or one the limits cannot tame gives the stop ramp (kUnsafeCommand)
+  // with every term zeroed.
+  void update(const SE3& g, const SE3& g_d, const Vec6& V_d, const ScrewSet& screws,
+              const Vec6& F_b, double dt, ControllerOutput& out) noexcept;
   // HOLD: the stop ramp from the last command over dt (kHold); no law is evaluated.
-  ControllerOutput stop(double dt) noexcept;
+  void stop(double dt, ControllerOutput& out) noexcept;
   const ControllerConfig& config() const { return config_; }
   const Vec6& last_command() const { return V_prev_; }
   // The last command becomes V (at rest by default); any blend in progress is dropped.

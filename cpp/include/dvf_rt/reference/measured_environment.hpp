@@ -26,7 +26,7 @@ class MeasuredEnvironment final : public ReferenceSource {
   MeasuredEnvironment();  // a placeholder: hold until the first set_state
   // The constraint of `state` (an invalid one is refused: false, the old one kept).
   bool set_state(const EnvironmentState& state) noexcept;
-  Reference reference(const SE3& g, double t) noexcept override;
+  const Reference& reference(const SE3& g, double t) noexcept override;
   EnvironmentKind kind() const { return kind_; }
 
  private:

@@ -27,8 +27,11 @@ class MeasuredSurface final : public Surface {
   // 5-point derivative is exact.
   double time_scale() const override { return 0.1; }
   bool state(double t, EnvironmentState* out) const override;
-  // Sphere with a fixed centre, plane with a fixed normal (at t); false otherwise.
-  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
+  // Sphere and plane in closed form; the ellipsoid through time_derivative().
+  bool foot_velocity(const Vec3& p, const Vec3& foot, const Vec3& normal, double t, Vec3* v_foot,
+                     Vec3* n_dot) const override;
+  // The ellipsoid with a fixed centre and fixed axes; false otherwise (numerical V_d).
+  bool time_derivative(const Vec3& x, double t, double* f_t, Vec3* grad_t) const override;
 
   // The shapes at t; extrapolated radii and semi-axes are kept >= 1e-6 m.
   SphereShape sphere(double t) const;

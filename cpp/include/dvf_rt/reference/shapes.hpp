@@ -37,6 +37,8 @@ struct EllipsoidShape {
   double value(const Vec3& x) const;
   Vec3 gradient(const Vec3& x) const;
   Mat3 hessian() const;
+  // df/dt and d(grad f)/dt at x while the semi-axes change at a_dot (centre and axes fixed).
+  void time_derivative(const Vec3& x, const Vec3& a_dot, double* f_t, Vec3* grad_t) const;
   // Radial scaling of p onto f = 0 (the Newton projection's start).
   Vec3 initial_guess(const Vec3& p) const;
 };

@@ -2,34 +2,25 @@
 // pose, behind one interface that the per-cycle step calls.
 #pragma once
 
-#include <cstdint>
-
-#include "dvf_rt/common/status.hpp"
-#include "dvf_rt/math/compliance.hpp"
 #include "dvf_rt/reference/curve_search.hpp"
+#include "dvf_rt/reference/reference.hpp"
 #include "dvf_rt/reference/surface_tracker.hpp"
 
 namespace dvf_rt {
 
-// Where the reference comes from. reference() is allocation-free and never throws.
-struct Reference {
-  SE3 g_d;
-  Vec6 V_d = Vec6::Zero();  // spatial, eq. 12
-  ScrewSet screws;          // allowable screws, spatial frame, c_i = 1
-  uint32_t status = kOk;
-};
-
+// Where the reference comes from. reference() is allocation-free and never throws; its result
+// lives in the source until the next call (the cycle reads it without a copy).
 class ReferenceSource {
  public:
   virtual ~ReferenceSource() = default;
-  virtual Reference reference(const SE3& g, double t) noexcept = 0;
+  virtual const Reference& reference(const SE3& g, double t) noexcept = 0;
 };
 
 // Non-holonomic: a surface with free roll (eq. 15); screws S1..S3 of the sphere experiment.
 class SurfaceSource final : public ReferenceSource {
  public:
   explicit SurfaceSource(const Surface& surface) : tracker_(surface) {}
-  Reference reference(const SE3& g, double t) noexcept override;
+  const Reference& reference(const SE3& g, double t) noexcept override;
 
  private:
   SurfaceTracker tracker_;
@@ -41,21 +32,21 @@ class CurveSource final : public ReferenceSource {
  public:
   explicit CurveSource(const Curve& curve, const CurveSearchOptions& options = {})
       : search_(curve, options) {}
-  Reference reference(const SE3& g, double t) noexcept override;
+  const Reference& reference(const SE3& g, double t) noexcept override;
 
  private:
   CurveSearch search_;
+  Reference out_;
 };
 
 // A fixed configuration with given allowable screws (possibly none).
 class FixedSource final : public ReferenceSource {
  public:
-  explicit FixedSource(const SE3& g_d, const ScrewSet& screws = {}) : g_d_(g_d), screws_(screws) {}
-  Reference reference(const SE3& g, double t) noexcept override;
+  explicit FixedSource(const SE3& g_d, const ScrewSet& screws = {}) : out_{g_d, {}, screws} {}
+  const Reference& reference(const SE3& g, double t) noexcept override;
 
  private:
-  SE3 g_d_;
-  ScrewSet screws_;
+  const Reference out_;
 };
 
 }  // namespace dvf_rt

@@ -33,18 +33,22 @@ class Surface {
   virtual double time_scale() const { return 1.0; }
   // A point on or near the surface to start the first projection from.
   virtual Vec3 initial_guess(const Vec3& p, double /*t*/) const { return p; }
-  // The foot point's velocity at t for the tool held at p, when the normal there does not turn
-  // (then R_d is fixed and V_d = (0, v_foot) exactly, eq. 12); false where it may turn: the
-  // tracker then differentiates the reference in time numerically.
-  virtual bool foot_velocity(const Vec3& /*p*/, const Vec3& /*normal*/, double /*t*/,
-                             Vec3* /*v_foot*/) const {
+  // df/dt and d(grad f)/dt at x, for a surface that knows them; false (the default) otherwise.
+  virtual bool time_derivative(const Vec3& /*x*/, double /*t*/, double* /*f_t*/,
+                               Vec3* /*grad_t*/) const {
     return false;
   }
-  // closest_point and foot_velocity (at the normal found) in one call, so that a closed form
+  // How the foot point `foot` and its unit normal move at t with the tool held at p: v_foot =
+  // d foot/dt, n_dot = d normal/dt (eq. 12 in closed form). Default: from time_derivative(),
+  // by differentiating the Lagrange conditions foot - p + mu grad f = 0, f = 0 in t; false
+  // where there is no closed form (the tracker then differentiates numerically).
+  virtual bool foot_velocity(const Vec3& p, const Vec3& foot, const Vec3& normal, double t,
+                             Vec3* v_foot, Vec3* n_dot) const;
+  // closest_point and foot_velocity (at the foot found) in one call, so that a closed form
   // can share their work; *has_velocity is foot_velocity's answer. Default: the two calls.
   virtual uint32_t foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
                                      const Vec3& fallback_normal, Vec3* foot, Vec3* normal,
-                                     Vec3* v_foot, bool* has_velocity) const;
+                                     Vec3* v_foot, Vec3* n_dot, bool* has_velocity) const;
   // The surface at t as measured state (environment_state.hpp) with exact time derivatives,
   // for the closed-form kinds; false for a surface that has no such state.
   virtual bool state(double /*t*/, EnvironmentState* /*out*/) const { return false; }
@@ -63,10 +67,11 @@ class Sphere final : public Surface {
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
   bool state(double t, EnvironmentState* out) const override;
-  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
+  bool foot_velocity(const Vec3& p, const Vec3& foot, const Vec3& normal, double t, Vec3* v_foot,
+                     Vec3* n_dot) const override;
   uint32_t foot_and_velocity(const Vec3& p, double t, const Vec3& guess,
                              const Vec3& fallback_normal, Vec3* foot, Vec3* normal, Vec3* v_foot,
-                             bool* has_velocity) const override;
+                             Vec3* n_dot, bool* has_velocity) const override;
   double radius(double t) const { return r0_ + dr_ * std::sin(w_ * t); }
   SphereShape shape(double t) const { return {center_, radius(t)}; }
 
@@ -86,7 +91,8 @@ class MovingPlane final : public Surface {
                          Vec3* foot, Vec3* normal) const override;
   double time_scale() const override;
   bool state(double t, EnvironmentState* out) const override;
-  bool foot_velocity(const Vec3& p, const Vec3& normal, double t, Vec3* v) const override;
+  bool foot_velocity(const Vec3& p, const Vec3& foot, const Vec3& normal, double t, Vec3* v_foot,
+                     Vec3* n_dot) const override;
   PlaneShape shape(double t) const {
     return {point_ + amplitude_ * std::sin(w_ * t) * normal_, normal_};
   }
@@ -107,6 +113,7 @@ class Ellipsoid final : public Surface {
   double time_scale() const override;
   Vec3 initial_guess(const Vec3& p, double t) const override;
   bool state(double t, EnvironmentState* out) const override;
+  bool time_derivative(const Vec3& x, double t, double* f_t, Vec3* grad_t) const override;
   EllipsoidShape shape(double t) const { return {center_, R_, axes(t)}; }
 
  private:
