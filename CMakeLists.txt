@@ -126,6 +126,8 @@ add_library(dvf_rt_daemon STATIC
   cpp/src/daemon/clock_map.cpp
   cpp/src/daemon/config.cpp
   cpp/src/daemon/daemon.cpp
+  cpp/src/daemon/log_reader.cpp
+  cpp/src/daemon/replay.cpp
   cpp/src/daemon/safety.cpp)
 target_include_directories(dvf_rt_daemon SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
 target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PRIVATE dvf_lcm_types
@@ -133,6 +135,8 @@ target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PRIVATE dvf_lcm_types
 target_compile_options(dvf_rt_daemon PRIVATE -Wall -Wextra)
 add_executable(dvf-rtd cpp/apps/dvf_rtd.cpp)
 target_link_libraries(dvf-rtd PRIVATE dvf_rt_daemon CLI11::CLI11)
+add_executable(dvf-rt-replay cpp/apps/replay_main.cpp)
+target_link_libraries(dvf-rt-replay PRIVATE dvf_rt_daemon CLI11::CLI11)
 
 # ---- Benchmarks ---------------------------------------------------------------
 add_executable(dvf-rt-bench cpp/bench/bench_main.cpp)
@@ -188,7 +192,7 @@ if(DVF_BUILD_PYTHON)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)
-  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck dvf-rt-rtcheck-faulty dvf-rtd
+  install(TARGETS dvf-rt-lcm dvf-rt-bench dvf-rt-rtcheck dvf-rt-rtcheck-faulty dvf-rtd dvf-rt-replay
           RUNTIME DESTINATION dvf_rt/bin)
   # dvf-rtd on the venv's PATH too (scikit-build-core's scripts directory).
   install(TARGETS dvf-rtd RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})

@@ -5,9 +5,9 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
+#include "default_urdf.hpp"
 #include "dvf_rt/common/version.hpp"
 #include "dvf_rt/daemon/daemon.hpp"
 
@@ -15,21 +15,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
 
-// The shipped device model: beside the executable in the installed package (dvf_rt/bin), or,
-// for the copy on the virtual environment's PATH, in the package of that environment.
-std::string default_urdf() {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  const fs::path beside = exe.parent_path().parent_path() / "data" / "phantom_omni.urdf";
-  if (fs::exists(beside, ec)) return beside.string();
-  const fs::path lib = exe.parent_path().parent_path() / "lib";
-  for (const auto& entry : fs::directory_iterator(lib, ec)) {
-    const fs::path p = entry.path() / "site-packages" / "dvf_rt" / "data" / "phantom_omni.urdf";
-    if (fs::exists(p, ec)) return p.string();
-  }
-  return beside.string();
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,7 +60,7 @@ int main(int argc, char** argv) {
     std::cout << dvf_rt::config_as_toml(config);
     return 0;
   }
-  const std::string urdf = config.urdf.empty() ? default_urdf() : config.urdf;
+  const std::string urdf = config.urdf.empty() ? dvf_rt::default_urdf() : config.urdf;
   try {
     const dvf_rt::DeviceModel device =
         dvf_rt::DeviceModel::from_urdf_file(urdf, config.base, config.tip);

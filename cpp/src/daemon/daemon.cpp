@@ -27,6 +27,7 @@
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/clock_map.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
+#include "messages.hpp"
 
 namespace dvf_rt {
 namespace {
@@ -182,7 +183,7 @@ struct Daemon::Impl {
   }
   void on_joint(const lcm::ReceiveBuffer* rb, const std::string&) {
     const double t_recv = run_time();
-    dvf_lcm::joint_state_t m;
+    dvf_lcm::joint_state_t m{};
     if (!decode(rb, kJoint, &m)) return;
     JointIn in{};
     in.seq = m.seq;
@@ -195,49 +196,28 @@ struct Daemon::Impl {
   }
   void on_environment(const lcm::ReceiveBuffer* rb, const std::string&) {
     const double t_recv = run_time();
-    dvf_lcm::environment_t m;
+    dvf_lcm::environment_t m{};
     if (!decode(rb, kEnvironment, &m)) return;
     EnvironmentIn in{};
     in.seq = m.seq;
-    in.decoded = m.num_params >= 0 && m.num_params <= EnvironmentState::kMaxParams;
-    in.state.kind = static_cast<EnvironmentKind>(m.kind);
-    in.state.num_params = in.decoded ? m.num_params : 0;
-    in.state.t_env = environment_clock.map(1e-6 * static_cast<double>(m.utime), t_recv);
-    for (int i = 0; i < in.state.num_params; ++i) {
-      in.state.params[i] = m.params[i];
-      in.state.dparams[i] = m.dparams[i];
-      in.state.ddparams[i] = m.ddparams[i];
-    }
+    in.decoded = environment_state_from(
+        m, environment_clock.map(1e-6 * static_cast<double>(m.utime), t_recv), &in.state);
     queue(environments, kEnvironment, in);
   }
   void on_config(const lcm::ReceiveBuffer* rb, const std::string&) {
-    dvf_lcm::controller_config_t m;
+    dvf_lcm::controller_config_t m{};
     if (!decode(rb, kConfig, &m)) return;
-    ConfigIn in{};
-    in.seq = m.seq;
-    ControllerConfig& c = in.config;
-    c.k_p = m.k_p;
-    c.k_r = m.k_r;
-    c.c_r = m.c_r;
-    c.c_p = m.c_p;
-    c.feedforward = static_cast<FeedForward>(m.feedforward);
-    c.law = static_cast<FeedbackLaw>(m.law);
-    c.v_max = m.v_max;
-    c.w_max = m.w_max;
-    c.a_max = m.a_max;
-    c.alpha_max = m.alpha_max;
-    c.blend_time = m.blend_time;
-    queue(configs, kConfig, in);
+    queue(configs, kConfig, ConfigIn{m.seq, controller_config_from(m)});
   }
   void on_command(const lcm::ReceiveBuffer* rb, const std::string&) {
-    dvf_lcm::command_t m;
+    dvf_lcm::command_t m{};
     if (!decode(rb, kCommand, &m)) return;
     queue(commands, kCommand, CommandIn{m.seq, m.command, m.run_id});
   }
 
   // ---- publish thread: fixed records to LCM messages ---------------------------------------
   void publish(const ProxyOut& o) {
-    dvf_lcm::proxy_state_t m;
+    dvf_lcm::proxy_state_t m{};
     m.utime = o.utime;
     m.seq = o.seq;
     m.run_id = run_id;
@@ -271,7 +251,7 @@ struct Daemon::Impl {
     lc.publish(config.channels.proxy_state, &m);
   }
   void publish(const StatusOut& o) {
-    dvf_lcm::status_t m;
+    dvf_lcm::status_t m{};
     m.utime = o.utime;
     m.seq = o.seq;
     m.component = "dvf-rtd";

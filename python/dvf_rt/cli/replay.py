@@ -54,8 +54,7 @@ def publish(log: Path, url: str, speed: float) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..logfile import scan
-    from ..replay import daemon_settings, replay
+    from ..replay import replay
 
     log = Path(args.log)
     if not log.exists():
@@ -63,23 +62,25 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.publish:
         return publish(log, args.lcm_url, args.speed)
-    s = scan(log)
-    if s.damage:
-        print(
-            f"{log}: damaged at byte {s.damage_offset} (event {s.damage_event}): {s.damage}; "
-            f"replaying the {len(s.events)} events before it"
-        )
-    settings, source = daemon_settings(log)
-    print(f"{log}: cycle settings from {source}")
     try:
-        result = replay(log, **settings)
+        result = replay(log)
     except ValueError as err:
         print(f"dvf-rt replay: {err}", file=sys.stderr)
         return 1
+    if result["damage"]:
+        print(
+            f"{log}: damaged at byte {result['damage_offset']} (event {result['damage_event']}): "
+            f"{result['damage']}; replaying the {result['events']} events before it"
+        )
+    print(f"{log}: cycle settings from {result['settings_from']}")
     if result["stopped"]:
         print(f"{log}: {result['stopped']}")
     worst = max(result["max_diff"].values())
-    print(f"replayed {result['cycles']} control cycles; largest difference per field:")
+    speed = result["run_seconds"] / max(result["seconds"], 1e-9)
+    print(
+        f"replayed {result['cycles']} control cycles ({result['run_seconds']:.1f} s of the run "
+        f"in {result['seconds']:.2f} s, {speed:.0f}x real time); largest difference per field:"
+    )
     for name, d in result["max_diff"].items():
         print(f"  {name:8s} {d:.3g}")
     if worst <= args.tolerance:
