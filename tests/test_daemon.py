@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -241,6 +242,36 @@ def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, t
     statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
     assert statuses[-1].state == lcmtypes.status_t.STOPPED
     assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
+
+
+def test_ticks_run_to_catch_up_a_stall_are_marked_and_not_counted_as_wake_ups(netns, tmp_path):
+    """After the daemon is stopped for 0.15 s (as a host stall stops it), it runs the missed
+    ticks at once: each is marked slept = 0 in the log (its wake is backlog, not a wake-up
+    latency), and the replay still reproduces the run bit for bit."""
+    from dvf_rt.bench.system import _daemon_pid
+
+    log = tmp_path / "run.lcm"
+    proc = start_up(netns, log, 60)
+    daemon = _daemon_pid(proc.pid)
+    assert daemon is not None
+    time.sleep(0.5)
+    os.kill(daemon, signal.SIGSTOP)
+    time.sleep(0.15)
+    os.kill(daemon, signal.SIGCONT)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    proc.communicate(timeout=60)
+    states = [m for _, m in read_events(log, {"DVF_PROXY_STATE"})]
+    wake = np.concatenate([m.wake for m in states])
+    slept = np.concatenate([m.slept for m in states])
+    dt = 1e-3
+    assert wake.max() > 0.1  # the stall
+    caught_up = wake[:-1] > dt  # the next tick was due before this one ended
+    assert caught_up.sum() > 50
+    assert (slept[1:][caught_up] == 0).all()
+    assert slept.mean() > 0.8  # and afterwards it sleeps again
+    result = replay(log)
+    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
 
 
 def test_daemon_help_and_exit_codes_are_documented():

@@ -111,6 +111,7 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     assert list(m.t_joint) == [sample(16, i) for i in range(5)]
     assert list(m.t_env) == [sample(17, i) for i in range(5)]
     np.testing.assert_allclose(m.wake, [sample(18, i) / 1e4 for i in range(5)], rtol=1e-7)
+    assert list(m.slept) == [0, 1, 0, 1, 0]
 
 
 def test_cpp_controller_config_decodes_in_python(samples):

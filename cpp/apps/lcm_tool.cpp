@@ -98,6 +98,7 @@ int encode_samples(const std::string& dir) {
     ps.config_seq.push_back(-1);
     ps.hold.push_back(0);
     ps.wake.push_back(static_cast<float>(sample(18, i) / 1e4));
+    ps.slept.push_back(static_cast<int8_t>(i % 2));
   }
 
   dvf_lcm::controller_config_t cc;

@@ -267,6 +267,9 @@ const std::vector<Key>& keys() {
       integer(
           "realtime.priority", "-", "SCHED_FIFO priority", [](C& c) -> int& { return c.priority; },
           1, 99),
+      integer(
+          "realtime.cpu", "-", "CPU of the real-time thread, LCM threads kept off it; -1: any",
+          [](C& c) -> int& { return c.cpu; }, -1, 1023),
       number(
           "run.duration", "s", "stop after this long, 0: at SIGINT/SIGTERM",
           [](C& c) -> double& { return c.duration; }, Check::kNonNegative),

@@ -92,6 +92,7 @@ struct ProxyOut {
   int64_t config_seq[kMaxTicks];
   int8_t hold[kMaxTicks];
   float wake[kMaxTicks];
+  int8_t slept[kMaxTicks];
 };
 
 struct StatusOut {
@@ -158,7 +159,7 @@ struct Daemon::Impl {
   SafetyMachine safety;
   int64_t rejected[kChannels] = {};
   std::array<double, kMaxWindow> wake{}, compute{};
-  size_t window_n = 0;
+  size_t window_n = 0, wake_n = 0;  // ticks in the window; of them, wake-ups
   double wake_max = 0.0, compute_max = 0.0;
   int64_t overruns = 0, status_seq = 0, proxy_seq = 0;
 
@@ -248,6 +249,7 @@ struct Daemon::Impl {
     m.config_seq.assign(o.config_seq, o.config_seq + o.n);
     m.hold.assign(o.hold, o.hold + o.n);
     m.wake.assign(o.wake, o.wake + o.n);
+    m.slept.assign(o.slept, o.slept + o.n);
     lc.publish(config.channels.proxy_state, &m);
   }
   void publish(const StatusOut& o) {
@@ -335,8 +337,8 @@ struct Daemon::Impl {
     s.window = static_cast<double>(window_n) * cycle->dt();
     s.wake_max = wake_max;
     s.compute_max = compute_max;
-    s.wake_p50 = quantile(wake, window_n, 0.5);
-    s.wake_p99 = quantile(wake, window_n, 0.99);
+    s.wake_p50 = quantile(wake, wake_n, 0.5);
+    s.wake_p99 = quantile(wake, wake_n, 0.99);
     s.compute_p50 = quantile(compute, window_n, 0.5);
     s.compute_p99 = quantile(compute, window_n, 0.99);
     for (int c = 0; c < kChannels; ++c) {
@@ -347,13 +349,13 @@ struct Daemon::Impl {
     s.config_seq = last_config_seq;
     s.config_applied = last_config_applied;
     s.config_problem = last_config_problem;
-    window_n = 0;
+    window_n = wake_n = 0;
     wake_max = compute_max = 0.0;
     return s;
   }
 
   // One tick: drain the queues (newest by seq wins), safety, the cycle, outputs.
-  bool tick(long k, double lateness, bool stopping) noexcept {
+  bool tick(long k, double lateness, bool slept, bool stopping) noexcept {
     const double t = k * cycle->dt();
     bool new_joint = false;
     JointIn j, newest{};
@@ -478,6 +480,7 @@ struct Daemon::Impl {
     record.config_seq[i] = config_seq;
     record.hold[i] = hold ? 1 : 0;
     record.wake[i] = static_cast<float>(lateness);
+    record.slept[i] = slept ? 1 : 0;
     if (i == ratio - 1) {
       record.seq = proxy_seq++;
       proxy_out.try_enqueue(record);
@@ -507,6 +510,8 @@ struct Daemon::Impl {
       const int64_t due = start_ns + k * dt_ns;
       const timespec wake_at{static_cast<time_t>(due / 1000000000),
                              static_cast<long>(due % 1000000000)};
+      // A tick already due (the last one ended late) is run at once: no wake-up to measure.
+      const bool slept = run_time() < k * dt;
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake_at, nullptr) == EINTR) {
       }
       const double woke = run_time();
@@ -514,14 +519,11 @@ struct Daemon::Impl {
       if (lateness > dt) ++overruns;
       const bool stopping =
           stop.load(std::memory_order_relaxed) || (end_tick >= 0 && k >= end_tick);
-      const bool changed = tick(k, lateness, stopping);
+      const bool changed = tick(k, lateness, slept, stopping);
       const double spent = run_time() - woke;
-      if (window_n < kMaxWindow) {
-        wake[window_n] = lateness;
-        compute[window_n] = spent;
-        ++window_n;
-      }
-      wake_max = std::max(wake_max, lateness);
+      if (window_n < kMaxWindow) compute[window_n++] = spent;
+      if (slept && wake_n < kMaxWindow) wake[wake_n++] = lateness;
+      if (slept) wake_max = std::max(wake_max, lateness);
       compute_max = std::max(compute_max, spent);
       if (changed || (k + 1) % status_every == 0 || stopping)
         status_out.try_enqueue(status(stopping));
@@ -558,6 +560,28 @@ Daemon::~Daemon() = default;
 
 int64_t Daemon::run_id() const { return impl_->run_id; }
 
+namespace {
+// The real-time thread alone on `cpu`, the others on the remaining CPUs (a warning when the
+// CPU does not exist; the threads then stay where the scheduler puts them).
+void pin(int cpu, std::thread& rt, std::initializer_list<std::thread*> others) {
+  const int n = static_cast<int>(std::thread::hardware_concurrency());
+  cpu_set_t one, rest;
+  CPU_ZERO(&one);
+  CPU_ZERO(&rest);
+  CPU_SET(cpu, &one);
+  for (int c = 0; c < n; ++c)
+    if (c != cpu) CPU_SET(c, &rest);
+  const int err = pthread_setaffinity_np(rt.native_handle(), sizeof one, &one);
+  if (err != 0) {
+    std::fprintf(stderr, "dvf-rtd: warning: realtime.cpu = %d not usable (%s; %d CPUs)\n", cpu,
+                 std::strerror(err), n);
+    return;
+  }
+  if (CPU_COUNT(&rest) == 0) return;
+  for (std::thread* t : others) pthread_setaffinity_np(t->native_handle(), sizeof rest, &rest);
+}
+}  // namespace
+
 int Daemon::run(const std::atomic<bool>& stop) {
   Impl& d = *impl_;
   if (d.config.realtime && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
@@ -587,6 +611,7 @@ int Daemon::run(const std::atomic<bool>& stop) {
   std::thread receiver([&d] { d.receive_loop(); });
   std::thread publisher([&d] { d.publish_loop(); });
   std::thread rt([&d, &stop] { d.rt_loop(stop); });
+  if (d.config.cpu >= 0) pin(d.config.cpu, rt, {&receiver, &publisher});
   rt.join();
   d.rt_done = true;
   publisher.join();

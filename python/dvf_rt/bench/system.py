@@ -55,8 +55,14 @@ def _inside(prefix: list[str], *args: str, timeout: float) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+def rt_cpu() -> int:
+    """The CPU both the daemon's real-time thread and cyclictest's are pinned to: the last."""
+    return (os.cpu_count() or 1) - 1
+
+
 def _daemon(rate: float, seconds: float, realtime: bool) -> subprocess.Popen:
     cmd = [program("dvf-rtd"), "--duration", str(seconds), "--set", f"timing.haptic_rate={rate}"]
+    cmd += ["--set", f"realtime.cpu={rt_cpu()}"]
     if not realtime:
         cmd.append("--no-realtime")
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -72,7 +78,14 @@ def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
 
     lc = lcm.LCM(DEFAULT_URL)
     wake: list[float] = []
-    lc.subscribe("DVF_PROXY_STATE", lambda ch, data: wake.extend(proxy_state_t.decode(data).wake))
+
+    def on_state(ch, data):
+        m = proxy_state_t.decode(data)
+        # wake-ups only, as cyclictest counts them: the ticks run at once to catch up an
+        # overrun did not sleep (cyclictest skips the periods it missed)
+        wake.extend(w for w, slept in zip(m.wake, m.slept) if slept)
+
+    lc.subscribe("DVF_PROXY_STATE", on_state)
     d = _daemon(rate, seconds + 1.0, realtime)
     end = time.monotonic() + seconds + 3.0
     while d.poll() is None and time.monotonic() < end:
@@ -121,7 +134,7 @@ def _collect_e2e(seconds: float) -> dict:
     request = joint_message(q, 0, 0).encode()
     reply = proxy_state_t()
     reply.num_ticks = 5
-    for f in ("joint_seq", "t_joint", "env_seq", "t_env", "config_seq", "hold", "wake"):
+    for f in ("joint_seq", "t_joint", "env_seq", "t_env", "config_seq", "hold", "wake", "slept"):
         setattr(reply, f, [0] * 5)
     sizes = (len(request), len(reply.encode()))
 
@@ -171,7 +184,7 @@ def _cyclictest(rate: float, seconds: float, realtime: bool) -> list[float] | No
     if shutil.which("cyclictest") is None:
         return None
     loops = int(rate * seconds)
-    cmd = ["cyclictest", "-q", "-t1", f"-i{int(1e6 / rate)}", f"-l{loops}", "-v"]
+    cmd = ["cyclictest", "-q", "-t1", f"-a{rt_cpu()}", f"-i{int(1e6 / rate)}", f"-l{loops}", "-v"]
     if realtime:
         cmd += ["-p80", "-m"]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds + 30).stdout
@@ -181,8 +194,9 @@ def _cyclictest(rate: float, seconds: float, realtime: bool) -> list[float] | No
 
 
 def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
-    """The daemon's wake-up latency at 1 and 10 kHz against cyclictest at the same rate and
-    priority (SCHED_FIFO 80 with mlockall as root), in alternating turns."""
+    """The daemon's wake-up latency at 1 and 10 kHz against cyclictest at the same rate,
+    priority and CPU (SCHED_FIFO 80 with mlockall as root, pinned to the last CPU), in
+    alternating turns."""
     realtime = os.geteuid() == 0
     rows = []
     for rate in (1000.0, 10000.0):
@@ -210,7 +224,9 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
                 "name": f"daemon wake-up latency at {rate / 1e3:g} kHz",
                 "baseline": "cyclictest (rt-tests) at the same rate and priority",
                 "detail": f"{turns} turns of {seconds:g} s each, first 0.5 s dropped; "
-                + ("SCHED_FIFO 80, mlockall" if realtime else "not root: SCHED_OTHER"),
+                + ("SCHED_FIFO 80, mlockall" if realtime else "not root: SCHED_OTHER")
+                + f"; both pinned to CPU {rt_cpu()}; wake-ups only (cyclictest skips the "
+                "periods it missed, the daemon runs them at once: those ticks did not sleep)",
                 "ours_us": quantiles_us(ours),
                 "base_us": quantiles_us(base) if base else None,
                 "samples": len(ours),
@@ -328,19 +344,18 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
 
 
 def sweep_row(log=print) -> dict:
-    """The short Fig. 5 sweep on one process and on all cores."""
+    """The Fig. 5 sweep (54 cases) on one process and on all cores."""
     times = {}
     cores = os.cpu_count() or 1
     for jobs in (1, cores):
         with tempfile.TemporaryDirectory() as d:
-            log(f"fig5 sweep (short) with {jobs} process(es)")
+            log(f"fig5 sweep with {jobs} process(es)")
             t0 = time.monotonic()
             subprocess.run(
                 [
                     program("dvf-rt"),
                     "experiment",
                     "fig5",
-                    "--short",
                     "--jobs",
                     str(jobs),
                     "--out",
@@ -352,7 +367,7 @@ def sweep_row(log=print) -> dict:
             times[jobs] = time.monotonic() - t0
     return {
         "group": "system",
-        "name": "the Fig. 5 sweep (dvf-rt experiment fig5 --short)",
+        "name": "the Fig. 5 sweep (dvf-rt experiment fig5: 54 cases)",
         "baseline": "the same sweep on one process",
         "detail": f"{cores} cores",
         "one_s": times[1],

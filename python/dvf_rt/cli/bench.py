@@ -9,18 +9,18 @@ from pathlib import Path
 
 # Why a goal may not be met here, said in the report beside the figures.
 EXPLAIN = {
-    "wake": "The daemon's wake-up is measured by its real-time thread at every tick while its "
-    "LCM threads and a Python subscriber share the two cores; cyclictest's thread runs alone. "
-    "Both ask for SCHED_FIFO 80, mlockall and /dev/cpu_dma_latency 0; the host's stalls "
-    "(60-130 ms, a few every 10 s) set the max and p99.9 of both.",
+    "wake": "The daemon's wake-up is measured by its real-time thread at every tick that slept "
+    "(ticks run at once to catch up an overrun are marked in the log and left out, as "
+    "cyclictest skips the periods it missed) while its LCM threads and a Python subscriber "
+    "run on the other core; cyclictest's thread runs alone. Both are pinned to the same CPU "
+    "with SCHED_FIFO 80, mlockall and /dev/cpu_dma_latency 0. The host's stalls (60-130 ms, a "
+    "few every 10 s) set the max and p99.9 of both, and move p99 by tens of microseconds "
+    "from one turn to the next: a ratio of p99s over 30 s turns is noise of that size.",
     "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
     "5 ticks, so a joint sample waits up to a period for its message: the goal allows that.",
-    "replay": "dvf-rt replay drives the bound core tick by tick from Python (decoding each "
-    "event, one pybind11 call per tick, the comparison field by field): the per-tick Python "
-    "loop, not the cycle (4 us), sets its speed. A replay loop inside C++ is what is left.",
-    "sweep": "The short sweep has few cases of well under a second each; process start-up "
-    "(importing numpy and the core) is a large share of each, so two processes gain less "
-    "than twice; the full sweep (dvf-rt experiment fig5) has the longer cases.",
+    "sweep": "The sweep's cases are independent simulations; what does not divide over the "
+    "cores is the start of the worker processes (importing numpy and the core) and the plot "
+    "drawn at the end, a second or so of the whole.",
     "step": "The step keeps what the hand-written one leaves out: every term of the command "
     "for the log (V_adm, V_fb, V_ff, log e, e_p, e_r), the status flags, a general screw set "
     "and reference source behind virtual calls, and the finite-and-within-limits check of "
@@ -104,8 +104,7 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
             out.append(f"{r['group']}: {r['name']}: {EXPLAIN[r['group']]}")
     for line in system_lines(system):
         if "NOT met" in line[-1]:
-            key = next((k for k in ("wake", "end-to-end", "replay") if k in line[0]), "")
-            key = "sweep" if "sweep" in line[0] else key
+            key = next((k for k in ("wake", "end-to-end", "sweep") if k in line[0]), "")
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")
     out.append(

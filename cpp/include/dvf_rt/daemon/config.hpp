@@ -35,6 +35,7 @@ struct DaemonConfig {
   double status_rate = 20.0;  // [Hz]
   bool realtime = true;       // SCHED_FIFO and mlockall when permitted
   int priority = 80;          // [-] SCHED_FIFO priority
+  int cpu = -1;               // [-] CPU of the real-time thread (its LCM threads kept off it)
   double duration = 0.0;      // [s] stop after this long, 0: at a signal
 };
 
