@@ -246,20 +246,34 @@ void Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d, const Scr
     out.status |= kBlending;
   }
 
+  finish(out, limited(V, dt, &out.status), dt);
+}
+
+Vec6 Controller::limited(Vec6 V, double dt, uint32_t* status) const noexcept {
   const double s_speed =
       std::min(limit_scale(V.head<3>(), config_.w_max), limit_scale(V.tail<3>(), config_.v_max));
   if (s_speed < 1.0) {
     V *= s_speed;
-    out.status |= kSpeedLimited;
+    *status |= kSpeedLimited;
   }
   const Vec6 dV = V - V_prev_;
   const double s_acc = std::min(limit_scale(dV.head<3>(), config_.alpha_max * dt),
                                 limit_scale(dV.tail<3>(), config_.a_max * dt));
   if (s_acc < 1.0) {
     V = V_prev_ + s_acc * dV;
-    out.status |= kAccelLimited;
+    *status |= kAccelLimited;
   }
-  finish(out, V, dt);
+  return V;
+}
+
+Vec6 Controller::preview(const ControlTerms& terms, double dt) const noexcept {
+  Vec6 V = terms.V_adm + terms.V_fb + terms.V_ff;
+  if (!V.allFinite() || !(std::isfinite(dt) && dt > 0.0)) return V_prev_;
+  const Vec6 offset = blend_pending_ ? Vec6(V_prev_ - V) : blend_offset_;
+  const double left = blend_pending_ ? config_.blend_time : blend_left_;
+  if (left > 0.0) V += (left / config_.blend_time) * offset;
+  uint32_t ignored = kOk;
+  return limited(V, dt, &ignored);
 }
 
 }  // namespace dvf_rt

@@ -20,18 +20,30 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
 
 const StepOutput& DvfStep::update(double t, const SE3& g, const Vec6& F_T,
                                   const Vec6& V_active) noexcept {
-  const double horizon = timing_.transport_delay + 0.5 * timing_.control_period;
   const bool dft = controller_.config().feedforward == FeedForward::kDFT;
-  return update_forecast(t, g, F_T, dft ? g * se3_exp(horizon * V_active) : g);
+  return update_forecast(t, g, F_T, dft ? g * se3_exp(timing_.transport_delay * V_active) : g,
+                         V_active);
 }
 
 const StepOutput& DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
-                                           const SE3& g_forecast) noexcept {
+                                           const SE3& carried, const Vec6& V_in_effect) noexcept {
+  const double T = timing_.control_period;
   const bool dft = controller_.config().feedforward == FeedForward::kDFT;
-  out_.t_ref = dft ? t + timing_.transport_delay + 0.5 * timing_.control_period : t;
-  const SE3& g_at = dft ? g_forecast : g;
+  out_.t_ref = dft ? t + timing_.transport_delay + 0.5 * T : t;
+  SE3 g_at = g;
+  if (dft) {
+    // One fixed-point step on the pose at t_ref: predicted with the command in effect, then
+    // with the preview of the command the law gives there.
+    g_at = carried * se3_exp((0.5 * T) * V_in_effect);
+    const Reference& guess = source_.reference(g_at, out_.t_ref);
+    if (F_T.allFinite()) {
+      dvf_law(controller_.config(), g_at, guess.g_d, guess.V_d, guess.screws, F_T,
+              out_.control.terms);
+      g_at = carried * se3_exp((0.5 * T) * controller_.preview(out_.control.terms, T));
+    }
+  }
   const Reference& r = source_.reference(g_at, out_.t_ref);
-  controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, timing_.control_period, out_.control);
+  controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, T, out_.control);
   out_.control.status |= r.status;
   out_.reference = r;
   return out_;

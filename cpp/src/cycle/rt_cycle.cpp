@@ -105,14 +105,13 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
     if (hold_) {
       out.control = step_.stop();
     } else if (step_.controller().config().feedforward == FeedForward::kDFT) {
-      // dft's forecast pose: carried through the transport delay by the commands in flight,
-      // then half a period by the newest of them (this command's best guess).
+      // dft: the pose carried through the transport delay by the commands in flight; the
+      // step moves it on by its own command (seeded with the newest in flight).
       Vec6 newest;
       const SE3 carried = delay_.carry(out.X_WT, k, delay_.delay(), dt_, active, &newest);
-      const SE3 forecast = carried * se3_exp((0.5 * step_.timing().control_period) * newest);
-      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, forecast);
+      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, carried, newest);
     } else {
-      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT);
+      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT, active);
     }
     out.control_ran = true;
     delay_.push(k, out.control.control.V_cmd);

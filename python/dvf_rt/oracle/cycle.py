@@ -1,8 +1,8 @@
 """The real-time cycle (cycle/rt_cycle.hpp) in plain numpy, on its nominal path: a device with
 the Savitzky-Golay estimator (eq. 29), the beating sphere, the logarithmic law with dft
-feed-forward and the speed and acceleration limits (eqs. 19-23), no transport delay, the
-proxy (eq. 28). The fault paths (rejected samples, gaps, HOLD, the stop ramp) are left out:
-the tests of the core check those by their invariants."""
+feed-forward (its forecast pose by one fixed-point step) and the speed and acceleration limits
+(eqs. 19-23), no transport delay, the proxy (eq. 28). The fault paths (rejected samples, gaps,
+HOLD, the stop ramp) are left out: the tests of the core check those by their invariants."""
 
 from __future__ import annotations
 
@@ -97,7 +97,8 @@ class Law:
         self.v_max, self.w_max, self.a_max, self.alpha_max = v_max, w_max, a_max, alpha_max
         self.V_prev = np.zeros(6)
 
-    def update(self, g, g_d, V_d, F_T, T):
+    def update(self, g, g_d, V_d, F_T, T, commit=True):
+        """The limited command; with commit=False a preview that changes nothing."""
         Ad_inv = se3.adjoint(se3.inverse(g))
         x, y, z, p = g_d[:3, 0], g_d[:3, 1], g_d[:3, 2], g_d[:3, 3]
         S = np.column_stack([np.r_[0, 0, 0, x], np.r_[0, 0, 0, y], np.r_[z, np.cross(p, z)]])
@@ -111,7 +112,8 @@ class Law:
         s = min(_limit(dV[:3], self.alpha_max * T), _limit(dV[3:], self.a_max * T))
         if s < 1.0:
             V = self.V_prev + s * dV
-        self.V_prev = V
+        if commit:
+            self.V_prev = V
         return V
 
 
@@ -137,8 +139,14 @@ class Cycle:
             R_TS = self.g[:3, :3].T @ self.est.X_BS[:3, :3]
             F_T = np.r_[R_TS @ self.est.F_S[:3], R_TS @ self.est.F_S[3:]]
         if k % self.ratio == 0:
-            forecast = self.g @ se3.exp(0.5 * self.T * self.V)  # dft: half a period ahead
-            g_d, V_d = self.sphere.reference(forecast, t + 0.5 * self.T)
+            # dft: the pose half a period ahead under the command about to be issued, found by
+            # one fixed-point step from the command in effect
+            t_ref = t + 0.5 * self.T
+            forecast = self.g @ se3.exp(0.5 * self.T * self.V)
+            g_d, V_d = self.sphere.reference(forecast, t_ref)
+            V_next = self.law.update(forecast, g_d, V_d, F_T, self.T, commit=False)
+            forecast = self.g @ se3.exp(0.5 * self.T * V_next)
+            g_d, V_d = self.sphere.reference(forecast, t_ref)
             self.V = self.law.update(forecast, g_d, V_d, F_T, self.T)
         g = self.g @ se3.exp(self.dt * self.V)
         R = g[:3, :3]

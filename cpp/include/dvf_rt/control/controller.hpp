@@ -104,6 +104,9 @@ class Controller {
               const Vec6& F_b, double dt, ControllerOutput& out) noexcept;
   // HOLD: the stop ramp from the last command over dt (kHold); no law is evaluated.
   void stop(double dt, ControllerOutput& out) noexcept;
+  // The command update() would hand out for these terms (blend and limits), changing nothing:
+  // the forecast's guess of the command about to be issued. The last command for bad input.
+  Vec6 preview(const ControlTerms& terms, double dt) const noexcept;
   const ControllerConfig& config() const { return config_; }
   const Vec6& last_command() const { return V_prev_; }
   // The last command becomes V (at rest by default); any blend in progress is dropped.
@@ -112,6 +115,9 @@ class Controller {
  private:
   // Checks V against every limit (the stop ramp if it fails) and makes it out's command.
   void finish(ControllerOutput& out, Vec6 V, double dt) noexcept;
+  // V within the speed limits, then within the acceleration limits from the last command
+  // (the screw axis kept); `status` gains the flags of the limits that bind.
+  Vec6 limited(Vec6 V, double dt, uint32_t* status) const noexcept;
 
   ControllerConfig config_;
   double period_;

@@ -19,10 +19,14 @@ struct StepOutput {
 };
 
 // One control cycle. With feed-forward `dft` the reference is forecast to the instant the
-// command acts on average, t + delay + T/2, and looked up at the proxy pose predicted there
-// from the command it is executing, g exp((delay + T/2) V_active): the forecast covers the
-// environment's motion and the proxy's own (which removes the drift ~ v^2 T / (2 r k_p) of a
-// discrete proxy sliding along a curved surface). `none` and `dc` use the reference at t.
+// command acts on average, t + delay + T/2, and looked up at the proxy pose predicted there:
+// its pose when the command starts to act (after the commands still in flight) moved by the
+// command itself over T/2. That command depends on the lookup, so it is found by one
+// fixed-point step: predicted with the command in effect, the law is evaluated there, and the
+// lookup repeated at the pose its preview predicts. The forecast covers the environment's
+// motion and the proxy's own (the drift ~ v^2 T / (2 r k_p) of a discrete proxy sliding along a
+// curved surface, and the lag ~ a T^2 / 4 of a prediction with the previous command).
+// `none` and `dc` use the reference at t.
 class DvfStep {
  public:
   // Throws for a bad timing or a config the period cannot run (config_problem with T).
@@ -31,10 +35,11 @@ class DvfStep {
   // tool frame F_T and the command the proxy is executing, V_active.
   // The result lives in the step until its next call.
   const StepOutput& update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
-  // The same with the proxy's pose at the forecast instant given (dft; ignored otherwise): the
-  // real-time cycle predicts it over the commands in flight (DelayLine::carry).
-  const StepOutput& update_forecast(double t, const SE3& g, const Vec6& F_T,
-                                    const SE3& g_forecast) noexcept;
+  // The same with the proxy's pose when the new command starts to act, `carried`, and the
+  // command in effect then, V_in_effect (dft; ignored otherwise): the real-time cycle carries
+  // the pose through the commands in flight (DelayLine::carry).
+  const StepOutput& update_forecast(double t, const SE3& g, const Vec6& F_T, const SE3& carried,
+                                    const Vec6& V_in_effect) noexcept;
   // HOLD: the stop ramp over one period; the reference is not looked up (the last one kept).
   const StepOutput& stop() noexcept;
   // Run-time change, validated against the period; refused whole (false) when invalid.
