@@ -1,7 +1,10 @@
 """The paper's experiments, short versions: files written, and the trends the paper claims."""
 
 import csv
+import subprocess
+import sys
 
+import numpy as np
 import pytest
 
 from dvf_rt.experiments import EXPERIMENTS
@@ -68,3 +71,59 @@ def test_table4_rte_grows_as_the_rt_ratio_falls(results):
 def test_fig6_the_compliance_keeps_the_shaft_on_the_normal_under_a_pivot(results):
     rows = {r[0]: r for r in results[1]["fig6"]}
     assert rows["pivot"][2] < rows["force"][2]
+
+
+def test_fig7_the_hand_decides_the_path_on_the_beating_sphere(results):
+    rows = {r[0]: r for r in results[1]["fig7"]}
+    line, circle = rows["line"], rows["circle"]
+    assert line[3] > 5.0 and line[4] < 0.05  # mm: it travels along x and strays < 0.05 mm
+    # the circle's radius is the one the turning force asks for: 5 mm/s / (2 pi 0.25 Hz)
+    assert circle[3] == pytest.approx(5.0 / (2 * np.pi * 0.25), rel=0.1)
+    assert line[1] < 0.005 and circle[1] < 0.005  # mm TTE at 5 rad/s
+
+
+def test_the_accuracy_goals_at_40_rad_s_are_met(results):
+    """TTE at most 0.026 mm without transport delay, 0.04 mm with 10 ms (k_p 20, dft)."""
+    rows = {(r[0], r[1]): r[2] for r in results[1]["delay"]}
+    assert rows[(0.0, "dft")] <= 0.026
+    assert rows[(10.0, "dft")] <= 0.04
+
+
+def test_all_writes_one_report_with_every_experiment(tmp_path):
+    out = tmp_path / "experiments"
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "experiment", "all", "--short", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    text = (tmp_path / "experiments.md").read_text()
+    for name in EXPERIMENTS:
+        assert f"({name}: " in text and f"](experiments/{name}.png)" in text, name
+    assert "| 0 | 0.0" in text and "met" in text  # the accuracy table
+    assert "dft < dc < none" in text
+
+
+def test_via_daemon_runs_the_cases_through_dvf_rtd_and_its_peers(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "experiment", "fig4", "--short", "--via-daemon"]
+        + ["--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    with open(tmp_path / "fig4.csv") as f:
+        rows = [[float(x) for x in r] for r in list(csv.reader(f))[1:]]
+    # k_p 2, 5, 10, 20. The sphere beats on while the daemon waits to be armed, so the error
+    # it starts from depends on the phase at arming: only the extremes are ordered for sure.
+    settling = {r[0]: r[1] for r in rows}
+    assert settling[20.0] < settling[2.0], settling
+    assert all(r[2] < 0.05 for r in rows if r[0] >= 5.0), rows  # mm: settled by the end
+    bad = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "experiment", "fig4", "--jobs", "0"],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 2 and "--jobs 0: expected >= 1" in bad.stderr

@@ -144,3 +144,13 @@ def test_report_metrics_agree_with_numpy(runs):
     done = cli("report", str(runs["dvf"]))
     assert done.returncode == 0 and f"TTE {s['TTE'] * 1e3:.4f} mm" in done.stdout
     assert "Table 5" in done.stdout and "settling time" in done.stdout
+
+
+def test_a_log_is_shown_in_3d_with_its_beating_sphere(runs, tmp_path):
+    from PIL import Image
+
+    gif = tmp_path / "run.gif"
+    done = cli("view", str(runs["dvf"]), "--gif", str(gif), "--fps", "5", "--speed", "4")
+    assert done.returncode == 0, done.stdout + done.stderr
+    with Image.open(gif) as im:
+        assert im.n_frames >= 3 and im.size[0] > 300

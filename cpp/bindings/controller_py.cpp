@@ -45,7 +45,8 @@ const std::map<std::string, WrenchKind> kWrenchKind = {
     {"figure8", WrenchKind::kFigureEight},
     {"pivot", WrenchKind::kPivot},
     {"noise", WrenchKind::kNoise},
-    {"figure8_twist", WrenchKind::kFigureEightTwist}};
+    {"figure8_twist", WrenchKind::kFigureEightTwist},
+    {"circle", WrenchKind::kCircle}};
 const std::map<std::string, Intensity> kIntensity = {
     {"low", Intensity::kLow}, {"medium", Intensity::kMedium}, {"high", Intensity::kHigh}};
 

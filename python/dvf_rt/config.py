@@ -43,7 +43,9 @@ class Scenario:
     control_rate: float = _p(200.0, "Hz", "DVF controller rate")
     transport_delay: float = _p(0.0, "s", "command to proxy")
     wrench: str = _p(
-        "sinusoid", "", "none | constant | sinusoid | figure8 | figure8_twist | pivot | noise"
+        "sinusoid",
+        "",
+        "none | constant | sinusoid | figure8 | figure8_twist | circle | pivot | noise",
     )
     intensity: str = _p("medium", "", "low | medium | high (x 0.5, 1, 2)")
     axis: tuple = _p((1.0, 0.0, 0.0), "-", "force direction or pivot axis (world)")

@@ -26,3 +26,14 @@ def network_namespace(tag: str = "dvf"):
         yield prefix
     finally:
         subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+@contextlib.contextmanager
+def maybe_namespace(tag: str = "dvf"):
+    """network_namespace's prefix as root, else [] (the default udpm group is then shared with
+    whatever else runs)."""
+    if not available():
+        yield []
+        return
+    with network_namespace(tag) as prefix:
+        yield prefix

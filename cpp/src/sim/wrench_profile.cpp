@@ -59,6 +59,9 @@ Vec6 WrenchProfile::sample(double t, double dt, const SE3& g_d) {
     case WrenchKind::kPivot:
       out.head<3>() = M * std::sin(w * t) * config_.axis;
       break;
+    case WrenchKind::kCircle:
+      out.tail<3>() = F * (-std::sin(w * t) * g_d.R.col(0) + std::cos(w * t) * g_d.R.col(1));
+      break;
     case WrenchKind::kNoise: {
       // White noise through two first-order low-passes y += alpha (x - y), scaled so that the
       // output's standard deviation is the amplitude: the cascade's impulse response

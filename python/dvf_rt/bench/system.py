@@ -7,7 +7,6 @@ in a network namespace of its own (multicast routed on lo), so its traffic meets
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import re
@@ -36,17 +35,6 @@ def program(name: str) -> str:
 def quantiles_us(x_s) -> list[float]:
     """p50, p99, p99.9 and max in microseconds."""
     return [float(v) for v in np.percentile(np.asarray(x_s) * 1e6, PCTS)]
-
-
-@contextlib.contextmanager
-def isolated():
-    """A command prefix for a fresh network namespace (root), or [] (then the default udpm
-    group is shared with whatever else runs)."""
-    if not netns.available():
-        yield []
-        return
-    with netns.network_namespace("dvf_bench") as prefix:
-        yield prefix
 
 
 def _inside(prefix: list[str], *args: str, timeout: float) -> dict:
@@ -203,7 +191,7 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
         ours, base = [], []
         for turn in range(turns):
             log(f"wake-up latency at {rate / 1e3:g} kHz: turn {turn + 1} of {turns}")
-            with isolated() as prefix:
+            with netns.maybe_namespace("dvf_bench") as prefix:
                 r = _inside(
                     prefix,
                     "wake",
@@ -237,7 +225,7 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
 
 def e2e_row(seconds: float, log=print) -> dict:
     log("end-to-end latency: bare LCM round trip, then the daemon")
-    with isolated() as prefix:
+    with netns.maybe_namespace("dvf_bench") as prefix:
         r = _inside(prefix, "e2e", str(seconds), timeout=3 * seconds + 60)
     return {
         "group": "system",
@@ -290,7 +278,7 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     logfile = out / "bench_long.lcm"
     log(f"long run: dvf-rt up --duration {seconds:g} (memory sampled each second)")
-    with isolated() as prefix:
+    with netns.maybe_namespace("dvf_bench") as prefix:
         up = subprocess.Popen(
             prefix + [program("dvf-rt"), "up", "--duration", str(seconds), "--log", str(logfile)],
             stdout=subprocess.PIPE,

@@ -18,9 +18,24 @@ from . import (
     report,
     sim,
     up,
+    view,
 )
 
-COMMANDS = (info, sim, up, env, device, arm, configure, log, replay, report, experiment, bench)
+COMMANDS = (
+    info,
+    sim,
+    up,
+    env,
+    device,
+    arm,
+    configure,
+    log,
+    replay,
+    report,
+    view,
+    experiment,
+    bench,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -16,7 +16,16 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--wrench",
         default="sinusoid",
-        choices=("none", "constant", "sinusoid", "figure8", "figure8_twist", "pivot", "noise"),
+        choices=(
+            "none",
+            "constant",
+            "sinusoid",
+            "figure8",
+            "figure8_twist",
+            "circle",
+            "pivot",
+            "noise",
+        ),
     )
     p.add_argument("--intensity", default="medium", choices=("low", "medium", "high"))
     p.add_argument(

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from . import delay, fig4, fig5, fig6, table2, table3, table4, table5
+from . import delay, fig4, fig5, fig6, fig7, table2, table3, table4, table5
 
 EXPERIMENTS = {
     "table2": table2,
@@ -13,5 +13,6 @@ EXPERIMENTS = {
     "table4": table4,
     "table5": table5,
     "fig6": fig6,
+    "fig7": fig7,
     "delay": delay,
 }

@@ -5,27 +5,29 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, outcome, run_cases, write_csv
 
 
 def case(args):
     from ..config import Scenario
-    from ..metrics import summary
 
     d, mode, duration = args
     s = Scenario(w=40.0, k_p=20.0, feedforward=mode, transport_delay=d, duration=duration)
-    return [d * 1e3, mode, summary(s.run(), settle=s.settle)["TTE"] * 1e3]
+    return [d * 1e3, mode, outcome(s)[0]["TTE"] * 1e3]
 
 
-def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+VIA_DAEMON = True
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None, via_daemon=False) -> list:
     delays = [0.0, 0.01] if short else [0.0, 0.002, 0.005, 0.01, 0.015, 0.02]
     cases = [(d, m, 3.0 if short else 5.0) for m in ("none", "dc", "dft") for d in delays]
-    rows = run_cases(case, cases, jobs, "delay")
+    rows = run_cases(case, cases, jobs, "delay", via_daemon)
     header = ["delay_ms", "mode", "tte_mm"]
     write_csv(out / "delay.csv", header, rows)
     fmt = [[f"{r[0]:g}", r[1], f"{r[2]:.4f}"] for r in rows]
     (out / "delay.md").write_text(
-        "# Transport delay\n\n" + __doc__.split("\n", 1)[1] + "\n"
+        "# Transport delay\n\n" + describe(__doc__) + "\n"
         "dft forecasts the reference to t + delay + T/2 at the proxy pose carried through the "
         "commands still in the delay line (a Smith predictor), so the delay costs almost "
         "nothing; dc and none pay for it in full.\n\n"

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import markdown_table, run_cases, settling_time, write_csv
+from .runner import describe, markdown_table, outcome, run_cases, settling_time, write_csv
 
 GAINS = (2.0, 5.0, 10.0, 20.0)
 BAND = 0.05e-3  # [m]
@@ -17,7 +17,7 @@ def case(args):
     from ..config import Scenario
 
     kp, duration = args
-    run = Scenario(k_p=kp, wrench="none", duration=duration).run()
+    _, run = outcome(Scenario(k_p=kp, wrench="none", duration=duration))
     return [kp, settling_time(run, BAND), float(run["e_p"][-1]) * 1e3], (
         run["t"],
         run["e_p"],
@@ -25,15 +25,19 @@ def case(args):
     )
 
 
-def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
-    results = run_cases(case, [(k, 2.0 if short else 4.0) for k in GAINS], jobs, "fig4")
+VIA_DAEMON = True
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None, via_daemon=False) -> list:
+    cases = [(k, 2.0 if short else 4.0) for k in GAINS]
+    results = run_cases(case, cases, jobs, "fig4", via_daemon)
     rows = [r for r, _ in results]
     header = ["kp", "settling_s", "final_e_p_mm"]
     write_csv(out / "fig4.csv", header, rows)
     fmt = [[f"{r[0]:g}", f"{r[1]:.3f}", f"{r[2]:.2e}"] for r in rows]
     (out / "fig4.md").write_text(
         "# Fig. 4: convergence onto the deforming sphere\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + f"\nSettled: e_p within {BAND * 1e3:g} mm for good.\n\n"
         + markdown_table(["k_p [1/s]", "settling [s]", "final e_p [mm]"], fmt)
         + "\n\nAs in the paper, k_p sets the speed of convergence (eq. 24: e^(-k_p t) for the "

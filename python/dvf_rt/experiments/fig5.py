@@ -6,31 +6,33 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import WHY_DIFFERENT, markdown_table, run_cases, write_csv
+from .runner import WHY_DIFFERENT, describe, markdown_table, outcome, run_cases, write_csv
 
 
 def case(args):
     from ..config import Scenario
-    from ..metrics import summary
 
     w, mode, kp, duration = args
     s = Scenario(w=w, feedforward=mode, k_p=kp, k_r=1.0, c_r=0.1, c_p=0.1, duration=duration)
-    m = summary(s.run(), settle=s.settle)
+    m, _ = outcome(s)
     return [w, mode, kp, m["TTE"] * 1e3, m["RTE"]]
 
 
-def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+VIA_DAEMON = True
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None, via_daemon=False) -> list:
     omegas = [0.0, 20.0, 40.0] if short else [0.0, 5.0, 10.0, 20.0, 30.0, 40.0]
     gains = [10.0] if short else [5.0, 10.0, 20.0]
     duration = 3.0 if short else 6.0
     cases = [(w, m, k, duration) for k in gains for m in ("none", "dc", "dft") for w in omegas]
-    rows = run_cases(case, cases, jobs, "fig5")
+    rows = run_cases(case, cases, jobs, "fig5", via_daemon)
     header = ["omega_rad_s", "mode", "kp", "tte_mm", "rte_rad"]
     write_csv(out / "fig5.csv", header, rows)
     fmt = [[f"{r[0]:g}", r[1], f"{r[2]:g}", f"{r[3]:.4f}", f"{r[4]:.4f}"] for r in rows]
     (out / "fig5.md").write_text(
         "# Fig. 5: tracking error against deforming frequency\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + "\nThe paper shows (no table): TTE grows with frequency; DC is better than none and "
         "DFT much better than DC; RTE stays nearly independent of the frequency.\n\n"
         + markdown_table(header, fmt)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, run_cases, write_csv
 
 AXIS = (1.0, 1.0, 0.5)  # the pivot axis (world), an arbitrary one
 
@@ -35,7 +35,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     write_csv(out / "fig6.csv", ["operation", "tte_mm", "rte_rad"], rows)
     (out / "fig6.md").write_text(
         "# Fig. 6: errors under manual force and manual torque\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + "\n"
         + markdown_table(
             ["operation", "TTE [mm]", "RTE [rad]"],

@@ -19,12 +19,46 @@ WHY_DIFFERENT = (
 )
 
 
-def run_cases(fn, cases: list, jobs: int | None = None, label: str = "") -> list:
-    """fn(case) for every case, in parallel (jobs processes, default all cores), in order."""
+def describe(doc: str) -> str:
+    """An experiment's docstring as the paragraph under its report's title."""
+    return " ".join(doc.split()) + "\n\n"
+
+
+_via_daemon = False  # set in each worker by run_cases
+
+
+def _set_via_daemon(flag: bool) -> None:
+    global _via_daemon
+    _via_daemon = flag
+
+
+def outcome(s) -> tuple[dict, dict]:
+    """(summary, run) of Scenario `s`: the in-process simulator's, or, when the experiment runs
+    --via-daemon, dvf-rtd's with its LCM peers (via_daemon.py). run holds t, e_p, e_r."""
+    if _via_daemon:
+        from . import via_daemon
+
+        return via_daemon.run(s)
+    from ..metrics import summary
+
+    run = s.run()
+    return summary(run, settle=s.settle), run
+
+
+def run_cases(fn, cases: list, jobs: int | None = None, label: str = "", via_daemon=False) -> list:
+    """fn(case) for every case, in parallel (jobs processes, default all cores), in order;
+    with via_daemon, outcome() goes through the daemon (one case at a time unless each can
+    have a network namespace of its own)."""
+    from .. import netns
+
     jobs = jobs or os.cpu_count() or 1
+    if via_daemon and not netns.available():
+        jobs = 1
     tty = sys.stderr.isatty()
     results = []
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with ProcessPoolExecutor(
+        max_workers=jobs, initializer=_set_via_daemon, initargs=(via_daemon,)
+    ) as pool:
         for i, r in enumerate(pool.map(fn, cases), start=1):
             results.append(r)
             if tty:

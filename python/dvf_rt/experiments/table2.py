@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, run_cases, write_csv
 
 PAPER = {
     "separate": (0.0046, 2.7108e-20),
@@ -70,7 +70,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ]
     (out / "table2.md").write_text(
         "# Table 2 and Fig. 3: three proportional feedback laws\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + "\nk_w = k_v = 5 1/s; the residual errors are RMS over the last 0.5 s.\n\n"
         + markdown_table(
             ["law", "TTE [mm]", "paper TTE [mm]", "RTE [rad]", "paper RTE [rad]", "path [mm]"], fmt

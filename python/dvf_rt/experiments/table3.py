@@ -5,7 +5,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import WHY_DIFFERENT, markdown_table, run_cases, settling_time, write_csv
+from .runner import (
+    WHY_DIFFERENT,
+    describe,
+    markdown_table,
+    outcome,
+    run_cases,
+    settling_time,
+    write_csv,
+)
 
 PAPER = {
     4.0: (0.5347, 0.1),
@@ -16,8 +24,9 @@ PAPER = {
 }
 BAND = 0.05e-3  # [m] settled: e_p within 0.05 mm for good
 COUPLING = (
-    "The paper's trend (error and settling time falling as the R-T ratio grows) does not appear "
-    "here, and eq. 27 says why: for a small rotation A(psi)^-T is close to I, so "
+    "The paper's trend (error and settling time falling as the R-T ratio grows) is barely "
+    "there: the settling time falls by a few hundredths of a second and the error not at all. "
+    "Eq. 27 says why: for a small rotation A(psi)^-T is close to I, so "
     "q' = -k_p k_r q - k_p (1 - k_r) A^-T q is close to -k_p q whatever k_r is. The translation "
     "converges at k_p alone and only the rotation at k_p k_r; the paper's start (an inkwell pose "
     "with a large tilt, turned by a person's hand) and its test bed's delays are where the "
@@ -27,17 +36,20 @@ COUPLING = (
 
 def case(args):
     from ..config import Scenario
-    from ..metrics import summary
 
     kr, duration = args
     s = Scenario(w=40.0, k_p=20.0, k_r=kr, c_r=0.1, c_p=0.1, feedforward="dft", duration=duration)
-    run = s.run()
-    return [kr, summary(run, settle=s.settle)["TTE"] * 1e3, settling_time(run, BAND)]
+    m, run = outcome(s)
+    return [kr, m["TTE"] * 1e3, settling_time(run, BAND)]
 
 
-def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+VIA_DAEMON = True
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None, via_daemon=False) -> list:
     ratios = [4.0, 3.0, 2.0, 1.0, 0.5]
-    rows = run_cases(case, [(k, 3.0 if short else 6.0) for k in ratios], jobs, "table3")
+    cases = [(k, 3.0 if short else 6.0) for k in ratios]
+    rows = run_cases(case, cases, jobs, "table3", via_daemon)
     header = ["rt_ratio", "tte_mm", "settling_s"]
     write_csv(out / "table3.csv", header, rows)
     fmt = [
@@ -46,7 +58,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ]
     (out / "table3.md").write_text(
         "# Table 3: impact of the R-T ratio on the dynamic tracking error\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + f"\nSettled: e_p within {BAND * 1e3:g} mm for good.\n\n"
         + markdown_table(
             ["R-T ratio", "TTE [mm]", "paper TTE [mm]", "settling [s]", "paper settling [s]"], fmt

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, run_cases, write_csv
 
 PAPER = {  # (intensity, R-T ratio): (RFI, TFI, RTE [rad], TTE [mm])
     ("low", 4.0): (0.1296, 0.6148, 0.0093, 0.1046),
@@ -68,7 +68,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         )
     (out / "table4.md").write_text(
         "# Table 4: figure-8 operation with the DVF\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + "\nEach cell: ours (paper).\n\n"
         + markdown_table(["intensity", "R-T ratio", "RFI", "TFI", "RTE [rad]", "TTE [mm]"], fmt)
         + "\n\nAs in the paper, RTE grows as the R-T ratio falls, and translation follows the "

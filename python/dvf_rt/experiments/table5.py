@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, run_cases, write_csv
 
 ROWS = ("wx", "wy", "wz", "vx", "vy", "vz")
 COLS = ("mx", "my", "mz", "fx", "fy", "fz")
@@ -67,7 +67,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         )
     (out / "table5.md").write_text(
         "# Table 5: correlation of the manual wrench and the proxy velocity\n\n"
-        + __doc__.split("\n", 1)[1]
+        + describe(__doc__)
         + f"\nEach cell: ours [99 % interval] (paper), from {n} control cycles.\n\n"
         + markdown_table(["", *COLS], cells)
         + "\n\nAs in the paper, rotation about the shaft and the tangent translations follow the "

@@ -14,6 +14,8 @@ namespace dvf_rt {
 
 // kFigureEightTwist: the figure-eight drag while twisting the pen, as a person's hand does: a
 // moment about the shaft (r_z) M sin(wt + pi/3) and across it (about r_x) M/2 sin(2wt).
+// kCircle: a force turning in the tangent plane, F (-sin wt r_x + cos wt r_y): the tool is
+// driven round a circle (Fig. 7).
 enum class WrenchKind {
   kNone,
   kConstant,
@@ -21,7 +23,8 @@ enum class WrenchKind {
   kFigureEight,
   kPivot,
   kNoise,
-  kFigureEightTwist
+  kFigureEightTwist,
+  kCircle
 };
 enum class Intensity { kLow, kMedium, kHigh };  // amplitude x 0.5, 1, 2
 
@@ -29,7 +32,7 @@ struct WrenchProfileConfig {
   WrenchKind kind = WrenchKind::kSinusoid;
   Intensity intensity = Intensity::kMedium;
   Vec3 axis = Vec3::UnitX();  // force direction (constant, sinusoid) or moment axis (pivot)
-  double frequency = 0.5;     // [Hz] sinusoid, figure-eight, pivot
+  double frequency = 0.5;     // [Hz] sinusoid, figure-eight, pivot, circle
   double force = 0.1;         // [N] medium force amplitude (c_p = 0.1 m/(s N): 10 mm/s)
   double moment = 0.5;        // [N m] medium moment amplitude (c_r = 0.1: 0.05 rad/s)
   double noise_cutoff = 2.0;  // [Hz] band limit of the noise

@@ -1,0 +1,33 @@
+"""dvf-rt view: the 3D animation of a simulated run; its frames follow the run's clock."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from dvf_rt.config import Scenario
+from dvf_rt.view import frames_from_sim, view
+
+DVF = [sys.executable, "-m", "dvf_rt.cli"]
+
+
+def test_one_frame_per_fps_of_run_time_at_the_speed_asked(tmp_path):
+    s = Scenario(duration=1.0, w=5.0)
+    frames = frames_from_sim(s.run(), s)
+    # the sphere drawn is the one simulated: r0 + dr sin(w t) at the frame's time
+    np.testing.assert_allclose(frames["radius"][500], 0.015 + 0.005 * np.sin(5.0 * 0.5))
+    n = view(frames, tmp_path / "v.gif", fps=10, speed=0.5, trail=0.2)
+    assert n == 20  # 1 s of run at half speed, 10 frames per second of GIF
+    with Image.open(tmp_path / "v.gif") as im:
+        assert im.n_frames == 20
+
+
+@pytest.mark.parametrize("args", [["--fps", "0"], ["--speed", "-1"], ["--trail", "-0.1"]])
+def test_bad_arguments_exit_2_saying_what(args, tmp_path):
+    done = subprocess.run(
+        DVF + ["view", "--gif", str(tmp_path / "x.gif"), *args], capture_output=True, text=True
+    )
+    assert done.returncode == 2 and "expected fps > 0" in done.stderr
+    assert not (tmp_path / "x.gif").exists()
