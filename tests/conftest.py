@@ -1,6 +1,8 @@
 """Shared fixtures and strategies. Hypothesis runs derandomized: every run is the same."""
 
 import contextlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -87,3 +89,45 @@ def vee4(M):
 def fd_spatial(f, x, h):
     """(d/dx f) f^-1 by a central difference of the matrix logarithm (second order)."""
     return vee4(np.real(logm(f(x + h) @ np.linalg.inv(f(x - h))))) / (2 * h)
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--full-counts",
+        action="store_true",
+        help="the reliability suite's full counts (1e6 junk messages, 20 kills, ...) instead "
+        "of the fast default",
+    )
+
+
+@pytest.fixture(scope="session")
+def full_counts(request) -> bool:
+    return request.config.getoption("--full-counts")
+
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def start_up(netns, log, duration):
+    """dvf-rt up in the background; returns the process once it reports the daemon ARMED."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "dvf_rt.cli",
+        "up",
+        "--log",
+        str(log),
+        "--duration",
+        str(duration),
+        "--lcm-url",
+        URL,
+    ]
+    proc = subprocess.Popen(
+        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    proc.lines = []
+    for line in proc.stdout:
+        proc.lines.append(line)
+        if "arm: ARMED" in line:
+            break
+    return proc

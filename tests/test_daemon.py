@@ -12,7 +12,7 @@ import sys
 import time
 
 import numpy as np
-from conftest import logged_environment_at
+from conftest import URL, logged_environment_at, start_up
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -20,33 +20,6 @@ from dvf_rt.lcm_io import tool_path
 from dvf_rt.metrics import summary
 from dvf_rt.replay import replay
 from dvf_rt.runlog import load_run, read_events, run_summary
-
-URL = "udpm://239.255.76.67:7667?ttl=0"
-
-
-def start_up(netns, log, duration):
-    """dvf-rt up in the background; returns the process once it reports the daemon ARMED."""
-    cmd = [
-        sys.executable,
-        "-m",
-        "dvf_rt.cli",
-        "up",
-        "--log",
-        str(log),
-        "--duration",
-        str(duration),
-        "--lcm-url",
-        URL,
-    ]
-    proc = subprocess.Popen(
-        netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
-    proc.lines = []
-    for line in proc.stdout:
-        proc.lines.append(line)
-        if "arm: ARMED" in line:
-            break
-    return proc
 
 
 def up(netns, tmp_path, *args, config=None, timeout=90):
@@ -178,11 +151,15 @@ def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, 
     t_last = t_joint[fed][g]
     after = (t > t_last) & (t < t_last + 0.2)
     t_hold = t[after & (hold == 1)][0]
-    assert t_hold - t_last <= 0.020 + 0.001 + 1e-9  # stale limit plus one tick
-    # ARMED again once the stream is back, after rearm_after (0.1 s) of fresh data
+    assert t_hold - t_last <= 0.020 + 0.001 + 1e-9, (t_hold, t_last)  # stale + one tick
+    # ARMED again once the stream is back, after rearm_after (0.1 s) of fresh data; a host
+    # stall of the device after it resumed (a gap past the 20 ms stale limit) restarts that
     resumed = t_joint[fed][g + 1]
     rearmed = t[(t > resumed) & (hold == 0)][0]
-    assert 0.1 - 1e-9 <= rearmed - resumed <= 0.1 + 0.03
+    later = t_joint[fed][g + 1 :]
+    restart = [b for a, b in zip(later, later[1:]) if b - a > 0.020 and b < rearmed]
+    fresh_from = restart[-1] if restart else resumed
+    assert 0.1 - 1e-9 <= rearmed - fresh_from <= 0.1 + 0.03, (rearmed, resumed, restart)
     reasons = {s.reason for _, s in read_events(log, {"DVF_STATUS"})}
     assert "joint stream stale" in reasons and "inputs fresh again" in reasons
 

@@ -4,6 +4,7 @@ daemon's forecast), with the same metrics as simulate()."""
 
 from __future__ import annotations
 
+import math
 import struct
 from pathlib import Path
 
@@ -56,20 +57,29 @@ def read_events(path: Path, channels=None):
             continue
         try:
             yield event.channel, cls.decode(event.data)
-        except (ValueError, OSError, struct.error):
-            continue
+        except (ValueError, OSError, struct.error, IndexError, OverflowError, MemoryError):
+            continue  # lcm-gen's Python decoders fail in these ways on bytes that are not one
+
+
+def usable_environment(m) -> bool:
+    """Whether the daemon could have used environment_t `m`: a known kind with its number of
+    parameters, every one finite (junk that happens to decode is not)."""
+    counts = {code: n for code, n in core.environment_kinds().values()}
+    values = [*m.params, *m.dparams, *m.ddparams]
+    return counts.get(m.kind) == m.num_params and all(math.isfinite(v) for v in values)
 
 
 def load_run(path: Path) -> dict:
     """Arrays of a daemon run: one row per proxy_state_t (control cycle), plus the status
-    reports and the environment states by seq."""
+    reports and the environment states by seq (the first usable one of each seq, in the order
+    they arrived, as the daemon took them)."""
     proxies, statuses, envs = [], [], {}
     for channel, m in read_events(path):
         if channel == "DVF_PROXY_STATE":
             proxies.append(m)
         elif channel == "DVF_STATUS" and m.component == "dvf-rtd":
             statuses.append(m)
-        elif channel == "DVF_ENVIRONMENT":
+        elif channel == "DVF_ENVIRONMENT" and m.seq not in envs and usable_environment(m):
             envs[m.seq] = m
     if not proxies:
         raise ValueError(f"{path}: no proxy_state_t in the log: did the daemon run?")

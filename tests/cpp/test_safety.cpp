@@ -107,3 +107,22 @@ TEST(Safety, DisarmAndStopWinOverEverything) {
   EXPECT_FALSE(m.update(in));
   EXPECT_EQ(m.state(), SafetyState::kStopped);
 }
+
+TEST(Safety, AnotherDaemonOnTheBusRefusesArmingAndHoldsAnArmedOne) {
+  SafetyMachine m({});
+  SafetyInputs in = fresh_at(0.0, 0.0);
+  in.arm = true;
+  in.other_daemon = true;
+  EXPECT_TRUE(m.update(in));  // refused, and says why
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  EXPECT_STREQ(m.reason(), "another dvf-rtd on this bus");
+  in.other_daemon = false;
+  m.update(in);
+  ASSERT_EQ(m.state(), SafetyState::kArmed);
+  // one appears while armed: neither may drive
+  SafetyInputs later = fresh_at(0.01, 0.01);
+  later.other_daemon = true;
+  m.update(later);
+  EXPECT_EQ(m.state(), SafetyState::kHold);
+  EXPECT_STREQ(m.reason(), "another dvf-rtd on this bus");
+}

@@ -26,6 +26,7 @@
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/clock_map.hpp"
+#include "dvf_rt/daemon/seq_gate.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 #include "messages.hpp"
 
@@ -35,6 +36,7 @@ namespace {
 constexpr int kMaxJoints = 16;
 constexpr int kMaxTicks = 64;
 constexpr size_t kMaxWindow = 10000;
+constexpr double kOtherDaemonWindow = 1.0;  // [s] another daemon counts this long after heard
 enum Channel : int { kJoint = 0, kEnvironment = 1, kConfig = 2, kCommand = 3, kChannels = 4 };
 
 double mono_seconds() {
@@ -150,6 +152,8 @@ struct Daemon::Impl {
   std::atomic<int64_t> received[kChannels] = {};
   std::atomic<int64_t> dropped[kChannels] = {};
   std::atomic<bool> rt_done{false};
+  std::atomic<int64_t> other_run_id{0};
+  std::atomic<double> other_heard{-1e300};  // [s] run clock
   std::atomic<bool> io_done{false};
   ClockMap joint_clock, environment_clock;
 
@@ -170,13 +174,29 @@ struct Daemon::Impl {
 
   // ---- receive thread: decode, stamp, map clocks, queue -----------------------------------
   template <typename M>
-  bool decode(const lcm::ReceiveBuffer* rb, Channel ch, M* msg) {
-    if (msg->decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+  // With count_offset >= 0, the message's array length field there must lie in [0, max]
+  // before anything is decoded (messages.hpp).
+  bool decode(const lcm::ReceiveBuffer* rb, Channel ch, M* msg, int count_offset = -1,
+              int max = 0) {
+    const int size = static_cast<int>(rb->data_size);
+    if ((count_offset >= 0 && !length_within(rb->data, size, count_offset, max)) ||
+        !decodes(rb, msg)) {
       ++dropped[ch];
       return false;
     }
     ++received[ch];
     return true;
+  }
+  // lcm-gen's decoders throw on some malformed input (a string of length 0 asks
+  // std::string::assign for SIZE_MAX bytes): on this thread that is a message that does not
+  // decode, never the end of the daemon.
+  template <typename M>
+  static bool decodes(const lcm::ReceiveBuffer* rb, M* msg) noexcept {
+    try {
+      return msg->decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0;
+    } catch (const std::exception&) {
+      return false;
+    }
   }
   template <typename T>
   void queue(Queue<T>& q, Channel ch, const T& item) {
@@ -185,7 +205,7 @@ struct Daemon::Impl {
   void on_joint(const lcm::ReceiveBuffer* rb, const std::string&) {
     const double t_recv = run_time();
     dvf_lcm::joint_state_t m{};
-    if (!decode(rb, kJoint, &m)) return;
+    if (!decode(rb, kJoint, &m, kJointCountOffset, kMaxJoints)) return;
     JointIn in{};
     in.seq = m.seq;
     in.t = joint_clock.map(1e-6 * static_cast<double>(m.utime), t_recv);
@@ -193,12 +213,16 @@ struct Daemon::Impl {
     in.valid_mask = m.valid_mask;
     if (m.num_joints > kMaxJoints || static_cast<int>(m.position.size()) != m.num_joints) in.n = -1;
     for (int i = 0; i < in.n; ++i) in.q[i] = m.position[i];
+    // The rates are not used, but a sample with a non-finite field is not trusted at all.
+    for (const double v : m.velocity) {
+      if (!std::isfinite(v)) in.n = -1;
+    }
     queue(joints, kJoint, in);
   }
   void on_environment(const lcm::ReceiveBuffer* rb, const std::string&) {
     const double t_recv = run_time();
     dvf_lcm::environment_t m{};
-    if (!decode(rb, kEnvironment, &m)) return;
+    if (!decode(rb, kEnvironment, &m, kEnvCountOffset, EnvironmentState::kMaxParams)) return;
     EnvironmentIn in{};
     in.seq = m.seq;
     in.decoded = environment_state_from(
@@ -209,6 +233,17 @@ struct Daemon::Impl {
     dvf_lcm::controller_config_t m{};
     if (!decode(rb, kConfig, &m)) return;
     queue(configs, kConfig, ConfigIn{m.seq, controller_config_from(m)});
+  }
+  // Another daemon's heartbeat: its run id and when it was heard (the real-time thread reads
+  // both; this thread alone writes them).
+  void on_status(const lcm::ReceiveBuffer* rb, const std::string&) {
+    std::string component;
+    int64_t sender = 0;
+    const int size = static_cast<int>(rb->data_size);
+    if (!status_sender(rb->data, size, &component, &sender)) return;
+    if (component != "dvf-rtd" || sender == 0 || sender == run_id) return;
+    other_run_id.store(sender, std::memory_order_relaxed);
+    other_heard.store(run_time(), std::memory_order_release);
   }
   void on_command(const lcm::ReceiveBuffer* rb, const std::string&) {
     dvf_lcm::command_t m{};
@@ -267,6 +302,10 @@ struct Daemon::Impl {
     m.reason = o.reason;
     m.message =
         std::string(safety_state_name(static_cast<SafetyState>(o.safety))) + ": " + o.reason;
+    if (run_time() - other_heard.load() < kOtherDaemonWindow) {
+      m.message += "; another dvf-rtd on this bus: run " + std::to_string(other_run_id.load()) +
+                   " (the same channels: neither may drive)";
+    }
     m.transitions = o.transitions;
     m.hold_episodes = o.hold_episodes;
     m.window = o.window;
@@ -312,7 +351,10 @@ struct Daemon::Impl {
   }
 
   // ---- real-time thread ------------------------------------------------------------------
-  int64_t joint_seq = -1, env_seq = -1, config_seq = -1;
+  int64_t joint_seq = -1, env_seq = -1, config_seq = -1;  // the last used, for the records
+  // 50 older messages in a row (50 ms of joints, 100 ms of environment) mean the sender
+  // restarted its count: follow it again.
+  SeqGate joint_gate{50}, env_gate{50};
   bool has_joint = false, has_env = false;
   double t_joint = 0.0, t_env = 0.0;
   int bad_joint = 0, bad_env = 0;
@@ -360,7 +402,7 @@ struct Daemon::Impl {
     bool new_joint = false;
     JointIn j, newest{};
     while (joints.try_dequeue(j)) {
-      if (j.seq <= joint_seq || (new_joint && j.seq <= newest.seq)) {
+      if (!joint_gate.admit(j.seq)) {
         ++rejected[kJoint];  // stale or duplicate
         continue;
       }
@@ -385,7 +427,7 @@ struct Daemon::Impl {
     EnvironmentIn e, newest_env{};
     bool new_env = false;
     while (environments.try_dequeue(e)) {
-      if (e.seq <= env_seq || (new_env && e.seq <= newest_env.seq)) {
+      if (!env_gate.admit(e.seq)) {
         ++rejected[kEnvironment];
         continue;
       }
@@ -406,6 +448,7 @@ struct Daemon::Impl {
     ConfigIn c, newest_config{};
     bool new_config = false;
     while (configs.try_dequeue(c)) {
+      if (new_config) ++rejected[kConfig];  // one of the two is superseded: counted
       if (new_config && c.seq <= newest_config.seq) continue;
       newest_config = c;
       new_config = true;
@@ -433,6 +476,7 @@ struct Daemon::Impl {
       }
     }
     in.now = t;
+    in.other_daemon = t - other_heard.load(std::memory_order_acquire) < kOtherDaemonWindow;
     in.has_joint = has_joint;
     in.t_joint = t_joint;
     in.has_environment = has_env;
@@ -554,6 +598,7 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
   d.lc.subscribe(c.environment, &Impl::on_environment, &d);
   d.lc.subscribe(c.config, &Impl::on_config, &d);
   d.lc.subscribe(c.command, &Impl::on_command, &d);
+  d.lc.subscribe(c.status, &Impl::on_status, &d);
 }
 
 Daemon::~Daemon() = default;

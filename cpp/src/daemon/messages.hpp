@@ -2,8 +2,13 @@
 // message the same way.
 #pragma once
 
+#include <cstdint>
+#include <cstring>
+#include <string>
+
 #include "dvf_lcm/controller_config_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
+#include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/control/controller.hpp"
 #include "dvf_rt/reference/environment_state.hpp"
 
@@ -38,6 +43,58 @@ inline bool environment_state_from(const dvf_lcm::environment_t& m, double t_env
     state->ddparams[i] = m.ddparams[i];
   }
   return fits;
+}
+
+// ---- Before decoding bytes from the bus ---------------------------------------------------
+// lcm-gen's decoders size a variable-length array from its length field before checking that
+// the message holds that many elements: a junk length asks for gigabytes. These read the
+// big-endian fields of an encoded message (after its 8-byte type hash) with bounds checks.
+
+// The int32 at byte `offset` of `data` (size bytes), or -1 when the message is shorter.
+inline int64_t lcm_int32_at(const void* data, int size, int offset) {
+  if (offset < 0 || offset + 4 > size) return -1;
+  const auto* b = static_cast<const uint8_t*>(data) + offset;
+  return static_cast<int32_t>(uint32_t{b[0]} << 24 | uint32_t{b[1]} << 16 | uint32_t{b[2]} << 8 |
+                              uint32_t{b[3]});
+}
+
+// Whether the array length field at `offset` lies in [0, max].
+inline bool length_within(const void* data, int size, int offset, int max) {
+  const int64_t n = lcm_int32_at(data, size, offset);
+  return n >= 0 && n <= max;
+}
+
+// The offsets of the length fields of the messages the daemon decodes (8 bytes of hash, then
+// the fields in order: tests/cpp/test_messages.cpp checks them against encoded messages).
+constexpr int kJointCountOffset = 8 + 8 + 8;        // joint_state_t: utime, seq; num_joints
+constexpr int kEnvCountOffset = 8 + 8 + 8 + 8 + 1;  // environment_t: utime, seq, t_env, kind
+// proxy_state_t: utime, seq, run_id, tick, t, safety; four poses' parts; log_e, e_p, e_r;
+// six twists and wrenches; status; then num_ticks.
+constexpr int kProxyTicksOffset = 8 + 5 * 8 + 1 + 24 + 32 + 24 + 32 + 48 + 16 + 6 * 48 + 4;
+
+// The sender of a status_t, read from its leading fields only (component, run id), so that
+// nothing else in it is decoded; false when the bytes are not a status_t's.
+inline bool status_sender(const void* data, int size, std::string* component, int64_t* run_id) {
+  const auto* b = static_cast<const uint8_t*>(data);
+  auto u64 = [&](int at) {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v = v << 8 | b[at + i];
+    return v;
+  };
+  if (size < 8 || static_cast<int64_t>(u64(0)) != dvf_lcm::status_t::getHash()) return false;
+  int pos = 8 + 8 + 8;  // utime, seq
+  auto skip_string = [&](std::string* out) {
+    const int64_t n = lcm_int32_at(data, size, pos);  // length with its NUL
+    if (n < 1 || pos + 4 + n > size) return false;
+    if (out != nullptr) out->assign(reinterpret_cast<const char*>(b + pos + 4), n - 1);
+    pos += 4 + static_cast<int>(n);
+    return true;
+  };
+  if (!skip_string(component)) return false;
+  pos += 1 + 4 + 8 + 8 + 8;  // state, fault_flags, cycles, overruns, max_latency
+  if (pos > size || !skip_string(nullptr) || pos + 8 > size) return false;  // message
+  *run_id = static_cast<int64_t>(u64(pos));
+  return true;
 }
 
 }  // namespace dvf_rt

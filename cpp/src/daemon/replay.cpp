@@ -14,9 +14,20 @@
 namespace dvf_rt {
 namespace {
 
+// lcm-gen's decoders throw on some malformed input (a string of length 0): not a message.
 template <typename M>
-bool decode(const LogEvent& e, M* m) {
-  return m->decode(e.data, 0, e.size) >= 0;
+bool decode(const LogEvent& e, M* m) noexcept {
+  try {
+    return m->decode(e.data, 0, e.size) >= 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// A proxy state whose tick arrays the decoder may size (a daemon runs at most 64 ticks per
+// control cycle).
+bool proxy_state(const LogEvent& e, dvf_lcm::proxy_state_t* m) noexcept {
+  return length_within(e.data, e.size, kProxyTicksOffset, 64) && decode(e, m);
 }
 
 // The fields compared, in proxy_state_t's order.
@@ -36,7 +47,8 @@ double max_abs(const A& recorded, const B& replayed, int n) {
 ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const DeviceModel& device,
                         bool start_from_log) {
   const ChannelNames& ch = config.channels;
-  // Pass 1: the inputs by seq. Joint samples go into one flat array.
+  // Pass 1: the inputs by seq, the first of each seq the daemon could have used (in the order
+  // they were logged, which is the order they arrived). Joint samples go into one flat array.
   std::unordered_map<int64_t, std::pair<size_t, int>> joints;  // seq -> (offset, count)
   std::vector<double> joint_values;
   std::unordered_map<int64_t, dvf_lcm::environment_t> envs;
@@ -45,18 +57,27 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
   for (const LogEvent& e : log.events()) {
     if (e.channel == ch.joint_state) {
       dvf_lcm::joint_state_t m{};
-      if (!decode(e, &m)) continue;
-      joints[m.seq] = {joint_values.size(), m.num_joints};
-      joint_values.insert(joint_values.end(), m.position.begin(), m.position.end());
+      if (!length_within(e.data, e.size, kJointCountOffset, 1 << 10) || !decode(e, &m) ||
+          m.num_joints < 0 || static_cast<int>(m.position.size()) != m.num_joints) {
+        continue;
+      }
+      if (joints.emplace(m.seq, std::make_pair(joint_values.size(), m.num_joints)).second) {
+        joint_values.insert(joint_values.end(), m.position.begin(), m.position.end());
+      }
     } else if (e.channel == ch.environment) {
       dvf_lcm::environment_t m{};
-      if (decode(e, &m)) envs[m.seq] = m;
+      EnvironmentState state;
+      if (length_within(e.data, e.size, kEnvCountOffset, EnvironmentState::kMaxParams) &&
+          decode(e, &m) && environment_state_from(m, 0.0, &state) &&
+          environment_state_problem(state) == nullptr) {
+        envs.emplace(m.seq, m);
+      }
     } else if (e.channel == ch.config) {
       dvf_lcm::controller_config_t m{};
-      if (decode(e, &m)) configs[m.seq] = controller_config_from(m);
+      if (decode(e, &m)) configs.emplace(m.seq, controller_config_from(m));
     } else if (e.channel == ch.proxy_state && first_proxy == nullptr) {
       dvf_lcm::proxy_state_t m{};
-      if (decode(e, &m)) first_proxy = &e;
+      if (proxy_state(e, &m)) first_proxy = &e;
     }
   }
   if (first_proxy == nullptr) {
@@ -68,7 +89,7 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
   X_WT0.R = rotation_from_rpy(config.proxy_rpy);
   if (start_from_log) {
     dvf_lcm::proxy_state_t m{};
-    decode(*first_proxy, &m);
+    proxy_state(*first_proxy, &m);
     const double* q = m.quat_WT;
     X_WT0.p = Vec3(m.p_WT[0], m.p_WT[1], m.p_WT[2]);
     X_WT0.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
@@ -82,7 +103,7 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
   int64_t env_seq = -1, config_seq = -1;
   dvf_lcm::proxy_state_t m{};
   for (const LogEvent& e : log.events()) {
-    if (e.channel != ch.proxy_state || !decode(e, &m)) continue;
+    if (e.channel != ch.proxy_state || !proxy_state(e, &m)) continue;
     if (m.tick != cycle.tick()) {  // a control cycle is missing: its ticks' inputs are unknown
       result.stopped = "the control cycle at tick " + std::to_string(cycle.tick()) +
                        " is not in the log (the next one is at tick " + std::to_string(m.tick) +

@@ -17,6 +17,7 @@ const char* safety_state_name(SafetyState state) {
 }
 
 const char* SafetyMachine::fault(const SafetyInputs& in) const noexcept {
+  if (in.other_daemon) return "another dvf-rtd on this bus";
   if (!in.has_joint) return "no joint sample yet";
   if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
   if (!in.has_environment) return "no environment state yet";

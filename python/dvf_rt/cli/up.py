@@ -236,6 +236,8 @@ def run(args: argparse.Namespace) -> int:
         while not failure and not interrupted and time.monotonic() < end:
             time.sleep(0.02)
             failure = next((d for d in (p.died() for p in procs.values()) if d), None)
+            if failure:  # said at once; stopping the others takes a moment
+                print(f"[up    ] {failure}; stopping the others", flush=True)
     finally:
         if not failure:
             request(

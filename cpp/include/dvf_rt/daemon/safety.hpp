@@ -1,7 +1,8 @@
 // The daemon's safety state machine, judged on the cycle's clock (so it is tested in simulated
 // time). DISARMED at start; ARMED on an explicit request once the joint and environment
-// streams are fresh; HOLD when a stream goes stale, inputs are non-finite several times in a
-// row, or the loop itself stalled; ARMED again only after fresh data for `rearm_after`.
+// streams are fresh and no other daemon is on the bus; HOLD when a stream goes stale, inputs
+// are non-finite several times in a row, the loop itself stalled or another daemon appears
+// (two controllers must never both drive); ARMED again only after `rearm_after` without fault.
 // In every state but ARMED the cycle holds: its command ramps to zero within the
 // acceleration limits and the proxy comes to rest.
 #pragma once
@@ -31,6 +32,7 @@ struct SafetyInputs {
   double t_environment = 0.0;  // [s] the newest accepted environment state's time
   int bad_in_a_row = 0;        // [-] non-finite inputs in a row, on any input stream
   double lateness = 0.0;       // [s] how late the tick woke
+  bool other_daemon = false;   // another dvf-rtd (another run id) was heard on the bus lately
   bool arm = false;            // an arm request arrived
   bool disarm = false;         // a disarm request arrived
   bool stop = false;           // the daemon is stopping

@@ -1,0 +1,157 @@
+"""Fault injection over LCM, for the reliability suite (tests/test_reliability.py) and for
+anyone shaking their own set-up. Seeded: the same arguments send the same bytes.
+
+    python -m dvf_rt.peers.faults junk URL COUNT SEED
+        COUNT messages on every channel the daemon subscribes to: random bytes of random
+        length, valid messages cut short, valid messages with bytes flipped, oversized ones
+        (4 KiB of noise after a valid message) and valid ones with a huge or negative array
+        length (the type hash intact), in turn; then prints one JSON line of what it sent.
+    python -m dvf_rt.peers.faults nonfinite URL COUNT SEED
+        Listens to the joint and environment streams and answers COUNT of their messages with
+        a copy one seq newer in which one numeric field is NaN, +inf or -inf (positions,
+        velocities, parameters and their rates), so each corrupted copy is the newest the
+        daemon has when it next drains its queue; sends as many controller configurations
+        with a non-finite gain; then prints one JSON line.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+
+CHANNELS = ("DVF_JOINT_STATE", "DVF_ENVIRONMENT", "DVF_CONFIG", "DVF_COMMAND")
+# Where the first length field of each message is (bytes, after the 8-byte hash): the array
+# counts of joint_state_t and environment_t, the first string's of the others.
+LENGTH_AT = {"DVF_JOINT_STATE": 24, "DVF_ENVIRONMENT": 33, "DVF_CONFIG": 24, "DVF_COMMAND": 24}
+
+
+def _valid_messages():
+    """One valid encoded message per channel, the templates the junk is cut from."""
+    from ..lcmtypes import command_t, controller_config_t
+    from .device import joint_message
+    from .environment import environment_message
+
+    joint = joint_message(np.zeros(6), 1, int(time.time() * 1e6)).encode()
+    env = environment_message(
+        dict(kind="sphere", t_env=0.0, params=[0, 0, 0, 0.015], dparams=[0] * 4, ddparams=[0] * 4),
+        1,
+        int(time.time() * 1e6),
+    ).encode()
+    config = controller_config_t()
+    config.k_p, config.k_r, config.feedforward, config.law = 10.0, 1.0, 2, 3
+    command = command_t()
+    command.command = 99  # no such command
+    return dict(zip(CHANNELS, (joint, env, config.encode(), command.encode())))
+
+
+def junk(lc, count: int, seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    templates = _valid_messages()
+    sent = {c: 0 for c in CHANNELS}
+    for k in range(count):
+        for channel, valid in templates.items():
+            kind = k % 5
+            if kind == 0:  # random bytes, random length
+                data = rng.bytes(int(rng.integers(0, 300)))
+            elif kind == 1:  # cut short
+                data = valid[: int(rng.integers(0, len(valid)))]
+            elif kind == 2:  # bytes flipped (the type hash among them, now and then)
+                raw = bytearray(valid)
+                for i in rng.integers(0, len(raw), size=3):
+                    raw[i] ^= int(rng.integers(1, 256))
+                data = bytes(raw)
+            elif kind == 3:  # oversized: a valid message, then 4 KiB of noise
+                data = valid + rng.bytes(4096)
+            else:  # a huge or negative length with the hash intact
+                raw = bytearray(valid)
+                at = LENGTH_AT[channel]
+                raw[at : at + 4] = int(rng.choice([0x40000000, 0x7FFFFFFF, -1, -(2**31)])).to_bytes(
+                    4, "big", signed=True
+                )
+                data = bytes(raw)
+            lc.publish(channel, data)
+            sent[channel] += 1
+        if k % 200 == 199:
+            time.sleep(0.002)  # let the receiver breathe: loss is not what is tested
+    return {"sent": sent}
+
+
+def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
+    from ..lcmtypes import controller_config_t, environment_t, joint_state_t
+
+    rng = np.random.default_rng(seed)
+    bad = (float("nan"), float("inf"), float("-inf"))
+    sent = {"DVF_JOINT_STATE": 0, "DVF_ENVIRONMENT": 0, "DVF_CONFIG": 0}
+    done = [0]
+
+    def corrupt(fields, m):
+        name = fields[int(rng.integers(0, len(fields)))]
+        values = list(getattr(m, name))
+        values[int(rng.integers(0, len(values)))] = bad[int(rng.integers(0, 3))]
+        setattr(m, name, values)
+
+    def live(values) -> bool:  # not one of our own copies coming back
+        return all(np.isfinite(values))
+
+    def on_joint(channel, data):
+        if done[0] >= count:
+            return
+        m = joint_state_t.decode(data)
+        if not live([*m.position, *m.velocity]):
+            return
+        m.seq += 1
+        corrupt(("position", "velocity"), m)
+        lc.publish(channel, m.encode())
+        sent[channel] += 1
+        done[0] += 1
+
+    def on_env(channel, data):
+        if done[0] >= count:
+            return
+        m = environment_t.decode(data)
+        if not live([*m.params, *m.dparams, *m.ddparams]):
+            return
+        m.seq += 1
+        corrupt(("params", "dparams", "ddparams"), m)
+        lc.publish(channel, m.encode())
+        sent[channel] += 1
+        done[0] += 1
+
+    subs = [lc.subscribe("DVF_JOINT_STATE", on_joint), lc.subscribe("DVF_ENVIRONMENT", on_env)]
+    end = time.monotonic() + timeout
+    k = 0
+    while done[0] < count and time.monotonic() < end:
+        lc.handle_timeout(50)
+        if k < count // 10:  # and some configurations with a non-finite gain
+            c = controller_config_t()
+            c.seq = 10**9 + k
+            c.k_p, c.k_r, c.feedforward, c.law = bad[k % 3], 1.0, 2, 3
+            lc.publish("DVF_CONFIG", c.encode())
+            sent["DVF_CONFIG"] += 1
+            k += 1
+    for s in subs:
+        lc.unsubscribe(s)
+    return {"sent": sent, "complete": done[0] >= count}
+
+
+def main(argv: list[str]) -> int:
+    import lcm
+
+    what, url, count, seed = argv[0], argv[1], int(argv[2]), int(argv[3])
+    lc = lcm.LCM(url)
+    if what == "junk":
+        result = junk(lc, count, seed)
+    elif what == "nonfinite":
+        result = nonfinite(lc, count, seed)
+    else:
+        print(f"faults: {what!r}: expected junk or nonfinite", file=sys.stderr)
+        return 2
+    print(json.dumps(result), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
