@@ -173,7 +173,8 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_safety.cpp
     tests/cpp/test_clock_map.cpp
     tests/cpp/test_messages.cpp
-    tests/cpp/test_seq_gate.cpp)
+    tests/cpp/test_seq_gate.cpp
+    tests/cpp/test_stream_stop.cpp)
   # test_messages checks the daemon's pre-decode reads against lcm-gen's encoders.
   target_include_directories(dvf_rt_cpp_tests PRIVATE cpp/src/daemon)
   target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_daemon dvf_lcm_types GTest::gtest_main)

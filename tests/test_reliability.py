@@ -191,41 +191,62 @@ def test_up_notices_a_killed_daemon_within_150_ms_and_says_so(netns, tmp_path, f
     assert max(delays) < 0.150, delays
 
 
+class Bus:
+    """dvf-rt log, dvf-rtd and peers started one by one in a namespace, stopped in reverse."""
+
+    def __init__(self, netns, log):
+        self.netns, self.procs = netns, []
+        self.env = {
+            **os.environ,
+            "PATH": os.path.dirname(sys.executable) + ":" + os.environ["PATH"],
+        }
+        self.start(*ME, "log", str(log), "--lcm-url", URL)
+        time.sleep(1.0)
+        self.start("dvf-rtd", "--lcm-url", URL, "--no-realtime")
+
+    def start(self, *cmd):
+        p = subprocess.Popen(
+            self.netns + list(cmd),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env=self.env,
+        )
+        self.procs.append(p)
+        return p
+
+    def arm(self):
+        arm = subprocess.run(
+            self.netns + ME + ["arm", "--lcm-url", URL], capture_output=True, text=True
+        )
+        assert arm.returncode == 0, arm.stdout
+
+    def stop(self):
+        for p in reversed(self.procs):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                p.communicate(timeout=30)
+
+
+ME = [sys.executable, "-m", "dvf_rt.cli"]
+
+
 def test_a_restarted_device_is_followed_again_after_hold(netns, tmp_path):
     """The device peer killed, then restarted (its seq counts from 0 again): HOLD while it is
     gone, the new stream followed after 50 samples, ARMED again after rearm_after."""
     log = tmp_path / "run.lcm"
-    me = [sys.executable, "-m", "dvf_rt.cli"]
-    path = {**os.environ, "PATH": os.path.dirname(sys.executable) + ":" + os.environ["PATH"]}
-
-    def start(*cmd):
-        return subprocess.Popen(
-            netns + list(cmd),
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            env=path,
-        )
-
-    logger = start(*me, "log", str(log), "--lcm-url", URL)
-    time.sleep(1.0)
-    daemon = start("dvf-rtd", "--lcm-url", URL, "--no-realtime")
-    env = start(*me, "env", "--lcm-url", URL)
-    device = start(*me, "device", "--lcm-url", URL)
+    bus = Bus(netns, log)
+    bus.start(*ME, "env", "--lcm-url", URL)
+    device = bus.start(*ME, "device", "--lcm-url", URL)
     time.sleep(1.5)
-    arm = subprocess.run(netns + me + ["arm", "--lcm-url", URL], capture_output=True, text=True)
-    assert arm.returncode == 0, arm.stdout
+    bus.arm()
     time.sleep(0.5)
     device.send_signal(signal.SIGKILL)
     device.wait()
     time.sleep(0.5)
-    device = start(*me, "device", "--lcm-url", URL)
+    bus.start(*ME, "device", "--lcm-url", URL)
     time.sleep(2.0)
-    for p in (device, env, daemon):
-        p.send_signal(signal.SIGINT)
-        p.communicate(timeout=30)
-    logger.send_signal(signal.SIGINT)
-    logger.communicate(timeout=30)
+    bus.stop()
     statuses = daemon_statuses(log)
     reasons = [(s.safety, s.reason) for s in statuses]
     held = [k for k, (state, why) in enumerate(reasons) if state == 2]
@@ -235,6 +256,41 @@ def test_a_restarted_device_is_followed_again_after_hold(netns, tmp_path):
     restart = next(k for k in range(1, len(seqs)) if seqs[k] < seqs[k - 1])
     print(f"device restarted: followed again from seq {seqs[restart]} (the 50th of the new count)")
     assert 49 <= seqs[restart] <= 60
+
+
+def test_a_reference_jump_keeps_every_command_within_the_limits(netns, tmp_path):
+    """The sphere's centre jumps 10 mm between two environment messages (for the tool above it
+    the reference moves 10 mm and turns about 30 degrees): every command within the speed
+    limits and every change within the acceleration limits, the tool on the new reference."""
+    from dvf_rt import core
+
+    log = tmp_path / "run.lcm"
+    bus = Bus(netns, log)
+    bus.start(sys.executable, "-m", "dvf_rt.peers.faults", "jump", URL, "6", "0")
+    bus.start(*ME, "device", "--lcm-url", URL, "--wrench", "none")
+    time.sleep(0.8)
+    bus.arm()  # the jump comes 2 s after the environment peer started, the tool settled
+    time.sleep(3.5)
+    bus.stop()
+    run = load_run(log)
+    c = core.ControllerConfig()
+    V, armed = run["V_cmd"], run["safety"] == 1
+    T = 1.0 / 200.0
+    dV = np.diff(V, axis=0)
+    tol = 1 + 1e-9
+    assert (np.linalg.norm(V[:, :3], axis=1) <= c.w_max * tol).all()
+    assert (np.linalg.norm(V[:, 3:], axis=1) <= c.v_max * tol).all()
+    assert (np.linalg.norm(dV[:, :3], axis=1) <= c.alpha_max * T * tol).all()
+    assert (np.linalg.norm(dV[:, 3:], axis=1) <= c.a_max * T * tol).all()
+    limited = int(np.count_nonzero(run["status"] & int(core.Status.ACCEL_LIMITED)))
+    jump = int(np.argmax(np.nan_to_num(run["e_p"]) > 0.005))  # the first cycle after it
+    assert run["e_p"][jump] > 0.009 and run["e_r"][jump] > 0.5 and armed[jump]
+    assert run["e_p"][-1] < 1e-4  # on the new reference
+    print(
+        f"reference jump: {run['e_p'][jump] * 1e3:.1f} mm and {run['e_r'][jump]:.2f} rad, "
+        f"{len(V)} cycles all within the "
+        f"limits ({limited} acceleration-limited), settled to {run['e_p'][-1] * 1e6:.1f} um"
+    )
 
 
 def test_no_multicast_route_fails_fast_with_the_fix_and_exit_3():

@@ -12,6 +12,10 @@ anyone shaking their own set-up. Seeded: the same arguments send the same bytes.
         velocities, parameters and their rates), so each corrupted copy is the newest the
         daemon has when it next drains its queue; sends as many controller configurations
         with a non-finite gain; then prints one JSON line.
+    python -m dvf_rt.peers.faults jump URL SECONDS SEED
+        The environment peer's part with a jump: a sphere of radius 15 mm at the origin whose
+        centre jumps to (13.3, 0, -6) mm after 2 s: for a tool on its top the reference moves
+        10 mm and its normal turns 32 degrees between two messages; 500 states a second.
 """
 
 from __future__ import annotations
@@ -137,6 +141,24 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
+class JumpProfile:
+    """A still sphere whose centre jumps by `offset` [m] at `at` [s]."""
+
+    def __init__(self, r0=0.015, offset=(0.0133, 0.0, -0.006), at=2.0):
+        self.r0, self.offset, self.at = r0, np.asarray(offset, float), at
+
+    def state(self, t: float) -> dict:
+        c = self.offset if t >= self.at else np.zeros(3)
+        zero = np.zeros(4)
+        return {
+            "kind": "sphere",
+            "t_env": t,
+            "params": np.r_[c, self.r0],
+            "dparams": zero,
+            "ddparams": zero,
+        }
+
+
 def main(argv: list[str]) -> int:
     import lcm
 
@@ -146,8 +168,13 @@ def main(argv: list[str]) -> int:
         result = junk(lc, count, seed)
     elif what == "nonfinite":
         result = nonfinite(lc, count, seed)
+    elif what == "jump":
+        from .environment import run_generator
+
+        sent = run_generator(lc, "DVF_ENVIRONMENT", JumpProfile(), 500.0, count, lambda: False)
+        result = {"sent": {"DVF_ENVIRONMENT": sent}}
     else:
-        print(f"faults: {what!r}: expected junk or nonfinite", file=sys.stderr)
+        print(f"faults: {what!r}: expected junk, nonfinite or jump", file=sys.stderr)
         return 2
     print(json.dumps(result), flush=True)
     return 0
