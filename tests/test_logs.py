@@ -154,3 +154,36 @@ def test_a_log_is_shown_in_3d_with_its_beating_sphere(runs, tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     with Image.open(gif) as im:
         assert im.n_frames >= 3 and im.size[0] > 300
+
+
+def test_randomly_mutated_logs_never_crash_verify_or_replay(runs, tmp_path, full_counts):
+    """Seeded random damage anywhere in a log (flipped bytes, a cut, a chunk removed or noise
+    inserted): `log verify` and `replay` answer with exit 0 or 1 and a message, never a crash,
+    a signal or a traceback. Fast: 20 logs; full: 200."""
+    rng = np.random.default_rng(11)
+    src = runs["dvf"]
+    raw0 = src.read_bytes()
+    n = 200 if full_counts else 20
+    for k in range(n):
+        raw = bytearray(raw0)
+        how = k % 4
+        at = int(rng.integers(0, len(raw)))
+        if how == 0:
+            for i in rng.integers(0, len(raw), size=int(rng.integers(1, 20))):
+                raw[i] ^= int(rng.integers(1, 256))
+        elif how == 1:
+            raw = raw[:at]
+        elif how == 2:
+            raw[at : at + int(rng.integers(1, 5000))] = b""
+        else:
+            raw[at:at] = rng.bytes(int(rng.integers(1, 5000)))
+        bad = tmp_path / f"m{k}.lcm"
+        bad.write_bytes(bytes(raw))
+        shutil.copy(str(src) + ".json", str(bad) + ".json")
+        for args in (("log", "verify", str(bad)), ("replay", str(bad))):
+            done = cli(*args)
+            said = done.stdout + done.stderr
+            assert done.returncode in (0, 1), (k, args, done.returncode, said[-800:])
+            assert "Traceback" not in said, (k, args, said[-2000:])
+        bad.unlink()
+    print(f"{n} mutated logs: verify and replay answered every one")
