@@ -117,9 +117,10 @@ def test_via_daemon_runs_the_cases_through_dvf_rtd_and_its_peers(tmp_path):
     with open(tmp_path / "fig4.csv") as f:
         rows = [[float(x) for x in r] for r in list(csv.reader(f))[1:]]
     # k_p 2, 5, 10, 20. The sphere beats on while the daemon waits to be armed, so the error
-    # it starts from depends on the phase at arming: only the extremes are ordered for sure.
+    # it starts from depends on the phase at arming (from 0 to 7 mm): no ordering is sure, but
+    # at k_p 20 any start settles within ln(7 / 0.05) / 20 = 0.25 s (0.5 s allowed).
     settling = {r[0]: r[1] for r in rows}
-    assert settling[20.0] < settling[2.0], settling
+    assert settling[20.0] <= 0.5, settling
     assert all(r[2] < 0.05 for r in rows if r[0] >= 5.0), rows  # mm: settled by the end
     bad = subprocess.run(
         [sys.executable, "-m", "dvf_rt.cli", "experiment", "fig4", "--jobs", "0"],
