@@ -173,30 +173,19 @@ struct Daemon::Impl {
   double run_time() const { return mono_seconds() - t0; }
 
   // ---- receive thread: decode, stamp, map clocks, queue -----------------------------------
-  template <typename M>
   // With count_offset >= 0, the message's array length field there must lie in [0, max]
   // before anything is decoded (messages.hpp).
+  template <typename M>
   bool decode(const lcm::ReceiveBuffer* rb, Channel ch, M* msg, int count_offset = -1,
               int max = 0) {
     const int size = static_cast<int>(rb->data_size);
     if ((count_offset >= 0 && !length_within(rb->data, size, count_offset, max)) ||
-        !decodes(rb, msg)) {
+        !lcm_decode(rb->data, size, msg)) {
       ++dropped[ch];
       return false;
     }
     ++received[ch];
     return true;
-  }
-  // lcm-gen's decoders throw on some malformed input (a string of length 0 asks
-  // std::string::assign for SIZE_MAX bytes): on this thread that is a message that does not
-  // decode, never the end of the daemon.
-  template <typename M>
-  static bool decodes(const lcm::ReceiveBuffer* rb, M* msg) noexcept {
-    try {
-      return msg->decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0;
-    } catch (const std::exception&) {
-      return false;
-    }
   }
   template <typename T>
   void queue(Queue<T>& q, Channel ch, const T& item) {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include <cstdint>
-#include <cstring>
+#include <exception>
 #include <string>
 
 #include "dvf_lcm/controller_config_t.hpp"
@@ -43,6 +43,19 @@ inline bool environment_state_from(const dvf_lcm::environment_t& m, double t_env
     state->ddparams[i] = m.ddparams[i];
   }
   return fits;
+}
+
+// ---- Decoding bytes from the bus ---------------------------------------------------------
+// lcm-gen's decoders throw on some malformed input (a string of length 0 asks
+// std::string::assign for SIZE_MAX bytes): that is a message that does not decode, never the
+// end of the daemon or of a replay.
+template <typename M>
+bool lcm_decode(const void* data, int size, M* msg) noexcept {
+  try {
+    return msg->decode(data, 0, size) >= 0;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 // ---- Before decoding bytes from the bus ---------------------------------------------------

@@ -14,14 +14,9 @@
 namespace dvf_rt {
 namespace {
 
-// lcm-gen's decoders throw on some malformed input (a string of length 0): not a message.
 template <typename M>
 bool decode(const LogEvent& e, M* m) noexcept {
-  try {
-    return m->decode(e.data, 0, e.size) >= 0;
-  } catch (const std::exception&) {
-    return false;
-  }
+  return lcm_decode(e.data, e.size, m);
 }
 
 // A proxy state whose tick arrays the decoder may size (a daemon runs at most 64 ticks per
