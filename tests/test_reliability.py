@@ -15,7 +15,7 @@ import time
 import numpy as np
 from conftest import URL, start_up
 
-from dvf_rt.bench.system import _daemon_pid
+from dvf_rt.bench.system import _daemon_pid, program
 from dvf_rt.runlog import load_run, read_events
 
 NUMERIC = ("p_WT", "quat_WT", "p_WD", "quat_WD", "log_e", "F_T", "V_WD", "V_adm_T", "V_fb_T")
@@ -118,12 +118,10 @@ def test_a_second_daemon_on_the_bus_is_detected_by_run_id_and_neither_drives(net
     holds while the second is heard, and re-arms once it has gone."""
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 3600)
-    path = {**os.environ, "PATH": os.path.dirname(sys.executable) + ":" + os.environ["PATH"]}
     second = subprocess.Popen(
-        netns + ["dvf-rtd", "--duration", "4", "--lcm-url", URL, "--no-realtime"],
+        netns + [program("dvf-rtd"), "--duration", "4", "--lcm-url", URL, "--no-realtime"],
         stderr=subprocess.PIPE,
         text=True,
-        env=path,
     )
     second_id = int(second.stderr.readline().split("run ")[1].split()[0])
     time.sleep(0.5)
@@ -197,13 +195,9 @@ class Bus:
 
     def __init__(self, netns, log):
         self.netns, self.procs = netns, []
-        self.env = {
-            **os.environ,
-            "PATH": os.path.dirname(sys.executable) + ":" + os.environ["PATH"],
-        }
         self.start(*ME, "log", str(log), "--lcm-url", URL)
         time.sleep(1.0)
-        self.start("dvf-rtd", "--lcm-url", URL, "--no-realtime")
+        self.start(program("dvf-rtd"), "--lcm-url", URL, "--no-realtime")
 
     def start(self, *cmd):
         p = subprocess.Popen(
@@ -211,7 +205,6 @@ class Bus:
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,
-            env=self.env,
         )
         self.procs.append(p)
         return p
@@ -309,7 +302,7 @@ def test_no_multicast_route_fails_fast_with_the_fix_and_exit_3():
         subprocess.run(["ip", "netns", "exec", name, "ip", "link", "set", "lo", "up"], check=True)
         t0 = time.monotonic()
         done = subprocess.run(
-            ["ip", "netns", "exec", name, os.path.join(os.path.dirname(sys.executable), "dvf-rtd")]
+            ["ip", "netns", "exec", name, program("dvf-rtd")]
             + ["--no-realtime", "--duration", "5"],
             capture_output=True,
             text=True,
