@@ -315,3 +315,17 @@ def test_no_multicast_route_fails_fast_with_the_fix_and_exit_3():
     assert "ip route add 224.0.0.0/4 dev lo" in done.stderr
     print(f"no multicast route: exit 3 after {took:.2f} s")
     assert took < 2.0
+
+
+def test_the_fault_injector_refuses_bad_arguments_with_exit_2():
+    for args in (
+        [],
+        ["junk", URL, "x", "1"],
+        ["boom", URL, "1", "1"],
+        ["junk", "bad://", "1", "1"],
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "dvf_rt.peers.faults", *args], capture_output=True, text=True
+        )
+        assert done.returncode == 2 and "faults: " in done.stderr, (args, done.stderr)
+        assert "Traceback" not in done.stderr

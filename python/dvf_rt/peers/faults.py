@@ -159,11 +159,31 @@ class JumpProfile:
         }
 
 
+USAGE = "usage: python -m dvf_rt.peers.faults junk|nonfinite|jump URL COUNT|SECONDS SEED"
+
+
 def main(argv: list[str]) -> int:
     import lcm
 
-    what, url, count, seed = argv[0], argv[1], int(argv[2]), int(argv[3])
-    lc = lcm.LCM(url)
+    try:
+        what, url, count, seed = argv[0], argv[1], int(argv[2]), int(argv[3])
+    except (IndexError, ValueError):
+        print(
+            f"faults: {' '.join(argv)!r}: expected 4 arguments, the last two integers\n{USAGE}",
+            file=sys.stderr,
+        )
+        return 2
+    if what not in ("junk", "nonfinite", "jump") or count < 0:
+        print(
+            f"faults: {what!r} {count}: expected junk, nonfinite or jump and a count >= 0\n{USAGE}",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        lc = lcm.LCM(url)
+    except RuntimeError as err:
+        print(f"faults: {url}: LCM could not start ({err})", file=sys.stderr)
+        return 2
     if what == "junk":
         result = junk(lc, count, seed)
     elif what == "nonfinite":
@@ -173,9 +193,6 @@ def main(argv: list[str]) -> int:
 
         sent = run_generator(lc, "DVF_ENVIRONMENT", JumpProfile(), 500.0, count, lambda: False)
         result = {"sent": {"DVF_ENVIRONMENT": sent}}
-    else:
-        print(f"faults: {what!r}: expected junk, nonfinite or jump", file=sys.stderr)
-        return 2
     print(json.dumps(result), flush=True)
     return 0
 
