@@ -108,7 +108,7 @@ def full_counts(request) -> bool:
 URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
-def start_up(netns, log, duration):
+def start_up(netns, log, duration, *args):
     """dvf-rt up in the background; returns the process once it reports the daemon ARMED."""
     cmd = [
         sys.executable,
@@ -121,6 +121,7 @@ def start_up(netns, log, duration):
         str(duration),
         "--lcm-url",
         URL,
+        *args,
     ]
     proc = subprocess.Popen(
         netns + cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True

@@ -12,6 +12,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from conftest import URL, logged_environment_at, start_up
 
 from dvf_rt import core, lcmtypes
@@ -296,3 +297,60 @@ def test_the_documented_configuration_is_the_daemons_and_loads(tmp_path):
         check=True,
     ).stdout
     assert again == printed
+
+
+def _allowed_cpus(status_path) -> set[int]:
+    """Cpus_allowed_list of /proc/<pid>[/task/<tid>]/status as a set."""
+    for line in open(status_path):
+        if line.startswith("Cpus_allowed_list:"):
+            cpus = set()
+            for part in line.split(":", 1)[1].strip().split(","):
+                lo, _, hi = part.partition("-")
+                cpus.update(range(int(lo), int(hi or lo) + 1))
+            return cpus
+    raise AssertionError(f"no Cpus_allowed_list in {status_path}")
+
+
+def _descendants(pid: int) -> list[int]:
+    found, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        for task in os.listdir(f"/proc/{p}/task"):
+            with open(f"/proc/{p}/task/{task}/children") as f:
+                kids = [int(c) for c in f.read().split()]
+            found += kids
+            todo += kids
+    return found
+
+
+def test_up_keeps_its_peers_off_the_real_time_cpu(netns, tmp_path):
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one CPU: nothing to keep apart")
+    rt = os.cpu_count() - 1
+    path = tmp_path / "daemon.toml"
+    path.write_text(f"[realtime]\ncpu = {rt}\n")
+    proc = start_up(netns, tmp_path / "run.lcm", 3, "--config", str(path))
+    try:
+        assert any("arm: ARMED" in line for line in proc.lines), "".join(proc.lines)
+        seen = {}
+        for pid in _descendants(proc.pid):
+            try:
+                cmd = open(f"/proc/{pid}/cmdline").read().split("\0")
+                threads = {
+                    t: _allowed_cpus(f"/proc/{pid}/task/{t}/status")
+                    for t in os.listdir(f"/proc/{pid}/task")
+                }
+            except FileNotFoundError:
+                continue
+            name = "dvf-rtd" if cmd[0].endswith("dvf-rtd") else " ".join(cmd[2:4])
+            seen[name] = threads
+    finally:
+        proc.communicate(timeout=30)
+    peers = {n: t for n, t in seen.items() if n.startswith("dvf_rt.cli")}
+    assert {"dvf_rt.cli env", "dvf_rt.cli device", "dvf_rt.cli log"} <= set(peers), seen
+    for name, threads in peers.items():
+        assert all(rt not in cpus for cpus in threads.values()), (name, threads)
+    # The daemon: its real-time thread alone on that CPU, every other thread off it.
+    daemon = list(seen["dvf-rtd"].values())
+    assert sum(cpus == {rt} for cpus in daemon) == 1, daemon
+    assert all(cpus == {rt} or rt not in cpus for cpus in daemon), daemon

@@ -56,6 +56,14 @@ def _daemon(rate: float, seconds: float, realtime: bool) -> subprocess.Popen:
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
+def _off_rt_cpu() -> None:
+    """Keep this listener off the real-time CPU: cyclictest runs there alone, and so must the
+    daemon's real-time thread for the same conditions (a listener woken there delays it)."""
+    others = set(range(os.cpu_count() or 1)) - {rt_cpu()}
+    if others:
+        os.sched_setaffinity(0, others)
+
+
 # ---- inside the namespace ---------------------------------------------------------------
 
 
@@ -75,6 +83,7 @@ def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
 
     lc.subscribe("DVF_PROXY_STATE", on_state)
     d = _daemon(rate, seconds + 1.0, realtime)
+    _off_rt_cpu()
     end = time.monotonic() + seconds + 3.0
     while d.poll() is None and time.monotonic() < end:
         lc.handle_timeout(100)
