@@ -68,6 +68,12 @@ def test_table4_rte_grows_as_the_rt_ratio_falls(results):
         assert all(a < b for a, b in zip(rte, rte[1:])), (intensity, rte)
 
 
+def test_table4_rfi_falls_as_the_rt_ratio_grows(results):
+    for intensity in ("low", "medium", "high"):
+        rfi = [r[2] for r in results[1]["table4"] if r[0] == intensity]  # ratios 4, 2, 1, 0.5
+        assert all(a < b for a, b in zip(rfi, rfi[1:])), (intensity, rfi)
+
+
 def test_fig6_the_compliance_keeps_the_shaft_on_the_normal_under_a_pivot(results):
     rows = {r[0]: r for r in results[1]["fig6"]}
     assert rows["pivot"][2] < rows["force"][2]

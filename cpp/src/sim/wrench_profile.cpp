@@ -54,7 +54,7 @@ Vec6 WrenchProfile::sample(double t, double dt, const SE3& g_d) {
     case WrenchKind::kFigureEightTwist:
       out.tail<3>() = F * (std::cos(w * t) * g_d.R.col(0) + std::cos(2.0 * w * t) * g_d.R.col(1));
       out.head<3>() = M * (std::sin(w * t + M_PI / 3.0) * g_d.R.col(2) +
-                           0.5 * std::sin(2.0 * w * t) * g_d.R.col(0));
+                           0.5 * std::sin(3.0 * w * t) * g_d.R.col(0));
       break;
     case WrenchKind::kPivot:
       out.head<3>() = M * std::sin(w * t) * config_.axis;

@@ -29,7 +29,9 @@ def case(args):
 
     intensity, kr, duration = args
     # The hand on the proxy directly: through the virtual Omni's passive gimbal little of the
-    # twist would arrive (README), and the paper's RFI needs it.
+    # twist would arrive (README), and the paper's RFI needs it. Its shaft twist turns the tool
+    # (c_r M = 0.5 rad/s at medium) as fast as the drag turns it over the sphere (7.5 mm/s on
+    # 15 mm): a person twisting the pen as they drag it, not a token moment.
     s = Scenario(
         w=5.0,
         k_p=10.0,
@@ -37,7 +39,7 @@ def case(args):
         wrench="figure8_twist",
         intensity=intensity,
         hand="script",
-        moment=0.5,
+        moment=5.0,
         duration=duration,
     )
     m = summary(s.run(), settle=s.settle)
@@ -46,7 +48,7 @@ def case(args):
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     cases = [
-        (i, k, 4.0 if short else 10.0)
+        (i, k, 6.0 if short else 10.0)
         for i in ("low", "medium", "high")
         for k in (4.0, 2.0, 1.0, 0.5)
     ]
@@ -71,14 +73,19 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + describe(__doc__)
         + "\nEach cell: ours (paper).\n\n"
         + markdown_table(["intensity", "R-T ratio", "RFI", "TFI", "RTE [rad]", "TTE [mm]"], fmt)
-        + "\n\nAs in the paper, RTE grows as the R-T ratio falls, and translation follows the "
-        "drag (TFI). RFI does not reproduce: it is small and negative at every ratio. The "
-        "rotational command here is dominated by the log-error feedback that turns the shaft "
-        "with the normal as the tool slides (k_p k_r e_r, 0.1-2 rad/s), not by the admittance "
-        "to the shaft moment (c_r m_z, at most 0.1 rad/s), and the twist across the shaft is "
-        "filtered out by the compliance (only the rotation about the shaft is allowable). The "
-        "paper's RFI of 0.13-0.82 implies a person's moments large against that feedback, and "
-        "a person couples twist and drag where the scripted operator does not.\n\n"
+        + "\n\nAs in the paper, RTE grows as the R-T ratio falls, translation follows the "
+        "drag (TFI), and RFI falls as the R-T ratio grows at every intensity: the larger k_r, "
+        "the larger the share of the rotational command that the log-error feedback takes "
+        "(turning the tool with the sphere's normal as it slides) against the admittance to "
+        "the operator's shaft twist (c_r m_z), which the compliance passes alone (the twist "
+        "across the shaft is filtered out). RFI is independent of the intensity here because "
+        "the scripted hand scales its force and its moments together; it stays 0.4-0.5, below "
+        "the paper's 0.6-0.8 at the lower ratios, and does not drop to the paper's 0.13-0.18 at "
+        "ratio 4, where a person's moments follow the motion in ways a script does not. The "
+        "operator's across-shaft wobble is at a harmonic the drag does not have (3w): locked "
+        "to the drag's phase it would decide RFI's sign by that phase alone (an earlier "
+        "script's wobble at 2w gave -0.01 to -0.15), and a shaft twist ten times smaller (0.5 "
+        "N m, c_r m_z = 0.05 rad/s) leaves RFI near 0.07 at every ratio.\n\n"
         "![table4](table4.png)\n"
     )
     from ..plot import pyplot, save_figure

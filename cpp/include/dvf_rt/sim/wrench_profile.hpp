@@ -13,7 +13,9 @@
 namespace dvf_rt {
 
 // kFigureEightTwist: the figure-eight drag while twisting the pen, as a person's hand does: a
-// moment about the shaft (r_z) M sin(wt + pi/3) and across it (about r_x) M/2 sin(2wt).
+// moment about the shaft (r_z) M sin(wt + pi/3) and a wobble across it (about r_x)
+// M/2 sin(3wt), at a harmonic the drag (w, 2w) does not have: the hand's across-shaft moment
+// is its own, not locked to the turn of the surface's normal under the drag (Table 4's RFI).
 // kCircle: a force turning in the tangent plane, F (-sin wt r_x + cos wt r_y): the tool is
 // driven round a circle (Fig. 7).
 enum class WrenchKind {
