@@ -24,7 +24,11 @@ def perturbed(mass: float, friction: float):
 def measure(model, device_model, mode, profile, quantization=1e-4, duration=8.0, **kw):
     device = core.VirtualDevice(device_model, Q, seed=0, quantization=quantization)
     run = device.run(profile, duration)
-    est = core.WrenchEstimator(model, mode=mode, **kw)
+    # the adaptive window as a user configures it for their encoders: its band their step,
+    # its longest window 60 samples at 1e-4 rad, 30 at 1e-5 (the crawl shows sooner)
+    fine = 0 < quantization < 1e-4
+    window = {"encoder_step": quantization or 1e-4, "friction_window": 30 if fine else 60}
+    est = core.WrenchEstimator(model, mode=mode, **{**window, **kw})
     F = np.array(
         [(est.push(t, q), est.estimate(t).F_S)[1] for t, q in zip(run["t"], run["q_meas"])]
     )
@@ -55,7 +59,7 @@ def main() -> None:
         "RMS of the force error over the force's RMS, **not aligned** by any delay; the "
         "delay is the group delay of the 0.5 Hz component (phase).",
         "",
-        "| case | mode | err x | err y | err z | delay |",
+        "| case | mode | err x | err y | err z | delay x / y / z |",
         "|---|---|---|---|---|---|",
     ]
     cases = [("0.5 Hz sinusoid", 1e-4), ("0.5 Hz sinusoid, 1e-5 rad encoders", 1e-5)]
@@ -63,9 +67,10 @@ def main() -> None:
         for mode, extra in (
             ("sg", {}),
             ("observer", {}),
+            ("observer, no adaptive friction window", {"friction_window": 0}),
             ("observer (window 11)", {"velocity_window": 11}),
         ):
-            m = mode.split()[0]
+            m = mode.split()[0].rstrip(",")
             errs, dels = [], []
             for axis in axes.values():
                 t, F, ref, _ = measure(
@@ -76,8 +81,15 @@ def main() -> None:
             lines.append(
                 f"| {label} | {mode} | "
                 + " | ".join(f"{e * 100:.1f} %" for e in errs)
-                + f" | {np.mean(dels) * 1e3:.1f} ms |"
+                + " | "
+                + " / ".join(f"{d * 1e3:.1f}" for d in dels)
+                + " ms |"
             )
+    still = []
+    for m in ("sg", "observer"):
+        _, F, _, _ = measure(model, model, m, core.WrenchProfile("none"))
+        still.append(f"{m} {np.sqrt(np.mean(np.sum(F**2, 1))):.1e} N")
+    lines += ["", "Held still (no hand, RMS of the estimate): " + ", ".join(still) + "."]
     lines += [
         "",
         "Across frequencies (force along y), and the figure-8 hand:",
@@ -124,10 +136,17 @@ def main() -> None:
         "Reading the delays: a phase delay wraps past half a period (sg at 5 Hz: 102 ms "
         "appears as about -98 ms) and means little where the error is large (0.2 Hz: the "
         "slow joints move a few encoder steps and low-speed friction dominates both modes).",
-        "At 1e-4 rad the elbow moves about 66 encoder steps peak to peak in the x motion: "
-        "no velocity filter short enough for the observer's delay budget makes that "
-        "staircase smooth, which is why x fails its 15 % goal there while y and z meet 8 %; "
-        "with 1e-5 rad encoders every goal is met.",
+        "The x axis at 1e-4 rad: the force along x (stretching the arm) turns the elbow so "
+        "slowly (under 3e-3 rad/s, some 66 encoder steps peak to peak) that it crawls inside "
+        "the Coulomb friction's smoothing band (|qd| < 0.01 rad/s, where the friction torque "
+        "is 0.1 N m s/rad times qd) the whole time: the elbow's torque is its speed, and the "
+        "encoder shows that speed as one step every 33 ms or more. The adaptive window on the "
+        "raw encoders (`friction_window`, Janabi-Sharifi, Hayward and Chen 2000) sees the "
+        "crawl and halves the x error (32 % without it, the row above), at a few ms more "
+        "delay on x; the short filter alone cannot, and nothing within a 15 ms delay can "
+        "reach 15 %: with the true joint speed in the friction model (an oracle the encoders "
+        "do not give) the observer's x error is 10 % at 15 ms. With 1e-5 rad encoders every "
+        "goal is met.",
     ]
     (DOCS / "estimator.md").write_text("\n".join(lines) + "\n")
 

@@ -335,13 +335,15 @@ def observer_errors(model, quantization, **kw):
 
 
 def test_observer_is_exact_without_encoder_steps_and_its_delay_is_2_over_K(model):
-    est, rows = observer_errors(model, 0.0)
+    # the friction's velocity from the same filter (the adaptive window's delay varies with
+    # the speed, which is its point)
+    est, rows = observer_errors(model, 0.0, friction_window=0)
     for _, delay in rows:
         assert delay == pytest.approx(est.delay, abs=1.5e-3)
     # aligned by its delay the estimate is the hand's wrench (the model is the device's)
     device = core.VirtualDevice(model, Q_MID, seed=0, quantization=0.0)
     run = device.run(core.WrenchProfile("sinusoid", axis=[0, 1.0, 0], frequency=0.5), 6.0)
-    est, F, _ = estimate_run(model, run, mode="observer")
+    est, F, _ = estimate_run(model, run, mode="observer", friction_window=0)
     d = int(round(est.delay * 1000))
     ref = run["F_S"][1500 : len(F) - d, 3:]
     err = F[1500 + d :, 3:] - ref
@@ -349,19 +351,32 @@ def test_observer_is_exact_without_encoder_steps_and_its_delay_is_2_over_K(model
 
 
 def test_observer_meets_the_lag_and_error_goals_with_fine_encoders(model):
-    """Encoder steps of 1e-5 rad, window 11, K 300: group delay 11 ms; unaligned error 5.2,
-    3.8, 3.7 % on x, y, z (goals: 15 ms; 15, 8, 8 %). With the default 1e-4 rad steps the
-    elbow moves only ~66 steps in this motion and x stays near 30 % (README)."""
-    est, rows = observer_errors(model, 1e-5, velocity_window=11)
+    """Encoder steps of 1e-5 rad (the adaptive window's band set to them, its longest window
+    30 samples), window 11, K 300: group delay 14, 9, 10 ms; unaligned error 5.4, 3.4, 3.4 %
+    on x, y, z (goals: 15 ms; 15, 8, 8 %)."""
+    kw = dict(velocity_window=11, encoder_step=1e-5, friction_window=30)
+    est, rows = observer_errors(model, 1e-5, **kw)
     (ex, dx), (ey, dy), (ez, dz) = rows
     assert max(dx, dy, dz) <= 0.015
     assert ex <= 0.15 and ey <= 0.08 and ez <= 0.08, rows
 
 
+def test_the_adaptive_friction_window_halves_the_x_error_at_coarse_encoders(model):
+    """1e-4 rad encoders: pushed along x the elbow crawls inside the Coulomb band, one
+    encoder step every 33 ms or more, and its friction torque is most of its torque. The
+    short filter's velocity gives x 32 % (docs/estimator.md); the adaptive window on the raw
+    encoders 17 %; y and z stay within 8 % either way."""
+    _, with_window = observer_errors(model, 1e-4)
+    _, without = observer_errors(model, 1e-4, friction_window=0)
+    print(f"x error with the window {with_window[0][0]:.3f}, without {without[0][0]:.3f}")
+    assert with_window[0][0] < 0.2 < 0.3 < without[0][0]
+    assert all(e <= 0.08 for e, _ in with_window[1:] + without[1:])
+
+
 def test_observer_held_still_is_quiet(model):
     """Encoder noise of 1e-5 rad (the default virtual device has none: held still, its
-    quantised joints are constant and both modes give exactly zero): 3.1 mN at most (sg:
-    0.5 mN); with 2e-5 rad it is 6 mN."""
+    quantised joints are constant and both modes give exactly zero): 2.3 mN at most (sg:
+    0.5 mN)."""
     device = core.VirtualDevice(model, Q_MID, seed=3, noise=1e-5)
     run = device.run(core.WrenchProfile("none"), 3.0)
     _, F, _ = estimate_run(model, run, mode="observer")

@@ -119,7 +119,7 @@ void bind_device(py::module_& m) {
                        double length_scale, double damping, double singular_threshold,
                        bool compensate_friction, double max_gap, double decay_time,
                        double max_speed_factor, const std::string& mode, double observer_gain,
-                       int velocity_window) {
+                       int velocity_window, int friction_window, double encoder_step) {
              EstimatorConfig c;
              if (!parse_estimator_mode(mode, &c.mode)) {
                throw py::value_error("WrenchEstimator: mode: '" + mode +
@@ -127,6 +127,8 @@ void bind_device(py::module_& m) {
              }
              c.observer_gain = observer_gain;
              c.velocity_window = velocity_window;
+             c.friction_window = friction_window;
+             c.encoder_step = encoder_step;
              c.sample_rate = sample_rate;
              c.downsample = downsample;
              c.window = window;
@@ -147,7 +149,9 @@ void bind_device(py::module_& m) {
            py::arg("decay_time") = 0.02, py::arg("max_speed_factor") = 5.0,
            py::arg("mode") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
            py::arg("observer_gain") = EstimatorConfig{}.observer_gain,
-           py::arg("velocity_window") = EstimatorConfig{}.velocity_window, py::keep_alive<1, 2>())
+           py::arg("velocity_window") = EstimatorConfig{}.velocity_window,
+           py::arg("friction_window") = EstimatorConfig{}.friction_window,
+           py::arg("encoder_step") = EstimatorConfig{}.encoder_step, py::keep_alive<1, 2>())
       .def_property_readonly("mode",
                              [](const WrenchEstimator& e) {
                                return std::string(estimator_mode_name(e.config().mode));

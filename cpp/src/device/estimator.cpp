@@ -49,6 +49,9 @@ void check_estimator_config(const EstimatorConfig& c, const std::string& where) 
           "observer_gain must be > 0 and < sample_rate / 2 [1/s] (the discrete observer)");
   require(c.velocity_window % 2 == 1 && c.velocity_window >= 5,
           "velocity_window must be odd and at least 5 samples");
+  require(c.friction_window >= 0 && c.friction_window <= 1000,
+          "friction_window must be 0 (off) to 1000 samples");
+  require(std::isfinite(c.encoder_step) && c.encoder_step > 0.0, "encoder_step must be > 0 [rad]");
 }
 
 WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config)
@@ -70,7 +73,8 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
       p_(VecX::Zero(model.dof())),
       beta_(VecX::Zero(model.dof())),
       M_(model.dof(), model.dof()),
-      J_(6, model.dof()) {
+      J_(6, model.dof()),
+      qd_fric_(VecX::Zero(model.dof())) {
   check_estimator_config(config, "WrenchEstimator");
   if (model.dof() != 6) {
     throw std::invalid_argument("WrenchEstimator: the device has " + std::to_string(model.dof()) +
@@ -91,6 +95,8 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
   c1_ = P.row(1).transpose();
   c2_ = 2.0 * P.row(2).transpose();
   ring_.setZero(N, 6);
+  raw_.setZero(config.friction_window + 1, 6);
+  line_.setZero(config.friction_window + 1);
 }
 
 double WrenchEstimator::delay() const {
@@ -145,10 +151,17 @@ uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
     count_ = 0;
     filled_ = 0;
     head_ = 0;
+    raw_filled_ = 0;
+    raw_head_ = 0;
   } else if (++count_ % downsample_ != 0) {
     return flags;
   }
   ring_.row(head_) = Eigen::Map<const Eigen::Matrix<double, 1, 6>>(q);
+  if (config_.mode == EstimatorMode::kObserver) {  // downsample 1: every sample
+    raw_.row(raw_head_) = ring_.row(head_);
+    raw_head_ = (raw_head_ + 1) % static_cast<int>(raw_.rows());
+    raw_filled_ = std::min(raw_filled_ + 1, static_cast<int>(raw_.rows()));
+  }
   head_ = (head_ + 1) % window_;
   filled_ = std::min(filled_ + 1, window_);
   status_ = flags;
@@ -197,7 +210,8 @@ void WrenchEstimator::observe() noexcept {
   // beta = C^T qd - tau_f (C^T qd by Mdot = C + C^T, Mdot along the motion over one sample).
   device_coriolis_transpose(model_, *data_, q_f_, qd_f_, dt, &beta_);
   if (config_.compensate_friction) {
-    model_.friction_torque(qd_f_, &tau_f_);
+    friction_velocity();
+    model_.friction_torque(qd_fric_, &tau_f_);
     beta_ -= tau_f_;
   }
   p_.noalias() = M_ * qd_f_;
@@ -218,6 +232,29 @@ void WrenchEstimator::observe() noexcept {
     m_filtered_ += dt * residual_;
   }
   tau_ = residual_;
+}
+
+void WrenchEstimator::friction_velocity() noexcept {
+  const int windows = raw_filled_ - 1;
+  if (config_.friction_window == 0 || windows < 1) {
+    qd_fric_ = qd_f_;
+    return;
+  }
+  const int rows = static_cast<int>(raw_.rows());
+  const double d = config_.encoder_step;
+  for (int j = 0; j < model_.dof(); ++j) {
+    for (int i = 0; i <= windows; ++i) line_(i) = raw_((raw_head_ - 1 - i + rows) % rows, j);
+    // The longest m whose line from y_m to y_0 passes within d of every y_i between them.
+    int best = 1;
+    for (int m = 2; m <= windows; ++m) {
+      const double slope = (line_(0) - line_(m)) / m;  // [rad per sample]
+      bool fits = true;
+      for (int i = 1; i < m && fits; ++i) fits = std::abs(line_(i) - (line_(0) - slope * i)) <= d;
+      if (!fits) break;
+      best = m;
+    }
+    qd_fric_(j) = (line_(0) - line_(best)) * config_.sample_rate / best;
+  }
 }
 
 void WrenchEstimator::solve_wrench() noexcept {

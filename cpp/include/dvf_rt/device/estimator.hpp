@@ -25,7 +25,8 @@ namespace dvf_rt {
 //             through K^2 / (s + K)^2 (second order: the momentum's noise is rolled off; group
 //             delay 2 / K), from joint positions and velocities only (no qdd).
 //             C^T qd = Mdot qd - C qd by the identity Mdot = C + C^T, Mdot by a central
-//             difference of M along the motion. qd comes from a short Savitzky-Golay filter.
+//             difference of M along the motion. qd comes from a short Savitzky-Golay filter;
+//             the joint friction's velocity from adaptive windowing on the raw encoders (below).
 enum class EstimatorMode : int8_t { kSavitzkyGolay = 0, kObserver = 1 };
 const char* estimator_mode_name(EstimatorMode mode);
 bool parse_estimator_mode(const std::string& name, EstimatorMode* mode);
@@ -58,6 +59,14 @@ struct EstimatorConfig {
   // Savitzky-Golay filter for q and qd at the full rate (delay (window - 1) / 2 samples).
   double observer_gain = 300.0;  // [1/s]
   int velocity_window = 21;      // [-] odd
+  // observer: the joint velocity in the friction model by first-order adaptive windowing
+  // (Janabi-Sharifi, Hayward and Chen, IEEE T-CST 2000) on the raw joints: the slope of the
+  // longest window, up to friction_window samples, whose end-fit line passes within
+  // encoder_step of every sample in it. A joint crawling inside the Coulomb band moves a few
+  // encoder steps in a window the short filter cannot see past; a fast one gets a short
+  // window. 0: the filter's qd.
+  int friction_window = 60;    // [-] samples
+  double encoder_step = 1e-4;  // [rad] the encoders' resolution
 };
 
 // Throws std::invalid_argument "<where>: ..." for a bad configuration.
@@ -92,13 +101,16 @@ class WrenchEstimator {
   const EstimatorCounters& counters() const { return counters_; }
   const EstimatorConfig& config() const { return config_; }
   // The estimate's delay [s]: sg, the filter's; observer, the velocity filter's plus 2 / K
-  // (its group delay at low frequency).
+  // (its group delay at low frequency; the friction term's adaptive window adds up to half
+  // its length for a joint that crawls).
   double delay() const;
 
  private:
   void update_estimate() noexcept;
   // tau_ext by the momentum observer at the filtered q_f_, qd_f_ (observer mode).
   void observe() noexcept;
+  // qd_fric_ by adaptive windowing on raw_ (observer mode).
+  void friction_velocity() noexcept;
   // J^T F = tau_ by damped least squares, then Ad* (eq. 29), into last_.
   void solve_wrench() noexcept;
 
@@ -115,6 +127,9 @@ class WrenchEstimator {
   VecX p0_, integral_, residual_, m_filtered_, p_, beta_;
   Eigen::MatrixXd M_;
   Mat6X J_;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> raw_;  // the last friction_window + 1 samples
+  int raw_head_ = 0, raw_filled_ = 0;
+  VecX qd_fric_, line_;  // the friction's velocity; one joint's window, newest first
   bool started_ = false;
   double t_last_ = 0.0;
   bool jump_pending_ = false;  // a jump was rejected since the last accepted sample
