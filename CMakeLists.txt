@@ -16,6 +16,19 @@ set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 
 option(DVF_BUILD_PYTHON "Build the pybind11 module" ON)
 option(DVF_BUILD_TESTS "Build the C++ tests (GoogleTest, run by ctest)" ON)
+# AddressSanitizer + UBSan on everything built here (the reliability suite fuzzes such a
+# dvf-rtd: tests/test_reliability.py); any finding aborts the process.
+option(DVF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(DVF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting malloc's 16-byte alignment and frees through its own
+  # aligned allocator, which would free KDL's (unsanitized) matrices wrongly: say it is aligned,
+  # as it is in the library. (UBSan's vptr check is left out: it flags the dispatch of LCM
+  # 1.3.1's C++ header, lcm-cpp-impl.hpp, on every message, and its reports stall the loop.)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 
 # ---- Dependencies ---------------------------------------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

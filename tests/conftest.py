@@ -3,6 +3,7 @@
 import contextlib
 import subprocess
 import sys
+import uuid
 
 import numpy as np
 import pytest
@@ -67,6 +68,39 @@ def network_namespace():
         pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
     with netns_module.network_namespace() as prefix:
         yield prefix
+
+
+@contextlib.contextmanager
+def two_hosts():
+    """Two network namespaces joined by a veth pair (10.77.0.1 and .2), multicast routed over
+    it: udpm with ttl=1 between them is LCM between two hosts on one link. Yields the two
+    command prefixes."""
+    if not netns_module.available():
+        pytest.skip("network namespaces need root and iproute2 (CI runs as root)")
+    tag = uuid.uuid4().hex[:8]
+    names = [f"dvf_host{i}_{tag}" for i in (1, 2)]
+    links = [f"dvfa{tag[:6]}", f"dvfb{tag[:6]}"]
+    try:
+        for n in names:
+            subprocess.run(["ip", "netns", "add", n], check=True)
+        subprocess.run(
+            ["ip", "link", "add", links[0], "netns", names[0], "type", "veth", "peer", "name"]
+            + [links[1], "netns", names[1]],
+            check=True,
+        )
+        prefixes = [["ip", "netns", "exec", n] for n in names]
+        for k, (prefix, link) in enumerate(zip(prefixes, links)):
+            for cmd in (
+                ["ip", "link", "set", "lo", "up"],
+                ["ip", "addr", "add", f"10.77.0.{k + 1}/24", "dev", link],
+                ["ip", "link", "set", link, "up"],
+                ["ip", "route", "add", "224.0.0.0/4", "dev", link],
+            ):
+                subprocess.run(prefix + cmd, check=True)
+        yield prefixes
+    finally:
+        for n in names:
+            subprocess.run(["ip", "netns", "del", n], check=False)
 
 
 @pytest.fixture

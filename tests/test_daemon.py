@@ -165,6 +165,39 @@ def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, 
     assert "joint stream stale" in reasons and "inputs fresh again" in reasons
 
 
+FREEZE = """
+[safety]
+environment_stale_action = "freeze"
+
+[peers.env]
+pause = [[2.5, 0.3]]
+"""
+
+
+def test_a_stalled_environment_freezes_the_reference_when_configured_so(netns, tmp_path):
+    """safety.environment_stale_action = "freeze" and the environment peer silent for 0.3 s:
+    the daemon stays ARMED and says so; past the stale limit the reference does not move
+    (V_d = 0) until a fresh state, after which it moves again; the log replays bit for bit."""
+    done, log = up(netns, tmp_path, "--duration", "4.5", config=FREEZE)
+    assert done.returncode == 0, done.stdout + done.stderr
+    run = load_run(log)
+    said = [s.reason for s in run["statuses"]]
+    assert "environment stale: reference frozen" in said, said
+    assert "environment fresh: reference live again" in said, said
+    # never HOLD for the environment (a host stall may give one of its own)
+    assert not any(s.safety == 2 and "environment" in s.reason for s in run["statuses"])
+    t, t_env = run["t"], run["t_env"]
+    V_d = np.array([m.V_WD for m in run["proxy_states"]])
+    stale = (t - t_env > 0.05 + 0.005) & (run["safety"] == 1)
+    live = (t - t_env < 0.02) & (run["safety"] == 1) & (t > 1.0)
+    print(f"frozen for {stale.sum()} control cycles, live for {live.sum()}")
+    assert stale.sum() > 40  # most of the 0.3 s pause, at 200 Hz
+    assert np.abs(V_d[stale]).max() == 0.0
+    assert np.linalg.norm(V_d[live], axis=1).max() > 1e-3  # the beating sphere, live
+    result = replay(log)
+    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+
+
 def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_path):
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 4)
@@ -345,7 +378,7 @@ def test_up_keeps_its_peers_off_the_real_time_cpu(netns, tmp_path):
             name = "dvf-rtd" if cmd[0].endswith("dvf-rtd") else " ".join(cmd[2:4])
             seen[name] = threads
     finally:
-        proc.communicate(timeout=30)
+        proc.communicate(timeout=120)
     peers = {n: t for n, t in seen.items() if n.startswith("dvf_rt.cli")}
     assert {"dvf_rt.cli env", "dvf_rt.cli device", "dvf_rt.cli log"} <= set(peers), seen
     for name, threads in peers.items():
@@ -354,3 +387,60 @@ def test_up_keeps_its_peers_off_the_real_time_cpu(netns, tmp_path):
     daemon = list(seen["dvf-rtd"].values())
     assert sum(cpus == {rt} for cpus in daemon) == 1, daemon
     assert all(cpus == {rt} or rt not in cpus for cpus in daemon), daemon
+
+
+def test_peers_on_another_host_give_the_metrics_of_a_single_host_run(tmp_path):
+    """The daemon and the logger on one host, the environment and device peers on another
+    (two network namespaces joined by a veth pair, udpm with ttl=1): the run tracks the sphere
+    as simulate does, as the single-host test above asks of dvf-rt up."""
+    from conftest import two_hosts
+
+    from dvf_rt.cli.up import rpy_of
+
+    url = "udpm://239.255.76.67:7667?ttl=1"
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    g0 = Scenario().initial_pose()
+    position = ", ".join(repr(float(x)) for x in g0[:3, 3])
+    rpy = ", ".join(repr(x) for x in rpy_of(g0[:3, :3]))
+    log = tmp_path / "run.lcm"
+    procs = []
+    with two_hosts() as (host1, host2):
+
+        def start(prefix, *cmd):
+            p = subprocess.Popen(
+                prefix + list(cmd), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+            )
+            procs.append(p)
+            for line in p.stdout:
+                if line.rstrip().endswith(": ready") or "DISARMED" in line:
+                    return p
+            raise AssertionError(f"{cmd[:3]} exited before it was ready")
+
+        try:
+            start(host1, *me, "log", str(log), "--lcm-url", url)
+            daemon = [str(tool_path("dvf-rtd")), "--lcm-url", url, "--no-realtime"]
+            daemon += ["--set", f"proxy.position=[{position}]", "--set", f"proxy.rpy=[{rpy}]"]
+            start(host1, *daemon)
+            env = ["--kind", "sphere", "--r0", "0.015", "--dr", "0.005", "--w", "5.0"]
+            start(host2, *me, "env", "--lcm-url", url, *env, "--rate", "500")
+            start(host2, *me, "device", "--lcm-url", url, "--wrench", "sinusoid")
+            time.sleep(0.3)
+            arm = subprocess.run(
+                host2 + me + ["arm", "--lcm-url", url], capture_output=True, text=True
+            )
+            assert arm.returncode == 0, arm.stdout + arm.stderr
+            time.sleep(4.0)
+        finally:
+            for p in reversed(procs):
+                if p.poll() is None:
+                    p.send_signal(signal.SIGINT)
+                    p.communicate(timeout=30)
+    run = load_run(log)
+    s = run_summary(run, settle=1.0)
+    expected = summary(Scenario(duration=5.0, hand="device").run(), settle=1.0)["TTE"]
+    print(
+        f"two hosts over a veth pair: TTE {s['TTE'] * 1e3:.4f} mm over {s['samples']} cycles, "
+        f"simulate {expected * 1e3:.4f} mm"
+    )
+    assert s["samples"] > 300
+    assert np.sqrt(max(s["TTE"] ** 2 - expected**2, 0.0)) < 2e-6

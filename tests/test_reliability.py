@@ -10,11 +10,14 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
+from pathlib import Path
 
 import numpy as np
 from conftest import URL, start_up
 
+from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
 from dvf_rt.runlog import load_run, read_events
 
@@ -45,6 +48,18 @@ def assert_every_output_finite(log) -> int:
         for field in ("max_latency", "wake_p50", "wake_p99", "compute_p50", "compute_p99"):
             assert math.isfinite(getattr(s, field)), field
     return n
+
+
+def assert_within_limits(run) -> None:
+    """Every command within the default speed limits, every change within the acceleration
+    limits over one 200 Hz control period."""
+    c = core.ControllerConfig()
+    V, T, tol = run["V_cmd"], 1.0 / 200.0, 1 + 1e-9
+    dV = np.diff(V, axis=0)
+    assert (np.linalg.norm(V[:, :3], axis=1) <= c.w_max * tol).all()
+    assert (np.linalg.norm(V[:, 3:], axis=1) <= c.v_max * tol).all()
+    assert (np.linalg.norm(dV[:, :3], axis=1) <= c.alpha_max * T * tol).all()
+    assert (np.linalg.norm(dV[:, 3:], axis=1) <= c.a_max * T * tol).all()
 
 
 def stop(proc) -> str:
@@ -193,18 +208,23 @@ def test_up_notices_a_killed_daemon_within_150_ms_and_says_so(netns, tmp_path, f
 class Bus:
     """dvf-rt log, dvf-rtd and peers started one by one in a namespace, stopped in reverse."""
 
-    def __init__(self, netns, log):
+    def __init__(
+        self, netns, log, realtime: bool = False, program_path=None, env=None, daemon_args=()
+    ):
         self.netns, self.procs = netns, []
         self.start(*ME, "log", str(log), "--lcm-url", URL)
         time.sleep(1.0)
-        self.start(program("dvf-rtd"), "--lcm-url", URL, "--no-realtime")
+        daemon = program_path or program("dvf-rtd")
+        realtime_flag = [] if realtime else ["--no-realtime"]
+        self.start(daemon, "--lcm-url", URL, *realtime_flag, *daemon_args, env=env)
 
-    def start(self, *cmd):
+    def start(self, *cmd, env=None):
         p = subprocess.Popen(
             self.netns + list(cmd),
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,
+            env=env,
         )
         self.procs.append(p)
         return p
@@ -223,6 +243,81 @@ class Bus:
 
 
 ME = [sys.executable, "-m", "dvf_rt.cli"]
+
+
+class Lines:
+    """A child's output lines as they come, each with the monotonic time it arrived."""
+
+    def __init__(self, proc):
+        self.got: list[tuple[float, str]] = []
+        self.thread = threading.Thread(target=self._read, args=(proc,), daemon=True)
+        self.thread.start()
+
+    def _read(self, proc):
+        try:
+            for line in proc.stdout:
+                self.got.append((time.monotonic(), line.rstrip()))
+        except (ValueError, OSError):  # closed when the process is stopped
+            pass
+
+    def first(self, text: str, after: float, timeout: float = 2.0) -> float | None:
+        """The arrival time of the first line holding `text` after `after`, waiting for it."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            hit = next((t for t, line in list(self.got) if t > after and text in line), None)
+            if hit is not None:
+                return hit
+            time.sleep(0.005)
+        return None
+
+
+def test_peers_notice_a_killed_daemon_by_its_heartbeat_and_a_restarted_one(
+    netns, tmp_path, full_counts
+):
+    """SIGKILL to dvf-rtd with the logger, environment and device peers running on their own
+    (no dvf-rt up): each says within 150 ms that the daemon went silent, keeps publishing, and
+    says so when a restarted daemon (a new run id) is heard. Fast: 3 kills; full: 20."""
+    trials = 20 if full_counts else 3
+    bus = Bus(netns, tmp_path / "run.lcm")
+    watchers = {"log": Lines(bus.procs[0])}
+    watchers["env"] = Lines(bus.start(*ME, "env", "--lcm-url", URL))
+    watchers["device"] = Lines(bus.start(*ME, "device", "--lcm-url", URL))
+    delays = {name: [] for name in watchers}
+    try:
+        daemon = bus.procs[1]
+        time.sleep(1.0)
+        for _ in range(trials):
+            daemon.send_signal(signal.SIGKILL)
+            daemon.wait()
+            t_kill = time.monotonic()
+            for name, lines in watchers.items():
+                said = lines.first("dvf-rtd silent", t_kill)
+                assert said is not None, (name, lines.got[-5:])
+                delays[name].append(said - t_kill)
+            t_restart = time.monotonic()
+            daemon = bus.start(program("dvf-rtd"), "--lcm-url", URL, "--no-realtime")
+            for name, lines in watchers.items():
+                back = lines.first("a new run", t_restart, timeout=5.0)
+                assert back is not None, (name, lines.got[-5:])
+            time.sleep(0.3)
+    finally:
+        bus.stop()
+    worst = {name: max(d) for name, d in delays.items()}
+    print(
+        f"killed daemon noticed by its heartbeat over {trials} kills, at worst: "
+        + ", ".join(f"{name} {w * 1e3:.0f} ms" for name, w in worst.items())
+    )
+    # a host stall (60-130 ms, a few every 10 s) may land in one trial: reported, tolerated
+    for name, d in delays.items():
+        assert sorted(d)[-2 if trials > 1 else -1] < 0.150, (name, d)
+    # and the device and environment went on publishing through every kill
+    events = read_events(tmp_path / "run.lcm", {"DVF_JOINT_STATE", "DVF_ENVIRONMENT"})
+    seqs = {}
+    for channel, m in events:
+        seqs.setdefault(channel, []).append(m.seq)
+    for channel, s in seqs.items():
+        span = s[-1] - s[0] + 1
+        assert (span - len(set(s))) / span < 0.01, channel  # loss is not what is tested
 
 
 def test_a_restarted_device_is_followed_again_after_hold(netns, tmp_path):
@@ -257,8 +352,6 @@ def test_a_reference_jump_keeps_every_command_within_the_limits(netns, tmp_path)
     """The sphere's centre jumps 10 mm between two environment messages (for the tool above it
     the reference moves 10 mm and turns about 30 degrees): every command within the speed
     limits and every change within the acceleration limits, the tool on the new reference."""
-    from dvf_rt import core
-
     log = tmp_path / "run.lcm"
     bus = Bus(netns, log)
     bus.start(sys.executable, "-m", "dvf_rt.peers.faults", "jump", URL, "6", "0")
@@ -268,15 +361,8 @@ def test_a_reference_jump_keeps_every_command_within_the_limits(netns, tmp_path)
     time.sleep(3.5)
     bus.stop()
     run = load_run(log)
-    c = core.ControllerConfig()
     V, armed = run["V_cmd"], run["safety"] == 1
-    T = 1.0 / 200.0
-    dV = np.diff(V, axis=0)
-    tol = 1 + 1e-9
-    assert (np.linalg.norm(V[:, :3], axis=1) <= c.w_max * tol).all()
-    assert (np.linalg.norm(V[:, 3:], axis=1) <= c.v_max * tol).all()
-    assert (np.linalg.norm(dV[:, :3], axis=1) <= c.alpha_max * T * tol).all()
-    assert (np.linalg.norm(dV[:, 3:], axis=1) <= c.a_max * T * tol).all()
+    assert_within_limits(run)
     limited = int(np.count_nonzero(run["status"] & int(core.Status.ACCEL_LIMITED)))
     jump = int(np.argmax(np.nan_to_num(run["e_p"]) > 0.005))  # the first cycle after it
     assert run["e_p"][jump] > 0.009 and run["e_r"][jump] > 0.5 and armed[jump]
@@ -329,3 +415,296 @@ def test_the_fault_injector_refuses_bad_arguments_with_exit_2():
         )
         assert done.returncode == 2 and "faults: " in done.stderr, (args, done.stderr)
         assert "Traceback" not in done.stderr
+
+
+def relayed(bus, kind: str, seconds: float):
+    """The environment and device peers on the raw channels, `faults KIND` relaying them."""
+    bus.start(*ME, "env", "--lcm-url", URL, "--channel", "DVF_ENVIRONMENT_RAW")
+    bus.start(*ME, "device", "--lcm-url", URL, "--channel", "DVF_JOINT_RAW")
+    return bus.start(sys.executable, "-m", "dvf_rt.peers.faults", kind, URL, str(seconds), "1")
+
+
+def relay_result(relay) -> dict:
+    out, _ = relay.communicate(timeout=60)
+    assert relay.returncode == 0, out
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def test_joint_samples_duplicated_swapped_backwards_in_time_or_after_a_gap(netns, tmp_path):
+    """Through a relay: each sample twice, pairs swapped, a copy one seq newer stamped 20 ms
+    earlier after each sample, then 0.15 s of nothing. The newest by seq is used; every
+    duplicate, late and time-reversed sample is refused and counted (exactly one refusal
+    each); the gap is HOLD for a stale stream, never a jump; the log still replays bit for
+    bit."""
+    from dvf_rt.replay import replay
+
+    log = tmp_path / "run.lcm"
+    bus = Bus(netns, log)
+    relay = relayed(bus, "disorder", 6)
+    time.sleep(1.5)
+    bus.arm()  # armed before the first fault, 2 s into the relay
+    result = relay_result(relay)
+    time.sleep(0.2)
+    bus.stop()
+    sent = result["sent"]
+    statuses = daemon_statuses(log)
+    refused = statuses[-1].rejected[0]
+    expected = sent["duplicated"] + sent["swapped"] + sent["backwards"]
+    print(f"disorder: {sent}; the daemon refused {refused} joint samples (expected {expected})")
+    assert statuses[-1].channel[0] == "DVF_JOINT_STATE" and statuses[-1].dropped[0] == 0
+    assert min(sent["duplicated"], sent["swapped"], sent["backwards"]) > 200
+    assert refused == expected
+    seqs = np.array([s for _, m in read_events(log, {"DVF_PROXY_STATE"}) for s in m.joint_seq])
+    used = seqs[seqs >= 0]
+    assert (np.diff(used) > 0).all() and (used % 2 == 0).all()  # never a copy, never back
+    reasons = [(s.safety, s.reason) for s in statuses]
+    held = [k for k, (state, why) in enumerate(reasons) if state == 2 and "joint" in why]
+    assert held, reasons
+    assert any(state == 1 and why == "inputs fresh again" for state, why in reasons[held[0] :])
+    run = load_run(log)
+    assert_within_limits(run)
+    assert_every_output_finite(log)
+    again = replay(log)
+    assert again["max_diff"] == dict.fromkeys(again["max_diff"], 0.0), again
+
+
+def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns, tmp_path):
+    """The joint and environment streams at 10 times their rate (every copy newer by seq)
+    plus junk on every channel, after 3 s at their own rate: the loop keeps its status rate,
+    the compute time's p99 stays within 2x of the quiet part's, the newest sample is the one
+    used."""
+    realtime = os.geteuid() == 0
+    log = tmp_path / "run.lcm"
+    bus = Bus(netns, log, realtime=realtime)
+    relay = relayed(bus, "flood", 7)
+    time.sleep(1.5)
+    bus.arm()
+    result = relay_result(relay)
+    bus.stop()
+    statuses = daemon_statuses(log)
+    received = np.array([s.received[0] for s in statuses], float)
+    utime = np.array([s.utime for s in statuses], float) * 1e-6
+    rate = np.diff(received) / np.diff(utime)  # joint messages per second, each window
+    windows = statuses[1:]
+    quiet = [w for w, r in zip(windows, rate) if 500 < r < 2000 and w.safety == 1]
+    loud = [w for w, r in zip(windows, rate) if r > 8000]
+    assert len(quiet) >= 10 and len(loud) >= 40, (len(quiet), len(loud))
+    span = loud[-1].utime * 1e-6 - loud[0].utime * 1e-6
+    status_rate = (loud[-1].seq - loud[0].seq) / span  # as sent (the logger may lose some)
+    logged = (len(loud) - 1) / (loud[-1].seq - loud[0].seq)
+    cycles_rate = (loud[-1].cycles - loud[0].cycles) / span
+    p99_quiet = float(np.median([w.compute_p99 for w in quiet]))
+    p99_loud = float(np.median([w.compute_p99 for w in loud]))
+    # Per tick that took a sample: its seq and its age (tick time - sample time), quiet and
+    # flooded. Newest data: no queue of old samples building up (the age stays the quiet
+    # one) and never a sample older than one already used.
+    flood_from, quiet_until = loud[0].utime, quiet[-1].utime
+    used, age = [], {"quiet": [], "loud": []}
+    for _, m in read_events(log, {"DVF_PROXY_STATE"}):
+        for i in range(m.num_ticks):
+            if m.joint_seq[i] < 0:
+                continue
+            phase = "loud" if m.utime > flood_from else "quiet" if m.utime < quiet_until else None
+            if phase:
+                age[phase].append(m.t + i * 1e-3 - m.t_joint[i])
+            if phase == "loud":
+                used.append(m.joint_seq[i])
+    used = np.array(used)
+    age_quiet, age_loud = (float(np.median(age[k])) for k in ("quiet", "loud"))
+    # the last copy of its burst: how often a burst arrived whole before the tick
+    newest = float(np.mean(used % result["factor"] == result["factor"] - 1))
+    dropped = statuses[-1].dropped
+    print(
+        f"flood ({result['sent']}, {'SCHED_FIFO' if realtime else 'SCHED_OTHER'}): status "
+        f"{status_rate:.2f}/s of 20, {cycles_rate:.1f} control cycles/s of 200; compute p99 "
+        f"{p99_loud * 1e6:.1f} us flooded, {p99_quiet * 1e6:.1f} us quiet "
+        f"({p99_loud / p99_quiet:.2f}x); sample age at use {age_loud * 1e3:.2f} ms flooded, "
+        f"{age_quiet * 1e3:.2f} ms quiet ({newest * 100:.0f} % the last copy of its burst); "
+        f"undecodable dropped {list(dropped)}; the logger kept {logged * 100:.0f} % of the "
+        "statuses"
+    )
+    assert status_rate >= 0.99 * 20 and cycles_rate >= 0.99 * 200
+    assert p99_loud <= 2.0 * p99_quiet
+    assert age_loud < age_quiet + 0.5e-3 and (np.diff(used) > 0).all()
+    assert_within_limits(load_run(log))
+    assert_every_output_finite(log)
+
+
+def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_safe(netns, tmp_path):
+    """Busy processes on every core while dvf-rt up runs armed: two per CPU for 2 s, then (as
+    root) one SCHED_FIFO loop per CPU below the daemon's priority for 1 s, which starves the
+    peers and the daemon's LCM thread. The daemon counts its overruns, is in HOLD at every
+    tick whose newest joint sample is older than the stale limit (plus the tick that
+    notices), and every command stays within the limits and finite."""
+    log = tmp_path / "run.lcm"
+    proc = start_up(netns, log, 7)
+    cpus = os.cpu_count() or 1
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2 * cpus)]
+    time.sleep(2.0)
+    for b in busy:
+        b.kill()
+        b.wait()
+    if os.geteuid() == 0:  # each ends itself after 1 s: nothing else may run to stop it
+        fifo = (
+            "import os, time\n"
+            "os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))\n"
+            "end = time.monotonic() + 1.0\n"
+            "while time.monotonic() < end: pass\n"
+        )
+        starve = [subprocess.Popen([sys.executable, "-c", fifo]) for _ in range(cpus)]
+        for b in starve:
+            b.wait()
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, "".join(proc.lines) + out
+    run = load_run(log)
+    dt, stale = 1e-3, 0.02  # the defaults: 1 kHz ticks, safety.joint_stale
+    late = unsafe = 0
+    t_last = None
+    armed_once = False
+    for m in run["proxy_states"]:
+        for i in range(m.num_ticks):
+            if m.joint_seq[i] >= 0:
+                t_last = m.t_joint[i]
+            t = m.t + i * dt
+            armed_once |= m.hold[i] == 0
+            if armed_once and t_last is not None and t - t_last > stale + dt:
+                late += 1
+                unsafe += m.hold[i] == 0
+    last = daemon_statuses(log)[-1]
+    print(
+        f"CPU contention: {last.overruns} overruns, {last.hold_episodes} HOLD episodes, "
+        f"{late} ticks past the stale limit, {unsafe} of them not in HOLD"
+    )
+    assert unsafe == 0
+    if os.geteuid() == 0:
+        assert late > 0  # the SCHED_FIFO phase starved the joint stream past the limit
+    assert_within_limits(run)
+    assert_every_output_finite(log)
+
+
+def sanitized_daemon() -> str:
+    """dvf-rtd built with AddressSanitizer and UBSan (DVF_SANITIZE) in build/asan, configured
+    and built on first use (a few minutes; later runs only rebuild what changed)."""
+    import shutil
+
+    import pytest
+
+    root = Path(__file__).resolve().parents[1]
+    build = root / "build" / "asan"
+    cmake = shutil.which("cmake")
+    if cmake is None:
+        pytest.skip("cmake is needed to build the sanitized daemon")
+    if not (build / "CMakeCache.txt").exists():
+        subprocess.run(
+            [cmake, "-S", str(root), "-B", str(build), "-DDVF_SANITIZE=ON"]
+            + ["-DDVF_BUILD_PYTHON=OFF", "-DDVF_BUILD_TESTS=OFF", "-DCMAKE_BUILD_TYPE=Release"],
+            check=True,
+            capture_output=True,
+        )
+    done = subprocess.run(
+        [cmake, "--build", str(build), "--target", "dvf-rtd", "-j", str(os.cpu_count() or 1)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return str(build / "dvf-rtd")
+
+
+def test_a_sanitized_daemon_survives_the_junk_and_nonfinite_fuzz(netns, tmp_path, full_counts):
+    """The fuzz of the junk and non-finite tests against dvf-rtd built with AddressSanitizer
+    and UBSan (any finding aborts it): it runs through, armed, and stops cleanly with no
+    report. Fast: 8 000 junk and 1 100 non-finite messages; full: 1e6 and 110 000."""
+    program_path = sanitized_daemon()
+    junk_count, nonfinite_count = (250_000, 100_000) if full_counts else (2_000, 1_000)
+    log = tmp_path / "run.lcm"
+    env = dict(
+        os.environ,
+        ASAN_OPTIONS="abort_on_error=1:detect_leaks=1",
+        UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1",
+    )
+    urdf = Path(__file__).resolve().parents[1] / "python" / "dvf_rt" / "data" / "phantom_omni.urdf"
+    bus = Bus(
+        netns,
+        log,
+        program_path=program_path,
+        env=env,
+        daemon_args=["--set", f'device.urdf="{urdf}"'],
+    )
+    bus.start(*ME, "env", "--lcm-url", URL)
+    bus.start(*ME, "device", "--lcm-url", URL)
+    time.sleep(2.0)  # ASan slows the start
+    bus.arm()
+    junk = faults(netns, "junk", junk_count)
+    bad = faults(netns, "nonfinite", nonfinite_count)
+    daemon = bus.procs[1]
+    assert daemon.poll() is None, "the sanitized daemon died"
+    daemon.send_signal(signal.SIGTERM)
+    out, _ = daemon.communicate(timeout=60)
+    bus.stop()
+    sent = sum(junk["sent"].values()) + sum(bad["sent"].values())
+    print(f"sanitized dvf-rtd: {sent} fuzzed messages, exit {daemon.returncode}, no report")
+    assert "Sanitizer" not in out and "runtime error" not in out, out[-3000:]
+    assert daemon.returncode == 0, out[-3000:]
+    assert assert_every_output_finite(log) > 500  # it ran the whole time
+
+
+def _peer_pid(root: int, peer: str) -> int:
+    """The pid of `python -m dvf_rt.cli PEER` below process `root`."""
+    todo = [root]
+    while todo:
+        p = todo.pop()
+        for task in os.listdir(f"/proc/{p}/task"):
+            with open(f"/proc/{p}/task/{task}/children") as f:
+                for child in map(int, f.read().split()):
+                    cmd = open(f"/proc/{child}/cmdline").read().split("\0")
+                    if cmd[1:4] == ["-m", "dvf_rt.cli", peer]:
+                        return child
+                    todo.append(child)
+    raise AssertionError(f"no {peer} peer below {root}")
+
+
+def test_up_says_which_peer_died_and_how(netns, tmp_path):
+    """SIGKILL to each peer of dvf-rt up in turn (environment, device, logger): up names it
+    and its signal, stops the others and exits 1."""
+    for peer in ("env", "device", "log"):
+        proc = start_up(netns, tmp_path / f"{peer}.lcm", 3600)
+        os.kill(_peer_pid(proc.pid, peer), signal.SIGKILL)
+        out, _ = proc.communicate(timeout=60)
+        said = "".join(proc.lines) + out
+        assert f"{peer} died (signal 9)" in said, said
+        assert proc.returncode == 1, said
+    print("up named each killed peer (env, device, log) with its signal, exit 1")
+
+
+def test_the_daemon_holds_without_its_environment_and_runs_on_without_a_logger(netns, tmp_path):
+    """Peers killed under a running daemon: the environment peer gone is HOLD ("environment
+    stale"), and ARMED again when a new one publishes; a logger gone changes nothing (a second
+    logger sees the daemon ARMED throughout)."""
+    log = tmp_path / "run.lcm"
+    bus = Bus(netns, log)
+    other_log = bus.start(*ME, "log", str(tmp_path / "other.lcm"), "--lcm-url", URL)
+    env = bus.start(*ME, "env", "--lcm-url", URL)
+    bus.start(*ME, "device", "--lcm-url", URL)
+    time.sleep(1.5)
+    bus.arm()
+    time.sleep(0.5)
+    other_log.send_signal(signal.SIGKILL)
+    other_log.wait()
+    t_log = time.time()
+    time.sleep(0.8)
+    env.send_signal(signal.SIGKILL)
+    env.wait()
+    t_env = time.time()
+    time.sleep(0.5)
+    bus.start(*ME, "env", "--lcm-url", URL)
+    time.sleep(1.5)
+    bus.stop()
+    statuses = [(s.utime * 1e-6, s.safety, s.reason) for s in daemon_statuses(log)]
+    between = [(st, why) for t, st, why in statuses if t_log < t < t_env]
+    # the logger gone changes nothing (a host stall may give a HOLD of its own)
+    assert between and all(st == 1 or "stalled" in why for st, why in between), statuses
+    after = [(st, why) for t, st, why in statuses if t > t_env]
+    held = [k for k, (st, why) in enumerate(after) if st == 2 and why == "environment stale"]
+    assert held, after
+    assert any(st == 1 and why == "inputs fresh again" for st, why in after[held[0] :]), after
+    print("logger killed: ARMED on; environment killed: HOLD, ARMED again with a new one")

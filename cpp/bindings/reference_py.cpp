@@ -365,6 +365,19 @@ void bind_reference(py::module_& m) {
           },
           py::arg("g"), py::arg("t"),
           "(g_d, V_d, status): the reference for the tool pose g at t (warm-started).")
+      .def(
+          "set_horizon",
+          [](MeasuredEnvironment& e, double horizon) {
+            if (!(horizon >= 0.0)) {
+              throw py::value_error("MeasuredEnvironment.set_horizon: horizon = " +
+                                    std::to_string(horizon) + ": expected a time >= 0 [s]");
+            }
+            e.set_horizon(horizon);
+          },
+          py::arg("horizon"),
+          "Past t_env + horizon [s] the constraint stops where the newest state puts it "
+          "then, with zero rates, until the next state (inf: extrapolated always).")
+      .def_property_readonly("frozen", &MeasuredEnvironment::frozen)
       .def_property_readonly("kind", [](const MeasuredEnvironment& e) {
         return std::string(environment_kind_name(e.kind()));
       });

@@ -315,7 +315,14 @@ class MeasuredEnvironment:
         """
         (g_d, V_d, status): the reference for the tool pose g at t (warm-started).
         """
+    def set_horizon(self, horizon: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Past t_env + horizon [s] the constraint stops where the newest state puts it then, with zero rates, until the next state (inf: extrapolated always).
+        """
     def set_state(self, kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any = None, ddparams: typing.Any = None) -> bool:
+        ...
+    @property
+    def frozen(self) -> bool:
         ...
     @property
     def kind(self) -> str:
@@ -574,7 +581,7 @@ class WrenchEstimator:
     """
     The manual wrench from joints, eq. 29.
     """
-    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, mode: str = 'sg', observer_gain: typing.SupportsFloat | typing.SupportsIndex = 300.0, velocity_window: typing.SupportsInt | typing.SupportsIndex = 21) -> None:
+    def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, mode: str = 'sg', observer_gain: typing.SupportsFloat | typing.SupportsIndex = 300.0, velocity_window: typing.SupportsInt | typing.SupportsIndex = 21, friction_window: typing.SupportsInt | typing.SupportsIndex = 60, encoder_step: typing.SupportsFloat | typing.SupportsIndex = 0.0001) -> None:
         ...
     def estimate(self, t: typing.SupportsFloat | typing.SupportsIndex) -> WrenchEstimate:
         ...

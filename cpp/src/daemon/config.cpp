@@ -223,6 +223,13 @@ const std::vector<Key>& keys() {
           "estimator.velocity_window", "-", "observer: velocity filter window (odd)",
           [](C& c) -> int& { return c.cycle.estimator.velocity_window; }, 5, 401),
       integer(
+          "estimator.friction_window", "-",
+          "observer: longest adaptive window of the friction's velocity, 0: off",
+          [](C& c) -> int& { return c.cycle.estimator.friction_window; }, 0, 1000),
+      number(
+          "estimator.encoder_step", "rad", "observer: encoder resolution (adaptive window band)",
+          [](C& c) -> double& { return c.cycle.estimator.encoder_step; }, Check::kPositive),
+      integer(
           "estimator.downsample", "-", "sg: keep every n-th joint sample",
           [](C& c) -> int& { return c.cycle.estimator.downsample; }, 1, 100),
       integer(
@@ -251,8 +258,13 @@ const std::vector<Key>& keys() {
           "safety.joint_stale", "s", "joint stream older than this: HOLD",
           [](C& c) -> double& { return c.safety.joint_stale; }, Check::kPositive),
       number(
-          "safety.environment_stale", "s", "environment older than this: HOLD",
+          "safety.environment_stale", "s", "environment older than this: HOLD (or frozen)",
           [](C& c) -> double& { return c.safety.environment_stale; }, Check::kPositive),
+      mode<EnvironmentStaleAction>(
+          "safety.environment_stale_action",
+          "hold | freeze (ARMED on, the reference where the last state put it)",
+          [](C& c) -> EnvironmentStaleAction& { return c.safety.environment_stale_action; },
+          parse_environment_stale_action, environment_stale_action_name, "\"hold\", \"freeze\""),
       integer(
           "safety.bad_input_limit", "-", "non-finite inputs in a row that give HOLD",
           [](C& c) -> int& { return c.safety.bad_input_limit; }, 1, 1000),

@@ -340,7 +340,7 @@ struct Daemon::Impl {
   }
 
   // ---- real-time thread ------------------------------------------------------------------
-  int64_t joint_seq = -1, env_seq = -1, config_seq = -1;  // the last used, for the records
+  int64_t env_seq = -1, config_seq = -1;  // the last used, for the records
   // 50 older messages in a row (50 ms of joints, 100 ms of environment) mean the sender
   // restarted its count: follow it again.
   SeqGate joint_gate{50}, env_gate{50};
@@ -395,11 +395,14 @@ struct Daemon::Impl {
         ++rejected[kJoint];  // stale or duplicate
         continue;
       }
+      if ((has_joint || new_joint) && j.t <= (new_joint ? newest.t : t_joint)) {
+        ++rejected[kJoint];  // newer by seq, but its time goes backwards: stale, ignored
+        continue;
+      }
       newest = j;
       new_joint = true;
     }
     if (new_joint) {
-      joint_seq = newest.seq;
       bool ok = newest.n == device.dof() &&
                 (newest.valid_mask & ((1 << newest.n) - 1)) == ((1 << newest.n) - 1);
       for (int i = 0; ok && i < newest.n; ++i) ok = std::isfinite(newest.q[i]);
@@ -578,6 +581,7 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
   if (d.run_id == 0) d.run_id = 1;
   // Until the first environment_t the cycle holds: its placeholder is never tracked.
   d.environment = std::make_unique<MeasuredEnvironment>();
+  d.environment->set_horizon(environment_horizon(config.safety));
   SE3 X_WT0;
   X_WT0.p = config.proxy_position;
   X_WT0.R = rotation_from_rpy(config.proxy_rpy);

@@ -8,6 +8,7 @@
 
 #include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
+#include "dvf_rt/daemon/safety.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 #include "messages.hpp"
 
@@ -90,6 +91,7 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
     X_WT0.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
   }
   MeasuredEnvironment environment;  // as the daemon's: a placeholder until the first state
+  environment.set_horizon(environment_horizon(config.safety));
   RtCycle cycle(environment, config.cycle, X_WT0, &device);
 
   // Pass 2: every control cycle's ticks fed as the daemon fed them.

@@ -16,12 +16,33 @@ const char* safety_state_name(SafetyState state) {
   return "?";
 }
 
-const char* SafetyMachine::fault(const SafetyInputs& in) const noexcept {
+const char* environment_stale_action_name(EnvironmentStaleAction action) {
+  return action == EnvironmentStaleAction::kFreeze ? "freeze" : "hold";
+}
+
+bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAction* action) {
+  if (name == "hold")
+    *action = EnvironmentStaleAction::kHold;
+  else if (name == "freeze")
+    *action = EnvironmentStaleAction::kFreeze;
+  else
+    return false;
+  return true;
+}
+
+namespace {
+constexpr const char* kFrozen = "environment stale: reference frozen";
+constexpr const char* kLiveAgain = "environment fresh: reference live again";
+}  // namespace
+
+const char* SafetyMachine::fault(const SafetyInputs& in, bool frozen_ok) const noexcept {
   if (in.other_daemon) return "another dvf-rtd on this bus";
   if (!in.has_joint) return "no joint sample yet";
   if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
   if (!in.has_environment) return "no environment state yet";
-  if (in.now - in.t_environment > config_.environment_stale) return "environment stale";
+  if (!frozen_ok && in.now - in.t_environment > config_.environment_stale) {
+    return "environment stale";
+  }
   if (in.bad_in_a_row >= config_.bad_input_limit) return "non-finite inputs in a row";
   if (in.lateness > config_.stall_limit) return "loop stalled past the stale limit";
   return nullptr;
@@ -42,7 +63,9 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
   if (state_ == SafetyState::kStopped) return false;
   if (in.stop) return go(SafetyState::kStopped, "stopped by a signal");
   if (in.disarm) return go(SafetyState::kDisarmed, "disarm requested");
-  const char* problem = fault(in);
+  // Only an ARMED daemon goes on with a frozen reference: arming and re-arming want it fresh.
+  const bool freeze = config_.environment_stale_action == EnvironmentStaleAction::kFreeze;
+  const char* problem = fault(in, freeze && state_ == SafetyState::kArmed);
   switch (state_) {
     case SafetyState::kDisarmed:
       if (!in.arm) return false;
@@ -55,6 +78,11 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
       if (problem != nullptr) {
         fresh_ = false;
         return go(SafetyState::kHold, problem);
+      }
+      if (freeze) {  // said once each way
+        const bool stale = in.now - in.t_environment > config_.environment_stale;
+        if (stale && reason_ != kFrozen) return go(SafetyState::kArmed, kFrozen);
+        if (!stale && reason_ == kFrozen) return go(SafetyState::kArmed, kLiveAgain);
       }
       return false;
     case SafetyState::kHold:

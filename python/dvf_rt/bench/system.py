@@ -222,7 +222,8 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
                 "baseline": "cyclictest (rt-tests) at the same rate and priority",
                 "detail": f"{turns} turns of {seconds:g} s each, first 0.5 s dropped; "
                 + ("SCHED_FIFO 80, mlockall" if realtime else "not root: SCHED_OTHER")
-                + f"; both pinned to CPU {rt_cpu()}; wake-ups only (cyclictest skips the "
+                + f"; both pinned to CPU {rt_cpu()} (the daemon's listener off it); wake-ups "
+                "only (cyclictest skips the "
                 "periods it missed, the daemon runs them at once: those ticks did not sleep)",
                 "ours_us": quantiles_us(ours),
                 "base_us": quantiles_us(base) if base else None,

@@ -53,6 +53,7 @@ def add_parser(sub) -> None:
         help="stop publishing at AT [s] for FOR [s] (a stalled driver; repeatable)",
     )
     p.add_argument("--channel", default="DVF_JOINT_STATE")
+    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -61,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     """The virtual Omni under a scripted hand, publishing its encoder readings on LCM."""
     from .. import core
     from ..peers.device import run_device
+    from ..peers.heartbeat import DaemonWatch
 
     try:
         profile = core.WrenchProfile(
@@ -77,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     lc = open_lcm(args.lcm_url, "dvf-rt device")
     stop = stop_on_signals()
+    watch = DaemonWatch(lc, args.status_channel, "dvf-rt device")
     ready("dvf-rt device")
     sent = run_device(
         lc,
@@ -84,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         profile,
         args.rate,
         args.duration,
-        stop,
+        lambda: watch.poll() or stop(),
         seed=args.seed,
         urdf=args.urdf,
         pauses=[tuple(p) for p in args.pause],

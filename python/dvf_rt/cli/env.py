@@ -52,6 +52,16 @@ def add_parser(sub) -> None:
     p.add_argument("--rate", type=float, default=500.0, help="messages per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--channel", default="DVF_ENVIRONMENT")
+    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
+    p.add_argument(
+        "--pause",
+        type=float,
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("AT", "FOR"),
+        help="stop publishing at AT [s] for FOR [s] (a stalled generator; repeatable)",
+    )
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -84,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from ..peers.environment import run_generator
+    from ..peers.heartbeat import DaemonWatch
 
     try:
         profile = profile_from(args)
@@ -92,7 +103,16 @@ def run(args: argparse.Namespace) -> int:
         return 2
     lc = open_lcm(args.lcm_url, "dvf-rt env")
     stop = stop_on_signals()
+    watch = DaemonWatch(lc, args.status_channel, "dvf-rt env")
     ready("dvf-rt env")
-    sent = run_generator(lc, args.channel, profile, args.rate, args.duration, stop)
+    sent = run_generator(
+        lc,
+        args.channel,
+        profile,
+        args.rate,
+        args.duration,
+        lambda: watch.poll() or stop(),
+        pauses=[tuple(p) for p in args.pause],
+    )
     print(f"dvf-rt env: sent {sent} {args.kind} states", flush=True)
     return 0

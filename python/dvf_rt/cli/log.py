@@ -23,6 +23,7 @@ def add_parser(sub) -> None:
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--channels", nargs="+", default=None, help="default: every DVF_ channel")
     p.add_argument("--config", default=None, help="a configuration file to record in the manifest")
+    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -75,12 +76,17 @@ def run(args: argparse.Namespace) -> int:
     if args.config:
         config["file"] = args.config
         config["text"] = Path(args.config).read_text()
-    recorder = Recorder(lc, Path(args.out), args.channels or DVF_CHANNELS, config)
+    channels = args.channels or DVF_CHANNELS
+    recorder = Recorder(lc, Path(args.out), channels, config)
+    from ..peers.heartbeat import DaemonWatch
+
+    watch = DaemonWatch(lc, args.status_channel, "dvf-rt log")
     ready("dvf-rt log")
     start = time.monotonic()
     while not stop() and (args.duration <= 0 or time.monotonic() - start < args.duration):
         try:
-            lc.handle_timeout(50)
+            lc.handle_timeout(20)
+            watch.poll()
         except OSError:  # interrupted by the signal that stops us
             if not stop():
                 raise

@@ -21,7 +21,7 @@ from pathlib import Path
 from .common import add_lcm_option, open_lcm
 
 PEER_KEYS = {
-    "env": {"kind", "r0", "dr", "w", "rate", "center", "point", "normal"},
+    "env": {"kind", "r0", "dr", "w", "rate", "center", "point", "normal", "pause"},
     "device": {
         "wrench",
         "intensity",
@@ -195,14 +195,15 @@ def run(args: argparse.Namespace) -> int:
     peers = {
         "log": me
         + ["log", str(log), "--lcm-url", url, "--config", str(effective)]
+        + ["--status-channel", channels["status"]]
         + (["--channels", *channels_all(channels)] if config.get("channels") else []),
         "dvf-rtd": daemon_cmd,
         "env": me
-        + ["env", "--lcm-url", url]
+        + ["env", "--lcm-url", url, "--status-channel", channels["status"]]
         + peer_args(env)
         + (["--channel", channel_flag["env"]] if channel_flag["env"] else []),
         "device": me
-        + ["device", "--lcm-url", url]
+        + ["device", "--lcm-url", url, "--status-channel", channels["status"]]
         + peer_args(device)
         + (["--channel", channel_flag["device"]] if channel_flag["device"] else []),
     }

@@ -129,8 +129,9 @@ def environment_message(state: dict, seq: int, utime: int):
     return msg
 
 
-def run_generator(lc, channel: str, profile, rate: float, duration: float, stop) -> int:
-    """Publish profile.state(t) at `rate` Hz until `duration` [s] (0: forever) or stop()."""
+def run_generator(lc, channel: str, profile, rate: float, duration: float, stop, pauses=()) -> int:
+    """Publish profile.state(t) at `rate` Hz until `duration` [s] (0: forever) or stop(),
+    except during each (start, length) [s] of `pauses`: a stalled generator."""
     import time
 
     from .clock import Periodic, wall_utime
@@ -140,7 +141,8 @@ def run_generator(lc, channel: str, profile, rate: float, duration: float, stop)
     while not stop() and (duration <= 0 or clock.elapsed() < duration):
         # The state at the instant it is stamped: utime and t_env name the same moment.
         t, utime = time.monotonic() - clock.start, wall_utime()
-        lc.publish(channel, environment_message(profile.state(t), seq, utime).encode())
+        if not any(start <= t < start + length for start, length in pauses):
+            lc.publish(channel, environment_message(profile.state(t), seq, utime).encode())
         seq += 1
         clock.wait()
     return seq

@@ -16,6 +16,16 @@ anyone shaking their own set-up. Seeded: the same arguments send the same bytes.
         The environment peer's part with a jump: a sphere of radius 15 mm at the origin whose
         centre jumps to (13.3, 0, -6) mm after 2 s: for a tool on its top the reference moves
         10 mm and its normal turns 32 degrees between two messages; 500 states a second.
+    python -m dvf_rt.peers.faults disorder URL SECONDS SEED
+        A relay from DVF_JOINT_RAW and DVF_ENVIRONMENT_RAW (the device and environment peers
+        started with --channel on those) to the daemon's channels for SECONDS: joint seqs
+        doubled; from 2 s each sample sent twice, from 2.5 s pairs swapped, from 3 s each
+        followed by a copy one seq newer stamped 20 ms earlier, at 3.8 s nothing for 0.15 s
+        (SEED unused: the schedule is fixed); prints what it did as one JSON line.
+    python -m dvf_rt.peers.faults flood URL SECONDS SEED
+        The same relay, as it is for 3 s, then at 10 times the rate (every message sent 10
+        times, seq renumbered and stamped 1 us apart so each copy is newer, the last the real
+        one) plus one junk message per channel with each joint sample.
 """
 
 from __future__ import annotations
@@ -141,6 +151,95 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
+def restamp(data: bytes, seq: int, utime_shift_us: int = 0) -> bytes:
+    """A joint_state_t or environment_t (both start with utime and seq, big-endian, after the
+    8-byte hash) with a new seq and its utime moved by `utime_shift_us`."""
+    utime = int.from_bytes(data[8:16], "big", signed=True) + utime_shift_us
+    return (
+        data[:8]
+        + utime.to_bytes(8, "big", signed=True)
+        + seq.to_bytes(8, "big", signed=True)
+        + data[24:]
+    )
+
+
+RAW = {"DVF_JOINT_RAW": "DVF_JOINT_STATE", "DVF_ENVIRONMENT_RAW": "DVF_ENVIRONMENT"}
+# disorder's schedule [s] after it starts: clean, then each fault for half a second, a gap.
+DISORDER = {"duplicate": (2.0, 2.5), "reorder": (2.5, 3.0), "backwards": (3.0, 3.5)}
+GAP = (3.8, 0.15)  # start, length [s]: longer than safety.joint_stale
+
+
+def _relay(lc, seconds: float, forward) -> None:
+    start = time.monotonic()
+    for raw in RAW:
+        lc.subscribe(raw, lambda ch, data: forward(ch, data, time.monotonic() - start))
+    while time.monotonic() - start < seconds:
+        lc.handle_timeout(5)
+
+
+def disorder(lc, seconds: float, seed: int) -> dict:
+    """Relays the device's joints (seq doubled, so there is room between them) and the
+    environment as they are, except: each joint sample sent twice, then pairs swapped, then
+    after each sample a copy one seq newer stamped 20 ms earlier, then a gap."""
+    sent = {"duplicated": 0, "swapped": 0, "backwards": 0, "withheld": 0, "forwarded": 0}
+    held = []
+
+    def forward(channel, data, t):
+        out = RAW[channel]
+        if out != "DVF_JOINT_STATE":
+            lc.publish(out, data)
+            return
+        seq = 2 * int.from_bytes(data[16:24], "big", signed=True)
+        msg = restamp(data, seq)
+        if GAP[0] <= t < GAP[0] + GAP[1]:
+            sent["withheld"] += 1
+            return
+        phase = next((name for name, (a, b) in DISORDER.items() if a <= t < b), None)
+        if phase == "reorder" and not held:
+            held.append(msg)  # sent after the next one
+            return
+        lc.publish(out, msg)
+        sent["forwarded"] += 1
+        if held:
+            lc.publish(out, held.pop())
+            sent["swapped"] += 1
+        if phase == "duplicate":
+            lc.publish(out, msg)
+            sent["duplicated"] += 1
+        elif phase == "backwards":
+            lc.publish(out, restamp(msg, seq + 1, -20000))
+            sent["backwards"] += 1
+
+    _relay(lc, seconds, forward)
+    return {"sent": sent, "gap_s": GAP}
+
+
+def flood(lc, seconds: float, seed: int, factor: int = 10, idle: float = 3.0) -> dict:
+    """Relays the device's joints and the environment as they are for `idle` seconds, then at
+    `factor` times their rate (each message sent `factor` times, seq renumbered and stamped
+    1 us apart so that every copy is new, the last of each burst the real one) with one junk
+    message per channel with every joint sample."""
+    rng = np.random.default_rng(seed)
+    sent = {c: 0 for c in CHANNELS}
+
+    def forward(channel, data, t):
+        out = RAW[channel]
+        seq = int.from_bytes(data[16:24], "big", signed=True)
+        n = factor if t >= idle else 1
+        # seq * factor + factor - 1 and the real stamp: the real one, in both phases; each copy
+        # before it 1 us earlier, so that each is newer than the one before by seq and time
+        for i in range(n):
+            lc.publish(out, restamp(data, factor * seq + factor - n + i, i - n + 1))
+        sent[out] += n
+        if out == "DVF_JOINT_STATE" and n > 1:
+            for junk_channel in CHANNELS:
+                lc.publish(junk_channel, rng.bytes(int(rng.integers(1, 200))))
+                sent[junk_channel] += 1
+
+    _relay(lc, seconds, forward)
+    return {"sent": sent, "factor": factor, "idle_s": idle}
+
+
 class JumpProfile:
     """A still sphere whose centre jumps by `offset` [m] at `at` [s]."""
 
@@ -159,7 +258,8 @@ class JumpProfile:
         }
 
 
-USAGE = "usage: python -m dvf_rt.peers.faults junk|nonfinite|jump URL COUNT|SECONDS SEED"
+KINDS = ("junk", "nonfinite", "jump", "disorder", "flood")
+USAGE = f"usage: python -m dvf_rt.peers.faults {'|'.join(KINDS)} URL COUNT|SECONDS SEED"
 
 
 def main(argv: list[str]) -> int:
@@ -173,9 +273,10 @@ def main(argv: list[str]) -> int:
             file=sys.stderr,
         )
         return 2
-    if what not in ("junk", "nonfinite", "jump") or count < 0:
+    if what not in KINDS or count < 0:
         print(
-            f"faults: {what!r} {count}: expected junk, nonfinite or jump and a count >= 0\n{USAGE}",
+            f"faults: {what!r} {count}: expected one of {', '.join(KINDS)} and a count >= 0"
+            f"\n{USAGE}",
             file=sys.stderr,
         )
         return 2
@@ -193,6 +294,10 @@ def main(argv: list[str]) -> int:
 
         sent = run_generator(lc, "DVF_ENVIRONMENT", JumpProfile(), 500.0, count, lambda: False)
         result = {"sent": {"DVF_ENVIRONMENT": sent}}
+    elif what == "disorder":
+        result = disorder(lc, count, seed)
+    elif what == "flood":
+        result = flood(lc, count, seed)
     print(json.dumps(result), flush=True)
     return 0
 

@@ -8,6 +8,8 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <string>
 
 namespace dvf_rt {
 
@@ -15,13 +17,30 @@ namespace dvf_rt {
 enum class SafetyState : int8_t { kDisarmed = 0, kArmed = 1, kHold = 2, kStopped = 3 };
 const char* safety_state_name(SafetyState state);
 
+// What an ARMED daemon does when the environment stream goes stale: HOLD, or go on with the
+// reference frozen where the last state put it at the stale limit (MeasuredEnvironment's
+// horizon), saying so; a fresh state makes it live again. For a still or slow constraint, where
+// stopping the tool costs more than guiding it on the last known surface.
+enum class EnvironmentStaleAction : int8_t { kHold = 0, kFreeze = 1 };
+const char* environment_stale_action_name(EnvironmentStaleAction action);
+bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAction* action);
+
 struct SafetyConfig {
   double joint_stale = 0.02;        // [s] joint stream older than this: HOLD
-  double environment_stale = 0.05;  // [s] environment older than this: HOLD
-  int bad_input_limit = 3;          // [-] non-finite inputs in a row that give HOLD
-  double rearm_after = 0.1;         // [s] fresh data needed before HOLD returns to ARMED
-  double stall_limit = 0.02;        // [s] a tick this late means the loop stalled: HOLD
+  double environment_stale = 0.05;  // [s] environment older than this: HOLD (or frozen)
+  EnvironmentStaleAction environment_stale_action = EnvironmentStaleAction::kHold;
+  int bad_input_limit = 3;    // [-] non-finite inputs in a row that give HOLD
+  double rearm_after = 0.1;   // [s] fresh data needed before HOLD returns to ARMED
+  double stall_limit = 0.02;  // [s] a tick this late means the loop stalled: HOLD
 };
+
+// The MeasuredEnvironment horizon that goes with `config`: the stale limit when the reference
+// is to freeze, infinity (extrapolate always) when a stale environment gives HOLD.
+inline double environment_horizon(const SafetyConfig& config) {
+  return config.environment_stale_action == EnvironmentStaleAction::kFreeze
+             ? config.environment_stale
+             : std::numeric_limits<double>::infinity();
+}
 
 // What the machine sees at one tick.
 struct SafetyInputs {
@@ -49,8 +68,8 @@ class SafetyMachine {
   long hold_episodes() const { return hold_episodes_; }
 
  private:
-  // The first fault at `in`, or nullptr.
-  const char* fault(const SafetyInputs& in) const noexcept;
+  // The first fault at `in`, or nullptr; a stale environment is none when `frozen_ok`.
+  const char* fault(const SafetyInputs& in, bool frozen_ok) const noexcept;
   bool go(SafetyState next, const char* why) noexcept;
 
   SafetyConfig config_;
