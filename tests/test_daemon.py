@@ -395,7 +395,7 @@ def test_peers_on_another_host_give_the_metrics_of_a_single_host_run(tmp_path):
     as simulate does, as the single-host test above asks of dvf-rt up."""
     from conftest import two_hosts
 
-    from dvf_rt.cli.up import rpy_of
+    from dvf_rt.config import rpy_of
 
     url = "udpm://239.255.76.67:7667?ttl=1"
     me = [sys.executable, "-m", "dvf_rt.cli"]

@@ -20,7 +20,7 @@ REAL_TIME_PATHS = {
     "proxy step",
     "estimator push and estimate",
     "estimator observer push and estimate",
-    "daemon cycle (device, measured sphere, dft, delay, configure, hold)",
+    "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
 }
 
 
@@ -60,7 +60,7 @@ def test_the_check_fails_on_a_core_with_one_hidden_temporary():
     faulty = rtcheck("dvf-rt-rtcheck-faulty")
     for path in (
         "estimator push and estimate",
-        "daemon cycle (device, measured sphere, dft, delay, configure, hold)",
+        "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
     ):
         assert faulty[path]["allocations"] > 0, path
         assert faulty[path]["eigen_guard"] > 0, path

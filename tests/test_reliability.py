@@ -310,6 +310,11 @@ def test_peers_notice_a_killed_daemon_by_its_heartbeat_and_a_restarted_one(
     # a host stall (60-130 ms, a few every 10 s) may land in one trial: reported, tolerated
     for name, d in delays.items():
         assert sorted(d)[-2 if trials > 1 else -1] < 0.150, (name, d)
+    # every restarted daemon came up DISARMED (its first status, by run id)
+    first = {}
+    for s in daemon_statuses(tmp_path / "run.lcm"):
+        first.setdefault(s.run_id, s.safety)
+    assert len(first) == trials + 1 and set(first.values()) == {0}, first
     # and the device and environment went on publishing through every kill
     events = read_events(tmp_path / "run.lcm", {"DVF_JOINT_STATE", "DVF_ENVIRONMENT"})
     seqs = {}

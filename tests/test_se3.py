@@ -289,3 +289,15 @@ def test_slight_drift_is_accepted_and_large_drift_rejected():
     core.so3_log(R * (1 + 1e-9))  # round-off drift: used as given
     with pytest.raises(ValueError, match="within 1e-06"):
         core.so3_log(R * (1 + 1e-4))
+
+
+@given(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1))
+def test_rpy_of_inverts_the_daemons_rotation_from_rpy(roll, pitch, yaw):
+    """config.rpy_of (the proxy.rpy `dvf-rt up` gives the daemon) recovers the angles that
+    scipy's extrinsic xyz Euler rotation Rz(yaw) Ry(pitch) Rx(roll) was built from, and the
+    core's rotation_from_rpy of them is that rotation."""
+    from dvf_rt.config import rpy_of
+
+    R = Rotation.from_euler("xyz", [roll, pitch, yaw]).as_matrix()
+    np.testing.assert_allclose(rpy_of(R), [roll, pitch, yaw], atol=1e-9)
+    np.testing.assert_allclose(core.rotation_from_rpy([roll, pitch, yaw]), R, atol=1e-12)

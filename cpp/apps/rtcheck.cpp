@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "dvf_rt/cycle/rt_cycle.hpp"
-#include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
 
 extern "C" {
 void* __libc_malloc(size_t);
@@ -180,24 +180,26 @@ int main(int argc, char** argv) {
         5000);
   }
   {
-    // The daemon's cycle: device, measured environment updated every tick, dft, limits,
-    // transport delay, run-time reconfiguration and HOLD, bad samples mixed in.
+    // The daemon's cycle: device, measured environment updated every tick but for a quarter
+    // of every 2 s (frozen past its 50 ms horizon then), dft, limits, transport delay,
+    // run-time reconfiguration and HOLD, bad samples mixed in.
     EnvironmentState state;
     sphere.state(0.0, &state);
-    MeasuredSurface environment(state);
-    SurfaceSource source(environment);
+    MeasuredEnvironment environment;
+    environment.set_horizon(0.05);
+    environment.set_state(state);
     CycleConfig config;
     config.transport_delay = 0.003;
-    RtCycle cycle(source, config, tool(0), &model);
+    RtCycle cycle(environment, config, tool(0), &model);
     ControllerConfig other = config.controller;
     other.k_p = 20.0;
     double q[6] = {0.0, 0.7, -1.0, 0.0, 0.5, 0.0};
     report(
-        "daemon cycle (device, measured sphere, dft, delay, configure, hold)",
+        "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
         [&](int k) {
           const double t = 1e-3 * k;
           sphere.state(t, &state);
-          environment.set_state(state);
+          if (k % 2000 < 1500) environment.set_state(state);
           if (k % 500 == 0) cycle.configure(k % 1000 == 0 ? config.controller : other);
           cycle.set_hold(k % 3000 > 2500);
           q[1] = 0.7 + 0.05 * std::sin(t);

@@ -8,6 +8,16 @@ import numpy as np
 
 from . import core
 
+
+def rpy_of(R) -> list[float]:
+    """Roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll): dvf-rtd's proxy.rpy for a pose."""
+    return [
+        float(np.arctan2(R[2, 1], R[2, 2])),
+        float(-np.arcsin(np.clip(R[2, 0], -1.0, 1.0))),
+        float(np.arctan2(R[1, 0], R[0, 0])),
+    ]
+
+
 # The controller's defaults are the C++ core's (ControllerConfig{}): one source of truth.
 _CONTROLLER = core.ControllerConfig()
 # The Omni's joints at the start: a well-conditioned pose in the middle of its workspace.

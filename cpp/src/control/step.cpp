@@ -20,8 +20,10 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
 
 const StepOutput& DvfStep::update(double t, const SE3& g, const Vec6& F_T,
                                   const Vec6& V_active) noexcept {
-  const bool dft = controller_.config().feedforward == FeedForward::kDFT;
-  return update_forecast(t, g, F_T, dft ? g * se3_exp(timing_.transport_delay * V_active) : g,
+  // The pose carried over the delay (none without one: g itself, exactly).
+  const bool carry =
+      timing_.transport_delay > 0.0 && controller_.config().feedforward == FeedForward::kDFT;
+  return update_forecast(t, g, F_T, carry ? g * se3_exp(timing_.transport_delay * V_active) : g,
                          V_active);
 }
 

@@ -52,15 +52,6 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def rpy_of(R) -> list[float]:
-    """Roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll), dvf-rtd's proxy.rpy."""
-    return [
-        math.atan2(R[2, 1], R[2, 2]),
-        -math.asin(max(-1.0, min(1.0, R[2, 0]))),
-        math.atan2(R[1, 0], R[0, 0]),
-    ]
-
-
 def read_config(path: str | None) -> dict:
     if path is None:
         return {}
@@ -139,7 +130,7 @@ class Process:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..config import Scenario
+    from ..config import Scenario, rpy_of
     from ..lcm_io import tool_path
     from ..peers.requests import request
 

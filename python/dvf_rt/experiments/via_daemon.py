@@ -18,7 +18,7 @@ from .. import netns
 def daemon_config(s) -> str:
     """The `dvf-rt up` configuration of Scenario `s`: controller, timing, estimator, proxy
     start and the peers (the sphere, and the hand through the device)."""
-    from ..cli.up import rpy_of
+    from ..config import rpy_of
 
     def value(x) -> str:
         if isinstance(x, int) and not isinstance(x, bool):
