@@ -501,8 +501,8 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
     p99_quiet = float(np.median([w.compute_p99 for w in quiet]))
     p99_loud = float(np.median([w.compute_p99 for w in loud]))
     # Per tick that took a sample: its seq and its age (tick time - sample time), quiet and
-    # flooded. Newest data: no queue of old samples building up (the age stays the quiet
-    # one) and never a sample older than one already used.
+    # flooded. Newest data: no queue of old samples building up (the age stays within a tick
+    # of the sampling) and never a sample older than one already used.
     flood_from, quiet_until = loud[0].utime, quiet[-1].utime
     used, age = [], {"quiet": [], "loud": []}
     for _, m in read_events(log, {"DVF_PROXY_STATE"}):
@@ -530,7 +530,9 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
     )
     assert status_rate >= 0.99 * 20 and cycles_rate >= 0.99 * 200
     assert p99_loud <= 2.0 * p99_quiet
-    assert age_loud < age_quiet + 0.5e-3 and (np.diff(used) > 0).all()
+    # within a tick (1 ms, plus the relay's forwarding) of its sampling, as when quiet: the
+    # phase between the device's loop and the daemon's sets where in [0, 1] ms it lands
+    assert age_loud < 2e-3 and (np.diff(used) > 0).all()
     assert_within_limits(load_run(log))
     assert_every_output_finite(log)
 

@@ -12,6 +12,23 @@ def add_lcm_option(parser) -> None:
     parser.add_argument("--lcm-url", default=DEFAULT_URL, help=f"LCM provider URL ({DEFAULT_URL})")
 
 
+def add_peer_options(parser, channel: str, who: str) -> None:
+    """The options every publishing peer shares: its channel, the daemon's heartbeat channel and
+    --pause (a stalled `who`)."""
+    parser.add_argument("--channel", default=channel)
+    parser.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
+    parser.add_argument(
+        "--pause",
+        type=float,
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("AT", "FOR"),
+        help=f"stop publishing at AT [s] for FOR [s] (a stalled {who}; repeatable)",
+    )
+    add_lcm_option(parser)
+
+
 def open_lcm(url: str, who: str):
     """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause)."""
     import lcm

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .common import add_lcm_option, open_lcm, ready, stop_on_signals
+from .common import add_peer_options, open_lcm, ready, stop_on_signals
 
 
 def add_parser(sub) -> None:
@@ -43,18 +43,7 @@ def add_parser(sub) -> None:
     p.add_argument("--rate", type=float, default=1000.0, help="joint samples per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--urdf", default=None, help="device model (default: the shipped Omni)")
-    p.add_argument(
-        "--pause",
-        type=float,
-        nargs=2,
-        action="append",
-        default=[],
-        metavar=("AT", "FOR"),
-        help="stop publishing at AT [s] for FOR [s] (a stalled driver; repeatable)",
-    )
-    p.add_argument("--channel", default="DVF_JOINT_STATE")
-    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
-    add_lcm_option(p)
+    add_peer_options(p, "DVF_JOINT_STATE", "driver")
     p.set_defaults(func=run)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_lcm_option, open_lcm, ready, stop_on_signals
+from .common import add_peer_options, open_lcm, ready, stop_on_signals
 
 
 def add_parser(sub) -> None:
@@ -51,18 +51,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--rate", type=float, default=500.0, help="messages per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
-    p.add_argument("--channel", default="DVF_ENVIRONMENT")
-    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
-    p.add_argument(
-        "--pause",
-        type=float,
-        nargs=2,
-        action="append",
-        default=[],
-        metavar=("AT", "FOR"),
-        help="stop publishing at AT [s] for FOR [s] (a stalled generator; repeatable)",
-    )
-    add_lcm_option(p)
+    add_peer_options(p, "DVF_ENVIRONMENT", "generator")
     p.set_defaults(func=run)
 
 
