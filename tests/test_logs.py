@@ -187,3 +187,34 @@ def test_randomly_mutated_logs_never_crash_verify_or_replay(runs, tmp_path, full
             assert "Traceback" not in said, (k, args, said[-2000:])
         bad.unlink()
     print(f"{n} mutated logs: verify and replay answered every one")
+
+
+def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(runs, tmp_path):
+    """A joint sample the daemon used but the logger never got (UDP loss under a host stall):
+    the replay feeds and compares every cycle before it, says which sample is missing and
+    where, and exits 0 if those matched."""
+    import lcm
+
+    from dvf_rt.lcmtypes import joint_state_t, proxy_state_t
+
+    events = list(lcm.EventLog(str(runs["dvf"]), "r"))
+    used = [
+        s
+        for e in events
+        if e.channel == "DVF_PROXY_STATE"
+        for s in proxy_state_t.decode(e.data).joint_seq
+        if s >= 0
+    ]
+    lost = used[len(used) // 2]
+    log = tmp_path / "lost.lcm"
+    out = lcm.EventLog(str(log), "w", overwrite=True)
+    for e in events:
+        if e.channel == "DVF_JOINT_STATE" and joint_state_t.decode(e.data).seq == lost:
+            continue
+        out.write_event(e.timestamp, e.channel, e.data)
+    out.close()
+    shutil.copy(runs["dvf"].with_suffix(".lcm.json"), log.with_suffix(".lcm.json"))
+    done = cli("replay", str(log))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"joint sample seq {lost}" in done.stdout and "lost before the logger" in done.stdout
+    assert "reproduced bit for bit" in done.stdout

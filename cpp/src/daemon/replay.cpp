@@ -127,8 +127,10 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
         const auto it = joints.find(m.joint_seq[i]);
         const std::string which = "joint sample seq " + std::to_string(m.joint_seq[i]) +
                                   ", fed at tick " + std::to_string(m.tick + i);
-        if (it == joints.end()) {
-          throw std::invalid_argument(which + ", is not in the log: it cannot be replayed");
+        if (it == joints.end()) {  // lost before the logger: what follows cannot be fed
+          result.stopped = which + ", is not in the log (lost before the logger): replayed the " +
+                           std::to_string(result.cycles) + " cycles before it";
+          break;
         }
         if (it->second.second != device.dof()) {
           throw std::invalid_argument(which + ", has " + std::to_string(it->second.second) +
@@ -154,6 +156,7 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
       diff[kStatus] = std::max(
           diff[kStatus], std::abs(static_cast<double>(m.status) - static_cast<double>(out.status)));
     }
+    if (!result.stopped.empty()) break;
     ++result.cycles;
   }
   for (int f = 0; f < kFields; ++f) result.max_diff.emplace_back(kFieldNames[f], diff[f]);

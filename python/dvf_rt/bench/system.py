@@ -315,6 +315,10 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
         [program("dvf-rt"), "replay", str(logfile)], capture_output=True, text=True
     )
     replay_s = time.monotonic() - t1
+    # The run time it replayed (all of it, or up to an input the logger lost) and why it stopped
+    done = re.search(r"\(([0-9.]+) s of the run", rep.stdout)
+    replayed = float(done.group(1)) if done else 0.0
+    stopped = next((ln for ln in rep.stdout.splitlines() if "replayed the" in ln), "")
     t = np.array([s[0] for s in samples])
     kib = np.array([s[1] for s in samples], float)
     first = kib[(t > 1.0) & (t < 3.0)]
@@ -333,10 +337,12 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
             "group": "system",
             "name": f"replay of a {seconds / 60:g}-minute 1 kHz log (dvf-rt replay, bit for bit)",
             "baseline": "real time",
-            "detail": f"{logfile.stat().st_size / 1e6:.1f} MB log; replay exit {rep.returncode}",
+            "detail": f"{logfile.stat().st_size / 1e6:.1f} MB log; {replayed:.1f} s of the run "
+            f"replayed, exit {rep.returncode}"
+            + (f"; stopped early: {stopped.split(': ', 1)[-1]}" if stopped else ""),
             "seconds": replay_s,
-            "speed": seconds / replay_s,
-            "ok": rep.returncode == 0,
+            "speed": replayed / replay_s,
+            "ok": rep.returncode == 0 and replayed > 0.0,
         },
     }
 
