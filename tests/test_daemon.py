@@ -444,3 +444,39 @@ def test_peers_on_another_host_give_the_metrics_of_a_single_host_run(tmp_path):
     )
     assert s["samples"] > 300
     assert np.sqrt(max(s["TTE"] ** 2 - expected**2, 0.0)) < 2e-6
+
+
+def test_the_logger_asks_for_a_receive_buffer_that_outlasts_a_host_stall(netns, tmp_path):
+    """dvf-rt log opens udpm with recv_buf_size (4 MiB, capped by net.core.rmem_max): the
+    kernel's own report of its socket (ss) shows the larger buffer, where the default is
+    208 KiB; a URL that names a size, or another provider, is left as it is."""
+    import re
+
+    from dvf_rt.lcm_io import with_receive_buffer
+
+    assert with_receive_buffer(URL) == URL + "&recv_buf_size=4194304"
+    assert with_receive_buffer("udpm://239.255.76.67:7667") == (
+        "udpm://239.255.76.67:7667?recv_buf_size=4194304"
+    )
+    assert with_receive_buffer(URL + "&recv_buf_size=1000") == URL + "&recv_buf_size=1000"
+    assert with_receive_buffer("memq://") == "memq://"
+    rmem_max = int(open("/proc/sys/net/core/rmem_max").read())
+    log = subprocess.Popen(
+        netns
+        + [sys.executable, "-m", "dvf_rt.cli", "log", str(tmp_path / "x.lcm")]
+        + ["--lcm-url", URL],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert "ready" in log.stdout.readline()
+        ss = subprocess.run(netns + ["ss", "-uamp"], capture_output=True, text=True).stdout
+    finally:
+        log.send_signal(signal.SIGINT)
+        log.communicate(timeout=30)
+    # one record per socket: a line of addresses and users, then its skmem line(s)
+    records = re.split(r"\n(?=\S)", ss)
+    mine = [r for r in records if f"pid={log.pid}," in r]
+    rb = [int(x) for r in mine for x in re.findall(r"skmem:\(r\d+,rb(\d+)", r)]
+    print(f"the logger's receive buffers: {rb} bytes (rmem_max {rmem_max})")
+    assert rb and max(rb) >= min(2 * 4194304, 2 * rmem_max) * 0.99

@@ -10,6 +10,16 @@ from pathlib import Path
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
+def with_receive_buffer(url: str, size: int = 4 << 20) -> str:
+    """A udpm URL asking for a `size`-byte socket receive buffer (the kernel caps it at
+    net.core.rmem_max) unless it names one: the logger's, so that a host stall of a few
+    hundred milliseconds does not overflow the default 208 KiB and lose messages. Other
+    providers are returned as they are."""
+    if not url.startswith("udpm://") or "recv_buf_size=" in url:
+        return url
+    return url + ("&" if "?" in url else "?") + f"recv_buf_size={size}"
+
+
 def tool_path(name: str = "dvf-rt-lcm") -> Path:
     """Path of a C++ executable shipped inside the package (``dvf_rt/bin``)."""
     path = Path(__file__).resolve().parent / "bin" / name

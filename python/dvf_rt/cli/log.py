@@ -70,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     args.out = args.out[0]
     from ..peers.logger import DVF_CHANNELS, Recorder
 
-    lc = open_lcm(args.lcm_url, "dvf-rt log")
+    from ..lcm_io import with_receive_buffer
+
+    lc = open_lcm(with_receive_buffer(args.lcm_url), "dvf-rt log")
     stop = stop_on_signals()
     config = {"lcm_url": args.lcm_url}
     if args.config:
