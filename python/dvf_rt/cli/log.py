@@ -68,9 +68,8 @@ def run(args: argparse.Namespace) -> int:
         print("dvf-rt log: expected one OUT file (or: verify LOG)", file=sys.stderr)
         return 2
     args.out = args.out[0]
-    from ..peers.logger import DVF_CHANNELS, Recorder
-
     from ..lcm_io import with_receive_buffer
+    from ..peers.logger import DVF_CHANNELS, Recorder
 
     lc = open_lcm(with_receive_buffer(args.lcm_url), "dvf-rt log")
     stop = stop_on_signals()

@@ -1,14 +1,17 @@
 """The daemon's heartbeat as the peers hear it: its status_t, sent at timing.status_rate.
 
 A peer that has heard dvf-rtd says so once when the daemon falls silent for two of its status
-periods (at least `floor` seconds), and once when a daemon is heard again (by run id: a new one
-is a restart, and comes up DISARMED). The peer itself keeps publishing: with no daemon its
-messages drive nothing, and a restarted daemon needs them at once."""
+periods (the median of the last 20 gaps, which neither a status sent on a state change nor a
+host stall moves; at least `floor` seconds), and once when a daemon is heard again (by run id:
+a new one is a restart, and comes up DISARMED). The peer itself keeps publishing: with no
+daemon its messages drive nothing, and a restarted daemon needs them at once."""
 
 from __future__ import annotations
 
+import statistics
 import struct
 import time
+from collections import deque
 
 
 class DaemonWatch:
@@ -16,7 +19,7 @@ class DaemonWatch:
         self.lc, self.who, self.floor = lc, who, floor
         self.say = say or (lambda line: print(line, flush=True))
         self.heard = None  # monotonic time of the last status from dvf-rtd
-        self.period = None  # [s] the shortest gap between two of them yet
+        self.gaps: deque[float] = deque(maxlen=20)  # [s] between the last statuses of this run
         self.run_id = None
         self.silent = False
         lc.subscribe(channel, self._on_status)
@@ -32,8 +35,7 @@ class DaemonWatch:
             return
         now = time.monotonic()
         if self.heard is not None and s.run_id == self.run_id and not self.silent:
-            gap = now - self.heard
-            self.period = gap if self.period is None else min(self.period, gap)
+            self.gaps.append(now - self.heard)
         if self.silent or (self.run_id is not None and s.run_id != self.run_id):
             fresh = s.run_id != self.run_id
             self.say(
@@ -41,12 +43,12 @@ class DaemonWatch:
                 + (f", a new run {s.run_id} (it starts DISARMED)" if fresh else "")
             )
             if fresh:
-                self.period = None
+                self.gaps.clear()
         self.heard, self.run_id, self.silent = now, s.run_id, False
 
     def limit(self) -> float:
         """[s] the silence that counts as the daemon gone."""
-        return max(self.floor, 2.0 * (self.period or 0.0))
+        return max(self.floor, 2.0 * statistics.median(self.gaps)) if self.gaps else self.floor
 
     def poll(self) -> None:
         """Take what has arrived (without waiting) and say a new silence."""
