@@ -3,7 +3,8 @@
 A peer that has heard dvf-rtd says so once when the daemon falls silent for two of its status
 periods (the median of the last 20 gaps, which neither a status sent on a state change nor a
 host stall moves; at least `floor` seconds), and once when a daemon is heard again (by run id:
-a new one is a restart, and comes up DISARMED). The peer itself keeps publishing: with no
+a new one is a restart, and comes up DISARMED). A second daemon heard beside the one followed
+is left to the daemons, which refuse to share a bus. The peer itself keeps publishing: with no
 daemon its messages drive nothing, and a restarted daemon needs them at once."""
 
 from __future__ import annotations
@@ -33,10 +34,12 @@ class DaemonWatch:
             return  # not ours to judge: the daemon counts bad messages
         if s.component != "dvf-rtd":
             return
+        if self.run_id is not None and s.run_id != self.run_id and not self.silent:
+            return  # a second daemon beside the one followed: the daemons refuse each other
         now = time.monotonic()
         if self.heard is not None and s.run_id == self.run_id and not self.silent:
             self.gaps.append(now - self.heard)
-        if self.silent or (self.run_id is not None and s.run_id != self.run_id):
+        if self.silent:
             fresh = s.run_id != self.run_id
             self.say(
                 f"{self.who}: dvf-rtd heard again"
