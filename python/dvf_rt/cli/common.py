@@ -29,6 +29,22 @@ def add_peer_options(parser, channel: str, who: str) -> None:
     add_lcm_option(parser)
 
 
+def start_peer(url: str, status_channel: str, who: str):
+    """LCM on `url` (exit 3 when it cannot start) and the peer's stop(): true after SIGINT or
+    SIGTERM, and each call hears the daemon's heartbeat (peers/heartbeat.py says a silence)."""
+    from ..peers.heartbeat import DaemonWatch
+
+    lc = open_lcm(url, who)
+    stopped = stop_on_signals()
+    watch = DaemonWatch(lc, status_channel, who)
+
+    def stop() -> bool:
+        watch.poll()
+        return stopped()
+
+    return lc, stop
+
+
 def open_lcm(url: str, who: str):
     """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause)."""
     import lcm

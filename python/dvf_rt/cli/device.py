@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .common import add_peer_options, open_lcm, ready, stop_on_signals
+from .common import add_peer_options, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -51,7 +51,6 @@ def run(args: argparse.Namespace) -> int:
     """The virtual Omni under a scripted hand, publishing its encoder readings on LCM."""
     from .. import core
     from ..peers.device import run_device
-    from ..peers.heartbeat import DaemonWatch
 
     try:
         profile = core.WrenchProfile(
@@ -66,9 +65,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         print(f"dvf-rt device: {err}", file=sys.stderr)
         return 2
-    lc = open_lcm(args.lcm_url, "dvf-rt device")
-    stop = stop_on_signals()
-    watch = DaemonWatch(lc, args.status_channel, "dvf-rt device")
+    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt device")
     ready("dvf-rt device")
     sent = run_device(
         lc,
@@ -76,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         profile,
         args.rate,
         args.duration,
-        lambda: watch.poll() or stop(),
+        stop,
         seed=args.seed,
         urdf=args.urdf,
         pauses=[tuple(p) for p in args.pause],

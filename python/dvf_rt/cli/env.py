@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_peer_options, open_lcm, ready, stop_on_signals
+from .common import add_peer_options, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -83,16 +83,13 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from ..peers.environment import run_generator
-    from ..peers.heartbeat import DaemonWatch
 
     try:
         profile = profile_from(args)
     except ValueError as err:
         print(f"dvf-rt env: {err}", file=sys.stderr)
         return 2
-    lc = open_lcm(args.lcm_url, "dvf-rt env")
-    stop = stop_on_signals()
-    watch = DaemonWatch(lc, args.status_channel, "dvf-rt env")
+    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt env")
     ready("dvf-rt env")
     sent = run_generator(
         lc,
@@ -100,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         profile,
         args.rate,
         args.duration,
-        lambda: watch.poll() or stop(),
+        stop,
         pauses=[tuple(p) for p in args.pause],
     )
     print(f"dvf-rt env: sent {sent} {args.kind} states", flush=True)

@@ -9,7 +9,7 @@ import argparse
 import json
 import time
 
-from .common import add_lcm_option, open_lcm, ready, stop_on_signals
+from .common import add_lcm_option, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -71,23 +71,17 @@ def run(args: argparse.Namespace) -> int:
     from ..lcm_io import with_receive_buffer
     from ..peers.logger import DVF_CHANNELS, Recorder
 
-    lc = open_lcm(with_receive_buffer(args.lcm_url), "dvf-rt log")
-    stop = stop_on_signals()
+    lc, stop = start_peer(with_receive_buffer(args.lcm_url), args.status_channel, "dvf-rt log")
     config = {"lcm_url": args.lcm_url}
     if args.config:
         config["file"] = args.config
         config["text"] = Path(args.config).read_text()
-    channels = args.channels or DVF_CHANNELS
-    recorder = Recorder(lc, Path(args.out), channels, config)
-    from ..peers.heartbeat import DaemonWatch
-
-    watch = DaemonWatch(lc, args.status_channel, "dvf-rt log")
+    recorder = Recorder(lc, Path(args.out), args.channels or DVF_CHANNELS, config)
     ready("dvf-rt log")
     start = time.monotonic()
     while not stop() and (args.duration <= 0 or time.monotonic() - start < args.duration):
         try:
             lc.handle_timeout(20)
-            watch.poll()
         except OSError:  # interrupted by the signal that stops us
             if not stop():
                 raise

@@ -55,8 +55,11 @@ class DaemonWatch:
 
     def poll(self) -> None:
         """Take what has arrived (without waiting) and say a new silence."""
-        while self.lc.handle_timeout(0) > 0:
-            pass
+        try:
+            while self.lc.handle_timeout(0) > 0:
+                pass
+        except OSError:  # interrupted by a signal: the next poll takes what has arrived
+            return
         if self.heard is None or self.silent:
             return
         quiet = time.monotonic() - self.heard
