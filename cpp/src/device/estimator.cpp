@@ -94,8 +94,9 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
   c0_ = P.row(0).transpose();
   c1_ = P.row(1).transpose();
   c2_ = 2.0 * P.row(2).transpose();
-  ring_.setZero(N, 6);
-  raw_.setZero(config.friction_window + 1, 6);
+  // observer: the ring also holds the adaptive window's friction_window + 1 raw samples
+  const bool observer = config.mode == EstimatorMode::kObserver;
+  ring_.setZero(observer ? std::max(N, config.friction_window + 1) : N, 6);
   line_.setZero(config.friction_window + 1);
 }
 
@@ -151,19 +152,13 @@ uint32_t WrenchEstimator::push(double t, const double* q) noexcept {
     count_ = 0;
     filled_ = 0;
     head_ = 0;
-    raw_filled_ = 0;
-    raw_head_ = 0;
   } else if (++count_ % downsample_ != 0) {
     return flags;
   }
   ring_.row(head_) = Eigen::Map<const Eigen::Matrix<double, 1, 6>>(q);
-  if (config_.mode == EstimatorMode::kObserver) {  // downsample 1: every sample
-    raw_.row(raw_head_) = ring_.row(head_);
-    raw_head_ = (raw_head_ + 1) % static_cast<int>(raw_.rows());
-    raw_filled_ = std::min(raw_filled_ + 1, static_cast<int>(raw_.rows()));
-  }
-  head_ = (head_ + 1) % window_;
-  filled_ = std::min(filled_ + 1, window_);
+  const int rows = static_cast<int>(ring_.rows());
+  head_ = (head_ + 1) % rows;
+  filled_ = std::min(filled_ + 1, rows);
   status_ = flags;
   if (filled_ < window_) return flags | kStale;
   update_estimate();
@@ -175,8 +170,9 @@ void WrenchEstimator::update_estimate() noexcept {
   qd_f_.setZero();
   qdd_f_.setZero();
   const bool sg = config_.mode == EstimatorMode::kSavitzkyGolay;
-  for (int k = 0; k < window_; ++k) {  // oldest sample first
-    const auto row = ring_.row((head_ + k) % window_);
+  const int rows = static_cast<int>(ring_.rows());
+  for (int k = 0; k < window_; ++k) {  // the newest window_ samples, oldest first
+    const auto row = ring_.row((head_ - window_ + k + rows) % rows);
     q_f_ += c0_(k) * row.transpose();
     qd_f_ += c1_(k) * row.transpose();
     if (sg) qdd_f_ += c2_(k) * row.transpose();
@@ -235,15 +231,15 @@ void WrenchEstimator::observe() noexcept {
 }
 
 void WrenchEstimator::friction_velocity() noexcept {
-  const int windows = raw_filled_ - 1;
+  const int windows = std::min(filled_, config_.friction_window + 1) - 1;
   if (config_.friction_window == 0 || windows < 1) {
     qd_fric_ = qd_f_;
     return;
   }
-  const int rows = static_cast<int>(raw_.rows());
+  const int rows = static_cast<int>(ring_.rows());
   const double d = config_.encoder_step;
   for (int j = 0; j < model_.dof(); ++j) {
-    for (int i = 0; i <= windows; ++i) line_(i) = raw_((raw_head_ - 1 - i + rows) % rows, j);
+    for (int i = 0; i <= windows; ++i) line_(i) = ring_((head_ - 1 - i + rows) % rows, j);
     // The longest m whose line from y_m to y_0 passes within d of every y_i between them.
     int best = 1;
     for (int m = 2; m <= windows; ++m) {

@@ -109,7 +109,7 @@ class WrenchEstimator {
   void update_estimate() noexcept;
   // tau_ext by the momentum observer at the filtered q_f_, qd_f_ (observer mode).
   void observe() noexcept;
-  // qd_fric_ by adaptive windowing on raw_ (observer mode).
+  // qd_fric_ by adaptive windowing on the raw samples in ring_ (observer mode).
   void friction_velocity() noexcept;
   // J^T F = tau_ by damped least squares, then Ad* (eq. 29), into last_.
   void solve_wrench() noexcept;
@@ -117,18 +117,18 @@ class WrenchEstimator {
   const DeviceModel& model_;
   EstimatorConfig config_;
   DeviceDataPtr data_;
-  VecX c0_, c1_, c2_;                              // filter rows for q, qd, qdd (oldest first)
-  Eigen::Matrix<double, Eigen::Dynamic, 6> ring_;  // the last `window` down-sampled samples
-  int head_ = 0, filled_ = 0;                      // next row to write, rows written
-  int downsample_, window_;  // of the filter in use (observer: 1 and velocity_window)
+  VecX c0_, c1_, c2_;  // filter rows for q, qd, qdd (oldest first)
+  // The last down-sampled samples: `window` of them, or for the observer (every sample) also
+  // the adaptive window's friction_window + 1, whichever is more.
+  Eigen::Matrix<double, Eigen::Dynamic, 6> ring_;
+  int head_ = 0, filled_ = 0;  // next row to write, rows written
+  int downsample_, window_;    // of the filter in use (observer: 1 and velocity_window)
   VecX q_last_, q_f_, qd_f_, qdd_f_, tau_, tau_f_;
   // Momentum observer state and buffers (sized once).
   bool observer_started_ = false;
   VecX p0_, integral_, residual_, m_filtered_, p_, beta_;
   Eigen::MatrixXd M_;
   Mat6X J_;
-  Eigen::Matrix<double, Eigen::Dynamic, 6> raw_;  // the last friction_window + 1 samples
-  int raw_head_ = 0, raw_filled_ = 0;
   VecX qd_fric_, line_;  // the friction's velocity; one joint's window, newest first
   bool started_ = false;
   double t_last_ = 0.0;
