@@ -125,7 +125,7 @@ def test_replaying_the_log_through_the_core_reproduces_the_daemon_bit_for_bit(ne
     done, log = up(netns, tmp_path, "--duration", "3", config=IDENTITY_START)
     assert done.returncode == 0, done.stdout + done.stderr
     result = replay(log)
-    assert result["cycles"] > 500
+    assert result["cycles"] > 500, result
     assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
 
 
@@ -446,13 +446,16 @@ def test_peers_on_another_host_give_the_metrics_of_a_single_host_run(tmp_path):
     assert np.sqrt(max(s["TTE"] ** 2 - expected**2, 0.0)) < 2e-6
 
 
-def test_the_logger_asks_for_a_receive_buffer_that_outlasts_a_host_stall(netns, tmp_path):
-    """dvf-rt log opens udpm with recv_buf_size (4 MiB, capped by net.core.rmem_max): the
-    kernel's own report of its socket (ss) shows the larger buffer, where the default is
-    208 KiB; a URL that names a size, or another provider, is left as it is."""
+def test_a_logger_stopped_for_a_host_stall_loses_nothing(netns, tmp_path):
+    """The logger's process is stopped for 0.4 s (SIGSTOP: a host stall, a busy CPU) while
+    dvf-rt device publishes 1 kHz joints: the kernel socket holds what arrives meanwhile
+    (recv_buf_size, 4 MiB capped by net.core.rmem_max, shown by ss where the default is
+    208 KiB), and LCM's queue for the handler takes the burst that follows (its default, 30
+    messages, lost 171 of 200 in a 0.2 s stop). Not one sample is missing by seq."""
     import re
 
     from dvf_rt.lcm_io import with_receive_buffer
+    from dvf_rt.logcheck import verify
 
     assert with_receive_buffer(URL) == URL + "&recv_buf_size=4194304"
     assert with_receive_buffer("udpm://239.255.76.67:7667") == (
@@ -461,22 +464,40 @@ def test_the_logger_asks_for_a_receive_buffer_that_outlasts_a_host_stall(netns, 
     assert with_receive_buffer(URL + "&recv_buf_size=1000") == URL + "&recv_buf_size=1000"
     assert with_receive_buffer("memq://") == "memq://"
     rmem_max = int(open("/proc/sys/net/core/rmem_max").read())
+    out = tmp_path / "x.lcm"
+    cli = [sys.executable, "-m", "dvf_rt.cli"]
     log = subprocess.Popen(
-        netns
-        + [sys.executable, "-m", "dvf_rt.cli", "log", str(tmp_path / "x.lcm")]
-        + ["--lcm-url", URL],
+        netns + cli + ["log", str(out), "--lcm-url", URL, "--channels", "DVF_JOINT_STATE"],
         stdout=subprocess.PIPE,
         text=True,
     )
     try:
         assert "ready" in log.stdout.readline()
         ss = subprocess.run(netns + ["ss", "-uamp"], capture_output=True, text=True).stdout
+        device = subprocess.Popen(
+            netns + cli + ["device", "--duration", "2.5", "--lcm-url", URL],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        assert "ready" in device.stdout.readline()
+        time.sleep(1.0)
+        log.send_signal(signal.SIGSTOP)
+        time.sleep(0.4)
+        log.send_signal(signal.SIGCONT)
+        device.communicate(timeout=30)
     finally:
+        log.send_signal(signal.SIGCONT)
         log.send_signal(signal.SIGINT)
         log.communicate(timeout=30)
     # one record per socket: a line of addresses and users, then its skmem line(s)
     records = re.split(r"\n(?=\S)", ss)
     mine = [r for r in records if f"pid={log.pid}," in r]
     rb = [int(x) for r in mine for x in re.findall(r"skmem:\(r\d+,rb(\d+)", r)]
-    print(f"the logger's receive buffers: {rb} bytes (rmem_max {rmem_max})")
+    found = verify(out)
+    print(
+        f"the logger's receive buffers: {rb} bytes (rmem_max {rmem_max}); "
+        f"{found['events']} joint samples logged, missing by seq: {found['seq_gaps']}"
+    )
     assert rb and max(rb) >= min(2 * 4194304, 2 * rmem_max) * 0.99
+    assert found["events"] > 2000 and found["seq_gaps"] == {} and found["intact"]

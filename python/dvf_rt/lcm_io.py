@@ -12,12 +12,28 @@ DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 def with_receive_buffer(url: str, size: int = 4 << 20) -> str:
     """A udpm URL asking for a `size`-byte socket receive buffer (the kernel caps it at
-    net.core.rmem_max) unless it names one: the logger's, so that a host stall of a few
-    hundred milliseconds does not overflow the default 208 KiB and lose messages. Other
+    net.core.rmem_max) unless it names one: the logger's, so that the socket holds what
+    arrives while the whole process, LCM's receive thread with it, is stopped for a few
+    hundred milliseconds (the default 208 KiB holds about 150 ms of DVF traffic). Other
     providers are returned as they are."""
     if not url.startswith("udpm://") or "recv_buf_size=" in url:
         return url
     return url + ("&" if "?" in url else "?") + f"recv_buf_size={size}"
+
+
+# Messages LCM may queue per subscription while the handler is busy: its default, 30, is 30 ms
+# of a 1 kHz channel, and LCM's receive thread drops what does not fit, whatever room the
+# socket has; 20 s of the busiest channel, a few MB at most.
+QUEUE_CAPACITY = 20_000
+
+
+def subscribe(lc, channel: str, handler, capacity: int = QUEUE_CAPACITY):
+    """lc.subscribe with room for `capacity` messages waiting for the handler: for a peer that
+    must see every message of a fast channel (the logger, the relays), whose handler a host
+    stall or a busy CPU delays."""
+    sub = lc.subscribe(channel, handler)
+    sub.set_queue_capacity(capacity)
+    return sub
 
 
 def tool_path(name: str = "dvf-rt-lcm") -> Path:

@@ -38,6 +38,9 @@ constexpr int kMaxTicks = 64;
 constexpr size_t kMaxWindow = 10000;
 constexpr double kOtherDaemonWindow = 1.0;  // [s] another daemon counts this long after heard
 enum Channel : int { kJoint = 0, kEnvironment = 1, kConfig = 2, kCommand = 3, kChannels = 4 };
+// Messages of each input waiting for the real-time thread (and, before that, in LCM's queue
+// for the receive thread): a second of 1 kHz joints, half a second of 500 Hz environment.
+constexpr int kQueued[kChannels] = {1024, 256, 64, 64};
 
 double mono_seconds() {
   timespec ts;
@@ -143,10 +146,10 @@ struct Daemon::Impl {
   double t0 = 0.0;       // CLOCK_MONOTONIC at the start of the run [s]: the run clock's zero
   int64_t start_ns = 0;  // the same [ns]
 
-  Queue<JointIn> joints{1024};
-  Queue<EnvironmentIn> environments{256};
-  Queue<ConfigIn> configs{64};
-  Queue<CommandIn> commands{64};
+  Queue<JointIn> joints{kQueued[kJoint]};
+  Queue<EnvironmentIn> environments{kQueued[kEnvironment]};
+  Queue<ConfigIn> configs{kQueued[kConfig]};
+  Queue<CommandIn> commands{kQueued[kCommand]};
   Queue<ProxyOut> proxy_out{512};
   Queue<StatusOut> status_out{256};
   std::atomic<int64_t> received[kChannels] = {};
@@ -587,10 +590,12 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
   X_WT0.R = rotation_from_rpy(config.proxy_rpy);
   d.cycle = std::make_unique<RtCycle>(*d.environment, config.cycle, X_WT0, &device);
   const ChannelNames& c = config.channels;
-  d.lc.subscribe(c.joint_state, &Impl::on_joint, &d);
-  d.lc.subscribe(c.environment, &Impl::on_environment, &d);
-  d.lc.subscribe(c.config, &Impl::on_config, &d);
-  d.lc.subscribe(c.command, &Impl::on_command, &d);
+  // LCM queues 30 messages per subscription by default and its receive thread drops the rest:
+  // 30 ms of joints after a stall of the receive thread. Room for as many as the queues hold.
+  d.lc.subscribe(c.joint_state, &Impl::on_joint, &d)->setQueueCapacity(kQueued[kJoint]);
+  d.lc.subscribe(c.environment, &Impl::on_environment, &d)->setQueueCapacity(kQueued[kEnvironment]);
+  d.lc.subscribe(c.config, &Impl::on_config, &d)->setQueueCapacity(kQueued[kConfig]);
+  d.lc.subscribe(c.command, &Impl::on_command, &d)->setQueueCapacity(kQueued[kCommand]);
   d.lc.subscribe(c.status, &Impl::on_status, &d);
 }
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import netns
-from ..lcm_io import DEFAULT_URL, tool_path
+from ..lcm_io import DEFAULT_URL, subscribe, tool_path
 
 PCTS = (50, 99, 99.9, 100)
 
@@ -81,7 +81,7 @@ def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
         # overrun did not sleep (cyclictest skips the periods it missed)
         wake.extend(w for w, slept in zip(m.wake, m.slept) if slept)
 
-    lc.subscribe("DVF_PROXY_STATE", on_state)
+    subscribe(lc, "DVF_PROXY_STATE", on_state)
     d = _daemon(rate, seconds + 1.0, realtime)
     _off_rt_cpu()
     end = time.monotonic() + seconds + 3.0

@@ -36,6 +36,8 @@ import time
 
 import numpy as np
 
+from ..lcm_io import subscribe
+
 CHANNELS = ("DVF_JOINT_STATE", "DVF_ENVIRONMENT", "DVF_CONFIG", "DVF_COMMAND")
 # Where the first length field of each message is (bytes, after the 8-byte hash): the array
 # counts of joint_state_t and environment_t, the first string's of the others.
@@ -134,7 +136,7 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
         sent[channel] += 1
         done[0] += 1
 
-    subs = [lc.subscribe("DVF_JOINT_STATE", on_joint), lc.subscribe("DVF_ENVIRONMENT", on_env)]
+    subs = [subscribe(lc, "DVF_JOINT_STATE", on_joint), subscribe(lc, "DVF_ENVIRONMENT", on_env)]
     end = time.monotonic() + timeout
     k = 0
     while done[0] < count and time.monotonic() < end:
@@ -172,7 +174,7 @@ GAP = (3.8, 0.15)  # start, length [s]: longer than safety.joint_stale
 def _relay(lc, seconds: float, forward) -> None:
     start = time.monotonic()
     for raw in RAW:
-        lc.subscribe(raw, lambda ch, data: forward(ch, data, time.monotonic() - start))
+        subscribe(lc, raw, lambda ch, data: forward(ch, data, time.monotonic() - start))
     while time.monotonic() - start < seconds:
         lc.handle_timeout(5)
 

@@ -9,6 +9,8 @@ import platform
 import time
 from pathlib import Path
 
+from ..lcm_io import subscribe
+
 DVF_CHANNELS = (
     "DVF_JOINT_STATE",
     "DVF_ENVIRONMENT",
@@ -50,7 +52,7 @@ class Recorder:
         self.run_id = 0
         self.started = time.time()
         self.lc = lc
-        self.subs = [lc.subscribe(c, self.on_message) for c in channels]
+        self.subs = [subscribe(lc, c, self.on_message) for c in channels]
         lc.fileno()  # LCM opens its receive socket lazily: open it now, before "ready"
 
     def on_message(self, channel: str, data: bytes) -> None:
