@@ -14,7 +14,7 @@ def with_receive_buffer(url: str, size: int = 4 << 20) -> str:
     """A udpm URL asking for a `size`-byte socket receive buffer (the kernel caps it at
     net.core.rmem_max) unless it names one: the logger's, so that the socket holds what
     arrives while the whole process, LCM's receive thread with it, is stopped for a few
-    hundred milliseconds (the default 208 KiB holds about 150 ms of DVF traffic). Other
+    hundred milliseconds (with the default 208 KiB, a 0.6 s stop lost 90 of 600 joints). Other
     providers are returned as they are."""
     if not url.startswith("udpm://") or "recv_buf_size=" in url:
         return url
@@ -23,7 +23,7 @@ def with_receive_buffer(url: str, size: int = 4 << 20) -> str:
 
 # Messages LCM may queue per subscription while the handler is busy: its default, 30, is 30 ms
 # of a 1 kHz channel, and LCM's receive thread drops what does not fit, whatever room the
-# socket has; 20 s of the busiest channel, a few MB at most.
+# socket has; 20 s of the busiest channel, about 10 MB of DVF messages at most.
 QUEUE_CAPACITY = 20_000
 
 
