@@ -40,9 +40,7 @@ const char* SafetyMachine::fault(const SafetyInputs& in, bool frozen_ok) const n
   if (!in.has_joint) return "no joint sample yet";
   if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
   if (!in.has_environment) return "no environment state yet";
-  if (!frozen_ok && in.now - in.t_environment > config_.environment_stale) {
-    return "environment stale";
-  }
+  if (!frozen_ok && environment_stale(in)) return "environment stale";
   if (in.bad_in_a_row >= config_.bad_input_limit) return "non-finite inputs in a row";
   if (in.lateness > config_.stall_limit) return "loop stalled past the stale limit";
   return nullptr;
@@ -80,7 +78,7 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
         return go(SafetyState::kHold, problem);
       }
       if (freeze) {  // said once each way
-        const bool stale = in.now - in.t_environment > config_.environment_stale;
+        const bool stale = environment_stale(in);
         if (stale && reason_ != kFrozen) return go(SafetyState::kArmed, kFrozen);
         if (!stale && reason_ == kFrozen) return go(SafetyState::kArmed, kLiveAgain);
       }

@@ -70,6 +70,9 @@ class SafetyMachine {
  private:
   // The first fault at `in`, or nullptr; a stale environment is none when `frozen_ok`.
   const char* fault(const SafetyInputs& in, bool frozen_ok) const noexcept;
+  bool environment_stale(const SafetyInputs& in) const noexcept {
+    return in.now - in.t_environment > config_.environment_stale;
+  }
   bool go(SafetyState next, const char* why) noexcept;
 
   SafetyConfig config_;
