@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import netns
+from ..affinity import keep_off_cpu
 from ..lcm_io import DEFAULT_URL, subscribe, tool_path
 
 PCTS = (50, 99, 99.9, 100)
@@ -56,14 +57,6 @@ def _daemon(rate: float, seconds: float, realtime: bool) -> subprocess.Popen:
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
-def _off_rt_cpu() -> None:
-    """Keep this listener off the real-time CPU: cyclictest runs there alone, and so must the
-    daemon's real-time thread for the same conditions (a listener woken there delays it)."""
-    others = set(range(os.cpu_count() or 1)) - {rt_cpu()}
-    if others:
-        os.sched_setaffinity(0, others)
-
-
 # ---- inside the namespace ---------------------------------------------------------------
 
 
@@ -83,7 +76,7 @@ def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
 
     subscribe(lc, "DVF_PROXY_STATE", on_state)
     d = _daemon(rate, seconds + 1.0, realtime)
-    _off_rt_cpu()
+    keep_off_cpu(rt_cpu())  # cyclictest runs alone there; the daemon's real-time thread must too
     end = time.monotonic() + seconds + 3.0
     while d.poll() is None and time.monotonic() < end:
         lc.handle_timeout(100)

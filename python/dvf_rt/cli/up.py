@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -18,6 +17,7 @@ import threading
 import time
 from pathlib import Path
 
+from ..affinity import keep_off_cpu
 from .common import add_lcm_option, open_lcm
 
 PEER_KEYS = {
@@ -177,10 +177,7 @@ def run(args: argparse.Namespace) -> int:
     effective.write_text(printed.stdout)
     # A real-time thread pinned by realtime.cpu has its CPU to itself: this supervisor and the
     # peers it starts (they inherit the mask) run on the others, as the daemon's LCM threads do.
-    rt_cpu = read_config(str(effective)).get("realtime", {}).get("cpu", -1)
-    others = set(os.sched_getaffinity(0)) - {rt_cpu}
-    if rt_cpu >= 0 and others:
-        os.sched_setaffinity(0, others)
+    keep_off_cpu(read_config(str(effective)).get("realtime", {}).get("cpu", -1))
     me = [sys.executable, "-m", "dvf_rt.cli"]
     channel_flag = {"env": channels.get("environment"), "device": channels.get("joint_state")}
     peers = {
