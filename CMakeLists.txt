@@ -123,6 +123,10 @@ add_library(dvf_lcm_types INTERFACE)
 add_dependencies(dvf_lcm_types dvf_lcm_gen)
 target_include_directories(dvf_lcm_types INTERFACE ${_gen}/cpp)
 target_link_libraries(dvf_lcm_types INTERFACE PkgConfig::LCM)
+# lcm-gen's C++ encoders read a double through a uint64_t pointer (lcm_coretypes.h): with the
+# encoder inlined at -O3, GCC's strict aliasing reads the field before it is stored (a k_p of 20
+# went out as 0). Everything that includes the generated types is built without that rule.
+target_compile_options(dvf_lcm_types INTERFACE -fno-strict-aliasing)
 
 # ---- Daemon layer: LCM, threads, clocks -------------------------------------
 add_executable(dvf-rt-lcm cpp/apps/lcm_tool.cpp)
@@ -135,13 +139,25 @@ find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_path(DVF_RWQ_INCLUDE readerwriterqueue/readerwriterqueue.h REQUIRED)
 find_package(Threads REQUIRED)
-add_library(dvf_rt_daemon STATIC
+# The daemon's tick (arbiter, safety, record, the steppable core) apart from its threads, LCM
+# and OS set-up, so that the allocation check links it against its own core (below).
+set(DVF_DAEMON_TICK_SOURCES
+  cpp/src/daemon/clock.cpp
   cpp/src/daemon/clock_map.cpp
+  cpp/src/daemon/cycle_record.cpp
+  cpp/src/daemon/daemon_core.cpp
+  cpp/src/daemon/fake_bus.cpp
+  cpp/src/daemon/input_arbiter.cpp
+  cpp/src/daemon/loop_stats.cpp
+  cpp/src/daemon/safety.cpp)
+add_library(dvf_rt_daemon STATIC
+  ${DVF_DAEMON_TICK_SOURCES}
   cpp/src/daemon/config.cpp
   cpp/src/daemon/daemon.cpp
+  cpp/src/daemon/lcm_bus.cpp
   cpp/src/daemon/log_reader.cpp
-  cpp/src/daemon/replay.cpp
-  cpp/src/daemon/safety.cpp)
+  cpp/src/daemon/realtime_setup.cpp
+  cpp/src/daemon/replay.cpp)
 target_include_directories(dvf_rt_daemon SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
 target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PRIVATE dvf_lcm_types
                       tomlplusplus::tomlplusplus Threads::Threads)
@@ -168,8 +184,10 @@ foreach(variant IN ITEMS rtcheck rtcheck-faulty)
     PRIVATE DVF_RT_VERSION="${PROJECT_VERSION}" DVF_KDL_VERSION="${orocos_kdl_VERSION}")
   target_compile_options(dvf_rt_core_${variant} PUBLIC
     "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/cpp/apps/rtcheck_assert.hpp")
-  add_executable(dvf-rt-${variant} cpp/apps/rtcheck.cpp)
-  target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant})
+  add_executable(dvf-rt-${variant} cpp/apps/rtcheck.cpp ${DVF_DAEMON_TICK_SOURCES})
+  target_include_directories(dvf-rt-${variant} PRIVATE cpp/src/daemon)
+  target_include_directories(dvf-rt-${variant} SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
+  target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant} dvf_lcm_types)
 endforeach()
 target_compile_definitions(dvf_rt_core_rtcheck-faulty PRIVATE DVF_RT_INJECT_ALLOCATION)
 
@@ -180,17 +198,19 @@ if(DVF_BUILD_TESTS)
   enable_testing()
   add_executable(dvf_rt_cpp_tests
     tests/cpp/test_cycle_clock.cpp
+    tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp
     tests/cpp/test_loop_safety.cpp
     tests/cpp/test_measured_surface.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_clock_map.cpp
     tests/cpp/test_messages.cpp
-    tests/cpp/test_seq_gate.cpp
-    tests/cpp/test_stream_stop.cpp)
+    tests/cpp/test_seq_gate.cpp)
   # test_messages checks the daemon's pre-decode reads against lcm-gen's encoders.
   target_include_directories(dvf_rt_cpp_tests PRIVATE cpp/src/daemon)
   target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_daemon dvf_lcm_types GTest::gtest_main)
+  target_compile_definitions(dvf_rt_cpp_tests PRIVATE
+    DVF_TEST_URDF="${CMAKE_CURRENT_SOURCE_DIR}/python/dvf_rt/data/phantom_omni.urdf")
   gtest_discover_tests(dvf_rt_cpp_tests)
 endif()
 

@@ -166,3 +166,17 @@ def start_up(netns, log, duration, *args):
         if "arm: ARMED" in line:
             break
     return proc
+
+
+def assert_replayed_whole(log, result, at_least: int = 100) -> None:
+    """A replay that compared, bit for bit, every control cycle the run produced: none missing
+    from the log (the daemon's final status counts the cycles it completed), none left
+    uncompared, the replay not stopped early, every field's difference zero."""
+    from dvf_rt.runlog import read_events
+
+    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    produced = statuses[-1].cycles
+    assert result["stopped"] is None, result["stopped"]
+    assert result["recorded_cycles"] == produced >= at_least, (produced, result)
+    assert result["cycles"] == produced, (produced, result)
+    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result

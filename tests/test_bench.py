@@ -44,7 +44,10 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
     groups = {r["group"] for r in rows}
     assert groups == {"se3", "dynamics", "estimator", "reference", "step", "cycle", "simulator"}
     for r in rows:
-        assert r["ours_ns"][1] <= r["ours_ns"][0] <= r["ours_ns"][2], r
+        # each figure a median of repetitions that really timed something: every repetition
+        # positive and under a second per call (an untimed row reads 0 or nonsense)
+        lo, median, hi = r["ours_ns"][1], r["ours_ns"][0], r["ours_ns"][2]
+        assert 0.0 < lo <= median <= hi < 1e9, r
         assert "ratio" in r and r["ratio"][0] > 0.0, r
     # The hand-written baselines compute what the core computes.
     for r in rows:

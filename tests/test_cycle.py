@@ -285,13 +285,12 @@ def test_default_configuration_has_limits():
     assert min(cfg.v_max, cfg.w_max, cfg.a_max, cfg.alpha_max) > 0
 
 
-def test_measured_environment_past_its_horizon_is_the_taylor_state_there_and_still():
-    """set_horizon(h): up to t_env + h the sphere is extrapolated by its Taylor polynomial;
-    past it, it stays where that polynomial puts it at t_env + h, with V_d = 0, until the
-    next state (numpy's polynomial as the oracle)."""
+def test_a_frozen_measured_environment_is_the_taylor_state_at_the_freeze_and_still():
+    """freeze(until): before it the sphere is extrapolated by its Taylor polynomial; after
+    it, it stays where that polynomial puts it at `until`, with V_d = 0, at any later time,
+    until the next state (numpy's polynomial as the oracle)."""
     r, dr, ddr, t_env, h = 0.015, 0.02, -0.5, 1.0, 0.05
     env = core.MeasuredEnvironment()
-    env.set_horizon(h)
     assert env.set_state("sphere", t_env, [0, 0, 0, r], [0, 0, 0, dr], [0, 0, 0, ddr])
     g = np.eye(4)
     g[:3, 3] = [0.003, -0.002, 0.02]
@@ -299,9 +298,12 @@ def test_measured_environment_past_its_horizon_is_the_taylor_state_there_and_sti
     def radius(t):
         return np.polynomial.Polynomial([r, dr, ddr / 2])(t - t_env)
 
-    g_d, V_d, _ = env.reference(g, t_env + 0.03)
-    assert abs(np.linalg.norm(g_d[:3, 3]) - radius(t_env + 0.03)) < 1e-12
-    assert np.linalg.norm(V_d) > 1e-3 and not env.frozen
+    for t in (t_env + 0.03, t_env + h + 1e-3):  # not frozen: extrapolated, even past h
+        g_d, V_d, _ = env.reference(g, t)
+        assert abs(np.linalg.norm(g_d[:3, 3]) - radius(t)) < 1e-12
+        assert np.linalg.norm(V_d) > 1e-3 and not env.frozen
+    env.freeze(t_env + h)
+    env.freeze(t_env + 2 * h)  # once frozen, it stays where the first freeze put it
     for t in (t_env + h + 1e-3, t_env + 0.2, t_env + 5.0):
         g_d, V_d, _ = env.reference(g, t)
         assert abs(np.linalg.norm(g_d[:3, 3]) - radius(t_env + h)) < 1e-12
@@ -309,8 +311,8 @@ def test_measured_environment_past_its_horizon_is_the_taylor_state_there_and_sti
     assert env.set_state("sphere", t_env + 5.0, [0, 0, 0, r], [0, 0, 0, dr], [0, 0, 0, 0.0])
     g_d, V_d, _ = env.reference(g, t_env + 5.01)
     assert not env.frozen and abs(np.linalg.norm(g_d[:3, 3]) - (r + dr * 0.01)) < 1e-12
-    with pytest.raises(ValueError, match="expected a time >= 0"):
-        env.set_horizon(float("nan"))
+    with pytest.raises(ValueError, match="expected a finite time"):
+        env.freeze(float("nan"))
 
 
 def test_measured_environment_switches_kinds_and_its_circle_is_the_closed_form():

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import URL, logged_environment_at, start_up
+from conftest import URL, assert_replayed_whole, logged_environment_at, start_up
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -124,9 +124,7 @@ rpy = [0.0, 0.0, 0.0]
 def test_replaying_the_log_through_the_core_reproduces_the_daemon_bit_for_bit(netns, tmp_path):
     done, log = up(netns, tmp_path, "--duration", "3", config=IDENTITY_START)
     assert done.returncode == 0, done.stdout + done.stderr
-    result = replay(log)
-    assert result["cycles"] > 500, result
-    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+    assert_replayed_whole(log, replay(log), at_least=500)
 
 
 STALL = """
@@ -194,8 +192,7 @@ def test_a_stalled_environment_freezes_the_reference_when_configured_so(netns, t
     assert stale.sum() > 40  # most of the 0.3 s pause, at 200 Hz
     assert np.abs(V_d[stale]).max() == 0.0
     assert np.linalg.norm(V_d[live], axis=1).max() > 1e-3  # the beating sphere, live
-    result = replay(log)
-    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+    assert_replayed_whole(log, replay(log), at_least=800)
 
 
 def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_path):
@@ -253,6 +250,8 @@ def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, t
     assert manifest["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
     assert manifest["channels"]["DVF_PROXY_STATE"]["count"] > 100
     assert manifest["run_id"] != 0
+    assert manifest["record_schema"] == lcmtypes.proxy_state_t.SCHEMA == 2
+    assert {m.schema for _, m in read_events(log, {"DVF_PROXY_STATE"})} == {2}
     statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
     assert statuses[-1].state == lcmtypes.status_t.STOPPED
     assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
@@ -284,8 +283,7 @@ def test_ticks_run_to_catch_up_a_stall_are_marked_and_not_counted_as_wake_ups(ne
     assert caught_up.sum() > 50
     assert (slept[1:][caught_up] == 0).all()
     assert slept.mean() > 0.8  # and afterwards it sleeps again
-    result = replay(log)
-    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+    assert_replayed_whole(log, replay(log), at_least=200)
 
 
 def test_daemon_help_and_exit_codes_are_documented():

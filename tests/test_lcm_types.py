@@ -112,6 +112,16 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     assert list(m.t_env) == [sample(17, i) for i in range(5)]
     np.testing.assert_allclose(m.wake, [sample(18, i) / 1e4 for i in range(5)], rtol=1e-7)
     assert list(m.slept) == [0, 1, 0, 1, 0]
+    assert m.schema == m.SCHEMA == 2
+    assert (m.num_arrivals, list(m.arrival_stream), list(m.arrival_tick)) == (
+        3,
+        [0, 1, 2],
+        [4, 3, 2],
+    )
+    assert list(m.arrival_seq) == [200, 201, 202]
+    assert list(m.arrival_utime) == [1700000000300000 - i for i in range(3)]
+    assert list(m.arrival_t_recv) == [sample(19, i) for i in range(3)]
+    assert m.arrivals_lost == 6
 
 
 def test_cpp_controller_config_decodes_in_python(samples):
@@ -157,6 +167,7 @@ def test_cpp_status_decodes_in_python(samples):
     assert (m.run_id, m.safety, m.reason) == (77, m.SAFETY_HOLD, "joint stream stale")
     assert list(m.channel) == ["DVF_JOINT_STATE", "DVF_ENVIRONMENT"]
     assert (list(m.received), list(m.dropped), list(m.rejected)) == ([10, 20], [1, 2], [3, 4])
+    assert m.proxy_states_dropped == 12
 
 
 def test_cpp_command_decodes_in_python(samples):

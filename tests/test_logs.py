@@ -50,9 +50,15 @@ def cli(*args):
 
 
 def test_replay_reproduces_the_daemon_bit_for_bit(runs):
+    from conftest import assert_replayed_whole
+
+    from dvf_rt.replay import replay
+
     done = cli("replay", str(runs["dvf"]))
     assert done.returncode == 0, done.stdout + done.stderr
     assert "recorded in run.lcm.json" in done.stdout and "reproduced bit for bit" in done.stdout
+    assert "not the whole log" not in done.stdout
+    assert_replayed_whole(runs["dvf"], replay(runs["dvf"]), at_least=400)
 
 
 def test_a_log_written_by_debians_lcm_logger_replays(runs):
@@ -189,6 +195,28 @@ def test_randomly_mutated_logs_never_crash_verify_or_replay(runs, tmp_path, full
     print(f"{n} mutated logs: verify and replay answered every one")
 
 
+@pytest.mark.parametrize("how", ["signal", "exit code"])
+def test_a_replay_that_crashes_is_its_own_outcome_not_a_log_that_differs(
+    tmp_path, monkeypatch, capsys, how
+):
+    """dvf-rt-replay killed by a signal (or ending with an exit code it does not have) is a
+    fault of the replay: `dvf-rt replay` exits 3 and names it; exit 1 is kept for a log that is
+    not reproduced or cannot be replayed."""
+    import dvf_rt.replay
+    from dvf_rt.cli import main
+
+    tool = tmp_path / "dvf-rt-replay"
+    tool.write_text("#!/bin/sh\n" + ("kill -SEGV $$\n" if how == "signal" else "exit 7\n"))
+    tool.chmod(0o755)
+    monkeypatch.setattr(dvf_rt.replay, "tool_path", lambda name: tool)
+    log = tmp_path / "run.lcm"
+    log.write_bytes(b"")
+    assert main(["replay", str(log)]) == 3
+    said = capsys.readouterr().err
+    assert "CRASHED" in said
+    assert ("killed by SIGSEGV" if how == "signal" else "exited with 7") in said, said
+
+
 def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(runs, tmp_path):
     """A joint sample the daemon used but the logger never got (UDP loss under a host stall):
     the replay feeds and compares every cycle before it, says which sample is missing and
@@ -216,5 +244,11 @@ def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(ru
     shutil.copy(runs["dvf"].with_suffix(".lcm.json"), log.with_suffix(".lcm.json"))
     done = cli("replay", str(log))
     assert done.returncode == 0, done.stdout + done.stderr
-    assert f"joint sample seq {lost}" in done.stdout and "lost before the logger" in done.stdout
-    assert "reproduced bit for bit" in done.stdout
+    assert f"joint_state message seq {lost}" in done.stdout, done.stdout
+    assert "lost before the logger" in done.stdout
+    assert "reproduced bit for bit over those" in done.stdout and "not the whole log" in done.stdout
+    from dvf_rt.replay import replay
+
+    result = replay(log)
+    assert 0 < result["cycles"] < result["recorded_cycles"], result
+    assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result

@@ -11,6 +11,8 @@ import pytest
 from dvf_rt.device import DEFAULT_URDF
 from dvf_rt.lcm_io import tool_path
 
+# The daemon's whole tick: input arbiter, safety machine, cycle and record (DaemonCore).
+DAEMON_TICK = "daemon tick (arbiter, safety, freeze, hold, configure, record; device, dft, delay)"
 REAL_TIME_PATHS = {
     "step sphere none",
     "step sphere dc",
@@ -20,7 +22,7 @@ REAL_TIME_PATHS = {
     "proxy step",
     "estimator push and estimate",
     "estimator observer push and estimate",
-    "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
+    DAEMON_TICK,
 }
 
 
@@ -56,11 +58,15 @@ def test_real_time_paths_make_no_heap_allocation(counts):
         assert counts[path]["eigen_guard"] == 0, path
 
 
+def test_the_daemon_tick_is_checked_through_every_state(counts):
+    """The tick's check counts what it ran through: armed, held and frozen, so that a path
+    that never left one state cannot pass for the whole tick."""
+    states = counts["daemon tick: ticks by state"]
+    assert min(states["armed"], states["hold"], states["frozen"]) > 500, states
+
+
 def test_the_check_fails_on_a_core_with_one_hidden_temporary():
     faulty = rtcheck("dvf-rt-rtcheck-faulty")
-    for path in (
-        "estimator push and estimate",
-        "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
-    ):
+    for path in ("estimator push and estimate", DAEMON_TICK):
         assert faulty[path]["allocations"] > 0, path
         assert faulty[path]["eigen_guard"] > 0, path

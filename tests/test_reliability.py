@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from conftest import URL, start_up
+from conftest import URL, assert_replayed_whole, start_up
 
 from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
@@ -170,11 +170,14 @@ def test_a_second_daemon_on_the_bus_is_detected_by_run_id_and_neither_drives(net
     assert any(f"run {second_id}" in s.message for s in held)
     assert first[-1].safety in (first[-1].SAFETY_ARMED, first[-1].SAFETY_STOPPED)
     assert any(s.safety == s.SAFETY_ARMED and s.utime > held[-1].utime for s in first)
-    # the proxy held still while both were on the bus
+    # the proxy came to rest while both were on the bus, and stayed there: every cycle of the
+    # HOLD from 50 ms in (the stop ramp, within the acceleration limits, is shorter) is still
     run = load_run(log)
-    during = (run["safety"] == 2) & (np.arange(len(run["t"])) > 0)
-    if during.any():
-        assert np.abs(run["V_cmd"][during][-1]).max() < 1e-9
+    during = run["safety"] == 2
+    assert during.sum() >= 20, during.sum()  # HOLD lasted (the 1 s window, then rearm_after)
+    start = np.flatnonzero(during)[0]
+    settled = during & (run["t"] >= run["t"][start] + 0.05)
+    assert settled.sum() >= 10 and np.abs(run["V_cmd"][settled]).max() < 1e-9
 
 
 def test_up_notices_a_killed_daemon_within_150_ms_and_says_so(netns, tmp_path, full_counts):
@@ -469,8 +472,7 @@ def test_joint_samples_duplicated_swapped_backwards_in_time_or_after_a_gap(netns
     run = load_run(log)
     assert_within_limits(run)
     assert_every_output_finite(log)
-    again = replay(log)
-    assert again["max_diff"] == dict.fromkeys(again["max_diff"], 0.0), again
+    assert_replayed_whole(log, replay(log), at_least=200)
 
 
 def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns, tmp_path):

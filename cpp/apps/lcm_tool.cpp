@@ -100,6 +100,16 @@ int encode_samples(const std::string& dir) {
     ps.wake.push_back(static_cast<float>(sample(18, i) / 1e4));
     ps.slept.push_back(static_cast<int8_t>(i % 2));
   }
+  ps.schema = dvf_lcm::proxy_state_t::SCHEMA;
+  ps.num_arrivals = 3;
+  for (int i = 0; i < 3; ++i) {
+    ps.arrival_stream.push_back(static_cast<int8_t>(i));
+    ps.arrival_tick.push_back(static_cast<int8_t>(4 - i));
+    ps.arrival_seq.push_back(200 + i);
+    ps.arrival_utime.push_back(1700000000300000 - i);
+    ps.arrival_t_recv.push_back(sample(19, i));
+  }
+  ps.arrivals_lost = 6;
 
   dvf_lcm::controller_config_t cc;
   cc.utime = 1700000000400000;
@@ -134,6 +144,7 @@ int encode_samples(const std::string& dir) {
   st.received = {10, 20};
   st.dropped = {1, 2};
   st.rejected = {3, 4};
+  st.proxy_states_dropped = 12;
 
   dvf_lcm::command_t cmd;
   cmd.utime = 1700000000600000;

@@ -35,8 +35,9 @@ std::string json_number(double x) {
 int main(int argc, char** argv) {
   CLI::App app{
       "dvf-rt-replay: replays a dvf-rtd log through the real-time cycle and prints, as one "
-      "JSON object, how many control cycles it replayed, the largest difference per field "
-      "from what the daemon published, and where the log is damaged, if it is.\n"
+      "JSON object, how many control cycles of the run the log holds and how many it "
+      "replayed and compared, the largest difference per field from what the daemon published, "
+      "and where the log is damaged, if it is.\n"
       "Exit codes: 0 replayed (compare max_diff yourself), 1 the log cannot be read or "
       "replayed, 2 bad flags or configuration."};
   std::string log_path, file;
@@ -68,7 +69,8 @@ int main(int argc, char** argv) {
     const dvf_rt::ReplayResult r = dvf_rt::replay_log(log, config, device, start_from_log);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::string out = "{\"cycles\": " + std::to_string(r.cycles) +
+    std::string out = "{\"recorded_cycles\": " + std::to_string(r.recorded_cycles) +
+                      ", \"cycles\": " + std::to_string(r.cycles) +
                       ", \"ticks\": " + std::to_string(r.ticks) + ", \"max_diff\": {";
     for (size_t i = 0; i < r.max_diff.size(); ++i) {
       out += (i ? ", " : "") + json_string(r.max_diff[i].first) + ": " +

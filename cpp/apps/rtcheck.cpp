@@ -1,4 +1,5 @@
-// dvf-rt-rtcheck: counts heap allocations inside the real-time code paths.
+// dvf-rt-rtcheck: counts heap allocations inside the real-time code paths, the daemon's whole
+// tick among them.
 //
 // Every way onto the heap is counted: operator new (std::vector, std::string), and malloc,
 // calloc and realloc (Eigen's dynamic matrices, KDL, C code), by interposing the allocator's
@@ -17,7 +18,14 @@
 #include <string>
 #include <vector>
 
+#include "dvf_lcm/command_t.hpp"
+#include "dvf_lcm/controller_config_t.hpp"
+#include "dvf_lcm/environment_t.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
+#include "dvf_rt/daemon/daemon_core.hpp"
+#include "dvf_rt/daemon/fake_bus.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 
 extern "C" {
@@ -92,6 +100,25 @@ void report(const char* path, const F& cycle, int cycles = 2000) {
   guard_eigen(false);
   std::printf("{\"path\": \"%s\", \"allocations\": %ld, \"eigen_guard\": %ld}\n", path,
               g_allocations.load(), g_eigen_guard.load());
+}
+
+// Inside a counted cycle: what is not the real-time thread's (the receive and publish sides).
+struct NotCounted {
+  NotCounted() {
+    g_counting = false;
+    guard_eigen(false);
+  }
+  ~NotCounted() {
+    guard_eigen(true);
+    g_counting = true;
+  }
+};
+
+template <typename M>
+void send(FakeBus& bus, const std::string& channel, const M& m) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  bus.publish(channel, bytes.data(), static_cast<int>(bytes.size()));
 }
 
 SE3 tool(int k) {
@@ -180,36 +207,91 @@ int main(int argc, char** argv) {
         5000);
   }
   {
-    // The daemon's cycle: device, measured environment updated every tick but for a quarter
-    // of every 2 s (frozen past its 50 ms horizon then), dft, limits, transport delay,
-    // run-time reconfiguration and HOLD, bad samples mixed in.
-    EnvironmentState state;
-    sphere.state(0.0, &state);
-    MeasuredEnvironment environment;
-    environment.set_horizon(0.05);
-    environment.set_state(state);
-    CycleConfig config;
-    config.transport_delay = 0.003;
-    RtCycle cycle(environment, config, tool(0), &model);
-    ControllerConfig other = config.controller;
-    other.k_p = 20.0;
-    double q[6] = {0.0, 0.7, -1.0, 0.0, 0.5, 0.0};
+    // The daemon's whole tick (DaemonCore on a fake bus in simulated time): the input arbiter's
+    // drain, the safety machine, the cycle and the record, through arming, a frozen reference
+    // (the environment stops for a quarter of every 2 s), HOLD (the joints stop for 60 ms of
+    // every 3 s, and another daemon is heard), run-time configuration, non-finite samples,
+    // device, measured sphere, dft, transport delay. The bus's receive side and the publishing
+    // are the other threads' and are not counted.
+    DaemonConfig config;
+    config.cycle.transport_delay = 0.003;
+    config.safety.environment_stale_action = EnvironmentStaleAction::kFreeze;
+    FakeBus bus;
+    VirtualClock clock;
+    DaemonCore daemon(config, model, bus, clock, 7, start_pose(config));
+    const ChannelNames& ch = config.channels;
+    long armed = 0, hold = 0, frozen = 0;
     report(
-        "daemon cycle (device, measured sphere, frozen, dft, delay, configure, hold)",
+        "daemon tick (arbiter, safety, freeze, hold, configure, record; device, dft, delay)",
         [&](int k) {
           const double t = 1e-3 * k;
-          sphere.state(t, &state);
-          if (k % 2000 < 1500) environment.set_state(state);
-          if (k % 500 == 0) cycle.configure(k % 1000 == 0 ? config.controller : other);
-          cycle.set_hold(k % 3000 > 2500);
-          q[1] = 0.7 + 0.05 * std::sin(t);
-          q[4] = k % 777 == 0 ? NAN : 0.5;
-          CycleInput in;
-          in.q = q;
-          in.t_q = t;
-          cycle.update(in);
+          {
+            NotCounted receive_side;
+            clock.set(t);
+            if (k % 3000 < 2500 || k % 3000 >= 2560) {
+              dvf_lcm::joint_state_t j{};
+              j.utime = clock.wall_us();
+              j.seq = k;
+              j.num_joints = 6;
+              j.position = {0.0, 0.7 + 0.05 * std::sin(t), -1.0,
+                            0.0, k % 777 == 0 ? NAN : 0.5, 0.0};
+              j.velocity.assign(6, 0.0);
+              j.valid_mask = 0x3f;
+              send(bus, ch.joint_state, j);
+            }
+            if (k % 2 == 0 && k % 2000 < 1500) {
+              EnvironmentState state;
+              sphere.state(t, &state);
+              dvf_lcm::environment_t e{};
+              e.utime = clock.wall_us();
+              e.seq = k;
+              e.kind = static_cast<int8_t>(state.kind);
+              e.num_params = state.num_params;
+              e.params.assign(state.params, state.params + state.num_params);
+              e.dparams.assign(state.dparams, state.dparams + state.num_params);
+              e.ddparams.assign(state.ddparams, state.ddparams + state.num_params);
+              send(bus, ch.environment, e);
+            }
+            if (k % 500 == 0) {
+              dvf_lcm::controller_config_t c{};
+              c.utime = clock.wall_us();
+              c.seq = k;
+              c.k_p = k % 1000 == 0 ? 10.0 : 20.0;
+              c.k_r = c.c_r = 1.0;
+              c.c_p = 0.1;
+              c.feedforward = dvf_lcm::controller_config_t::FF_DFT;
+              c.law = dvf_lcm::controller_config_t::LAW_LOGARITHMIC;
+              send(bus, ch.config, c);
+            }
+            if (k % 1000 == 10) {
+              dvf_lcm::command_t c{};
+              c.utime = clock.wall_us();
+              c.seq = k;
+              c.command = dvf_lcm::command_t::ARM;
+              send(bus, ch.command, c);
+            }
+            if (k == 8000) {
+              dvf_lcm::status_t other{};
+              other.utime = clock.wall_us();
+              other.component = "dvf-rtd";
+              other.run_id = 8;
+              send(bus, ch.status, other);
+            }
+            bus.handle(0);
+          }
+          daemon.tick(k, 1e-5, true, false);
+          NotCounted publish_side;
+          armed += daemon.safety_state() == SafetyState::kArmed;
+          hold += daemon.safety_state() == SafetyState::kHold;
+          frozen += std::string(daemon.safety_reason()) == "environment stale: reference frozen";
+          daemon.publish_pending();
+          bus.clear_published();
         },
         10000);
+    std::printf(
+        "{\"path\": \"daemon tick: ticks by state\", \"armed\": %ld, \"hold\": %ld, "
+        "\"frozen\": %ld}\n",
+        armed, hold, frozen);
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 // Python by subclassing Curve / Surface (for tests and experiments; the daemon uses C++ ones).
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <vector>
 
 #include "bindings.hpp"
@@ -366,17 +367,17 @@ void bind_reference(py::module_& m) {
           py::arg("g"), py::arg("t"),
           "(g_d, V_d, status): the reference for the tool pose g at t (warm-started).")
       .def(
-          "set_horizon",
-          [](MeasuredEnvironment& e, double horizon) {
-            if (!(horizon >= 0.0)) {
-              throw py::value_error("MeasuredEnvironment.set_horizon: horizon = " +
-                                    std::to_string(horizon) + ": expected a time >= 0 [s]");
+          "freeze",
+          [](MeasuredEnvironment& e, double until) {
+            if (!std::isfinite(until)) {
+              throw py::value_error("MeasuredEnvironment.freeze: until = " + std::to_string(until) +
+                                    ": expected a finite time [s]");
             }
-            e.set_horizon(horizon);
+            e.freeze(until);
           },
-          py::arg("horizon"),
-          "Past t_env + horizon [s] the constraint stops where the newest state puts it "
-          "then, with zero rates, until the next state (inf: extrapolated always).")
+          py::arg("until"),
+          "The constraint stops where the newest state puts it at `until` [s], with zero "
+          "rates, until the next state (the daemon's freeze on a stale environment).")
       .def_property_readonly("frozen", &MeasuredEnvironment::frozen)
       .def_property_readonly("kind", [](const MeasuredEnvironment& e) {
         return std::string(environment_kind_name(e.kind()));

@@ -311,13 +311,13 @@ class MeasuredEnvironment:
     """
     def __init__(self) -> None:
         ...
+    def freeze(self, until: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        The constraint stops where the newest state puts it at `until` [s], with zero rates, until the next state (the daemon's freeze on a stale environment).
+        """
     def reference(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], int]:
         """
         (g_d, V_d, status): the reference for the tool pose g at t (warm-started).
-        """
-    def set_horizon(self, horizon: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        """
-        Past t_env + horizon [s] the constraint stops where the newest state puts it then, with zero rates, until the next state (inf: extrapolated always).
         """
     def set_state(self, kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any = None, ddparams: typing.Any = None) -> bool:
         ...

@@ -7,6 +7,7 @@ layer's log reader and cycle), so a 10-minute log replays in seconds."""
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -29,12 +30,19 @@ def recorded_configuration(log: Path) -> tuple[str | None, str]:
     return text, f"the daemon configuration recorded in {manifest.name}"
 
 
+class ReplayCrashed(RuntimeError):
+    """dvf-rt-replay itself failed (a signal, a sanitizer's abort, an exit code it does not
+    have): a fault of the replay, never an answer about the log."""
+
+
 def replay(log: Path) -> dict:
     """Replays `log` on the configuration its manifest records. Returns dvf-rt-replay's result:
-    "cycles", "ticks", "max_diff" ({field: largest |recorded - replayed|}), "stopped" (why it
-    ended early, or None), "events", "damage" (or None), "damage_offset", "damage_event",
+    "recorded_cycles" (control cycles of the run in the log), "cycles" (of them compared),
+    "ticks", "max_diff" ({field: largest |recorded - replayed|}), "stopped" (why it ended
+    early, or None), "events", "damage" (or None), "damage_offset", "damage_event",
     "run_seconds" (of the run replayed), "seconds" (the replay took) and "settings_from".
-    Raises ValueError, saying why, for a log that cannot be replayed."""
+    Raises ValueError, saying why, for a log that cannot be replayed (dvf-rt-replay's exit 1),
+    and ReplayCrashed when the replay itself crashed."""
     text, source = recorded_configuration(log)
     with tempfile.NamedTemporaryFile("w", suffix=".toml") as config:
         args = [str(tool_path("dvf-rt-replay")), str(log)]
@@ -45,8 +53,15 @@ def replay(log: Path) -> dict:
         else:
             args.append("--start-from-log")
         done = subprocess.run(args, capture_output=True, text=True, check=False)
-    if done.returncode != 0:
+    if done.returncode < 0:
+        name = signal.Signals(-done.returncode).name
+        raise ReplayCrashed(f"dvf-rt-replay was killed by {name}: {done.stderr.strip()[-500:]}")
+    if done.returncode == 1:
         raise ValueError(done.stderr.strip().removeprefix("dvf-rt-replay: "))
+    if done.returncode != 0:
+        raise ReplayCrashed(
+            f"dvf-rt-replay exited with {done.returncode}: {done.stderr.strip()[-500:]}"
+        )
     result = json.loads(done.stdout)
     result["settings_from"] = source
     return result

@@ -47,8 +47,19 @@ TEST(Messages, LengthFieldsAreWhereTheEncoderPutsThem) {
   ps.hold.assign(5, 0);
   ps.wake.assign(5, 0.0f);
   ps.slept.assign(5, 1);
+  ps.num_arrivals = 3;
+  ps.arrival_stream.assign(3, 0);
+  ps.arrival_tick.assign(3, 0);
+  ps.arrival_seq.assign(3, 0);
+  ps.arrival_utime.assign(3, 0);
+  ps.arrival_t_recv.assign(3, 0.0);
   const auto pb = encode(ps);
-  EXPECT_EQ(lcm_int32_at(pb.data(), static_cast<int>(pb.size()), kProxyTicksOffset), 5);
+  const int size = static_cast<int>(pb.size());
+  EXPECT_EQ(lcm_int32_at(pb.data(), size, kProxyTicksOffset), 5);
+  EXPECT_EQ(lcm_int32_at(pb.data(), size, kProxyTicksOffset + 4 + 5 * kProxyBytesPerTick), 3);
+  EXPECT_TRUE(proxy_state_fits(pb.data(), size, 64, 256));
+  EXPECT_FALSE(proxy_state_fits(pb.data(), size, 4, 256));  // more ticks than a record holds
+  EXPECT_FALSE(proxy_state_fits(pb.data(), size, 64, 2));   // more arrivals
 }
 
 TEST(Messages, AJunkArrayLengthIsRefusedBeforeDecoding) {
@@ -75,18 +86,24 @@ TEST(Messages, TheSenderOfAStatusIsReadFromItsLeadingFields) {
   s.received = {1};
   s.dropped = {0};
   s.rejected = {0};
+  s.utime = 1700000000123456;
+  s.seq = 42;
   const auto b = encode(s);
   std::string component;
-  int64_t run_id = 0;
-  ASSERT_TRUE(status_sender(b.data(), static_cast<int>(b.size()), &component, &run_id));
+  int64_t run_id = 0, utime = 0, seq = 0;
+  ASSERT_TRUE(
+      status_sender(b.data(), static_cast<int>(b.size()), &utime, &seq, &component, &run_id));
   EXPECT_EQ(component, "dvf-rtd");
   EXPECT_EQ(run_id, 1234567890123);
+  EXPECT_EQ(utime, s.utime);
+  EXPECT_EQ(seq, 42);
   for (int cut = 0; cut < static_cast<int>(b.size()) - 60; ++cut) {  // any prefix: no overrun
     std::string c;
-    int64_t r;
-    if (status_sender(b.data(), cut, &c, &r)) EXPECT_EQ(r, run_id);
+    int64_t r, u, q;
+    if (status_sender(b.data(), cut, &u, &q, &c, &r)) EXPECT_EQ(r, run_id);
   }
   auto wrong = b;
   wrong[0] ^= 1;  // another type
-  EXPECT_FALSE(status_sender(wrong.data(), static_cast<int>(wrong.size()), &component, &run_id));
+  EXPECT_FALSE(status_sender(wrong.data(), static_cast<int>(wrong.size()), &utime, &seq, &component,
+                             &run_id));
 }

@@ -52,6 +52,7 @@ TEST(Safety, StaleJointsGiveHoldWithinTheLimitPlusOneTickAndFreshDataRearms) {
     if (m.state() == SafetyState::kHold) entered = k * dt;
   }
   EXPECT_STREQ(m.reason(), "joint stream stale");
+  ASSERT_GT(entered, stop);  // it entered HOLD at all, after the stop
   EXPECT_LE(entered - stop, config.joint_stale + dt + 1e-12);
   // fresh again: ARMED only after rearm_after of fresh data
   double armed = -1.0;
@@ -60,6 +61,7 @@ TEST(Safety, StaleJointsGiveHoldWithinTheLimitPlusOneTickAndFreshDataRearms) {
     m.update(fresh_at(t, t));
     if (m.state() == SafetyState::kArmed) armed = t;
   }
+  ASSERT_GT(armed, 1.0);
   EXPECT_NEAR(armed - 1.0, config.rearm_after, dt + 1e-12);
   EXPECT_EQ(m.hold_episodes(), 1);
 }

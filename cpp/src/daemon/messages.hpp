@@ -71,6 +71,14 @@ inline int64_t lcm_int32_at(const void* data, int size, int offset) {
                               uint32_t{b[3]});
 }
 
+// The big-endian int64 at byte `offset` of `data`; the caller has checked the size.
+inline int64_t lcm_int64_at(const void* data, int offset) {
+  const auto* b = static_cast<const uint8_t*>(data) + offset;
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = v << 8 | b[i];
+  return static_cast<int64_t>(v);
+}
+
 // Whether the array length field at `offset` lies in [0, max].
 inline bool length_within(const void* data, int size, int offset, int max) {
   const int64_t n = lcm_int32_at(data, size, offset);
@@ -81,21 +89,42 @@ inline bool length_within(const void* data, int size, int offset, int max) {
 // the fields in order: tests/cpp/test_messages.cpp checks them against encoded messages).
 constexpr int kJointCountOffset = 8 + 8 + 8;        // joint_state_t: utime, seq; num_joints
 constexpr int kEnvCountOffset = 8 + 8 + 8 + 8 + 1;  // environment_t: utime, seq, t_env, kind
-// proxy_state_t: utime, seq, run_id, tick, t, safety; four poses' parts; log_e, e_p, e_r;
+// proxy_state_t: utime, seq, run_id, schema, tick, t, safety; four poses' parts; log_e, e_p, e_r;
 // six twists and wrenches; status; then num_ticks.
-constexpr int kProxyTicksOffset = 8 + 5 * 8 + 1 + 24 + 32 + 24 + 32 + 48 + 16 + 6 * 48 + 4;
+constexpr int kProxyTicksOffset =
+    8 + 3 * 8 + 2 + 2 * 8 + 1 + 24 + 32 + 24 + 32 + 48 + 16 + 6 * 48 + 4;
+// Then per tick: joint_seq, t_joint, env_seq, t_env, config_seq, hold, wake, slept; then
+// num_arrivals.
+constexpr int kProxyBytesPerTick = 8 + 8 + 8 + 8 + 8 + 1 + 4 + 1;
 
-// The sender of a status_t, read from its leading fields only (component, run id), so that
-// nothing else in it is decoded; false when the bytes are not a status_t's.
-inline bool status_sender(const void* data, int size, std::string* component, int64_t* run_id) {
+// Whether a proxy_state_t's array lengths lie within what a record holds (ticks, arrivals).
+inline bool proxy_state_fits(const void* data, int size, int max_ticks, int max_arrivals) {
+  const int64_t ticks = lcm_int32_at(data, size, kProxyTicksOffset);
+  if (ticks < 0 || ticks > max_ticks) return false;
+  const int at = kProxyTicksOffset + 4 + static_cast<int>(ticks) * kProxyBytesPerTick;
+  return length_within(data, size, at, max_arrivals);
+}
+
+// A message's utime and seq: every message of lcm_types/ begins with them (after the 8-byte
+// hash); false when it is shorter.
+inline bool message_stamp(const void* data, int size, int64_t* utime, int64_t* seq) {
+  if (size < 8 + 8 + 8) return false;
+  *utime = lcm_int64_at(data, 8);
+  *seq = lcm_int64_at(data, 16);
+  return true;
+}
+
+// The sender of a status_t and its stamp, read from its leading fields only (utime, seq,
+// component, run id), so that nothing else in it is decoded; false when the bytes are not a
+// status_t's.
+inline bool status_sender(const void* data, int size, int64_t* utime, int64_t* seq,
+                          std::string* component, int64_t* run_id) {
   const auto* b = static_cast<const uint8_t*>(data);
-  auto u64 = [&](int at) {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v = v << 8 | b[at + i];
-    return v;
-  };
-  if (size < 8 || static_cast<int64_t>(u64(0)) != dvf_lcm::status_t::getHash()) return false;
-  int pos = 8 + 8 + 8;  // utime, seq
+  if (!message_stamp(data, size, utime, seq) ||
+      lcm_int64_at(data, 0) != dvf_lcm::status_t::getHash()) {
+    return false;
+  }
+  int pos = 8 + 8 + 8;  // hash, utime, seq
   auto skip_string = [&](std::string* out) {
     const int64_t n = lcm_int32_at(data, size, pos);  // length with its NUL
     if (n < 1 || pos + 4 + n > size) return false;
@@ -106,7 +135,7 @@ inline bool status_sender(const void* data, int size, std::string* component, in
   if (!skip_string(component)) return false;
   pos += 1 + 4 + 8 + 8 + 8;  // state, fault_flags, cycles, overruns, max_latency
   if (pos > size || !skip_string(nullptr) || pos + 8 > size) return false;  // message
-  *run_id = static_cast<int64_t>(u64(pos));
+  *run_id = lcm_int64_at(data, pos);
   return true;
 }
 

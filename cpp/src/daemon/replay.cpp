@@ -1,165 +1,186 @@
 #include "dvf_rt/daemon/replay.hpp"
 
 #include <Eigen/Geometry>
-#include <algorithm>
-#include <cmath>
+#include <deque>
 #include <stdexcept>
 #include <unordered_map>
 
-#include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
-#include "dvf_rt/daemon/safety.hpp"
-#include "dvf_rt/reference/measured_environment.hpp"
+#include "dvf_rt/daemon/bus.hpp"
+#include "dvf_rt/daemon/clock.hpp"
+#include "dvf_rt/daemon/daemon_core.hpp"
 #include "messages.hpp"
+#include "record_codec.hpp"
 
 namespace dvf_rt {
 namespace {
 
-template <typename M>
-bool decode(const LogEvent& e, M* m) noexcept {
-  return lcm_decode(e.data, e.size, m);
-}
+// A logged message by its channel and stamp: which of the log's events the daemon received.
+struct Key {
+  std::string_view channel;
+  int64_t seq, utime;
+  bool operator==(const Key& o) const {
+    return seq == o.seq && utime == o.utime && channel == o.channel;
+  }
+};
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    return std::hash<std::string_view>()(k.channel) ^ std::hash<int64_t>()(k.seq) * 31 ^
+           std::hash<int64_t>()(k.utime) * 1000003;
+  }
+};
 
-// A proxy state whose tick arrays the decoder may size (a daemon runs at most 64 ticks per
-// control cycle).
-bool proxy_state(const LogEvent& e, dvf_lcm::proxy_state_t* m) noexcept {
-  return length_within(e.data, e.size, kProxyTicksOffset, 64) && decode(e, m);
-}
+// The bus of a replay: messages come from the log, each when the replay schedules it, with the
+// virtual clock set to its recorded arrival; what the daemon publishes is kept per channel.
+class LogBus final : public Bus {
+ public:
+  LogBus(const LogReader& log, VirtualClock& clock) : clock_(clock) {
+    for (const LogEvent& e : log.events()) {
+      int64_t utime = 0, seq = 0;
+      if (message_stamp(e.data, e.size, &utime, &seq))
+        index_.emplace(Key{e.channel, seq, utime}, &e);
+    }
+  }
+  void subscribe(const std::string& channel, Handler handler, int) override {
+    handlers_.emplace_back(channel, std::move(handler));
+  }
+  bool publish(const std::string& channel, const void* data, int size) override {
+    const auto* b = static_cast<const uint8_t*>(data);
+    published_[channel].emplace_back(b, b + size);
+    return true;
+  }
+  void handle(int) override {
+    for (const auto& [event, t_recv] : scheduled_) {
+      clock_.set(t_recv);
+      for (auto& [channel, handler] : handlers_) {
+        if (channel == event->channel) handler(event->data, event->size);
+      }
+    }
+    scheduled_.clear();
+  }
+  // The logged message of `channel` with this stamp, for the next handle(); false when the log
+  // does not hold it.
+  bool schedule(const std::string& channel, int64_t seq, int64_t utime, double t_recv) {
+    const auto it = index_.find(Key{channel, seq, utime});
+    if (it == index_.end()) return false;
+    scheduled_.emplace_back(it->second, t_recv);
+    return true;
+  }
+  std::vector<std::vector<uint8_t>> take(const std::string& channel) {
+    std::vector<std::vector<uint8_t>> out = std::move(published_[channel]);
+    published_.clear();
+    return out;
+  }
 
-// The fields compared, in proxy_state_t's order.
-enum Field { kP, kLogE, kEp, kEr, kF, kVd, kVadm, kVfb, kVff, kVcmd, kStatus, kFields };
-const char* const kFieldNames[kFields] = {"p_WT",    "log_e",  "e_p",    "e_r",     "F_T",   "V_WD",
-                                          "V_adm_T", "V_fb_T", "V_ff_T", "V_cmd_T", "status"};
+ private:
+  VirtualClock& clock_;
+  std::unordered_map<Key, const LogEvent*, KeyHash> index_;
+  std::vector<std::pair<std::string, Handler>> handlers_;
+  std::vector<std::pair<const LogEvent*, double>> scheduled_;
+  std::unordered_map<std::string, std::vector<std::vector<uint8_t>>> published_;
+};
 
-template <typename A, typename B>
-double max_abs(const A& recorded, const B& replayed, int n) {
-  double d = 0.0;
-  for (int i = 0; i < n; ++i) d = std::max(d, std::abs(recorded[i] - replayed[i]));
-  return d;
+bool decode_proxy_state(const void* data, int size, dvf_lcm::proxy_state_t* m) {
+  return proxy_state_fits(data, size, kMaxTicksPerCycle, kMaxArrivals) && lcm_decode(data, size, m);
 }
 
 }  // namespace
 
 ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const DeviceModel& device,
                         bool start_from_log) {
-  const ChannelNames& ch = config.channels;
-  // Pass 1: the inputs by seq, the first of each seq the daemon could have used (in the order
-  // they were logged, which is the order they arrived). Joint samples go into one flat array.
-  std::unordered_map<int64_t, std::pair<size_t, int>> joints;  // seq -> (offset, count)
-  std::vector<double> joint_values;
-  std::unordered_map<int64_t, dvf_lcm::environment_t> envs;
-  std::unordered_map<int64_t, ControllerConfig> configs;
-  const LogEvent* first_proxy = nullptr;
+  const std::string& channel = config.channels.proxy_state;
+  // The run: the first proxy state of this layout names it.
+  dvf_lcm::proxy_state_t first{};
+  long on_channel = 0;
+  bool found = false;
   for (const LogEvent& e : log.events()) {
-    if (e.channel == ch.joint_state) {
-      dvf_lcm::joint_state_t m{};
-      if (!length_within(e.data, e.size, kJointCountOffset, 1 << 10) || !decode(e, &m) ||
-          m.num_joints < 0 || static_cast<int>(m.position.size()) != m.num_joints) {
-        continue;
-      }
-      if (joints.emplace(m.seq, std::make_pair(joint_values.size(), m.num_joints)).second) {
-        joint_values.insert(joint_values.end(), m.position.begin(), m.position.end());
-      }
-    } else if (e.channel == ch.environment) {
-      dvf_lcm::environment_t m{};
-      EnvironmentState state;
-      if (length_within(e.data, e.size, kEnvCountOffset, EnvironmentState::kMaxParams) &&
-          decode(e, &m) && environment_state_from(m, 0.0, &state) &&
-          environment_state_problem(state) == nullptr) {
-        envs.emplace(m.seq, m);
-      }
-    } else if (e.channel == ch.config) {
-      dvf_lcm::controller_config_t m{};
-      if (decode(e, &m)) configs.emplace(m.seq, controller_config_from(m));
-    } else if (e.channel == ch.proxy_state && first_proxy == nullptr) {
-      dvf_lcm::proxy_state_t m{};
-      if (proxy_state(e, &m)) first_proxy = &e;
-    }
-  }
-  if (first_proxy == nullptr) {
-    throw std::invalid_argument("no proxy_state_t on " + ch.proxy_state + ": nothing to replay");
-  }
-
-  SE3 X_WT0;
-  X_WT0.p = config.proxy_position;
-  X_WT0.R = rotation_from_rpy(config.proxy_rpy);
-  if (start_from_log) {
-    dvf_lcm::proxy_state_t m{};
-    proxy_state(*first_proxy, &m);
-    const double* q = m.quat_WT;
-    X_WT0.p = Vec3(m.p_WT[0], m.p_WT[1], m.p_WT[2]);
-    X_WT0.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
-  }
-  MeasuredEnvironment environment;  // as the daemon's: a placeholder until the first state
-  environment.set_horizon(environment_horizon(config.safety));
-  RtCycle cycle(environment, config.cycle, X_WT0, &device);
-
-  // Pass 2: every control cycle's ticks fed as the daemon fed them.
-  ReplayResult result;
-  double diff[kFields] = {};
-  int64_t env_seq = -1, config_seq = -1;
-  dvf_lcm::proxy_state_t m{};
-  for (const LogEvent& e : log.events()) {
-    if (e.channel != ch.proxy_state || !proxy_state(e, &m)) continue;
-    if (m.tick != cycle.tick()) {  // a control cycle is missing: its ticks' inputs are unknown
-      result.stopped = "the control cycle at tick " + std::to_string(cycle.tick()) +
-                       " is not in the log (the next one is at tick " + std::to_string(m.tick) +
-                       "): replayed the " + std::to_string(result.cycles) + " cycles before it";
+    if (e.channel != channel) continue;
+    ++on_channel;
+    if (decode_proxy_state(e.data, e.size, &first)) {
+      found = true;
       break;
     }
-    for (int i = 0; i < m.num_ticks; ++i) {
-      if (m.env_seq[i] != env_seq && m.env_seq[i] >= 0) {
-        const auto it = envs.find(m.env_seq[i]);
-        EnvironmentState state;
-        if (it != envs.end() && environment_state_from(it->second, m.t_env[i], &state)) {
-          environment.set_state(state);
-        }
-        env_seq = m.env_seq[i];
-      }
-      if (m.config_seq[i] != config_seq && m.config_seq[i] >= 0) {
-        const auto it = configs.find(m.config_seq[i]);
-        if (it != configs.end()) cycle.configure(it->second);
-        config_seq = m.config_seq[i];
-      }
-      cycle.set_hold(m.hold[i] != 0);
-      CycleInput in;
-      if (m.joint_seq[i] >= 0) {
-        const auto it = joints.find(m.joint_seq[i]);
-        const std::string which = "joint sample seq " + std::to_string(m.joint_seq[i]) +
-                                  ", fed at tick " + std::to_string(m.tick + i);
-        if (it == joints.end()) {  // lost before the logger: what follows cannot be fed
-          result.stopped = which + ", is not in the log (lost before the logger): replayed the " +
-                           std::to_string(result.cycles) + " cycles before it";
+  }
+  if (!found) {
+    throw std::invalid_argument(
+        "no proxy_state_t of layout " + std::to_string(dvf_lcm::proxy_state_t::SCHEMA) + " on " +
+        channel + ": nothing to replay" +
+        (on_channel > 0 ? " (its " + std::to_string(on_channel) +
+                              " messages are of another layout: a log of an older dvf-rtd, "
+                              "which this replay cannot feed)"
+                        : ""));
+  }
+  SE3 X_WT0 = start_pose(config);
+  if (start_from_log) {
+    const double* q = first.quat_WT;
+    X_WT0.p = Vec3(first.p_WT[0], first.p_WT[1], first.p_WT[2]);
+    X_WT0.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+  }
+  VirtualClock clock;
+  LogBus bus(log, clock);
+  DaemonCore daemon(config, device, bus, clock, first.run_id, X_WT0);
+  const auto policies = stream_policies(config);
+
+  ReplayResult result;
+  RecordDiff diff;
+  CycleRecord recorded, replayed;
+  dvf_lcm::proxy_state_t m{};
+  long next_tick = 0;
+  for (const LogEvent& e : log.events()) {
+    if (e.channel != channel || !decode_proxy_state(e.data, e.size, &m) ||
+        m.run_id != first.run_id || !from_lcm(m, &recorded)) {
+      continue;
+    }
+    ++result.recorded_cycles;
+    if (!result.stopped.empty()) continue;
+    const std::string so_far =
+        ": replayed the " + std::to_string(result.cycles) + " cycles before it";
+    if (recorded.tick != next_tick) {  // a control cycle is missing: its ticks' inputs are unknown
+      result.stopped = "the control cycle at tick " + std::to_string(next_tick) +
+                       " is not in the log (the next one is at tick " +
+                       std::to_string(recorded.tick) + ")" + so_far;
+      continue;
+    }
+    if (recorded.arrivals.lost > 0) {
+      result.stopped = "the control cycle at tick " + std::to_string(recorded.tick) + " drained " +
+                       std::to_string(recorded.arrivals.lost) +
+                       " more messages than its record lists" + so_far;
+      continue;
+    }
+    const ArrivalLog& a = recorded.arrivals;
+    int j = 0;
+    for (int i = 0; i < recorded.num_ticks && result.stopped.empty(); ++i) {
+      for (; j < a.n && a.tick[j] == i; ++j) {
+        const StreamPolicy& p = policies[a.stream[j] < kStreams ? a.stream[j] : 0];
+        if (a.stream[j] < 0 || a.stream[j] >= kStreams ||
+            !bus.schedule(p.channel, a.seq[j], a.utime[j], a.t_recv[j])) {
+          result.stopped = p.name + " message seq " + std::to_string(a.seq[j]) + " (utime " +
+                           std::to_string(a.utime[j]) + "), drained at tick " +
+                           std::to_string(recorded.tick + i) +
+                           ", is not in the log (lost before the logger)" + so_far;
           break;
         }
-        if (it->second.second != device.dof()) {
-          throw std::invalid_argument(which + ", has " + std::to_string(it->second.second) +
-                                      " joints; the device has " + std::to_string(device.dof()));
-        }
-        in.q = joint_values.data() + it->second.first;
-        in.t_q = m.t_joint[i];
       }
-      const CycleOutput& out = cycle.update(in);
+      if (!result.stopped.empty()) break;
+      bus.handle(0);
+      daemon.tick(next_tick, recorded.wake[i], recorded.slept[i] != 0, false);
+      ++next_tick;
       ++result.ticks;
-      if (i != 0) continue;
-      const ControlTerms& terms = out.control.control.terms;
-      diff[kP] = std::max(diff[kP], max_abs(m.p_WT, out.X_WT.p, 3));
-      diff[kLogE] = std::max(diff[kLogE], max_abs(m.log_e, terms.log_e, 6));
-      diff[kEp] = std::max(diff[kEp], std::abs(m.e_p - terms.e_p));
-      diff[kEr] = std::max(diff[kEr], std::abs(m.e_r - terms.e_r));
-      diff[kF] = std::max(diff[kF], max_abs(m.F_T, out.F_T, 6));
-      diff[kVd] = std::max(diff[kVd], max_abs(m.V_WD, out.control.reference.V_d, 6));
-      diff[kVadm] = std::max(diff[kVadm], max_abs(m.V_adm_T, terms.V_adm, 6));
-      diff[kVfb] = std::max(diff[kVfb], max_abs(m.V_fb_T, terms.V_fb, 6));
-      diff[kVff] = std::max(diff[kVff], max_abs(m.V_ff_T, terms.V_ff, 6));
-      diff[kVcmd] = std::max(diff[kVcmd], max_abs(m.V_cmd_T, out.V_cmd_T, 6));
-      diff[kStatus] = std::max(
-          diff[kStatus], std::abs(static_cast<double>(m.status) - static_cast<double>(out.status)));
     }
-    if (!result.stopped.empty()) break;
+    if (!result.stopped.empty()) continue;
+    daemon.publish_pending();
+    const auto out = bus.take(channel);
+    dvf_lcm::proxy_state_t mine{};
+    if (out.size() != 1 || !lcm_decode(out[0].data(), static_cast<int>(out[0].size()), &mine) ||
+        !from_lcm(mine, &replayed)) {
+      throw std::logic_error("the replayed daemon published " + std::to_string(out.size()) +
+                             " proxy states for the cycle at tick " +
+                             std::to_string(recorded.tick) + "; expected one");
+    }
+    diff.add(recorded, replayed);
     ++result.cycles;
   }
-  for (int f = 0; f < kFields; ++f) result.max_diff.emplace_back(kFieldNames[f], diff[f]);
+  result.max_diff = diff.fields();
   return result;
 }
 

@@ -78,7 +78,7 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
         return go(SafetyState::kHold, problem);
       }
       if (freeze) {  // said once each way
-        const bool stale = environment_stale(in);
+        const bool stale = freezes(in);
         if (stale && reason_ != kFrozen) return go(SafetyState::kArmed, kFrozen);
         if (!stale && reason_ == kFrozen) return go(SafetyState::kArmed, kLiveAgain);
       }

@@ -1,7 +1,7 @@
 #include "dvf_rt/reference/measured_environment.hpp"
 
 #include <algorithm>
-#include <limits>
+#include <cmath>
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
@@ -74,8 +74,7 @@ MeasuredEnvironment::MeasuredEnvironment()
       circle_(placeholder(EnvironmentKind::kCircle)),
       surface_source_(surface_),
       circle_source_(circle_),
-      last_(placeholder(EnvironmentKind::kSphere)),
-      horizon_(std::numeric_limits<double>::infinity()) {}
+      last_(placeholder(EnvironmentKind::kSphere)) {}
 
 bool MeasuredEnvironment::apply(const EnvironmentState& state) noexcept {
   const bool ok =
@@ -91,17 +90,18 @@ bool MeasuredEnvironment::set_state(const EnvironmentState& state) noexcept {
   return true;
 }
 
+void MeasuredEnvironment::freeze(double until) noexcept {
+  if (frozen_ || !std::isfinite(until)) return;
+  EnvironmentState still = last_;
+  extrapolate(last_, until, still.params);
+  std::fill(still.dparams, still.dparams + EnvironmentState::kMaxParams, 0.0);
+  std::fill(still.ddparams, still.ddparams + EnvironmentState::kMaxParams, 0.0);
+  still.t_env = until;
+  apply(still);  // refused (a radius extrapolated through zero): the last one goes on
+  frozen_ = true;
+}
+
 const Reference& MeasuredEnvironment::reference(const SE3& g, double t) noexcept {
-  const double until = last_.t_env + horizon_;
-  if (!frozen_ && t > until) {  // the constraint where the last state puts it at `until`, still
-    EnvironmentState still = last_;
-    extrapolate(last_, until, still.params);
-    std::fill(still.dparams, still.dparams + EnvironmentState::kMaxParams, 0.0);
-    std::fill(still.ddparams, still.ddparams + EnvironmentState::kMaxParams, 0.0);
-    still.t_env = until;
-    apply(still);  // refused (a radius extrapolated through zero): the last one goes on
-    frozen_ = true;
-  }
   return environment_is_curve(kind_) ? circle_source_.reference(g, t)
                                      : surface_source_.reference(g, t);
 }

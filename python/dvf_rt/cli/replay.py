@@ -1,7 +1,7 @@
 """dvf-rt replay: a daemon's log fed back through the bound C++ core, compared with what the
 daemon published; or, with --publish, re-published over LCM like lcm-logplayer.
 Exit codes: 0 reproduced within --tolerance (or published), 1 differences beyond it or a log
-that cannot be replayed, 2 bad arguments."""
+that cannot be replayed, 2 bad arguments, 3 the replay itself crashed (the signal named)."""
 
 from __future__ import annotations
 
@@ -54,7 +54,7 @@ def publish(log: Path, url: str, speed: float) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..replay import replay
+    from ..replay import ReplayCrashed, replay
 
     log = Path(args.log)
     if not log.exists():
@@ -67,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         print(f"dvf-rt replay: {err}", file=sys.stderr)
         return 1
+    except ReplayCrashed as err:
+        print(f"dvf-rt replay: CRASHED, nothing about the log is known: {err}", file=sys.stderr)
+        return 3
     if result["damage"]:
         print(
             f"{log}: damaged at byte {result['damage_offset']} (event {result['damage_event']}): "
@@ -77,14 +80,20 @@ def run(args: argparse.Namespace) -> int:
         print(f"{log}: {result['stopped']}")
     worst = max(result["max_diff"].values())
     speed = result["run_seconds"] / max(result["seconds"], 1e-9)
+    whole = result["cycles"] == result["recorded_cycles"]
     print(
-        f"replayed {result['cycles']} control cycles ({result['run_seconds']:.1f} s of the run "
-        f"in {result['seconds']:.2f} s, {speed:.0f}x real time); largest difference per field:"
+        f"replayed {result['cycles']} of the run's {result['recorded_cycles']} control cycles "
+        f"({result['run_seconds']:.1f} s of the run in {result['seconds']:.2f} s, "
+        f"{speed:.0f}x real time); largest difference per field:"
     )
     for name, d in result["max_diff"].items():
-        print(f"  {name:8s} {d:.3g}")
+        print(f"  {name:10s} {d:.3g}")
     if worst <= args.tolerance:
-        print("reproduced " + ("bit for bit" if worst == 0 else f"within {args.tolerance:g}"))
+        how = "bit for bit" if worst == 0 else f"within {args.tolerance:g}"
+        print(
+            f"reproduced {how}"
+            + ("" if whole else f" over those {result['cycles']} cycles only: not the whole log")
+        )
         return 0
     print(f"NOT reproduced: {worst:.3g} > tolerance {args.tolerance:g}")
     return 1

@@ -74,6 +74,7 @@ class Recorder:
     def close(self) -> Path:
         """Closes the log and writes its manifest; returns the manifest's path."""
         from .. import core
+        from ..lcmtypes import proxy_state_t
 
         for s in self.subs:
             self.lc.unsubscribe(s)
@@ -83,6 +84,8 @@ class Recorder:
             "size_bytes": self.path.stat().st_size,
             "sha256": sha256(self.path),
             "run_id": self.run_id,
+            # the layout of the daemon's record (proxy_state_t) this version writes and reads
+            "record_schema": proxy_state_t.SCHEMA,
             "started_unix": self.started,
             "stopped_unix": time.time(),
             "channels": self.channels,

@@ -44,6 +44,14 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The proxy's start pose X_WT0 (proxy_position, proxy_rpy).
+inline SE3 start_pose(const DaemonConfig& config) {
+  SE3 X_WT0;
+  X_WT0.p = config.proxy_position;
+  X_WT0.R = rotation_from_rpy(config.proxy_rpy);
+  return X_WT0;
+}
+
 // Defaults, then the file (if not empty), then each "key=value" (TOML value syntax) in order.
 // Throws ConfigError.
 DaemonConfig load_daemon_config(const std::string& file, const std::vector<std::string>& sets);

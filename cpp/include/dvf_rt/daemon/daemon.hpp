@@ -1,13 +1,9 @@
-// dvf-rtd: the real-time daemon. The only code that knows LCM, threads and clocks.
-//
-// Three threads. The receive thread decodes LCM messages, stamps them on the run clock
-// (CLOCK_MONOTONIC since start) and maps each sender's utime onto it (clock_map.hpp); it
-// passes fixed-size records to the real-time thread through single-producer/single-consumer
-// queues. The real-time thread wakes on an absolute CLOCK_MONOTONIC schedule, drains every
-// queue (the newest message by seq wins; older and duplicate ones are counted and ignored),
-// runs the safety machine and one tick of the shared cycle (RtCycle), and hands fixed-size
-// records of its outputs to the publish thread through another queue. It never blocks on I/O,
-// never allocates and never throws.
+// dvf-rtd: the real-time daemon, the only code that knows LCM, threads and clocks: the
+// steppable DaemonCore (daemon_core.hpp) wired to an LcmBus and the monotonic clock in three
+// threads. The receive thread runs the bus's handlers (decode, stamp, queue); the real-time
+// thread wakes on an absolute CLOCK_MONOTONIC schedule and runs DaemonCore::tick (never blocks,
+// never allocates, never throws); the publish thread sends the records the ticks queued. The
+// operating system's real-time set-up is realtime_setup.hpp's.
 #pragma once
 
 #include <atomic>

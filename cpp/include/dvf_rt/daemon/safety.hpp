@@ -8,7 +8,6 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 #include <string>
 
 namespace dvf_rt {
@@ -34,14 +33,6 @@ struct SafetyConfig {
   double stall_limit = 0.02;  // [s] a tick this late means the loop stalled: HOLD
 };
 
-// The MeasuredEnvironment horizon that goes with `config`: the stale limit when the reference
-// is to freeze, infinity (extrapolate always) when a stale environment gives HOLD.
-inline double environment_horizon(const SafetyConfig& config) {
-  return config.environment_stale_action == EnvironmentStaleAction::kFreeze
-             ? config.environment_stale
-             : std::numeric_limits<double>::infinity();
-}
-
 // What the machine sees at one tick.
 struct SafetyInputs {
   double now = 0.0;        // [s] the tick's time on the run clock
@@ -66,6 +57,16 @@ class SafetyMachine {
   const char* reason() const { return reason_; }
   long transitions() const { return transitions_; }
   long hold_episodes() const { return hold_episodes_; }
+  // Whether the reference is to be frozen at `in` (environment_stale_action = "freeze" and the
+  // environment stale): the one decision the announcement and the reference both follow, at
+  // the tick's time. It is frozen where the newest state puts it at freeze_time(in).
+  bool freezes(const SafetyInputs& in) const noexcept {
+    return config_.environment_stale_action == EnvironmentStaleAction::kFreeze &&
+           in.has_environment && environment_stale(in);
+  }
+  double freeze_time(const SafetyInputs& in) const noexcept {
+    return in.t_environment + config_.environment_stale;
+  }
 
  private:
   // The first fault at `in`, or nullptr; a stale environment is none when `frozen_ok`.

@@ -26,10 +26,10 @@ class MeasuredEnvironment final : public ReferenceSource {
   MeasuredEnvironment();  // a placeholder: hold until the first set_state
   // The constraint of `state` (an invalid one is refused: false, the old one kept).
   bool set_state(const EnvironmentState& state) noexcept;
-  // Past `horizon` [s] after the newest state's t_env the constraint stops moving: it stays
-  // where that state extrapolates to at t_env + horizon, with zero rates, until the next state
-  // (safety.environment_stale_action = "freeze"). Infinity, the default: extrapolated always.
-  void set_horizon(double horizon) noexcept { horizon_ = horizon; }
+  // The constraint stops moving: it stays where the newest state extrapolates to at `until`
+  // [s], with zero rates, until the next state (safety.environment_stale_action = "freeze",
+  // decided by the daemon's safety machine). Once frozen, a second call changes nothing.
+  void freeze(double until) noexcept;
   bool frozen() const { return frozen_; }
   const Reference& reference(const SE3& g, double t) noexcept override;
   EnvironmentKind kind() const { return kind_; }
@@ -43,7 +43,6 @@ class MeasuredEnvironment final : public ReferenceSource {
   CurveSource circle_source_;
   EnvironmentKind kind_ = EnvironmentKind::kSphere;
   EnvironmentState last_;  // the newest state set
-  double horizon_;
   bool frozen_ = false;
 };
 

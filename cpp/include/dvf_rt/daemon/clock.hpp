@@ -1,0 +1,48 @@
+// The clock the daemon is given: its run clock (seconds since the run's start, on which tick k
+// is at k / haptic_rate) and the wall clock its messages are stamped with. MonotonicClock runs
+// on CLOCK_MONOTONIC and CLOCK_REALTIME; VirtualClock is set by a test or by replay, so the
+// daemon runs in simulated time, deterministically.
+#pragma once
+
+#include <cstdint>
+
+namespace dvf_rt {
+
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual double now() const noexcept = 0;       // [s] run clock
+  virtual int64_t wall_us() const noexcept = 0;  // [us] wall clock (CLOCK_REALTIME)
+  // Until the run clock reads `t` [s] (at once when it already does).
+  virtual void sleep_until(double t) noexcept = 0;
+};
+
+class MonotonicClock final : public Clock {
+ public:
+  MonotonicClock() { start(); }
+  void start() noexcept;  // the run clock's zero is now
+  double now() const noexcept override;
+  int64_t wall_us() const noexcept override;
+  void sleep_until(double t) noexcept override;  // absolute clock_nanosleep, EINTR retried
+
+ private:
+  int64_t start_ns_ = 0;  // [ns] CLOCK_MONOTONIC at the start
+};
+
+class VirtualClock final : public Clock {
+ public:
+  // `wall0_us`: the wall clock when the run clock reads 0.
+  explicit VirtualClock(int64_t wall0_us = 1700000000000000) : wall0_us_(wall0_us) {}
+  void set(double t) noexcept { t_ = t; }
+  double now() const noexcept override { return t_; }
+  int64_t wall_us() const noexcept override;
+  void sleep_until(double t) noexcept override {
+    if (t > t_) t_ = t;
+  }
+
+ private:
+  int64_t wall0_us_;
+  double t_ = 0.0;
+};
+
+}  // namespace dvf_rt

@@ -1,0 +1,142 @@
+// The daemon's inputs, each stream by one row of a policy table: the receive side (any thread
+// but the real-time one) verifies and decodes a message and queues it with its arrival time;
+// the real-time thread drains every queue once per tick into one TickInputs, mapping each
+// message's time by its stream's clock policy, ordering it by its key and checking the newest
+// once. Every message drained is listed in the cycle's record (ArrivalLog), so that replay hands
+// the daemon the same messages at the same ticks. New streams are new rows, not new branches.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "dvf_rt/control/controller.hpp"
+#include "dvf_rt/daemon/clock_map.hpp"
+#include "dvf_rt/daemon/cycle_record.hpp"
+#include "dvf_rt/daemon/seq_gate.hpp"
+#include "dvf_rt/reference/environment_state.hpp"
+
+namespace dvf_rt {
+
+struct DaemonConfig;
+
+// The rows of the table, in status_t's channel order (and ArrivalLog's stream numbers).
+enum Stream : int8_t {
+  kJointStream = 0,
+  kEnvironmentStream = 1,
+  kConfigStream = 2,
+  kCommandStream = 3,
+  kPeerStatusStream = 4,  // another component's status_t: is another dvf-rtd on this bus?
+  kStreams = 5,
+};
+
+enum class Ordering : int8_t {
+  kSeq,      // newest by seq wins (SeqGate: followed again after resync_after older in a row)
+  kArrival,  // each message as it came (requests, heartbeats)
+};
+enum class ClockPolicy : int8_t {
+  kSendTime,  // utime is the sender's clock when it sent: mapped by the smallest delay seen
+  kArrival,   // the message's time is when it arrived
+};
+
+struct StreamPolicy {
+  std::string name;     // for messages, e.g. "joint_state"
+  std::string channel;  // its LCM channel
+  int queue = 64;       // [-] messages waiting for the real-time thread (and in the bus before)
+  Ordering order = Ordering::kSeq;
+  bool time_advances = false;  // a message newer by seq but not by time is refused
+  // A message superseded by a newer one in the same drain is counted as refused (a request
+  // that was never acted on); otherwise it is simply skipped (a sample stream's jitter).
+  bool superseded_refused = false;
+  ClockPolicy clock = ClockPolicy::kSendTime;
+  double stale_after = 0.0;  // [s] the stream is stale this long after its newest message
+  int resync_after = 50;     // [-] see Ordering::kSeq
+  // Checks a message's bytes before they are decoded, on the receive side (authentication);
+  // empty: every message is taken.
+  std::function<bool(const void* data, int size)> verify;
+};
+
+// The table for `config`: joint samples, environment states, configurations, commands, status.
+std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config);
+
+constexpr int kMaxJoints = 16;
+
+struct Arrival {
+  int64_t seq = 0;
+  int64_t utime = 0;    // [us] the sender's stamp
+  double t_recv = 0.0;  // [s] arrival, run clock
+  double t = 0.0;       // [s] its time on the run clock, by the stream's clock policy
+};
+struct JointSample {
+  Arrival at;
+  int n = 0;  // joints; -1: the arrays did not fit
+  int32_t valid_mask = 0;
+  bool finite = true;  // every value of the message is finite (its rates too)
+  double q[kMaxJoints] = {};
+};
+struct EnvironmentSample {
+  Arrival at;
+  bool fits = false;  // its arrays fit EnvironmentState
+  EnvironmentState state;
+};
+struct ConfigRequest {
+  Arrival at;
+  ControllerConfig config;
+};
+struct CommandRequest {
+  Arrival at;
+  int8_t command = 0;
+  int64_t run_id = 0;
+};
+struct PeerStatus {  // another dvf-rtd's
+  Arrival at;
+  int64_t run_id = 0;
+};
+
+// One tick's inputs. The pointers are valid until the next drain.
+struct TickInputs {
+  double t = 0.0;                                  // [s] the tick
+  const JointSample* joint = nullptr;              // a new accepted joint sample, or none
+  const EnvironmentSample* environment = nullptr;  // a new accepted state, or none
+  const ConfigRequest* config = nullptr;           // the newest configuration request, or none
+  bool arm = false, disarm = false;                // requests addressed to this run
+  bool has_joint = false, has_environment = false;
+  double t_joint = 0.0, t_environment = 0.0;  // [s] the newest accepted ones' times
+  int bad_in_a_row = 0;                       // [-] refused newest samples in a row, any stream
+  bool other_daemon = false;                  // another dvf-rtd heard within stale_after
+  int64_t other_run_id = 0;
+};
+
+struct StreamCounts {
+  int64_t received = 0;  // decoded and queued
+  int64_t dropped = 0;   // did not verify, did not decode, or found the queue full
+  int64_t rejected = 0;  // drained but refused (older, time going back, invalid)
+};
+
+class InputArbiter {
+ public:
+  // `dof`: joints the device model has; `run_id`: this daemon's (commands, other daemons).
+  InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof, int64_t run_id);
+  ~InputArbiter();
+
+  // Receive side: one message's bytes on `stream`, arrived at t_recv [s] on the run clock.
+  void receive(Stream stream, const void* data, int size, double t_recv);
+
+  // Real-time side: everything queued, at tick t [s]; each message drained is listed in `log`
+  // as drained at the cycle's tick `tick_in_cycle`. Allocation-free.
+  const TickInputs& drain(double t, int tick_in_cycle, ArrivalLog* log) noexcept;
+  // A drained message its consumer refused (a configuration the cycle cannot run): counted.
+  void refused(Stream s) noexcept;
+
+  const StreamPolicy& policy(Stream s) const;
+  StreamCounts counts(Stream s) const;  // the receive side's counts are read atomically
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dvf_rt

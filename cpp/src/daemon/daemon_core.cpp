@@ -1,0 +1,308 @@
+#include "dvf_rt/daemon/daemon_core.hpp"
+
+#include <readerwriterqueue/readerwriterqueue.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dvf_lcm/proxy_state_t.hpp"
+#include "dvf_lcm/status_t.hpp"
+#include "dvf_rt/daemon/cycle_record.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
+#include "record_codec.hpp"
+
+namespace dvf_rt {
+namespace {
+
+// One status report, as the real-time thread assembles it.
+struct StatusRecord {
+  int64_t utime = 0, seq = 0, cycles = 0, overruns = 0, transitions = 0, hold_episodes = 0;
+  int8_t state = 0, safety = 0;
+  const char* reason = "";
+  LoopWindow timing;
+  StreamCounts counts[kStreams];
+  int64_t config_seq = -1;
+  bool config_applied = false;
+  const char* config_problem = nullptr;
+  bool other_daemon = false;
+  int64_t other_run_id = 0;
+  int64_t proxy_states_dropped = 0;
+};
+
+template <typename T>
+using Queue = moodycamel::ReaderWriterQueue<T>;
+
+void to_quat(const Mat3& R, double* q) {
+  const Eigen::Quaterniond e(R);
+  q[0] = e.w();
+  q[1] = e.x();
+  q[2] = e.y();
+  q[3] = e.z();
+}
+
+void copy6(const Vec6& v, double* out) {
+  for (int i = 0; i < 6; ++i) out[i] = v(i);
+}
+
+template <typename M>
+bool publish_message(Bus& bus, const std::string& channel, const M& m) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bus.publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+}
+
+}  // namespace
+
+struct DaemonCore::Impl {
+  Impl(const DaemonConfig& c, const DeviceModel& d, Bus& b, const Clock& k, int64_t id,
+       const SE3& X_WT0)
+      : config(c),
+        bus(b),
+        clock(k),
+        run_id(id),
+        arbiter(stream_policies(c), d.dof(), id),
+        safety(c.safety),
+        // Until the first environment_t the cycle holds: its placeholder is never tracked.
+        cycle(environment, c.cycle, X_WT0, &d),
+        status_every(std::max(1L, std::lround(c.cycle.haptic_rate / c.status_rate))) {}
+
+  DaemonConfig config;
+  Bus& bus;
+  const Clock& clock;
+  int64_t run_id;
+  InputArbiter arbiter;
+  MeasuredEnvironment environment;
+  SafetyMachine safety;
+  RtCycle cycle;
+  long status_every;
+  LoopStats stats;
+
+  // Real-time side.
+  CycleRecord record;
+  int64_t env_seq = -1, config_seq = -1;  // in effect, for the record
+  int64_t last_config_seq = -1;
+  bool last_config_applied = false;
+  const char* last_config_problem = nullptr;
+  int64_t status_seq = 0, proxy_seq = 0;
+  std::atomic<int64_t> proxy_states_dropped{0};
+  Queue<CycleRecord> proxy_out{256};
+  Queue<StatusRecord> status_out{256};
+
+  // Publish side.
+  CycleRecord outgoing;
+  StatusRecord outgoing_status;
+
+  StatusRecord status(bool stopping, const TickInputs& in) noexcept {
+    StatusRecord s;
+    s.utime = clock.wall_us();
+    s.seq = status_seq++;
+    s.cycles = cycle.tick() / cycle.ticks_per_control();
+    s.overruns = stats.overruns();
+    s.transitions = safety.transitions();
+    s.hold_episodes = safety.hold_episodes();
+    s.safety = static_cast<int8_t>(safety.state());
+    s.state = stopping                               ? dvf_lcm::status_t::STOPPED
+              : safety.state() == SafetyState::kHold ? dvf_lcm::status_t::DEGRADED
+                                                     : dvf_lcm::status_t::OK;
+    s.reason = safety.reason();
+    s.timing = stats.take(cycle.dt());
+    for (int c = 0; c < kStreams; ++c) s.counts[c] = arbiter.counts(static_cast<Stream>(c));
+    s.config_seq = last_config_seq;
+    s.config_applied = last_config_applied;
+    s.config_problem = last_config_problem;
+    s.other_daemon = in.other_daemon;
+    s.other_run_id = in.other_run_id;
+    s.proxy_states_dropped = proxy_states_dropped.load(std::memory_order_relaxed);
+    return s;
+  }
+
+  // The cycle's published part, at its first tick.
+  void record_cycle(long k, double t, const CycleOutput& out) noexcept {
+    CycleRecord& r = record;
+    r.utime = clock.wall_us();
+    r.tick = k;
+    r.t = t;
+    r.safety = static_cast<int8_t>(safety.state());
+    const Reference& ref = out.control.reference;
+    for (int i = 0; i < 3; ++i) {
+      r.p_WT[i] = out.X_WT.p(i);
+      r.p_WD[i] = ref.g_d.p(i);
+    }
+    to_quat(out.X_WT.R, r.quat_WT);
+    to_quat(ref.g_d.R, r.quat_WD);
+    const ControlTerms& terms = out.control.control.terms;
+    copy6(terms.log_e, r.log_e);
+    r.e_p = terms.e_p;
+    r.e_r = terms.e_r;
+    copy6(out.F_T, r.F_T);
+    copy6(ref.V_d, r.V_WD);
+    copy6(terms.V_adm, r.V_adm_T);
+    copy6(terms.V_fb, r.V_fb_T);
+    copy6(terms.V_ff, r.V_ff_T);
+    copy6(out.V_cmd_T, r.V_cmd_T);
+    r.status = static_cast<int32_t>(out.status);
+    r.num_ticks = static_cast<int32_t>(cycle.ticks_per_control());
+  }
+
+  bool tick(long k, double lateness, bool slept, bool stopping) noexcept {
+    const double t = static_cast<double>(k) * cycle.dt();
+    const long ratio = cycle.ticks_per_control();
+    const int i = static_cast<int>(k % ratio);
+    if (i == 0) record.arrivals.clear();
+    const TickInputs& in = arbiter.drain(t, i, &record.arrivals);
+    if (in.environment != nullptr) {
+      environment.set_state(in.environment->state);  // checked by the arbiter: taken
+      env_seq = in.environment->at.seq;
+    }
+    if (in.config != nullptr) {
+      last_config_seq = in.config->at.seq;
+      last_config_applied = cycle.configure(in.config->config);
+      last_config_problem =
+          last_config_applied ? nullptr
+                              : config_problem(in.config->config, 1.0 / config.cycle.control_rate);
+      if (last_config_applied) config_seq = in.config->at.seq;
+      if (!last_config_applied) arbiter.refused(kConfigStream);
+    }
+    SafetyInputs s;
+    s.now = t;
+    s.has_joint = in.has_joint;
+    s.t_joint = in.t_joint;
+    s.has_environment = in.has_environment;
+    s.t_environment = in.t_environment;
+    s.bad_in_a_row = in.bad_in_a_row;
+    // As the record keeps it, so that a replay judges the same lateness alike.
+    s.lateness = static_cast<float>(lateness);
+    s.other_daemon = in.other_daemon;
+    s.arm = in.arm;
+    s.disarm = in.disarm;
+    s.stop = stopping;
+    const bool changed = safety.update(s);
+    if (safety.freezes(s)) environment.freeze(safety.freeze_time(s));
+    const bool hold = safety.state() != SafetyState::kArmed;
+    cycle.set_hold(hold);
+
+    CycleInput input;
+    if (in.joint != nullptr) {
+      input.q = in.joint->q;
+      input.t_q = in.joint->at.t;
+    }
+    const CycleOutput& out = cycle.update(input);
+    if (i == 0) record_cycle(k, t, out);
+    record.joint_seq[i] = in.joint != nullptr ? in.joint->at.seq : -1;
+    record.t_joint[i] = in.joint != nullptr ? in.joint->at.t : 0.0;
+    record.env_seq[i] = in.has_environment ? env_seq : -1;
+    record.t_env[i] = in.has_environment ? in.t_environment : 0.0;
+    record.config_seq[i] = config_seq;
+    record.hold[i] = hold ? 1 : 0;
+    record.wake[i] = static_cast<float>(lateness);
+    record.slept[i] = slept ? 1 : 0;
+    if (i == ratio - 1) {
+      record.seq = proxy_seq++;
+      if (!proxy_out.try_enqueue(record)) ++proxy_states_dropped;
+    }
+    if (changed || (k + 1) % status_every == 0 || stopping) {
+      status_out.try_enqueue(status(stopping, in));
+    }
+    return changed;
+  }
+
+  void publish(const CycleRecord& r) {
+    dvf_lcm::proxy_state_t m{};
+    to_lcm(r, run_id, &m);
+    publish_message(bus, config.channels.proxy_state, m);
+  }
+
+  void publish(const StatusRecord& o) {
+    dvf_lcm::status_t m{};
+    m.utime = o.utime;
+    m.seq = o.seq;
+    m.component = "dvf-rtd";
+    m.state = o.state;
+    m.fault_flags = 0;
+    m.cycles = o.cycles;
+    m.overruns = o.overruns;
+    m.max_latency = o.timing.wake_max;
+    m.run_id = run_id;
+    m.safety = o.safety;
+    m.reason = o.reason;
+    m.message =
+        std::string(safety_state_name(static_cast<SafetyState>(o.safety))) + ": " + o.reason;
+    if (o.other_daemon) {
+      m.message += "; another dvf-rtd on this bus: run " + std::to_string(o.other_run_id) +
+                   " (the same channels: neither may drive)";
+    }
+    m.transitions = o.transitions;
+    m.hold_episodes = o.hold_episodes;
+    m.window = o.timing.window;
+    m.wake_p50 = o.timing.wake_p50;
+    m.wake_p99 = o.timing.wake_p99;
+    m.compute_p50 = o.timing.compute_p50;
+    m.compute_p99 = o.timing.compute_p99;
+    m.compute_max = o.timing.compute_max;
+    if (o.config_seq >= 0) {
+      m.config_result = o.config_applied ? "applied seq " + std::to_string(o.config_seq)
+                                         : "rejected seq " + std::to_string(o.config_seq) + ": " +
+                                               (o.config_problem ? o.config_problem : "invalid");
+    }
+    m.num_channels = kStreams;
+    for (int c = 0; c < kStreams; ++c) {
+      m.channel.push_back(arbiter.policy(static_cast<Stream>(c)).channel);
+      m.received.push_back(o.counts[c].received);
+      m.dropped.push_back(o.counts[c].dropped);
+      m.rejected.push_back(o.counts[c].rejected);
+    }
+    m.proxy_states_dropped = o.proxy_states_dropped;
+    publish_message(bus, config.channels.status, m);
+  }
+};
+
+DaemonCore::DaemonCore(const DaemonConfig& config, const DeviceModel& device, Bus& bus,
+                       const Clock& clock, int64_t run_id, const SE3& X_WT0)
+    : impl_(std::make_unique<Impl>(config, device, bus, clock, run_id, X_WT0)) {
+  Impl& d = *impl_;
+  for (int s = 0; s < kStreams; ++s) {
+    const auto stream = static_cast<Stream>(s);
+    const StreamPolicy& p = d.arbiter.policy(stream);
+    bus.subscribe(
+        p.channel,
+        [&d, stream](const void* data, int size) {
+          d.arbiter.receive(stream, data, size, d.clock.now());
+        },
+        p.queue);
+  }
+}
+
+DaemonCore::~DaemonCore() = default;
+
+bool DaemonCore::tick(long k, double lateness, bool slept, bool stopping) noexcept {
+  return impl_->tick(k, lateness, slept, stopping);
+}
+
+LoopStats& DaemonCore::loop_stats() { return impl_->stats; }
+
+bool DaemonCore::publish_pending() {
+  Impl& d = *impl_;
+  bool any = false;
+  while (d.proxy_out.try_dequeue(d.outgoing)) {
+    d.publish(d.outgoing);
+    any = true;
+  }
+  while (d.status_out.try_dequeue(d.outgoing_status)) {
+    d.publish(d.outgoing_status);
+    any = true;
+  }
+  return any;
+}
+
+int64_t DaemonCore::run_id() const { return impl_->run_id; }
+double DaemonCore::dt() const { return impl_->cycle.dt(); }
+SafetyState DaemonCore::safety_state() const { return impl_->safety.state(); }
+const char* DaemonCore::safety_reason() const { return impl_->safety.reason(); }
+const RtCycle& DaemonCore::cycle() const { return impl_->cycle; }
+StreamCounts DaemonCore::counts(Stream stream) const { return impl_->arbiter.counts(stream); }
+
+}  // namespace dvf_rt

@@ -1,0 +1,321 @@
+#include "dvf_rt/daemon/input_arbiter.hpp"
+
+#include <readerwriterqueue/readerwriterqueue.h>
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "dvf_lcm/command_t.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_rt/daemon/config.hpp"
+#include "messages.hpp"
+
+namespace dvf_rt {
+
+namespace {
+constexpr double kOtherDaemonWindow = 1.0;  // [s] another daemon counts this long after heard
+
+StreamPolicy row(std::string name, std::string channel, int queue, Ordering order,
+                 ClockPolicy clock, double stale_after) {
+  StreamPolicy p;
+  p.name = std::move(name);
+  p.channel = std::move(channel);
+  p.queue = queue;
+  p.order = order;
+  p.clock = clock;
+  p.stale_after = stale_after;
+  return p;
+}
+}  // namespace
+
+std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config) {
+  const ChannelNames& c = config.channels;
+  const SafetyConfig& safety = config.safety;
+  const double never = std::numeric_limits<double>::infinity();
+  using O = Ordering;
+  using C = ClockPolicy;
+  // Queues: a second of 1 kHz joints, half a second of 500 Hz environment.
+  std::array<StreamPolicy, kStreams> t;
+  t[kJointStream] =
+      row("joint_state", c.joint_state, 1024, O::kSeq, C::kSendTime, safety.joint_stale);
+  t[kJointStream].time_advances = true;
+  t[kEnvironmentStream] =
+      row("environment", c.environment, 256, O::kSeq, C::kSendTime, safety.environment_stale);
+  t[kConfigStream] = row("config", c.config, 64, O::kSeq, C::kArrival, never);
+  t[kConfigStream].superseded_refused = true;
+  t[kCommandStream] = row("command", c.command, 64, O::kArrival, C::kArrival, never);
+  t[kPeerStatusStream] = row("status", c.status, 64, O::kArrival, C::kArrival, kOtherDaemonWindow);
+  return t;
+}
+
+template <typename T>
+using Queue = moodycamel::ReaderWriterQueue<T>;
+
+// One row's state: its queue (receive side to real-time side), its ordering and clock, counts.
+template <typename Sample>
+struct StreamState {
+  explicit StreamState(const StreamPolicy& p)
+      : policy(p), queue(static_cast<size_t>(p.queue)), gate(p.resync_after) {}
+  StreamPolicy policy;
+  Queue<Sample> queue;
+  SeqGate gate;
+  ClockMap clock;
+  std::atomic<int64_t> received{0}, dropped{0};
+  int64_t rejected = 0;
+  bool has = false;       // a message was ever accepted
+  double t_newest = 0.0;  // [s] the newest accepted one's time
+  int bad_in_a_row = 0;
+  Sample newest;  // the newest accepted, for TickInputs
+
+  void queue_one(const Sample& s) {
+    if (queue.try_enqueue(s)) {
+      ++received;
+    } else {
+      ++dropped;
+    }
+  }
+  double map(const Arrival& a) noexcept {
+    return policy.clock == ClockPolicy::kSendTime
+               ? clock.map(1e-6 * static_cast<double>(a.utime), a.t_recv)
+               : a.t_recv;
+  }
+  // Drains the queue: the newest admitted sample by the row's order, or nullptr. `valid`
+  // judges that one sample (a refused one counts toward bad_in_a_row).
+  template <typename Valid>
+  const Sample* drain(Stream id, int tick, ArrivalLog* log, Valid valid) noexcept {
+    Sample s;
+    bool fresh = false;
+    while (queue.try_dequeue(s)) {
+      log->add(id, static_cast<int8_t>(tick), s.at.seq, s.at.utime, s.at.t_recv);
+      s.at.t = map(s.at);
+      const bool admitted = policy.order == Ordering::kArrival || gate.admit(s.at.seq);
+      // newer by seq, but its time goes backwards: stale, refused
+      const bool back =
+          policy.time_advances && (has || fresh) && s.at.t <= (fresh ? newest.at.t : t_newest);
+      if (!admitted || back) {
+        ++rejected;
+        continue;
+      }
+      if (fresh && policy.superseded_refused) ++rejected;
+      newest = s;
+      fresh = true;
+    }
+    if (!fresh) return nullptr;
+    if (!valid(newest)) {
+      ++rejected;
+      ++bad_in_a_row;
+      return nullptr;
+    }
+    bad_in_a_row = 0;
+    has = true;
+    t_newest = newest.at.t;
+    return &newest;
+  }
+  StreamCounts counts() const {
+    return {received.load(std::memory_order_relaxed), dropped.load(std::memory_order_relaxed),
+            rejected};
+  }
+};
+
+struct InputArbiter::Impl {
+  Impl(const std::array<StreamPolicy, kStreams>& p, int d, int64_t id)
+      : dof(d),
+        run_id(id),
+        joints(p[kJointStream]),
+        environments(p[kEnvironmentStream]),
+        configs(p[kConfigStream]),
+        commands(p[kCommandStream]),
+        peers(p[kPeerStatusStream]) {}
+  int dof;
+  int64_t run_id;
+  StreamState<JointSample> joints;
+  StreamState<EnvironmentSample> environments;
+  StreamState<ConfigRequest> configs;
+  StreamState<CommandRequest> commands;
+  StreamState<PeerStatus> peers;
+  TickInputs in;
+
+  template <typename S>
+  bool verified(S& s, const void* data, int size) {
+    if (s.policy.verify && !s.policy.verify(data, size)) {
+      ++s.dropped;
+      return false;
+    }
+    return true;
+  }
+  template <typename S, typename M>
+  bool decoded(S& s, const void* data, int size, M* m, int count_offset = -1, int max = 0) {
+    // With count_offset >= 0, the array length field there must lie in [0, max] before
+    // anything is decoded (messages.hpp).
+    if ((count_offset >= 0 && !length_within(data, size, count_offset, max)) ||
+        !lcm_decode(data, size, m)) {
+      ++s.dropped;
+      return false;
+    }
+    return true;
+  }
+};
+
+InputArbiter::InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof,
+                           int64_t run_id)
+    : impl_(std::make_unique<Impl>(policies, dof, run_id)) {}
+
+InputArbiter::~InputArbiter() = default;
+
+void InputArbiter::receive(Stream stream, const void* data, int size, double t_recv) {
+  Impl& d = *impl_;
+  switch (stream) {
+    case kJointStream: {
+      dvf_lcm::joint_state_t m{};
+      if (!d.verified(d.joints, data, size) ||
+          !d.decoded(d.joints, data, size, &m, kJointCountOffset, kMaxJoints)) {
+        return;
+      }
+      JointSample s;
+      s.at = {m.seq, m.utime, t_recv, 0.0};
+      s.n = static_cast<int>(m.position.size()) == m.num_joints ? m.num_joints : -1;
+      s.valid_mask = m.valid_mask;
+      for (int i = 0; i < s.n; ++i) {
+        s.q[i] = m.position[i];
+        s.finite &= std::isfinite(s.q[i]);
+      }
+      for (const double v : m.velocity) s.finite &= std::isfinite(v);
+      d.joints.queue_one(s);
+      return;
+    }
+    case kEnvironmentStream: {
+      dvf_lcm::environment_t m{};
+      if (!d.verified(d.environments, data, size) ||
+          !d.decoded(d.environments, data, size, &m, kEnvCountOffset,
+                     EnvironmentState::kMaxParams)) {
+        return;
+      }
+      EnvironmentSample s;
+      s.at = {m.seq, m.utime, t_recv, 0.0};
+      s.fits = environment_state_from(m, 0.0, &s.state);
+      d.environments.queue_one(s);
+      return;
+    }
+    case kConfigStream: {
+      dvf_lcm::controller_config_t m{};
+      if (!d.verified(d.configs, data, size) || !d.decoded(d.configs, data, size, &m)) return;
+      d.configs.queue_one({{m.seq, m.utime, t_recv, 0.0}, controller_config_from(m)});
+      return;
+    }
+    case kCommandStream: {
+      dvf_lcm::command_t m{};
+      if (!d.verified(d.commands, data, size) || !d.decoded(d.commands, data, size, &m)) return;
+      d.commands.queue_one({{m.seq, m.utime, t_recv, 0.0}, m.command, m.run_id});
+      return;
+    }
+    case kPeerStatusStream: {
+      // Only the leading fields are read (a status carries strings the daemon need not decode);
+      // only another dvf-rtd's status is this stream's: the peers' and this daemon's own are not.
+      PeerStatus s;
+      std::string component;
+      if (!status_sender(data, size, &s.at.utime, &s.at.seq, &component, &s.run_id) ||
+          component != "dvf-rtd" || s.run_id == 0 || s.run_id == d.run_id) {
+        return;
+      }
+      if (!d.verified(d.peers, data, size)) return;
+      s.at.t_recv = t_recv;
+      d.peers.queue_one(s);
+      return;
+    }
+    case kStreams:
+      break;
+  }
+}
+
+const TickInputs& InputArbiter::drain(double t, int tick, ArrivalLog* log) noexcept {
+  Impl& d = *impl_;
+  TickInputs& in = d.in;
+  in.t = t;
+  const int dof = d.dof;
+  const int mask = (1 << dof) - 1;
+  in.joint = d.joints.drain(kJointStream, tick, log, [dof, mask](const JointSample& s) {
+    return s.n == dof && (s.valid_mask & mask) == mask && s.finite && std::isfinite(s.at.t);
+  });
+  in.environment = d.environments.drain(kEnvironmentStream, tick, log, [](EnvironmentSample& s) {
+    s.state.t_env = s.at.t;
+    return s.fits && environment_state_problem(s.state) == nullptr;
+  });
+  // A configuration is judged by the cycle it is for (RtCycle::configure), whole.
+  in.config = d.configs.drain(kConfigStream, tick, log, [](const ConfigRequest&) { return true; });
+  // Every request counts, each judged on its own.
+  in.arm = in.disarm = false;
+  CommandRequest c;
+  while (d.commands.queue.try_dequeue(c)) {
+    log->add(kCommandStream, static_cast<int8_t>(tick), c.at.seq, c.at.utime, c.at.t_recv);
+    const bool ours = c.run_id == 0 || c.run_id == d.run_id;
+    const bool known =
+        c.command == dvf_lcm::command_t::ARM || c.command == dvf_lcm::command_t::DISARM;
+    if (!ours || !known) {
+      ++d.commands.rejected;
+      continue;
+    }
+    in.arm |= c.command == dvf_lcm::command_t::ARM;
+    in.disarm |= c.command == dvf_lcm::command_t::DISARM;
+  }
+  d.peers.drain(kPeerStatusStream, tick, log, [](const PeerStatus&) { return true; });
+  in.has_joint = d.joints.has;
+  in.t_joint = d.joints.t_newest;
+  in.has_environment = d.environments.has;
+  in.t_environment = d.environments.t_newest;
+  in.bad_in_a_row = std::max(d.joints.bad_in_a_row, d.environments.bad_in_a_row);
+  in.other_daemon = d.peers.has && t - d.peers.t_newest < d.peers.policy.stale_after;
+  in.other_run_id = d.peers.newest.run_id;
+  return in;
+}
+
+void InputArbiter::refused(Stream s) noexcept {
+  switch (s) {
+    case kJointStream:
+      ++impl_->joints.rejected;
+      break;
+    case kEnvironmentStream:
+      ++impl_->environments.rejected;
+      break;
+    case kConfigStream:
+      ++impl_->configs.rejected;
+      break;
+    case kCommandStream:
+      ++impl_->commands.rejected;
+      break;
+    default:
+      ++impl_->peers.rejected;
+  }
+}
+
+const StreamPolicy& InputArbiter::policy(Stream s) const {
+  switch (s) {
+    case kJointStream:
+      return impl_->joints.policy;
+    case kEnvironmentStream:
+      return impl_->environments.policy;
+    case kConfigStream:
+      return impl_->configs.policy;
+    case kCommandStream:
+      return impl_->commands.policy;
+    default:
+      return impl_->peers.policy;
+  }
+}
+
+StreamCounts InputArbiter::counts(Stream s) const {
+  switch (s) {
+    case kJointStream:
+      return impl_->joints.counts();
+    case kEnvironmentStream:
+      return impl_->environments.counts();
+    case kConfigStream:
+      return impl_->configs.counts();
+    case kCommandStream:
+      return impl_->commands.counts();
+    default:
+      return impl_->peers.counts();
+  }
+}
+
+}  // namespace dvf_rt

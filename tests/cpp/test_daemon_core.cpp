@@ -1,0 +1,555 @@
+// The daemon driven tick by tick on the in-process bus in simulated time (DaemonCore on a
+// FakeBus and a VirtualClock): every safety transition and stream rule, deterministically, with
+// no process or socket. What is checked is what the daemon publishes (status_t, proxy_state_t).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dvf_lcm/command_t.hpp"
+#include "dvf_lcm/controller_config_t.hpp"
+#include "dvf_lcm/environment_t.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/proxy_state_t.hpp"
+#include "dvf_lcm/status_t.hpp"
+#include "dvf_rt/daemon/daemon_core.hpp"
+#include "dvf_rt/daemon/fake_bus.hpp"
+#include "dvf_rt/daemon/replay.hpp"
+#include "dvf_rt/reference/surface.hpp"
+
+using namespace dvf_rt;
+
+namespace {
+
+constexpr int64_t kRun = 1001;
+
+template <typename M>
+std::vector<uint8_t> encode(const M& m) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+template <typename M>
+M decode(const std::vector<uint8_t>& bytes) {
+  M m;
+  EXPECT_GE(m.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  return m;
+}
+
+// The daemon, the peers it listens to (a device at 1 kHz, a beating sphere at 500 Hz) and what
+// it published, on one fake bus.
+class Bench {
+ public:
+  explicit Bench(const DaemonConfig& c = DaemonConfig{}, double w = 20.0)
+      : config(c),
+        device(DeviceModel::from_urdf_file(DVF_TEST_URDF, "base", "stylus")),
+        sphere(Vec3::Zero(), 0.015, 0.005, w) {
+    daemon = std::make_unique<DaemonCore>(config, device, bus, clock, kRun, start_pose(config));
+  }
+
+  // Messages as a peer sends them: stamped with the (virtual) wall clock.
+  void send_joint(double q4 = 0.5, int64_t seq = -1, int64_t utime_shift = 0) {
+    dvf_lcm::joint_state_t j{};
+    j.utime = clock.wall_us() + utime_shift;
+    j.seq = seq >= 0 ? seq : joint_seq++;
+    j.num_joints = 6;
+    j.position = {0.0, 0.7, -1.0, 0.0, q4, 0.0};
+    j.velocity.assign(6, 0.0);
+    j.valid_mask = 0x3f;
+    send(config.channels.joint_state, j);
+  }
+  void send_environment() {
+    EnvironmentState s;
+    sphere.state(clock.now(), &s);
+    dvf_lcm::environment_t e{};
+    e.utime = clock.wall_us();
+    e.seq = env_seq++;
+    e.kind = static_cast<int8_t>(s.kind);
+    e.num_params = s.num_params;
+    e.params.assign(s.params, s.params + s.num_params);
+    e.dparams.assign(s.dparams, s.dparams + s.num_params);
+    e.ddparams.assign(s.ddparams, s.ddparams + s.num_params);
+    send(config.channels.environment, e);
+  }
+  void send_command(int8_t command, int64_t run_id = 0) {
+    dvf_lcm::command_t c{};
+    c.utime = clock.wall_us();
+    c.seq = command_seq++;
+    c.command = command;
+    c.run_id = run_id;
+    send(config.channels.command, c);
+  }
+  void send_config(double k_p) {
+    dvf_lcm::controller_config_t c{};
+    const ControllerConfig d;
+    c.utime = clock.wall_us();
+    c.seq = c.utime;
+    c.k_p = k_p;
+    c.k_r = d.k_r;
+    c.c_r = d.c_r;
+    c.c_p = d.c_p;
+    c.feedforward = static_cast<int8_t>(d.feedforward);
+    c.law = static_cast<int8_t>(d.law);
+    c.v_max = d.v_max;
+    c.w_max = d.w_max;
+    c.a_max = d.a_max;
+    c.alpha_max = d.alpha_max;
+    c.blend_time = d.blend_time;
+    send(config.channels.config, c);
+  }
+  void send_other_daemon_status(int64_t run_id) {
+    dvf_lcm::status_t s{};
+    s.utime = clock.wall_us();
+    s.component = "dvf-rtd";
+    s.run_id = run_id;
+    send(config.channels.status, s);
+  }
+
+  // One tick: the peers' messages due now (unless stopped), the bus, the tick, what it published.
+  void step(double lateness = 1e-5) {
+    const double t = static_cast<double>(k) * daemon->dt();
+    clock.set(t);
+    if (joints_on) send_joint();
+    if (environment_on && k % 2 == 0) send_environment();
+    if (before_tick) before_tick(k);
+    bus.handle(0);
+    daemon->tick(k, lateness, true, false);
+    daemon->publish_pending();
+    for (const FakeBus::Message& m : bus.published()) {
+      if (m.channel == config.channels.status) {
+        statuses.push_back(decode<dvf_lcm::status_t>(m.data));
+      } else if (m.channel == config.channels.proxy_state) {
+        proxies.push_back(decode<dvf_lcm::proxy_state_t>(m.data));
+      }
+    }
+    log.insert(log.end(), bus.published().begin(), bus.published().end());
+    bus.clear_published();
+    ++k;
+  }
+  void run_for(double seconds) {
+    const long end = k + std::lround(seconds / daemon->dt());
+    while (k < end) step();
+  }
+  void arm_and_settle() {
+    run_for(0.05);
+    send_command(dvf_lcm::command_t::ARM);
+    run_for(0.05);
+    ASSERT_EQ(daemon->safety_state(), SafetyState::kArmed) << daemon->safety_reason();
+  }
+  // The tick a status was sent at (its utime is the virtual wall clock at that tick).
+  long tick_of(const dvf_lcm::status_t& s) const {
+    const int64_t wall0 = clock.wall_us() - std::llround(clock.now() * 1e6);
+    return std::lround(1e-6 * static_cast<double>(s.utime - wall0) / daemon->dt());
+  }
+  const dvf_lcm::status_t* first_status(const std::string& reason) const {
+    for (const auto& s : statuses)
+      if (s.reason == reason) return &s;
+    return nullptr;
+  }
+  int64_t channel_count(const dvf_lcm::status_t& s, const std::vector<int64_t>& counts,
+                        const std::string& channel) const {
+    for (size_t i = 0; i < s.channel.size(); ++i)
+      if (s.channel[i] == channel) return counts[i];
+    ADD_FAILURE() << "no channel " << channel;
+    return -1;
+  }
+
+  DaemonConfig config;
+  DeviceModel device;
+  Sphere sphere;
+  FakeBus bus;
+  VirtualClock clock;
+  std::unique_ptr<DaemonCore> daemon;
+  long k = 0;
+  bool joints_on = true, environment_on = true;
+  std::function<void(long)> before_tick;
+  int64_t joint_seq = 0, env_seq = 0, command_seq = 0;
+  std::vector<dvf_lcm::status_t> statuses;
+  std::vector<dvf_lcm::proxy_state_t> proxies;
+  std::vector<FakeBus::Message> log;  // everything the daemon published, in order
+
+ private:
+  template <typename M>
+  void send(const std::string& channel, const M& m) {
+    const auto bytes = encode(m);
+    bus.publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+  }
+};
+
+}  // namespace
+
+TEST(DaemonCore, StartsDisarmedAndArmsOnlyOnRequestOnceBothStreamsAreFresh) {
+  Bench b;
+  b.environment_on = false;
+  b.run_for(0.1);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  b.send_command(dvf_lcm::command_t::ARM);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  ASSERT_FALSE(b.statuses.empty());
+  EXPECT_EQ(b.statuses.back().reason, "no environment state yet");  // refused, and says why
+  b.environment_on = true;
+  b.run_for(0.1);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);  // fresh streams alone do not arm
+  b.send_command(dvf_lcm::command_t::ARM, kRun + 1);            // addressed to another run: refused
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  b.send_command(99);  // no such command: refused
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  b.send_command(dvf_lcm::command_t::ARM, kRun);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed);
+  EXPECT_EQ(b.daemon->counts(kCommandStream).rejected, 2);
+  b.send_command(dvf_lcm::command_t::DISARM);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  EXPECT_EQ(b.statuses.back().reason, "disarm requested");
+}
+
+// A stream stops while ARMED (joints or environment, at a seeded instant, 100 trials): HOLD
+// within the stale limit plus one tick, the reason said; from there each command within the
+// acceleration limits of the last and never faster, at rest by the end; the stream back,
+// ARMED again after rearm_after of fresh data.
+TEST(DaemonCore, AStoppedStreamGivesHoldInTimeTheCommandRampsToRestAndFreshDataRearms) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> when(0.3, 0.6);
+  int passed = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    Bench b;
+    const bool joints_stop = trial % 2 == 0;
+    b.arm_and_settle();
+    const double dt = b.daemon->dt(), T = dt * b.daemon->cycle().ticks_per_control();
+    const double t_stop = when(rng), t_resume = t_stop + 0.4;
+    const ControllerConfig limits = b.config.cycle.controller;
+    double t_hold = -1.0, t_rearmed = -1.0;
+    bool ok = true;
+    size_t seen = b.proxies.size();
+    Vec6 V_prev = Vec6::Zero();
+    while (b.k * dt < t_resume + 0.3) {
+      const double t = b.k * dt;
+      (joints_stop ? b.joints_on : b.environment_on) = t < t_stop || t >= t_resume;
+      b.step();
+      const SafetyState s = b.daemon->safety_state();
+      if (t_hold < 0.0 && s == SafetyState::kHold) {
+        t_hold = t;
+        ok &= std::string(b.daemon->safety_reason()) ==
+              (joints_stop ? "joint stream stale" : "environment stale");
+      }
+      if (t_hold >= 0.0 && t_rearmed < 0.0 && s == SafetyState::kArmed) t_rearmed = t;
+      for (; seen < b.proxies.size(); ++seen) {
+        const auto& p = b.proxies[seen];
+        Vec6 V;
+        for (int i = 0; i < 6; ++i) V(i) = p.V_cmd_T[i];
+        if (t_hold >= 0.0 && t_rearmed < 0.0 && p.t > t_hold) {
+          const Vec6 dV = V - V_prev;
+          ok &= dV.head<3>().norm() <= limits.alpha_max * T * (1 + 1e-9);
+          ok &= dV.tail<3>().norm() <= limits.a_max * T * (1 + 1e-9);
+          ok &= V.norm() <= V_prev.norm() + 1e-15;
+          if (p.t > t_resume - 0.01) ok &= V.norm() == 0.0;  // at rest before the stream is back
+        }
+        V_prev = V;
+      }
+    }
+    // The limit is judged on the newest sample's time: the last one was sent at the tick
+    // before t_stop (joints each tick, the environment each second one); mapped from the
+    // sender's wall clock (1.7e9 s) onto the run clock, a time is good to its ulp there.
+    const double limit =
+        joints_stop ? b.config.safety.joint_stale : b.config.safety.environment_stale;
+    const double last = joints_stop ? std::ceil(t_stop / dt - 1e-9) * dt - dt
+                                    : std::ceil(t_stop / (2 * dt) - 1e-9) * 2 * dt - 2 * dt;
+    ok &= t_hold > t_stop && t_hold - last <= limit + dt + 1e-6 && t_hold - last >= limit - 1e-6;
+    // the first sample after the gap, then rearm_after of fresh data (a tick either way, as
+    // above)
+    const double back = joints_stop ? std::ceil(t_resume / dt - 1e-9) * dt
+                                    : std::ceil(t_resume / (2 * dt) - 1e-9) * 2 * dt;
+    ok &= t_rearmed > t_resume &&
+          std::abs(t_rearmed - back - b.config.safety.rearm_after) <= dt + 1e-6;
+    if (!ok)
+      ADD_FAILURE() << "trial " << trial << ": hold at " << t_hold << ", stop " << t_stop
+                    << ", re-armed " << t_rearmed;
+    passed += ok;
+  }
+  EXPECT_EQ(passed, 100);
+}
+
+TEST(DaemonCore, NonFiniteSamplesInARowAndAStalledLoopGiveHold) {
+  Bench b;
+  b.arm_and_settle();
+  b.joints_on = false;
+  b.before_tick = [&](long) { b.send_joint(NAN); };  // in place of the good ones
+  for (int i = 0; i < 2; ++i) b.step();              // two in a row: still ARMED
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+  EXPECT_STREQ(b.daemon->safety_reason(), "non-finite inputs in a row");
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected, 3);
+
+  Bench stalled;
+  stalled.arm_and_settle();
+  stalled.step(0.019);  // late, within the stall limit
+  EXPECT_EQ(stalled.daemon->safety_state(), SafetyState::kArmed);
+  stalled.step(0.021);  // the host stalled the loop past it
+  EXPECT_EQ(stalled.daemon->safety_state(), SafetyState::kHold);
+  EXPECT_STREQ(stalled.daemon->safety_reason(), "loop stalled past the stale limit");
+}
+
+// The seq gate and the time order of the joint stream: a duplicate, an older sample, and a
+// sample newer by seq but older by time are refused and counted; the sample the tick uses is
+// the newest; a sender that restarts from 0 is followed again after 50 samples.
+TEST(DaemonCore, TheJointStreamTakesTheNewestBySeqAndTimeAndFollowsARestartAfter50) {
+  Bench b;
+  b.joints_on = false;
+  b.run_for(0.01);
+  b.send_joint(0.5, 100);
+  b.step();
+  const int64_t base = b.daemon->counts(kJointStream).rejected;
+  b.send_joint(0.5, 101);
+  b.send_joint(0.5, 101);          // duplicate
+  b.send_joint(0.5, 99);           // older
+  b.send_joint(0.5, 102, -20000);  // newer by seq, 20 ms older by time
+  b.step();
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 3);
+  b.run_for(0.004);  // complete the control cycle: its record names the samples used
+  ASSERT_FALSE(b.proxies.empty());
+  const auto& p = b.proxies.back();
+  EXPECT_EQ(p.joint_seq[0], 100);
+  EXPECT_EQ(p.joint_seq[1], 101);
+  // restarted: 49 samples counting from 0 are refused, the 50th is followed
+  for (int64_t s = 0; s < 50; ++s) {
+    b.send_joint(0.5, s);
+    b.step();
+    if (s < 49) EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 4 + s) << s;
+  }
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 3 + 49);
+  b.send_joint(0.5, 50);
+  b.step();
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 3 + 49);
+}
+
+// Two controllers must never both drive: another dvf-rtd's status refuses arming, holds an
+// armed daemon, and is named in the status; a second of silence later it may arm again. The
+// decision is the tick's, and the status says what the tick decided.
+TEST(DaemonCore, AnotherDaemonOnTheBusRefusesArmingHoldsAndIsNamed) {
+  Bench b;
+  b.run_for(0.05);
+  b.send_other_daemon_status(555);
+  b.send_command(dvf_lcm::command_t::ARM);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  EXPECT_EQ(b.statuses.back().reason, "another dvf-rtd on this bus");
+  EXPECT_NE(b.statuses.back().message.find("another dvf-rtd on this bus: run 555"),
+            std::string::npos);
+  b.run_for(1.0);  // silent for a second
+  b.send_command(dvf_lcm::command_t::ARM);
+  b.step();
+  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed);
+  EXPECT_EQ(b.statuses.back().message.find("another dvf-rtd"), std::string::npos);
+  b.send_other_daemon_status(555);
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+  EXPECT_EQ(b.statuses.back().reason, "another dvf-rtd on this bus");
+  // its own status, heard back on the bus, is no other daemon
+  b.run_for(1.2);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+}
+
+// safety.environment_stale_action = "freeze": the environment stops while ARMED (at 20 rad/s,
+// dft, 3 ms of transport delay) and comes back. One decision on the tick's clock: no cycle's
+// reference is frozen before the status says so, and every one from then is, on the sphere
+// where the last state's Taylor polynomial put it at the stale limit, still; a fresh state
+// makes it live again, said too.
+TEST(DaemonCore, AFrozenReferenceIsAnnouncedAtTheTickItFreezes) {
+  DaemonConfig config;
+  config.safety.environment_stale_action = EnvironmentStaleAction::kFreeze;
+  config.cycle.transport_delay = 0.003;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> when(0.3, 0.6);
+  for (int trial = 0; trial < 20; ++trial) {
+    Bench b(config);
+    b.arm_and_settle();
+    const double dt = b.daemon->dt(), t_stop = when(rng), t_resume = t_stop + 0.2;
+    double t_last_env = 0.0;
+    b.before_tick = [&](long k) {
+      if (b.environment_on && k % 2 == 0) t_last_env = k * dt;
+    };
+    while (b.k * dt < t_resume + 0.1) {
+      b.environment_on = b.k * dt < t_stop || b.k * dt >= t_resume;
+      b.step();
+      EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed);
+    }
+    const auto* frozen = b.first_status("environment stale: reference frozen");
+    const auto* live = b.first_status("environment fresh: reference live again");
+    ASSERT_TRUE(frozen != nullptr && live != nullptr) << trial;
+    const long said = b.tick_of(*frozen), said_live = b.tick_of(*live);
+    // the last state sent before the stop, and its sphere at the stale limit
+    EnvironmentState last;
+    const double t_env = std::floor((t_stop - 1e-9) / (2 * dt)) * 2 * dt;
+    b.sphere.state(t_env, &last);
+    const double h = config.safety.environment_stale;
+    const double r_frozen = last.params[3] + last.dparams[3] * h + 0.5 * last.ddparams[3] * h * h;
+    // the first tick past it (the mapped t_env is good to its ulp at the wall clock: a tick
+    // either way when the limit falls on one)
+    EXPECT_NEAR(said, (t_env + h) / dt, 1.0 + 1e-6) << trial;
+    EXPECT_GT(said * dt, t_env + h - 1e-6) << trial;
+    int frozen_cycles = 0;
+    for (const auto& p : b.proxies) {
+      const double V = std::hypot(std::hypot(p.V_WD[0], p.V_WD[1], p.V_WD[2]),
+                                  std::hypot(p.V_WD[3], p.V_WD[4], p.V_WD[5]));
+      const double r = std::hypot(p.p_WD[0], p.p_WD[1], p.p_WD[2]);
+      if (p.t < 0.1) continue;  // before the first states: the still placeholder
+      const bool in_frozen_span = p.tick >= said && p.tick < said_live;
+      EXPECT_EQ(V == 0.0, in_frozen_span) << "trial " << trial << " tick " << p.tick;
+      if (in_frozen_span) {
+        EXPECT_NEAR(r, r_frozen, 1e-7) << p.tick;  // 0.1 m/s over the ulp of the wall clock
+        ++frozen_cycles;
+      }
+    }
+    EXPECT_GT(frozen_cycles, 20);
+  }
+}
+
+TEST(DaemonCore, AConfigurationIsAppliedOrRejectedWholeAndSaidSo) {
+  Bench b;
+  b.arm_and_settle();
+  b.send_config(20.0);
+  b.step();
+
+  EXPECT_EQ(b.daemon->cycle().controller().config().k_p, 20.0);
+  b.run_for(0.05);  // the next periodic status carries the result
+  EXPECT_EQ(b.statuses.back().config_result.rfind("applied seq ", 0), 0u);
+  b.send_config(1e6);  // k_p T >= 2: the discrete loop cannot run it
+  b.run_for(0.06);
+  EXPECT_EQ(b.daemon->cycle().controller().config().k_p, 20.0);
+  EXPECT_EQ(b.statuses.back().config_result.rfind("rejected seq ", 0), 0u)
+      << b.statuses.back().config_result;
+  EXPECT_EQ(b.daemon->counts(kConfigStream).rejected, 1);  // refused by the cycle: counted
+  b.send_config(15.0);
+  b.clock.set(b.clock.now() + 1e-6);  // a newer one in the same tick supersedes it: counted
+  b.send_config(12.0);
+  b.step();
+  EXPECT_EQ(b.daemon->cycle().controller().config().k_p, 12.0);
+  EXPECT_EQ(b.daemon->counts(kConfigStream).rejected, 2);
+  EXPECT_EQ(b.daemon->counts(kConfigStream).received, 4);
+}
+
+TEST(DaemonCore, TheLastTickStopsItAndSaysSo) {
+  Bench b;
+  b.arm_and_settle();
+  b.clock.set(b.k * b.daemon->dt());
+  b.daemon->tick(b.k++, 1e-5, true, true);
+  b.daemon->publish_pending();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kStopped);
+  const auto last = decode<dvf_lcm::status_t>(b.bus.published().back().data);
+  EXPECT_EQ(last.state, dvf_lcm::status_t::STOPPED);
+  EXPECT_EQ(last.safety, dvf_lcm::status_t::SAFETY_STOPPED);
+  b.send_command(dvf_lcm::command_t::ARM);  // nothing arms a stopped daemon
+  b.step();
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kStopped);
+}
+
+// A control cycle whose record the publish queue cannot take (its publisher stalled) is
+// counted and the status reports it; the records queued before are published in order.
+TEST(DaemonCore, ARecordThePublishQueueCannotTakeIsCountedAndReported) {
+  Bench b;
+  const long cycles = 2000, ratio = b.daemon->cycle().ticks_per_control();
+  for (long i = 0; i < cycles * ratio; ++i) {  // no publishing meanwhile
+    b.clock.set(b.k * b.daemon->dt());
+    b.send_joint();
+    b.bus.handle(0);
+    b.daemon->tick(b.k++, 1e-5, true, false);
+  }
+  b.daemon->publish_pending();
+  std::vector<int64_t> seqs;
+  for (const auto& m : b.bus.published()) {
+    if (m.channel == b.config.channels.proxy_state)
+      seqs.push_back(decode<dvf_lcm::proxy_state_t>(m.data).seq);
+  }
+  ASSERT_FALSE(seqs.empty());
+  const long held = static_cast<long>(seqs.size());
+  EXPECT_LT(held, cycles);
+  for (long i = 0; i < held; ++i) EXPECT_EQ(seqs[i], i);
+  b.bus.clear_published();
+  b.run_for(0.06);  // the next status
+  EXPECT_EQ(b.statuses.back().proxy_states_dropped, cycles - held);
+}
+
+// Every message drained is accounted for: a message on a stream whose verification refuses it
+// is dropped at the receive side (counted), never drained; a full queue drops the newest.
+TEST(DaemonCore, AVerificationHookRefusesBeforeDecodingAndEveryMessageIsCounted) {
+  Bench b;
+  b.run_for(0.01);
+  const StreamCounts before = b.daemon->counts(kJointStream);
+  EXPECT_EQ(before.received, 10);
+  EXPECT_EQ(before.dropped, 0);
+  uint8_t junk[40] = {};
+  b.bus.publish(b.config.channels.joint_state, junk, sizeof junk);
+  b.step();
+  EXPECT_EQ(b.daemon->counts(kJointStream).dropped, 1);  // did not decode
+  EXPECT_EQ(b.daemon->counts(kJointStream).received, 11);
+}
+
+// Replay is the daemon's own code on a log of this run: bit for bit, every cycle compared; and
+// the comparison can fail: one logged joint sample changed after the run is found.
+TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSample) {
+  DaemonConfig config;
+  config.safety.environment_stale_action = EnvironmentStaleAction::kFreeze;
+  config.cycle.transport_delay = 0.003;
+  Bench b(config);
+  b.before_tick = [&](long k) {
+    if (k == 300) b.environment_on = false;  // frozen, then live again
+    if (k == 450) b.environment_on = true;
+    if (k == 700) b.joints_on = false;  // HOLD, then re-armed
+    if (k == 760) b.joints_on = true;
+    if (k == 1000) b.send_joint(NAN);
+    if (k == 1200) b.send_other_daemon_status(77);
+  };
+  b.arm_and_settle();
+  b.run_for(2.5);
+  // The bus's whole traffic as a logger records it: the peers' messages and the daemon's.
+  const std::string path = testing::TempDir() + "/daemon_core_replay.lcm";
+  auto write = [&](const std::function<void(FakeBus::Message&)>& change) {
+    lcm::LogFile out(path, "w");
+    lcm::LogEvent e{};
+    for (FakeBus::Message m : b.log) {
+      change(m);
+      e.timestamp = e.eventnum;
+      e.channel = m.channel;
+      e.datalen = static_cast<int32_t>(m.data.size());
+      e.data = m.data.data();
+      out.writeEvent(&e);
+      ++e.eventnum;
+    }
+  };
+  write([](FakeBus::Message&) {});
+  ReplayResult r = replay_log(LogReader(path), config, b.device, false);
+  EXPECT_EQ(r.stopped, "");
+  EXPECT_EQ(r.recorded_cycles, static_cast<long>(b.proxies.size()));
+  EXPECT_EQ(r.cycles, r.recorded_cycles);
+  EXPECT_GT(r.cycles, 500);
+  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
+  // ten joint samples' positions moved by 1e-9 rad after the run (the estimator takes every
+  // fifth: 200 Hz)
+  int changed = 0;
+  write([&](FakeBus::Message& m) {
+    if (m.channel != config.channels.joint_state) return;
+    auto j = decode<dvf_lcm::joint_state_t>(m.data);
+    if (j.seq < 900 || j.seq >= 910) return;
+    j.position[1] += 1e-9;
+    m.data = encode(j);
+    ++changed;
+  });
+  ASSERT_EQ(changed, 10);
+  r = replay_log(LogReader(path), config, b.device, false);
+  double worst = 0.0;
+  for (const auto& [field, d] : r.max_diff) worst = std::max(worst, d);
+  EXPECT_GT(worst, 0.0);
+  std::remove(path.c_str());
+}
