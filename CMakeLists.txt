@@ -139,16 +139,20 @@ find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_path(DVF_RWQ_INCLUDE readerwriterqueue/readerwriterqueue.h REQUIRED)
 find_package(Threads REQUIRED)
+# HMAC-SHA256 of the authenticated bus (daemon/message_auth.hpp): Debian's libsodium.
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 # The daemon's tick (arbiter, safety, record, the steppable core) apart from its threads, LCM
 # and OS set-up, so that the allocation check links it against its own core (below).
 set(DVF_DAEMON_TICK_SOURCES
   cpp/src/daemon/clock.cpp
   cpp/src/daemon/clock_map.cpp
+  cpp/src/daemon/clock_policy.cpp
   cpp/src/daemon/cycle_record.cpp
   cpp/src/daemon/daemon_core.cpp
   cpp/src/daemon/fake_bus.cpp
   cpp/src/daemon/input_arbiter.cpp
   cpp/src/daemon/loop_stats.cpp
+  cpp/src/daemon/message_auth.cpp
   cpp/src/daemon/safety.cpp)
 add_library(dvf_rt_daemon STATIC
   ${DVF_DAEMON_TICK_SOURCES}
@@ -159,7 +163,7 @@ add_library(dvf_rt_daemon STATIC
   cpp/src/daemon/realtime_setup.cpp
   cpp/src/daemon/replay.cpp)
 target_include_directories(dvf_rt_daemon SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
-target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PRIVATE dvf_lcm_types
+target_link_libraries(dvf_rt_daemon PUBLIC dvf_rt_core PkgConfig::SODIUM PRIVATE dvf_lcm_types
                       tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_options(dvf_rt_daemon PRIVATE -Wall -Wextra)
 add_executable(dvf-rtd cpp/apps/dvf_rtd.cpp)
@@ -171,7 +175,7 @@ target_link_libraries(dvf-rt-replay PRIVATE dvf_rt_daemon CLI11::CLI11)
 add_executable(dvf-rt-bench cpp/bench/bench_main.cpp)
 # The KDL baselines call the solvers of the core's device workspace (cpp/src/device).
 target_include_directories(dvf-rt-bench PRIVATE cpp/src)
-target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core)
+target_link_libraries(dvf-rt-bench PRIVATE dvf_rt_core dvf_rt_daemon dvf_lcm_types)
 # The allocation check (tests/test_realtime.py): a core built with Eigen's allocation guard
 # (EIGEN_RUNTIME_NO_MALLOC, its assertion counted instead of fatal), and the same core with one
 # hidden temporary in the estimator, on which the check must fail.
@@ -187,7 +191,8 @@ foreach(variant IN ITEMS rtcheck rtcheck-faulty)
   add_executable(dvf-rt-${variant} cpp/apps/rtcheck.cpp ${DVF_DAEMON_TICK_SOURCES})
   target_include_directories(dvf-rt-${variant} PRIVATE cpp/src/daemon)
   target_include_directories(dvf-rt-${variant} SYSTEM PRIVATE ${DVF_RWQ_INCLUDE})
-  target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant} dvf_lcm_types)
+  target_link_libraries(dvf-rt-${variant} PRIVATE dvf_rt_core_${variant} dvf_lcm_types
+                        PkgConfig::SODIUM)
 endforeach()
 target_compile_definitions(dvf_rt_core_rtcheck-faulty PRIVATE DVF_RT_INJECT_ALLOCATION)
 

@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev liborocos-kdl-dev liblcm-dev liblcm-bin libglib2.0-dev liburdfdom-dev
-  libgtest-dev libtomlplusplus-dev libcli11-dev libreaderwriterqueue-dev
+  libgtest-dev libtomlplusplus-dev libcli11-dev libreaderwriterqueue-dev libsodium-dev
   python3-venv python3-dev iproute2 rt-tests
 )
 

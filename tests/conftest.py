@@ -4,6 +4,7 @@ import contextlib
 import subprocess
 import sys
 import uuid
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -166,6 +167,24 @@ def start_up(netns, log, duration, *args):
         if "arm: ARMED" in line:
             break
     return proc
+
+
+def console_keys(log) -> list[str]:
+    """The console's key options for the run `dvf-rt up` is logging to `log` (its keys' folder
+    is named in the daemon's effective configuration beside the log)."""
+    import re
+
+    text = Path(str(log)).with_suffix(".daemon.toml").read_text()
+    keys = re.search(r'^keys = "([^"]*)"', text, re.M).group(1)
+    return ["--key-file", f"{keys}/console.key", "--daemon-key-file", f"{keys}/daemon.key"]
+
+
+def open_bus(tmp_path) -> list[str]:
+    """`dvf-rt up` arguments for a run on an open bus (no keys, as a bare dvf-rtd): for the
+    decoders' and validators' own refusals, which authentication would otherwise make first."""
+    path = tmp_path / "open_bus.toml"
+    path.write_text('[security]\nkeys = ""\n')
+    return ["--config", str(path)]
 
 
 def assert_replayed_whole(log, result, at_least: int = 100) -> None:

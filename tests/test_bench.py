@@ -42,7 +42,16 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
     subprocess.run(cmd + ["--json", str(out)], check=True, capture_output=True, timeout=300)
     rows = json.loads(out.read_text())["timing"]
     groups = {r["group"] for r in rows}
-    assert groups == {"se3", "dynamics", "estimator", "reference", "step", "cycle", "simulator"}
+    assert groups == {
+        "se3",
+        "dynamics",
+        "estimator",
+        "reference",
+        "step",
+        "cycle",
+        "simulator",
+        "auth",
+    }
     for r in rows:
         # each figure a median of repetitions that really timed something: every repetition
         # positive and under a second per call (an untimed row reads 0 or nonsense)

@@ -10,10 +10,11 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import URL, assert_replayed_whole, logged_environment_at, start_up
+from conftest import URL, assert_replayed_whole, console_keys, logged_environment_at, start_up
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -199,6 +200,7 @@ def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_pa
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 4)
     configure = [sys.executable, "-m", "dvf_rt.cli", "configure", "--lcm-url", URL]
+    configure += console_keys(log)  # dvf-rt up runs authenticated
     good = subprocess.run(
         netns + configure + ["--k-p", "20"], capture_output=True, text=True, timeout=30
     )
@@ -250,11 +252,73 @@ def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, t
     assert manifest["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
     assert manifest["channels"]["DVF_PROXY_STATE"]["count"] > 100
     assert manifest["run_id"] != 0
-    assert manifest["record_schema"] == lcmtypes.proxy_state_t.SCHEMA == 2
-    assert {m.schema for _, m in read_events(log, {"DVF_PROXY_STATE"})} == {2}
+    assert manifest["record_schema"] == lcmtypes.proxy_state_t.SCHEMA == 3
+    assert {m.schema for _, m in read_events(log, {"DVF_PROXY_STATE"})} == {3}
     statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
     assert statuses[-1].state == lcmtypes.status_t.STOPPED
     assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
+
+
+def children_of(pid: int) -> list[int]:
+    """The processes whose parent is `pid`, read from /proc."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def alive(pid: int) -> bool:
+    """Running, not a zombie left for init to reap."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_up_killed_by_sigkill_takes_the_daemon_and_every_peer_with_it(netns, tmp_path):
+    """SIGKILL gives dvf-rt up no chance to stop anything: its children stop by themselves
+    (PR_SET_PDEATHSIG). Debian's lcm-logger, started apart, hears the daemon: its last ARMED
+    cycle comes within 100 ms of the kill (host stalls of up to 130 ms allowed, and reported),
+    and within a second no child of up is left."""
+    debian = tmp_path / "debian.lcm"
+    recorder = subprocess.Popen(netns + ["/usr/bin/lcm-logger", f"--lcm-url={URL}", str(debian)])
+    try:
+        proc = start_up(netns, tmp_path / "run.lcm", 60)
+        children = children_of(proc.pid)
+        assert len(children) == 4, children  # dvf-rtd, env, device, log
+        time.sleep(0.3)
+        killed = time.time()
+        proc.kill()
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 5.0
+        while any(alive(c) for c in children) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        gone_after = time.time() - killed
+        time.sleep(0.3)
+    finally:
+        recorder.send_signal(signal.SIGINT)
+        recorder.wait(timeout=10)
+    assert not [c for c in children if alive(c)], "children left running"
+    from dvf_rt.logfile import scan
+
+    armed = [
+        e.utime
+        for e in scan(debian).events
+        if e.channel == "DVF_PROXY_STATE"
+        and lcmtypes.proxy_state_t.decode(e.data).safety == lcmtypes.status_t.SAFETY_ARMED
+    ]
+    assert armed, "the daemon never armed"
+    last_armed = armed[-1] * 1e-6 - killed
+    print(
+        f"last ARMED cycle {last_armed * 1e3:.0f} ms after the kill; all gone in {gone_after:.2f} s"
+    )
+    assert last_armed <= 0.1 + 0.13, last_armed
+    assert gone_after <= 1.0 + 0.13, gone_after
 
 
 def test_ticks_run_to_catch_up_a_stall_are_marked_and_not_counted_as_wake_ups(netns, tmp_path):
@@ -286,6 +350,29 @@ def test_ticks_run_to_catch_up_a_stall_are_marked_and_not_counted_as_wake_ups(ne
     assert_replayed_whole(log, replay(log), at_least=200)
 
 
+def test_the_cli_names_the_mistake_and_its_own_usage(netns, tmp_path):
+    """A mistyped option gets the subcommand's usage with the closest spelling; a mistyped
+    command too; arm with no daemon listening is not a refusal (exit 4, on stderr); a closed
+    pipe ends quietly."""
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    done = subprocess.run(me + ["up", "--duraton", "5"], capture_output=True, text=True)
+    assert done.returncode == 2
+    assert "usage: dvf-rt up" in done.stderr and "did you mean --duration?" in done.stderr
+    done = subprocess.run(me + ["upp"], capture_output=True, text=True)
+    assert done.returncode == 2 and "did you mean up?" in done.stderr, done.stderr
+    arm = subprocess.run(
+        netns + me + ["arm", "--lcm-url", URL, "--timeout", "0.5"], capture_output=True, text=True
+    )
+    assert arm.returncode == 4 and arm.stdout == "", arm.stdout + arm.stderr
+    assert "no answer from dvf-rtd" in arm.stderr
+    read, write = os.pipe()
+    os.close(read)  # the reader is gone, as `| head` is after its lines
+    sim = ["sim", "--duration", "0.3", "--settle", "0.1", "--out", str(tmp_path / "x.png")]
+    piped = subprocess.run(me + sim, stdout=write, stderr=subprocess.PIPE, text=True)
+    os.close(write)
+    assert piped.returncode == 141 and piped.stderr == "", piped.stderr
+
+
 def test_daemon_help_and_exit_codes_are_documented():
     done = subprocess.run(
         [str(tool_path("dvf-rtd")), "--help"], capture_output=True, text=True, timeout=30
@@ -308,8 +395,6 @@ def test_daemon_help_and_exit_codes_are_documented():
 
 
 def test_the_documented_configuration_is_the_daemons_and_loads(tmp_path):
-    from pathlib import Path
-
     doc = Path(__file__).resolve().parents[1] / "docs" / "dvf-rtd.toml"
     printed = subprocess.run(
         [str(tool_path("dvf-rtd")), "--print-config"],

@@ -42,6 +42,28 @@ def test_the_forecast_over_commands_in_flight_carries_the_delay(results):
     assert rows[(10.0, "dc")] > 3 * rows[(0.0, "dc")]  # dc pays for the delay
 
 
+def test_the_accuracy_report_runs_every_path_and_judges_the_daemon_by_its_median(results):
+    """The accuracy experiment: the simulator's six cases and dvf-rt up's four, each daemon
+    case REPEATS times (its median within its range, the range a real spread of runs), the
+    goals of issue 24 judged on the median of the 1 kHz law's rows, as the report says."""
+    from dvf_rt.experiments.accuracy import GOALS, REPEATS, goal
+
+    out, rows = results
+    rows = rows["accuracy"]
+    daemon = [r for r in rows if r[0] == "dvf-rt up"]
+    assert len(rows) == 10 and len(daemon) == 4 and REPEATS >= 3
+    for r in daemon:
+        assert 0.0 < r[4] <= r[3] <= r[5] < 1.0, r  # finite, sub-millimetre
+    judged = [r for r in daemon if r[1] == 1000.0]
+    assert sorted(r[2] for r in judged) == sorted(GOALS)
+    text = (out / "accuracy.md").read_text()
+    for r in judged:
+        verdict = "met" if r[3] <= GOALS[r[2]] else "NOT met"
+        assert goal(r).endswith(verdict) and f"{r[3]:.4f}" in text
+    sim = {(r[1], r[2]): r[3] for r in rows if r[0] == "simulate"}
+    assert sim[(1000.0, 0.0)] < sim[(200.0, 0.0)]  # the law's rate is what the error follows
+
+
 def test_table2_double_geodesic_takes_the_shortest_path_and_rotation_is_shared(results):
     rows = {r[0]: r for r in results[1]["table2"]}
     path = {law: r[3] for law, r in rows.items()}

@@ -112,7 +112,7 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     assert list(m.t_env) == [sample(17, i) for i in range(5)]
     np.testing.assert_allclose(m.wake, [sample(18, i) / 1e4 for i in range(5)], rtol=1e-7)
     assert list(m.slept) == [0, 1, 0, 1, 0]
-    assert m.schema == m.SCHEMA == 2
+    assert m.schema == m.SCHEMA == 3
     assert (m.num_arrivals, list(m.arrival_stream), list(m.arrival_tick)) == (
         3,
         [0, 1, 2],
@@ -121,7 +121,10 @@ def test_cpp_proxy_state_decodes_in_python(samples):
     assert list(m.arrival_seq) == [200, 201, 202]
     assert list(m.arrival_utime) == [1700000000300000 - i for i in range(3)]
     assert list(m.arrival_t_recv) == [sample(19, i) for i in range(3)]
+    assert list(m.arrival_flags) == [0, 1, 0]
     assert m.arrivals_lost == 6
+    assert m.wall_offset_ns == 1699999999876543210
+    assert list(m.clock_policy) == [0, 1, 2, 0, 1]
 
 
 def test_cpp_controller_config_decodes_in_python(samples):
@@ -168,6 +171,8 @@ def test_cpp_status_decodes_in_python(samples):
     assert list(m.channel) == ["DVF_JOINT_STATE", "DVF_ENVIRONMENT"]
     assert (list(m.received), list(m.dropped), list(m.rejected)) == ([10, 20], [1, 2], [3, 4])
     assert m.proxy_states_dropped == 12
+    assert (m.authenticated, m.num_auth_reasons) == (1, 5)
+    assert [list(r) for r in m.auth_refused] == [[1, 2, 3, 4, 5], [6, 7, 8, 9, 10]]
 
 
 def test_cpp_command_decodes_in_python(samples):

@@ -252,3 +252,23 @@ def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(ru
     result = replay(log)
     assert 0 < result["cycles"] < result["recorded_cycles"], result
     assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+
+
+def test_nothing_is_written_over_without_force(runs, tmp_path):
+    """`dvf-rt log EXISTING` (verify forgotten) and `dvf-rt up --log EXISTING` refuse before
+    anything starts, the file untouched; `up` without --log makes a folder of its own per run."""
+    from dvf_rt.cli.up import run_folder
+
+    log = tmp_path / "kept.lcm"
+    log.write_bytes(runs["dvf"].read_bytes())
+    before = log.read_bytes()
+    done = cli("log", str(log), "--duration", "1")
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert "exists" in done.stderr and "--force" in done.stderr and "verify" in done.stderr
+    done = cli("up", "--log", str(log), "--duration", "1")
+    assert done.returncode == 2 and "--force" in done.stderr, done.stdout + done.stderr
+    assert log.read_bytes() == before
+    folders = [run_folder(tmp_path / "out") for _ in range(3)]
+    assert len(set(folders)) == 3 and all(
+        f.is_dir() and f.parent == tmp_path / "out" for f in folders
+    )

@@ -1,10 +1,12 @@
 // dvf-rtd: the real-time DVF daemon (see cpp/include/dvf_rt/daemon/daemon.hpp and the README).
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "default_urdf.hpp"
@@ -15,6 +17,18 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
 
+// Started by dvf-rt up (DVF_RT_SUPERVISOR: its pid): SIGTERM when up dies, however it dies, so
+// the daemon disarms and stops instead of running on without its supervisor
+// (python/dvf_rt/supervision.py). False when up is already gone.
+bool follow_supervisor() {
+  const char* supervisor = std::getenv("DVF_RT_SUPERVISOR");
+  if (supervisor == nullptr) return true;
+  const long pid = std::strtol(supervisor, nullptr, 10);
+  unsetenv("DVF_RT_SUPERVISOR");
+  if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) return false;
+  return getppid() == pid;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -23,6 +37,10 @@ int main(int argc, char** argv) {
       "LCM (joint states, environment states, configuration, arm/disarm requests).\n"
       "Exit codes: 0 stopped (SIGINT/SIGTERM or run.duration), 1 internal failure, "
       "2 bad flags or configuration, 3 LCM could not start."};
+  if (!follow_supervisor()) {
+    std::fprintf(stderr, "dvf-rtd: the dvf-rt up that started it is gone\n");
+    return 1;
+  }
   std::string file;
   std::vector<std::string> sets;
   std::string url;
@@ -61,25 +79,34 @@ int main(int argc, char** argv) {
     return 0;
   }
   const std::string urdf = config.urdf.empty() ? dvf_rt::default_urdf() : config.urdf;
+  std::unique_ptr<dvf_rt::DeviceModel> device;
   try {
-    const dvf_rt::DeviceModel device =
-        dvf_rt::DeviceModel::from_urdf_file(urdf, config.base, config.tip);
+    device = std::make_unique<dvf_rt::DeviceModel>(
+        dvf_rt::DeviceModel::from_urdf_file(urdf, config.base, config.tip));
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "dvf-rtd: %s:device: %s\n", config.source.c_str(), e.what());
+    return dvf_rt::kExitBadConfig;
+  }
+  try {
     std::unique_ptr<dvf_rt::Daemon> daemon;
     try {
-      daemon = std::make_unique<dvf_rt::Daemon>(config, device);
+      daemon = std::make_unique<dvf_rt::Daemon>(config, *device);
+    } catch (const std::invalid_argument& e) {  // the cycle's configuration, a key
+      std::fprintf(stderr, "dvf-rtd: %s:%s\n", config.source.c_str(), e.what());
+      return dvf_rt::kExitBadConfig;
     } catch (const std::runtime_error& e) {
       std::fprintf(stderr, "dvf-rtd: %s\n", e.what());
       return dvf_rt::kExitLcmFailed;
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::fprintf(stderr, "dvf-rtd: run %lld on %s, %g Hz haptic, %g Hz control; DISARMED\n",
+    std::fprintf(stderr, "dvf-rtd: run %lld on %s, %g Hz haptic, %g Hz control; DISARMED; %s\n",
                  static_cast<long long>(daemon->run_id()), config.lcm_url.c_str(),
-                 config.cycle.haptic_rate, config.cycle.control_rate);
+                 config.cycle.haptic_rate, config.cycle.control_rate,
+                 daemon->authenticated()
+                     ? ("authenticated (keys in " + config.security.keys + ")").c_str()
+                     : "OPEN BUS: no security.keys, any process on the bus can drive this");
     return daemon->run(g_stop);
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dvf-rtd: %s:device: %s\n", config.source.c_str(), e.what());
-    return dvf_rt::kExitBadConfig;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dvf-rtd: %s\n", e.what());
     return dvf_rt::kExitFailure;

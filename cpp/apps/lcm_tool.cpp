@@ -108,8 +108,11 @@ int encode_samples(const std::string& dir) {
     ps.arrival_seq.push_back(200 + i);
     ps.arrival_utime.push_back(1700000000300000 - i);
     ps.arrival_t_recv.push_back(sample(19, i));
+    ps.arrival_flags.push_back(static_cast<int8_t>(i == 1));
   }
   ps.arrivals_lost = 6;
+  ps.wall_offset_ns = 1699999999876543210;
+  for (int i = 0; i < 5; ++i) ps.clock_policy[i] = static_cast<int8_t>(i % 3);
 
   dvf_lcm::controller_config_t cc;
   cc.utime = 1700000000400000;
@@ -145,6 +148,9 @@ int encode_samples(const std::string& dir) {
   st.dropped = {1, 2};
   st.rejected = {3, 4};
   st.proxy_states_dropped = 12;
+  st.authenticated = 1;
+  st.num_auth_reasons = 5;
+  st.auth_refused = {{1, 2, 3, 4, 5}, {6, 7, 8, 9, 10}};
 
   dvf_lcm::command_t cmd;
   cmd.utime = 1700000000600000;

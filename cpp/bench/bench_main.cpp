@@ -1,5 +1,5 @@
 // dvf-rt-bench: the core's costs, each beside a baseline timed in the same process (see
-// timing.hpp). Groups: se3, dynamics, estimator, reference, step, cycle, simulator.
+// timing.hpp). Groups: se3, dynamics, estimator, reference, step, cycle, simulator, auth.
 //   dvf-rt-bench DEVICE_URDF [--reps R] [--calls N] [--only GROUP]
 // Rows whose baseline lives elsewhere (Pinocchio, numpy) print ours alone; dvf-rt bench joins
 // them with those baselines.
@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "device/device_data.hpp"
+#include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
+#include "dvf_rt/daemon/message_auth.hpp"
 #include "dvf_rt/device/estimator.hpp"
 #include "dvf_rt/reference/curve_search.hpp"
 #include "dvf_rt/reference/source.hpp"
@@ -343,6 +345,52 @@ void group_simulator(const Options& o) {
       "", 1);
 }
 
+// The authenticated bus (daemon/message_auth.hpp): a 1 kHz joint sample signed by the device
+// and checked by the daemon, each against the LCM decode of the same message.
+void group_auth(const Options& o) {
+  Key key{};
+  for (int i = 0; i < kKeyBytes; ++i) key[static_cast<size_t>(i)] = static_cast<uint8_t>(i);
+  std::array<Key, kRoles> keys{};
+  std::array<bool, kRoles> has{};
+  keys[static_cast<int>(Role::kDevice)] = key;
+  has[static_cast<int>(Role::kDevice)] = true;
+  dvf_lcm::joint_state_t j{};
+  j.num_joints = 6;
+  j.position.assign(6, 0.5);
+  j.velocity.assign(6, 0.0);
+  std::vector<uint8_t> bytes(static_cast<size_t>(j.getEncodedSize()));
+  j.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const std::string channel = "DVF_JOINT_STATE";
+  const int size = static_cast<int>(bytes.size());
+  const auto decode = [&](int) {
+    dvf_lcm::joint_state_t m;
+    m.decode(bytes.data(), 0, size);
+    sink += m.position[0];
+  };
+  Signer signer(Role::kDevice, key);
+  std::vector<uint8_t> out;
+  compare(
+      "auth", "sign a joint_state_t (HMAC-SHA256 trailer)", "LCM decode of it", o,
+      [&](int i) {
+        signer.sign(channel, bytes.data(), size, i, &out);
+        sink += out.back();
+      },
+      decode);
+  // Signed in advance with advancing counters, so that each check passes as in a live stream.
+  const int n = o.calls + o.calls / 10 + 2;
+  std::vector<std::vector<uint8_t>> signed_bytes(static_cast<size_t>(n));
+  for (auto& m : signed_bytes) signer.sign(channel, bytes.data(), size, 0, &m);
+  StreamAuthenticator check(Role::kDevice, keys, has, 1e9);
+  int next = 0;
+  compare(
+      "auth", "verify a signed joint_state_t (tag, role, replay)", "LCM decode of it", o,
+      [&](int) {
+        const auto& m = signed_bytes[static_cast<size_t>(next++ % n)];
+        sink += check.check(channel, m.data(), static_cast<int>(m.size()), 0).ok;
+      },
+      decode);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -366,7 +414,7 @@ int main(int argc, char** argv) {
   if (urdf.empty() || o.reps < 1 || o.calls < 100) {
     std::fprintf(stderr,
                  "usage: dvf-rt-bench DEVICE_URDF [--reps R(>=1)] [--calls N(>=100)] "
-                 "[--only se3|dynamics|estimator|reference|step|cycle|simulator]\n");
+                 "[--only se3|dynamics|estimator|reference|step|cycle|simulator|auth]\n");
     return 2;
   }
   const DeviceModel model = DeviceModel::from_urdf_file(urdf, "base", "stylus");
@@ -378,5 +426,6 @@ int main(int argc, char** argv) {
   if (want("step")) group_step(o);
   if (want("cycle")) group_cycle(o, model);
   if (want("simulator")) group_simulator(o);
+  if (want("auth")) group_auth(o);
   return sink == 12345.678 ? 1 : 0;
 }

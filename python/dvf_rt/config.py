@@ -51,6 +51,12 @@ class Scenario:
     duration: float = _p(10.0, "s", "length of the run")
     haptic_rate: float = _p(1000.0, "Hz", "proxy, hand and device rate")
     control_rate: float = _p(200.0, "Hz", "DVF controller rate")
+    environment_rate: float = _p(
+        0.0,
+        "Hz",
+        "environment states per second, extrapolated between (as the daemon does); 0: the "
+        "simulator has the analytic surface, the daemon's environment peer its default 500",
+    )
     transport_delay: float = _p(0.0, "s", "command to proxy")
     wrench: str = _p(
         "sinusoid",
@@ -141,6 +147,7 @@ class Scenario:
             haptic_rate=self.haptic_rate,
             control_rate=self.control_rate,
             transport_delay=self.transport_delay,
+            environment_rate=self.environment_rate,
             g0=self.initial_pose(),
             controller=self.controller(),
             wrench=self.profile(),

@@ -2,6 +2,7 @@
 // FakeBus and a VirtualClock): every safety transition and stream rule, deterministically, with
 // no process or socket. What is checked is what the daemon publishes (status_t, proxy_state_t).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/daemon_core.hpp"
 #include "dvf_rt/daemon/fake_bus.hpp"
+#include "dvf_rt/daemon/message_auth.hpp"
 #include "dvf_rt/daemon/replay.hpp"
 #include "dvf_rt/reference/surface.hpp"
 
@@ -54,6 +56,13 @@ class Bench {
     daemon = std::make_unique<DaemonCore>(config, device, bus, clock, kRun, start_pose(config));
   }
 
+  // Signs what the peers send with their roles' keys (a daemon with security.keys).
+  void sign_with(const RoleKeys& keys) {
+    for (int r = 0; r < kRoles; ++r) {
+      signers[r] = std::make_unique<Signer>(static_cast<Role>(r), keys.key[r]);
+    }
+  }
+
   // Messages as a peer sends them: stamped with the (virtual) wall clock.
   void send_joint(double q4 = 0.5, int64_t seq = -1, int64_t utime_shift = 0) {
     dvf_lcm::joint_state_t j{};
@@ -65,11 +74,12 @@ class Bench {
     j.valid_mask = 0x3f;
     send(config.channels.joint_state, j);
   }
-  void send_environment() {
+  // The sphere's state `age` [s] ago, stamped with the instant it was taken.
+  void send_environment(double age = 0.0) {
     EnvironmentState s;
-    sphere.state(clock.now(), &s);
+    sphere.state(clock.now() - age, &s);
     dvf_lcm::environment_t e{};
-    e.utime = clock.wall_us();
+    e.utime = clock.wall_us() - std::llround(age * 1e6);
     e.seq = env_seq++;
     e.kind = static_cast<int8_t>(s.kind);
     e.num_params = s.num_params;
@@ -165,7 +175,7 @@ class Bench {
   DeviceModel device;
   Sphere sphere;
   FakeBus bus;
-  VirtualClock clock;
+  VirtualClock clock{1765000000123456};  // not replay's wall clock: its offset must be recorded
   std::unique_ptr<DaemonCore> daemon;
   long k = 0;
   bool joints_on = true, environment_on = true;
@@ -173,15 +183,56 @@ class Bench {
   int64_t joint_seq = 0, env_seq = 0, command_seq = 0;
   std::vector<dvf_lcm::status_t> statuses;
   std::vector<dvf_lcm::proxy_state_t> proxies;
-  std::vector<FakeBus::Message> log;  // everything the daemon published, in order
+  std::vector<FakeBus::Message> log;                    // everything the daemon published, in order
+  std::array<std::unique_ptr<Signer>, kRoles> signers;  // none: unsigned
+  std::vector<uint8_t> last_sent;                       // the bytes of the last message sent
+
+  // A message's bytes as its role's peer publishes them (signed when sign_with was called).
+  template <typename M>
+  std::vector<uint8_t> bytes_of(const std::string& channel, const M& m) {
+    std::vector<uint8_t> bytes = encode(m);
+    const Role role = channel == config.channels.joint_state   ? Role::kDevice
+                      : channel == config.channels.environment ? Role::kEnvironment
+                                                               : Role::kConsole;
+    Signer* signer = signers[static_cast<int>(role)].get();
+    if (signer == nullptr) return bytes;
+    std::vector<uint8_t> out;
+    signer->sign(channel, bytes.data(), static_cast<int>(bytes.size()), clock.wall_us(), &out);
+    return out;
+  }
 
  private:
   template <typename M>
   void send(const std::string& channel, const M& m) {
-    const auto bytes = encode(m);
-    bus.publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+    last_sent = bytes_of(channel, m);
+    bus.publish(channel, last_sent.data(), static_cast<int>(last_sent.size()));
   }
 };
+
+// A deployment's four role keys (seeded, not secret) in a folder of their own, mode 0600 as
+// dvf-rt keygen writes them.
+RoleKeys write_keys(const std::string& name) {
+  const std::string dir = testing::TempDir() + "/" + name;
+  mkdir(dir.c_str(), 0700);
+  RoleKeys keys;
+  const char* names[kRoles] = {"console", "device", "environment", "daemon"};
+  for (int r = 0; r < kRoles; ++r) {
+    std::string hex;
+    for (int i = 0; i < kKeyBytes; ++i) {
+      keys.key[r][i] = static_cast<uint8_t>(37 * r + 11 * i + 5);
+      char two[3];
+      std::snprintf(two, sizeof two, "%02x", keys.key[r][i]);
+      hex += two;
+    }
+    keys.has[r] = true;
+    const std::string path = dir + "/" + names[r] + ".key";
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs((hex + "\n").c_str(), f);
+    std::fclose(f);
+    chmod(path.c_str(), 0600);
+  }
+  return keys;
+}
 
 }  // namespace
 
@@ -483,7 +534,7 @@ TEST(DaemonCore, ARecordThePublishQueueCannotTakeIsCountedAndReported) {
 
 // Every message drained is accounted for: a message on a stream whose verification refuses it
 // is dropped at the receive side (counted), never drained; a full queue drops the newest.
-TEST(DaemonCore, AVerificationHookRefusesBeforeDecodingAndEveryMessageIsCounted) {
+TEST(DaemonCore, JunkThatDoesNotDecodeIsDroppedAndCounted) {
   Bench b;
   b.run_for(0.01);
   const StreamCounts before = b.daemon->counts(kJointStream);
@@ -496,10 +547,209 @@ TEST(DaemonCore, AVerificationHookRefusesBeforeDecodingAndEveryMessageIsCounted)
   EXPECT_EQ(b.daemon->counts(kJointStream).received, 11);
 }
 
+// With keys, the daemon acts only on fresh messages signed by the key of the stream's role:
+// every other kind is refused before it is decoded and counted by its reason, in the status
+// too; a signed DISARM is obeyed; its own outputs are signed with the daemon's key.
+TEST(DaemonCore, WithKeysOnlyFreshMessagesSignedByTheirRoleAreTakenAndEachRefusalIsCounted) {
+  DaemonConfig config;
+  const RoleKeys keys = write_keys("keys_refusals");
+  config.security.keys = testing::TempDir() + "/keys_refusals";
+  Bench b(config);
+  ASSERT_TRUE(b.daemon->authenticated());
+  b.sign_with(keys);
+  b.arm_and_settle();
+  const auto refused = [&](AuthRefusal r) {
+    return b.daemon->counts(kCommandStream).refused[static_cast<int>(r)];
+  };
+  dvf_lcm::command_t disarm{};
+  disarm.command = dvf_lcm::command_t::DISARM;
+  auto send_raw = [&](const std::vector<uint8_t>& bytes) {
+    b.bus.publish(b.config.channels.command, bytes.data(), static_cast<int>(bytes.size()));
+    b.step();
+  };
+  auto signed_by = [&](Role role, const Key& key, int64_t stamp_us) {
+    Signer signer(role, key);
+    std::vector<uint8_t> out;
+    const auto bytes = encode(disarm);
+    signer.sign(b.config.channels.command, bytes.data(), static_cast<int>(bytes.size()), stamp_us,
+                &out);
+    return out;
+  };
+  send_raw(encode(disarm));  // unsigned
+  EXPECT_EQ(refused(AuthRefusal::kUnsigned), 1);
+  Key wrong = keys.key[0];
+  wrong[3] ^= 1;
+  send_raw(signed_by(Role::kConsole, wrong, b.clock.wall_us()));
+  EXPECT_EQ(refused(AuthRefusal::kBadTag), 1);
+  send_raw(signed_by(Role::kEnvironment, keys.key[2], b.clock.wall_us()));  // not its role
+  EXPECT_EQ(refused(AuthRefusal::kWrongRole), 1);
+  auto flipped = signed_by(Role::kConsole, keys.key[0], b.clock.wall_us());
+  flipped[flipped.size() - 7] ^= 0x40;  // one bit of the tag
+  send_raw(flipped);
+  EXPECT_EQ(refused(AuthRefusal::kBadTag), 2);
+  send_raw(signed_by(Role::kConsole, keys.key[0], b.clock.wall_us() - 2000000));  // 2 s old
+  EXPECT_EQ(refused(AuthRefusal::kStale), 1);
+  b.send_command(dvf_lcm::command_t::ARM);  // genuine (armed already: no change) ...
+  const auto captured = b.last_sent;
+  b.step();
+  send_raw(captured);  // ... and re-sent at once
+  b.run_for(0.5);
+  send_raw(captured);  // and half a second later
+  EXPECT_EQ(refused(AuthRefusal::kReplayed), 2);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << "acted on a refused message";
+  b.send_command(dvf_lcm::command_t::DISARM);  // genuine: obeyed
+  b.run_for(0.01);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  b.run_for(0.1);
+  const dvf_lcm::status_t& s = b.statuses.back();
+  EXPECT_EQ(s.authenticated, 1);
+  ASSERT_EQ(s.num_auth_reasons, kAuthRefusals);
+  const int command = static_cast<int>(kCommandStream);
+  EXPECT_EQ(s.auth_refused[command], (std::vector<int64_t>{1, 2, 1, 1, 2}));
+  EXPECT_EQ(s.dropped[command], 7);
+  EXPECT_EQ(s.message.find("open bus"), std::string::npos);
+  // its outputs verify under the daemon's key (and not under another's)
+  StreamAuthenticator daemon_key(Role::kDaemon, keys.key, keys.has, 1e6);
+  StreamAuthenticator console_key(Role::kConsole, keys.key, keys.has, 1e6);
+  int verified = 0;
+  for (const FakeBus::Message& m : b.log) {
+    if (m.channel != config.channels.status && m.channel != config.channels.proxy_state) continue;
+    const int size = static_cast<int>(m.data.size());
+    verified += daemon_key.check(m.channel, m.data.data(), size, b.clock.wall_us()).ok;
+    EXPECT_FALSE(console_key.check(m.channel, m.data.data(), size, b.clock.wall_us()).ok);
+  }
+  EXPECT_GT(verified, 100);
+}
+
+// A signed sender that restarts (a new epoch, seq from 0) is followed at once; copies of its
+// old messages, however many, are refused and cannot make the seq gate resynchronise.
+TEST(DaemonCore, ARestartedSignedSenderIsFollowedAtOnceAndCopiesCannotResyncTheGate) {
+  DaemonConfig config;
+  const RoleKeys keys = write_keys("keys_restart");
+  config.security.keys = testing::TempDir() + "/keys_restart";
+  Bench b(config);
+  b.sign_with(keys);
+  b.arm_and_settle();
+  std::vector<std::vector<uint8_t>> captured;  // the device's samples so far, as logged
+  for (const FakeBus::Message& m : b.log) {
+    if (m.channel == config.channels.joint_state) captured.push_back(m.data);
+  }
+  ASSERT_GE(captured.size(), 60u);
+  b.joints_on = false;
+  const auto replayed = [&] {
+    return b.daemon->counts(kJointStream).refused[static_cast<int>(AuthRefusal::kReplayed)];
+  };
+  const int64_t before = replayed();
+  for (int i = 0; i < 60; ++i) {  // old samples, seq increasing, each already taken
+    const auto& m = captured[static_cast<size_t>(i)];
+    b.bus.publish(b.config.channels.joint_state, m.data(), static_cast<int>(m.size()));
+  }
+  b.step();
+  EXPECT_EQ(replayed() - before, 60);
+  b.signers[static_cast<int>(Role::kDevice)] =
+      std::make_unique<Signer>(Role::kDevice, keys.key[static_cast<int>(Role::kDevice)]);
+  b.joint_seq = 0;
+  b.joints_on = true;
+  const long restart = b.k;
+  b.run_for(0.02);
+  int checked = 0;
+  for (const auto& p : b.proxies) {
+    for (int i = 0; i < p.num_ticks; ++i) {
+      if (p.tick + i < restart) continue;
+      EXPECT_EQ(p.joint_seq[i], p.tick + i - restart) << "tick " << p.tick + i;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 15);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed);
+}
+
+// A signed run replays bit for bit without its keys: the record says which messages the run
+// took and which began a new sender.
+TEST(DaemonCore, ASignedRunReplaysBitForBitWithoutItsKeys) {
+  DaemonConfig config;
+  const RoleKeys keys = write_keys("keys_replay");
+  config.security.keys = testing::TempDir() + "/keys_replay";
+  Bench b(config);
+  b.sign_with(keys);
+  b.before_tick = [&](long k) {
+    if (k == 400) {  // the device restarts
+      b.signers[1] = std::make_unique<Signer>(Role::kDevice, keys.key[1]);
+      b.joint_seq = 0;
+    }
+    if (k == 600) {  // an unsigned sample and a copy
+      dvf_lcm::joint_state_t j{};
+      const auto bytes = encode(j);
+      b.bus.publish(b.config.channels.joint_state, bytes.data(), static_cast<int>(bytes.size()));
+      b.bus.publish(b.config.channels.joint_state, b.last_sent.data(),
+                    static_cast<int>(b.last_sent.size()));
+    }
+  };
+  b.arm_and_settle();
+  b.run_for(1.0);
+  const std::string path = testing::TempDir() + "/daemon_core_signed.lcm";
+  {
+    lcm::LogFile out(path, "w");
+    lcm::LogEvent e{};
+    for (FakeBus::Message& m : b.log) {
+      e.timestamp = e.eventnum;
+      e.channel = m.channel;
+      e.datalen = static_cast<int32_t>(m.data.size());
+      e.data = m.data.data();
+      out.writeEvent(&e);
+      ++e.eventnum;
+    }
+  }
+  int new_senders = 0;
+  for (const auto& p : b.proxies) {
+    for (int8_t f : p.arrival_flags) new_senders += f & 1;
+  }
+  EXPECT_EQ(new_senders, 4);  // each role's first message, and the device's restart
+  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
+  EXPECT_EQ(r.stopped, "");
+  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
+  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
+  std::remove(path.c_str());
+}
+
+// A stamp that is an acquisition time, 3 ms before the message arrives: by the clock policy
+// "wall" the state is as old as it is; by "send-time" (the smallest delay seen taken as
+// transport) it looks fresh, which would hide an imaging pipeline's latency.
+TEST(DaemonCore, TheClockPolicyWallKeepsAnAcquisitionStampsAgeAndSendTimeAbsorbsIt) {
+  for (const ClockPolicy policy : {ClockPolicy::kWall, ClockPolicy::kSendTime}) {
+    DaemonConfig config;
+    config.clocks.environment = policy;
+    Bench b(config);
+    b.environment_on = false;
+    b.before_tick = [&](long k) {
+      if (k % 2 == 0) b.send_environment(0.003);
+    };
+    b.run_for(0.1);
+    ASSERT_FALSE(b.proxies.empty());
+    const auto& p = b.proxies.back();
+    for (int i = 0; i < p.num_ticks; ++i) {
+      const double t = p.t + i * b.daemon->dt();  // the tick
+      const double newest = t - std::fmod(static_cast<double>(p.tick + i), 2.0) * 1e-3;
+      const double expected = policy == ClockPolicy::kWall ? newest - 0.003 : newest;
+      // (send-time maps through a wall clock of 1.8e9 s: to its doubles' 0.24 us)
+      const double tol = policy == ClockPolicy::kWall ? 1e-9 : 1e-6;
+      EXPECT_NEAR(p.t_env[i], expected, tol) << clock_policy_name(policy) << " tick " << i;
+    }
+  }
+  ClockPolicy parsed;
+  for (const ClockPolicy policy :
+       {ClockPolicy::kWall, ClockPolicy::kSendTime, ClockPolicy::kArrival}) {
+    ASSERT_TRUE(parse_clock_policy(clock_policy_name(policy), &parsed));
+    EXPECT_EQ(parsed, policy);
+  }
+  EXPECT_FALSE(parse_clock_policy("host", &parsed));
+}
+
 // Replay is the daemon's own code on a log of this run: bit for bit, every cycle compared; and
 // the comparison can fail: one logged joint sample changed after the run is found.
 TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSample) {
   DaemonConfig config;
+  config.clocks.joint_state = ClockPolicy::kWall;  // and the environment by its send time
   config.safety.environment_stale_action = EnvironmentStaleAction::kFreeze;
   config.cycle.transport_delay = 0.003;
   Bench b(config);

@@ -53,6 +53,7 @@ TEST(Messages, LengthFieldsAreWhereTheEncoderPutsThem) {
   ps.arrival_seq.assign(3, 0);
   ps.arrival_utime.assign(3, 0);
   ps.arrival_t_recv.assign(3, 0.0);
+  ps.arrival_flags.assign(3, 0);
   const auto pb = encode(ps);
   const int size = static_cast<int>(pb.size());
   EXPECT_EQ(lcm_int32_at(pb.data(), size, kProxyTicksOffset), 5);

@@ -151,6 +151,25 @@ const std::vector<Key>& keys() {
       text(
           "channels.status", "status out (status_t)",
           [](C& c) -> std::string& { return c.channels.status; }, true),
+      mode<ClockPolicy>(
+          "clocks.joint_state",
+          "joint samples' utime: send-time (another host) | wall (this host's clock) | arrival",
+          [](C& c) -> ClockPolicy& { return c.clocks.joint_state; }, parse_clock_policy,
+          clock_policy_name, "\"send-time\", \"wall\", \"arrival\""),
+      mode<ClockPolicy>(
+          "clocks.environment",
+          "environment states' utime: send-time (another host) | wall (this host's clock) | "
+          "arrival",
+          [](C& c) -> ClockPolicy& { return c.clocks.environment; }, parse_clock_policy,
+          clock_policy_name, "\"send-time\", \"wall\", \"arrival\""),
+      text(
+          "security.keys",
+          "folder of the role keys (console, device, environment, daemon .key); \"\": an "
+          "open bus, any process on it can drive the daemon",
+          [](C& c) -> std::string& { return c.security.keys; }, false),
+      number(
+          "security.window", "s", "a signed message stamped this far from this host's clock: stale",
+          [](C& c) -> double& { return c.security.window; }, Check::kPositive),
       number(
           "timing.haptic_rate", "Hz", "estimator and proxy tick",
           [](C& c) -> double& { return c.cycle.haptic_rate; }, Check::kPositive),

@@ -72,6 +72,7 @@ Daemon::Daemon(const DaemonConfig& config, const DeviceModel& device)
 Daemon::~Daemon() = default;
 
 int64_t Daemon::run_id() const { return impl_->core.run_id(); }
+bool Daemon::authenticated() const { return impl_->core.authenticated(); }
 
 int Daemon::run(const std::atomic<bool>& stop) {
   Impl& d = *impl_;

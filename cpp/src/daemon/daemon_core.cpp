@@ -12,6 +12,7 @@
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/cycle_record.hpp"
+#include "dvf_rt/daemon/message_auth.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 #include "record_codec.hpp"
 
@@ -48,23 +49,57 @@ void copy6(const Vec6& v, double* out) {
   for (int i = 0; i < 6; ++i) out[i] = v(i);
 }
 
-template <typename M>
-bool publish_message(Bus& bus, const std::string& channel, const M& m) {
-  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
-  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bus.publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+// The policy table with each stream's authentication: from the keys, or the given hooks.
+std::array<StreamPolicy, kStreams> policies(
+    const DaemonConfig& c, const AuthHooks& hooks,
+    std::array<std::unique_ptr<StreamAuthenticator>, kStreams>* authenticators,
+    const RoleKeys* keys) {
+  std::array<StreamPolicy, kStreams> t = stream_policies(c);
+  for (int i = 0; i < kStreams; ++i) {
+    StreamPolicy& p = t[i];
+    if (keys == nullptr) {
+      p.authenticate = hooks[i];
+      continue;
+    }
+    if (!p.signed_with_keys) continue;
+    auto& a = (*authenticators)[i];
+    a = std::make_unique<StreamAuthenticator>(p.role, keys->key, keys->has, c.security.window);
+    p.authenticate = [a = a.get(), channel = p.channel](const void* data, int size,
+                                                        int64_t wall_us) {
+      return a->check(channel, data, size, wall_us);
+    };
+  }
+  return t;
+}
+
+std::unique_ptr<RoleKeys> role_keys(const DaemonConfig& c) {
+  if (c.security.keys.empty()) return nullptr;
+  auto keys = std::make_unique<RoleKeys>(read_role_keys(c.security.keys));
+  for (int r = 0; r < kRoles; ++r) {
+    if (!keys->has[r]) {
+      throw std::invalid_argument("security.keys: " + c.security.keys + " has no " +
+                                  role_name(static_cast<Role>(r)) +
+                                  ".key; expected console.key, device.key, environment.key and "
+                                  "daemon.key there (dvf-rt keygen writes them)");
+    }
+  }
+  return keys;
 }
 
 }  // namespace
 
 struct DaemonCore::Impl {
   Impl(const DaemonConfig& c, const DeviceModel& d, Bus& b, const Clock& k, int64_t id,
-       const SE3& X_WT0)
+       const SE3& X_WT0, const AuthHooks& hooks)
       : config(c),
         bus(b),
         clock(k),
         run_id(id),
-        arbiter(stream_policies(c), d.dof(), id),
+        keys(role_keys(c)),
+        signer(keys ? std::make_unique<Signer>(Role::kDaemon,
+                                               keys->key[static_cast<int>(Role::kDaemon)])
+                    : nullptr),
+        arbiter(policies(c, hooks, &authenticators, keys.get()), d.dof(), id),
         safety(c.safety),
         // Until the first environment_t the cycle holds: its placeholder is never tracked.
         cycle(environment, c.cycle, X_WT0, &d),
@@ -74,6 +109,9 @@ struct DaemonCore::Impl {
   Bus& bus;
   const Clock& clock;
   int64_t run_id;
+  std::unique_ptr<RoleKeys> keys;  // none: an open bus
+  std::unique_ptr<Signer> signer;  // the daemon's outputs, with keys
+  std::array<std::unique_ptr<StreamAuthenticator>, kStreams> authenticators;
   InputArbiter arbiter;
   MeasuredEnvironment environment;
   SafetyMachine safety;
@@ -95,6 +133,19 @@ struct DaemonCore::Impl {
   // Publish side.
   CycleRecord outgoing;
   StatusRecord outgoing_status;
+  std::vector<uint8_t> encoded, signed_bytes;
+
+  template <typename M>
+  bool publish_message(const std::string& channel, const M& m) {
+    encoded.resize(static_cast<size_t>(m.getEncodedSize()));
+    m.encode(encoded.data(), 0, static_cast<int>(encoded.size()));
+    if (signer == nullptr) {
+      return bus.publish(channel, encoded.data(), static_cast<int>(encoded.size()));
+    }
+    signer->sign(channel, encoded.data(), static_cast<int>(encoded.size()), clock.wall_us(),
+                 &signed_bytes);
+    return bus.publish(channel, signed_bytes.data(), static_cast<int>(signed_bytes.size()));
+  }
 
   StatusRecord status(bool stopping, const TickInputs& in) noexcept {
     StatusRecord s;
@@ -152,8 +203,14 @@ struct DaemonCore::Impl {
     const double t = static_cast<double>(k) * cycle.dt();
     const long ratio = cycle.ticks_per_control();
     const int i = static_cast<int>(k % ratio);
-    if (i == 0) record.arrivals.clear();
-    const TickInputs& in = arbiter.drain(t, i, &record.arrivals);
+    if (i == 0) {
+      record.arrivals.clear();
+      record.wall_offset_ns = clock.wall_offset_ns();  // one offset per cycle, as recorded
+      for (int s = 0; s < kStreams; ++s) {
+        record.clock_policy[s] = static_cast<int8_t>(arbiter.policy(static_cast<Stream>(s)).clock);
+      }
+    }
+    const TickInputs& in = arbiter.drain(t, i, record.wall_offset_ns, &record.arrivals);
     if (in.environment != nullptr) {
       environment.set_state(in.environment->state);  // checked by the arbiter: taken
       env_seq = in.environment->at.seq;
@@ -213,7 +270,7 @@ struct DaemonCore::Impl {
   void publish(const CycleRecord& r) {
     dvf_lcm::proxy_state_t m{};
     to_lcm(r, run_id, &m);
-    publish_message(bus, config.channels.proxy_state, m);
+    publish_message(config.channels.proxy_state, m);
   }
 
   void publish(const StatusRecord& o) {
@@ -235,6 +292,7 @@ struct DaemonCore::Impl {
       m.message += "; another dvf-rtd on this bus: run " + std::to_string(o.other_run_id) +
                    " (the same channels: neither may drive)";
     }
+    if (signer == nullptr) m.message += "; open bus: no keys, any process on it can drive this";
     m.transitions = o.transitions;
     m.hold_episodes = o.hold_episodes;
     m.window = o.timing.window;
@@ -254,15 +312,18 @@ struct DaemonCore::Impl {
       m.received.push_back(o.counts[c].received);
       m.dropped.push_back(o.counts[c].dropped);
       m.rejected.push_back(o.counts[c].rejected);
+      m.auth_refused.emplace_back(o.counts[c].refused, o.counts[c].refused + kAuthRefusals);
     }
+    m.authenticated = signer != nullptr ? 1 : 0;
+    m.num_auth_reasons = kAuthRefusals;
     m.proxy_states_dropped = o.proxy_states_dropped;
-    publish_message(bus, config.channels.status, m);
+    publish_message(config.channels.status, m);
   }
 };
 
 DaemonCore::DaemonCore(const DaemonConfig& config, const DeviceModel& device, Bus& bus,
-                       const Clock& clock, int64_t run_id, const SE3& X_WT0)
-    : impl_(std::make_unique<Impl>(config, device, bus, clock, run_id, X_WT0)) {
+                       const Clock& clock, int64_t run_id, const SE3& X_WT0, const AuthHooks& hooks)
+    : impl_(std::make_unique<Impl>(config, device, bus, clock, run_id, X_WT0, hooks)) {
   Impl& d = *impl_;
   for (int s = 0; s < kStreams; ++s) {
     const auto stream = static_cast<Stream>(s);
@@ -270,7 +331,7 @@ DaemonCore::DaemonCore(const DaemonConfig& config, const DeviceModel& device, Bu
     bus.subscribe(
         p.channel,
         [&d, stream](const void* data, int size) {
-          d.arbiter.receive(stream, data, size, d.clock.now());
+          d.arbiter.receive(stream, data, size, d.clock.now(), d.clock.wall_us());
         },
         p.queue);
   }
@@ -304,5 +365,6 @@ SafetyState DaemonCore::safety_state() const { return impl_->safety.state(); }
 const char* DaemonCore::safety_reason() const { return impl_->safety.reason(); }
 const RtCycle& DaemonCore::cycle() const { return impl_->cycle; }
 StreamCounts DaemonCore::counts(Stream stream) const { return impl_->arbiter.counts(stream); }
+bool DaemonCore::authenticated() const { return impl_->signer != nullptr; }
 
 }  // namespace dvf_rt

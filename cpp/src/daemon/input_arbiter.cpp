@@ -32,20 +32,28 @@ StreamPolicy row(std::string name, std::string channel, int queue, Ordering orde
 std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config) {
   const ChannelNames& c = config.channels;
   const SafetyConfig& safety = config.safety;
+  const StreamClocks& k = config.clocks;
   const double never = std::numeric_limits<double>::infinity();
   using O = Ordering;
   using C = ClockPolicy;
   // Queues: a second of 1 kHz joints, half a second of 500 Hz environment.
   std::array<StreamPolicy, kStreams> t;
   t[kJointStream] =
-      row("joint_state", c.joint_state, 1024, O::kSeq, C::kSendTime, safety.joint_stale);
+      row("joint_state", c.joint_state, 1024, O::kSeq, k.joint_state, safety.joint_stale);
   t[kJointStream].time_advances = true;
   t[kEnvironmentStream] =
-      row("environment", c.environment, 256, O::kSeq, C::kSendTime, safety.environment_stale);
+      row("environment", c.environment, 256, O::kSeq, k.environment, safety.environment_stale);
   t[kConfigStream] = row("config", c.config, 64, O::kSeq, C::kArrival, never);
   t[kConfigStream].superseded_refused = true;
   t[kCommandStream] = row("command", c.command, 64, O::kArrival, C::kArrival, never);
   t[kPeerStatusStream] = row("status", c.status, 64, O::kArrival, C::kArrival, kOtherDaemonWindow);
+  t[kJointStream].role = Role::kDevice;
+  t[kEnvironmentStream].role = Role::kEnvironment;
+  t[kConfigStream].role = t[kCommandStream].role = Role::kConsole;
+  t[kPeerStatusStream].role = Role::kDaemon;
+  // Another dvf-rtd's status holds this one even unsigned: two controllers must never drive
+  // from the same inputs, and an open daemon can read signed ones (docs/security.md).
+  t[kPeerStatusStream].signed_with_keys = false;
   return t;
 }
 
@@ -62,6 +70,7 @@ struct StreamState {
   SeqGate gate;
   ClockMap clock;
   std::atomic<int64_t> received{0}, dropped{0};
+  std::atomic<int64_t> refused[kAuthRefusals] = {};
   int64_t rejected = 0;
   bool has = false;       // a message was ever accepted
   double t_newest = 0.0;  // [s] the newest accepted one's time
@@ -75,20 +84,29 @@ struct StreamState {
       ++dropped;
     }
   }
-  double map(const Arrival& a) noexcept {
-    return policy.clock == ClockPolicy::kSendTime
-               ? clock.map(1e-6 * static_cast<double>(a.utime), a.t_recv)
-               : a.t_recv;
+  double map(const Arrival& a, int64_t wall_offset_ns) noexcept {
+    switch (policy.clock) {
+      case ClockPolicy::kSendTime:
+        return clock.map(1e-6 * static_cast<double>(a.utime), a.t_recv);
+      case ClockPolicy::kWall:
+        return wall_stamp_time(a.utime, wall_offset_ns);
+      case ClockPolicy::kArrival:
+        break;
+    }
+    return a.t_recv;
   }
   // Drains the queue: the newest admitted sample by the row's order, or nullptr. `valid`
   // judges that one sample (a refused one counts toward bad_in_a_row).
   template <typename Valid>
-  const Sample* drain(Stream id, int tick, ArrivalLog* log, Valid valid) noexcept {
+  const Sample* drain(Stream id, int tick, int64_t wall_offset_ns, ArrivalLog* log,
+                      Valid valid) noexcept {
     Sample s;
     bool fresh = false;
     while (queue.try_dequeue(s)) {
-      log->add(id, static_cast<int8_t>(tick), s.at.seq, s.at.utime, s.at.t_recv);
-      s.at.t = map(s.at);
+      log->add(id, static_cast<int8_t>(tick), s.at.seq, s.at.utime, s.at.t_recv,
+               s.at.new_sender ? ArrivalLog::kNewSender : 0);
+      s.at.t = map(s.at, wall_offset_ns);
+      if (s.at.new_sender) gate.restart();  // a restarted sender is followed at once
       const bool admitted = policy.order == Ordering::kArrival || gate.admit(s.at.seq);
       // newer by seq, but its time goes backwards: stale, refused
       const bool back =
@@ -113,8 +131,11 @@ struct StreamState {
     return &newest;
   }
   StreamCounts counts() const {
-    return {received.load(std::memory_order_relaxed), dropped.load(std::memory_order_relaxed),
-            rejected};
+    StreamCounts c{received.load(std::memory_order_relaxed),
+                   dropped.load(std::memory_order_relaxed), rejected};
+    for (int r = 0; r < kAuthRefusals; ++r)
+      c.refused[r] = refused[r].load(std::memory_order_relaxed);
+    return c;
   }
 };
 
@@ -136,12 +157,19 @@ struct InputArbiter::Impl {
   StreamState<PeerStatus> peers;
   TickInputs in;
 
+  // Whether the message is authentic (always, for an open stream); `new_sender` set for the
+  // first of a sender's epoch.
   template <typename S>
-  bool verified(S& s, const void* data, int size) {
-    if (s.policy.verify && !s.policy.verify(data, size)) {
+  bool verified(S& s, const void* data, int size, int64_t wall_us, bool* new_sender) {
+    *new_sender = false;
+    if (!s.policy.authenticate) return true;
+    const AuthResult r = s.policy.authenticate(data, size, wall_us);
+    if (!r.ok) {
+      ++s.refused[static_cast<int>(r.refusal)];
       ++s.dropped;
       return false;
     }
+    *new_sender = r.new_sender;
     return true;
   }
   template <typename S, typename M>
@@ -163,17 +191,19 @@ InputArbiter::InputArbiter(const std::array<StreamPolicy, kStreams>& policies, i
 
 InputArbiter::~InputArbiter() = default;
 
-void InputArbiter::receive(Stream stream, const void* data, int size, double t_recv) {
+void InputArbiter::receive(Stream stream, const void* data, int size, double t_recv,
+                           int64_t wall_us) {
   Impl& d = *impl_;
+  bool new_sender = false;  // the first message of an authenticated sender
   switch (stream) {
     case kJointStream: {
       dvf_lcm::joint_state_t m{};
-      if (!d.verified(d.joints, data, size) ||
+      if (!d.verified(d.joints, data, size, wall_us, &new_sender) ||
           !d.decoded(d.joints, data, size, &m, kJointCountOffset, kMaxJoints)) {
         return;
       }
       JointSample s;
-      s.at = {m.seq, m.utime, t_recv, 0.0};
+      s.at = {m.seq, m.utime, t_recv, 0.0, new_sender};
       s.n = static_cast<int>(m.position.size()) == m.num_joints ? m.num_joints : -1;
       s.valid_mask = m.valid_mask;
       for (int i = 0; i < s.n; ++i) {
@@ -186,27 +216,31 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
     }
     case kEnvironmentStream: {
       dvf_lcm::environment_t m{};
-      if (!d.verified(d.environments, data, size) ||
+      if (!d.verified(d.environments, data, size, wall_us, &new_sender) ||
           !d.decoded(d.environments, data, size, &m, kEnvCountOffset,
                      EnvironmentState::kMaxParams)) {
         return;
       }
       EnvironmentSample s;
-      s.at = {m.seq, m.utime, t_recv, 0.0};
+      s.at = {m.seq, m.utime, t_recv, 0.0, new_sender};
       s.fits = environment_state_from(m, 0.0, &s.state);
       d.environments.queue_one(s);
       return;
     }
     case kConfigStream: {
       dvf_lcm::controller_config_t m{};
-      if (!d.verified(d.configs, data, size) || !d.decoded(d.configs, data, size, &m)) return;
-      d.configs.queue_one({{m.seq, m.utime, t_recv, 0.0}, controller_config_from(m)});
+      if (!d.verified(d.configs, data, size, wall_us, &new_sender) ||
+          !d.decoded(d.configs, data, size, &m))
+        return;
+      d.configs.queue_one({{m.seq, m.utime, t_recv, 0.0, new_sender}, controller_config_from(m)});
       return;
     }
     case kCommandStream: {
       dvf_lcm::command_t m{};
-      if (!d.verified(d.commands, data, size) || !d.decoded(d.commands, data, size, &m)) return;
-      d.commands.queue_one({{m.seq, m.utime, t_recv, 0.0}, m.command, m.run_id});
+      if (!d.verified(d.commands, data, size, wall_us, &new_sender) ||
+          !d.decoded(d.commands, data, size, &m))
+        return;
+      d.commands.queue_one({{m.seq, m.utime, t_recv, 0.0, new_sender}, m.command, m.run_id});
       return;
     }
     case kPeerStatusStream: {
@@ -218,7 +252,7 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
           component != "dvf-rtd" || s.run_id == 0 || s.run_id == d.run_id) {
         return;
       }
-      if (!d.verified(d.peers, data, size)) return;
+      if (!d.verified(d.peers, data, size, wall_us, &new_sender)) return;
       s.at.t_recv = t_recv;
       d.peers.queue_one(s);
       return;
@@ -228,26 +262,31 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
   }
 }
 
-const TickInputs& InputArbiter::drain(double t, int tick, ArrivalLog* log) noexcept {
+const TickInputs& InputArbiter::drain(double t, int tick, int64_t wall_offset_ns,
+                                      ArrivalLog* log) noexcept {
   Impl& d = *impl_;
   TickInputs& in = d.in;
   in.t = t;
   const int dof = d.dof;
   const int mask = (1 << dof) - 1;
-  in.joint = d.joints.drain(kJointStream, tick, log, [dof, mask](const JointSample& s) {
-    return s.n == dof && (s.valid_mask & mask) == mask && s.finite && std::isfinite(s.at.t);
-  });
-  in.environment = d.environments.drain(kEnvironmentStream, tick, log, [](EnvironmentSample& s) {
-    s.state.t_env = s.at.t;
-    return s.fits && environment_state_problem(s.state) == nullptr;
-  });
+  in.joint =
+      d.joints.drain(kJointStream, tick, wall_offset_ns, log, [dof, mask](const JointSample& s) {
+        return s.n == dof && (s.valid_mask & mask) == mask && s.finite && std::isfinite(s.at.t);
+      });
+  in.environment =
+      d.environments.drain(kEnvironmentStream, tick, wall_offset_ns, log, [](EnvironmentSample& s) {
+        s.state.t_env = s.at.t;
+        return s.fits && environment_state_problem(s.state) == nullptr;
+      });
   // A configuration is judged by the cycle it is for (RtCycle::configure), whole.
-  in.config = d.configs.drain(kConfigStream, tick, log, [](const ConfigRequest&) { return true; });
+  in.config = d.configs.drain(kConfigStream, tick, wall_offset_ns, log,
+                              [](const ConfigRequest&) { return true; });
   // Every request counts, each judged on its own.
   in.arm = in.disarm = false;
   CommandRequest c;
   while (d.commands.queue.try_dequeue(c)) {
-    log->add(kCommandStream, static_cast<int8_t>(tick), c.at.seq, c.at.utime, c.at.t_recv);
+    log->add(kCommandStream, static_cast<int8_t>(tick), c.at.seq, c.at.utime, c.at.t_recv,
+             c.at.new_sender ? ArrivalLog::kNewSender : 0);
     const bool ours = c.run_id == 0 || c.run_id == d.run_id;
     const bool known =
         c.command == dvf_lcm::command_t::ARM || c.command == dvf_lcm::command_t::DISARM;
@@ -258,7 +297,8 @@ const TickInputs& InputArbiter::drain(double t, int tick, ArrivalLog* log) noexc
     in.arm |= c.command == dvf_lcm::command_t::ARM;
     in.disarm |= c.command == dvf_lcm::command_t::DISARM;
   }
-  d.peers.drain(kPeerStatusStream, tick, log, [](const PeerStatus&) { return true; });
+  d.peers.drain(kPeerStatusStream, tick, wall_offset_ns, log,
+                [](const PeerStatus&) { return true; });
   in.has_joint = d.joints.has;
   in.t_joint = d.joints.t_newest;
   in.has_environment = d.environments.has;

@@ -37,6 +37,7 @@ inline void to_lcm(const CycleRecord& r, int64_t run_id, dvf_lcm::proxy_state_t*
   m->arrival_seq.assign(a.seq, a.seq + a.n);
   m->arrival_utime.assign(a.utime, a.utime + a.n);
   m->arrival_t_recv.assign(a.t_recv, a.t_recv + a.n);
+  m->arrival_flags.assign(a.flags, a.flags + a.n);
   m->arrivals_lost = a.lost;
 }
 
@@ -62,6 +63,7 @@ inline bool from_lcm(const dvf_lcm::proxy_state_t& m, CycleRecord* r) {
   std::copy(m.arrival_seq.begin(), m.arrival_seq.end(), a.seq);
   std::copy(m.arrival_utime.begin(), m.arrival_utime.end(), a.utime);
   std::copy(m.arrival_t_recv.begin(), m.arrival_t_recv.end(), a.t_recv);
+  std::copy(m.arrival_flags.begin(), m.arrival_flags.end(), a.flags);
   return true;
 }
 

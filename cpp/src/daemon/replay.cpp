@@ -50,22 +50,25 @@ class LogBus final : public Bus {
     return true;
   }
   void handle(int) override {
-    for (const auto& [event, t_recv] : scheduled_) {
-      clock_.set(t_recv);
+    for (const Scheduled& s : scheduled_) {
+      clock_.set(s.t_recv);
+      flags_ = s.flags;
       for (auto& [channel, handler] : handlers_) {
-        if (channel == event->channel) handler(event->data, event->size);
+        if (channel == s.event->channel) handler(s.event->data, s.event->size);
       }
     }
     scheduled_.clear();
   }
-  // The logged message of `channel` with this stamp, for the next handle(); false when the log
-  // does not hold it.
-  bool schedule(const std::string& channel, int64_t seq, int64_t utime, double t_recv) {
+  // The logged message of `channel` with this stamp, for the next handle(), with the flags its
+  // drain recorded; false when the log does not hold it.
+  bool schedule(const std::string& channel, int64_t seq, int64_t utime, double t_recv,
+                int8_t flags) {
     const auto it = index_.find(Key{channel, seq, utime});
     if (it == index_.end()) return false;
-    scheduled_.emplace_back(it->second, t_recv);
+    scheduled_.push_back({it->second, t_recv, flags});
     return true;
   }
+  int8_t flags() const { return flags_; }  // the recorded flags of the message being handed
   std::vector<std::vector<uint8_t>> take(const std::string& channel) {
     std::vector<std::vector<uint8_t>> out = std::move(published_[channel]);
     published_.clear();
@@ -76,7 +79,13 @@ class LogBus final : public Bus {
   VirtualClock& clock_;
   std::unordered_map<Key, const LogEvent*, KeyHash> index_;
   std::vector<std::pair<std::string, Handler>> handlers_;
-  std::vector<std::pair<const LogEvent*, double>> scheduled_;
+  struct Scheduled {
+    const LogEvent* event;
+    double t_recv;
+    int8_t flags;
+  };
+  std::vector<Scheduled> scheduled_;
+  int8_t flags_ = 0;
   std::unordered_map<std::string, std::vector<std::vector<uint8_t>>> published_;
 };
 
@@ -118,7 +127,24 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
   }
   VirtualClock clock;
   LogBus bus(log, clock);
-  DaemonCore daemon(config, device, bus, clock, first.run_id, X_WT0);
+  // The messages handed are the ones the run took (its record lists only those): each is taken
+  // as authentic, a new sender where the run found one. Tags are not checked here.
+  DaemonConfig replayed_config = config;
+  replayed_config.security.keys.clear();
+  // The stamps are mapped as the run mapped them, whatever the configuration given says.
+  replayed_config.clocks.joint_state = static_cast<ClockPolicy>(first.clock_policy[kJointStream]);
+  replayed_config.clocks.environment =
+      static_cast<ClockPolicy>(first.clock_policy[kEnvironmentStream]);
+  AuthHooks as_recorded;
+  for (auto& hook : as_recorded) {
+    hook = [&bus](const void*, int, int64_t) {
+      AuthResult r;
+      r.ok = true;
+      r.new_sender = (bus.flags() & ArrivalLog::kNewSender) != 0;
+      return r;
+    };
+  }
+  DaemonCore daemon(replayed_config, device, bus, clock, first.run_id, X_WT0, as_recorded);
   const auto policies = stream_policies(config);
 
   ReplayResult result;
@@ -148,12 +174,13 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
       continue;
     }
     const ArrivalLog& a = recorded.arrivals;
+    clock.set_wall_offset_ns(recorded.wall_offset_ns);
     int j = 0;
     for (int i = 0; i < recorded.num_ticks && result.stopped.empty(); ++i) {
       for (; j < a.n && a.tick[j] == i; ++j) {
         const StreamPolicy& p = policies[a.stream[j] < kStreams ? a.stream[j] : 0];
         if (a.stream[j] < 0 || a.stream[j] >= kStreams ||
-            !bus.schedule(p.channel, a.seq[j], a.utime[j], a.t_recv[j])) {
+            !bus.schedule(p.channel, a.seq[j], a.utime[j], a.t_recv[j], a.flags[j])) {
           result.stopped = p.name + " message seq " + std::to_string(a.seq[j]) + " (utime " +
                            std::to_string(a.utime[j]) + "), drained at tick " +
                            std::to_string(recorded.tick + i) +

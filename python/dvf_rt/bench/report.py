@@ -43,6 +43,7 @@ GOALS = [
         lambda r: 1 / r["ratio"][0] >= 300,
     ),
     ("cycle", "one 5 ms", "numpy", "", None),
+    ("auth", "", "LCM decode", "reported: a 1 kHz stream's cost beside its decode", None),
 ]
 
 

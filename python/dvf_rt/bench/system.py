@@ -283,7 +283,9 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
     log(f"long run: dvf-rt up --duration {seconds:g} (memory sampled each second)")
     with netns.maybe_namespace("dvf_bench") as prefix:
         up = subprocess.Popen(
-            prefix + [program("dvf-rt"), "up", "--duration", str(seconds), "--log", str(logfile)],
+            prefix
+            + [program("dvf-rt"), "up", "--duration", str(seconds), "--log", str(logfile)]
+            + ["--force"],  # the bench's own file, rewritten each run
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,

@@ -13,6 +13,7 @@ from . import (
     env,
     experiment,
     info,
+    keygen,
     log,
     replay,
     report,
@@ -29,6 +30,7 @@ COMMANDS = (
     device,
     arm,
     configure,
+    keygen,
     log,
     replay,
     report,
@@ -47,7 +49,48 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def suggest(word: str, options) -> str:
+    """ "; did you mean X?" for the option or command closest to `word`, or ""."""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]}?" if close else ""
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    """The arguments; a mistyped command or option is refused by the parser it belongs to (its
+    own usage, exit 2), with the closest spelling suggested."""
+    import sys
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    argv = sys.argv[1:] if argv is None else argv
+    first = next((a for a in argv if not a.startswith("-")), None)
+    if first is not None and first not in sub.choices:
+        parser.error(f"unknown command {first!r}{suggest(first, sub.choices)}")
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        command = sub.choices[args.command]
+        options = [o for a in command._actions for o in a.option_strings]
+        word = extra[0].split("=", 1)[0]
+        command.error(f"unrecognized arguments: {' '.join(extra)}{suggest(word, options)}")
+    return args
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Exit codes: 0 done, 1 the command ran and failed, 2 bad arguments or configuration."""
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    """Exit codes: 0 done, 1 the command ran and failed, 2 bad arguments or configuration; a
+    closed output pipe (dvf-rt report LOG | head) ends quietly with 141, as SIGPIPE would."""
+    import os
+    import sys
+
+    from ..supervision import follow_supervisor
+
+    follow_supervisor()  # a peer of dvf-rt up stops when up does
+    try:
+        args = parse(argv)
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
+        return 141

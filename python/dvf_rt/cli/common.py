@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
+from pathlib import Path
 
 from ..lcm_io import DEFAULT_URL
 
@@ -12,9 +14,27 @@ def add_lcm_option(parser) -> None:
     parser.add_argument("--lcm-url", default=DEFAULT_URL, help=f"LCM provider URL ({DEFAULT_URL})")
 
 
-def add_peer_options(parser, channel: str, who: str) -> None:
-    """The options every publishing peer shares: its channel, the daemon's heartbeat channel and
-    --pause (a stalled `who`)."""
+def add_key_options(parser, role: str | None) -> None:
+    """--key-file (this command's `role` key: it signs what it publishes) and --daemon-key-file
+    (it believes only the daemon's signed status); docs/security.md."""
+    if role is not None:
+        parser.add_argument(
+            "--key-file",
+            default=None,
+            help=f"the {role} key: sign what is published (dvf-rtd with security.keys takes "
+            "nothing unsigned)",
+        )
+    parser.add_argument(
+        "--daemon-key-file",
+        default=None,
+        help="the daemon's key: believe only status signed with it",
+    )
+
+
+def add_peer_options(parser, channel: str, who: str, role: str | None = None) -> None:
+    """The options every publishing peer shares: its channel, the daemon's heartbeat channel,
+    --pause (a stalled `who`) and its keys (`role`)."""
+    add_key_options(parser, role)
     parser.add_argument("--channel", default=channel)
     parser.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
     parser.add_argument(
@@ -29,12 +49,13 @@ def add_peer_options(parser, channel: str, who: str) -> None:
     add_lcm_option(parser)
 
 
-def start_peer(url: str, status_channel: str, who: str):
-    """LCM on `url` (exit 3 when it cannot start) and the peer's stop(): true after SIGINT or
-    SIGTERM, and each call hears the daemon's heartbeat (peers/heartbeat.py says a silence)."""
+def start_peer(url: str, status_channel: str, who: str, args=None, role: str | None = None):
+    """LCM on `url` (exit 3 when it cannot start; signing and trusting by `args`' key options)
+    and the peer's stop(): true after SIGINT or SIGTERM, and each call hears the daemon's
+    heartbeat (peers/heartbeat.py says a silence)."""
     from ..peers.heartbeat import DaemonWatch
 
-    lc = open_lcm(url, who)
+    lc = open_lcm(url, who, args, role, status_channel)
     stopped = stop_on_signals()
     watch = DaemonWatch(lc, status_channel, who)
 
@@ -45,12 +66,30 @@ def start_peer(url: str, status_channel: str, who: str):
     return lc, stop
 
 
-def open_lcm(url: str, who: str):
-    """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause)."""
+def open_lcm(
+    url: str,
+    who: str,
+    args=None,
+    role: str | None = None,
+    status_channel: str = "DVF_STATUS",
+):
+    """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause). With
+    `args`' --key-file it signs as `role`; with --daemon-key-file its subscribers on
+    `status_channel` hear only the daemon's signed status (a bad key file: exit 2)."""
     import lcm
 
+    from ..security import SecureLCM, Signer, read_key
+
+    key_file = getattr(args, "key_file", None)
+    daemon_key_file = getattr(args, "daemon_key_file", None)
     try:
-        return lcm.LCM(url)
+        signer = Signer(role, read_key(key_file)) if key_file else None
+        trusted = {status_channel: ("daemon", read_key(daemon_key_file))} if daemon_key_file else {}
+    except ValueError as err:
+        print(f"{who}: {err}", file=sys.stderr)
+        sys.exit(2)
+    try:
+        lc = lcm.LCM(url)
     except (RuntimeError, OSError) as err:
         print(
             f"{who}: LCM could not start on {url}: {err}; for udpm a multicast route is "
@@ -58,6 +97,7 @@ def open_lcm(url: str, who: str):
             file=sys.stderr,
         )
         sys.exit(3)
+    return SecureLCM(lc, signer, trusted) if signer or trusted else lc
 
 
 def stop_on_signals():
@@ -75,3 +115,21 @@ def stop_on_signals():
 def ready(who: str) -> None:
     """The line `dvf-rt up` waits for."""
     print(f"{who}: ready", flush=True)
+
+
+def output_problem(path: str, flag: str, folder: bool = False) -> str | None:
+    """What stands in the way of writing `path` (a file, or with `folder` a directory that is
+    made), said as the user's flag, before any work is done; None when nothing does."""
+    p = Path(path)
+    if folder and p.exists() and not p.is_dir():
+        return f"{flag} {path}: a file is there; expected a directory"
+    if not folder and p.is_dir():
+        return f"{flag} {path}: a directory is there; expected a file name"
+    for parent in (p if folder else p.parent, *p.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                return f"{flag} {path}: {parent} is a file, not a directory"
+            if not os.access(parent, os.W_OK | os.X_OK):
+                return f"{flag} {path}: {parent} is not writable"
+            return None
+    return None

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from .common import add_lcm_option, open_lcm
+from .common import add_key_options, add_lcm_option, open_lcm
 
 FIELDS = (
     ("k_p", "1/s"),
@@ -41,6 +41,7 @@ def add_parser(sub) -> None:
     p.add_argument("--timeout", type=float, default=3.0, help="wait at most [s]")
     p.add_argument("--config-channel", default="DVF_CONFIG")
     p.add_argument("--status-channel", default="DVF_STATUS")
+    add_key_options(p, "console")
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from ..lcmtypes import controller_config_t, status_t
     from ..peers.clock import wall_utime
 
-    lc = open_lcm(args.lcm_url, "dvf-rt configure")
+    lc = open_lcm(args.lcm_url, "dvf-rt configure", args, "console", args.status_channel)
     answers = []
     lc.subscribe(args.status_channel, lambda _c, d: answers.append(status_t.decode(d)))
     m = controller_config_t()

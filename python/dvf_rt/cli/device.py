@@ -43,7 +43,7 @@ def add_parser(sub) -> None:
     p.add_argument("--rate", type=float, default=1000.0, help="joint samples per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--urdf", default=None, help="device model (default: the shipped Omni)")
-    add_peer_options(p, "DVF_JOINT_STATE", "driver")
+    add_peer_options(p, "DVF_JOINT_STATE", "driver", role="device")
     p.set_defaults(func=run)
 
 
@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         print(f"dvf-rt device: {err}", file=sys.stderr)
         return 2
-    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt device")
+    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt device", args, "device")
     ready("dvf-rt device")
     sent = run_device(
         lc,

@@ -51,7 +51,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--rate", type=float, default=500.0, help="messages per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
-    add_peer_options(p, "DVF_ENVIRONMENT", "generator")
+    add_peer_options(p, "DVF_ENVIRONMENT", "generator", role="environment")
     p.set_defaults(func=run)
 
 
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as err:
         print(f"dvf-rt env: {err}", file=sys.stderr)
         return 2
-    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt env")
+    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt env", args, "environment")
     ready("dvf-rt env")
     sent = run_generator(
         lc,

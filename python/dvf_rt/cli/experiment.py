@@ -7,6 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .common import output_problem
+
 
 def add_parser(sub) -> None:
     from ..experiments import EXPERIMENTS
@@ -37,6 +39,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         print(f"dvf-rt experiment: --jobs {args.jobs}: expected >= 1", file=sys.stderr)
+        return 2
+    problem = output_problem(args.out, "--out", folder=True)
+    if problem:
+        print(f"dvf-rt experiment: {problem}", file=sys.stderr)
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

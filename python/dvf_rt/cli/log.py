@@ -9,7 +9,7 @@ import argparse
 import json
 import time
 
-from .common import add_lcm_option, ready, start_peer
+from .common import add_key_options, add_lcm_option, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -24,6 +24,8 @@ def add_parser(sub) -> None:
     p.add_argument("--channels", nargs="+", default=None, help="default: every DVF_ channel")
     p.add_argument("--config", default=None, help="a configuration file to record in the manifest")
     p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
+    p.add_argument("--force", action="store_true", help="overwrite OUT and its manifest")
+    add_key_options(p, None)
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -69,14 +71,27 @@ def run(args: argparse.Namespace) -> int:
         return 2
     args.out = args.out[0]
     from ..lcm_io import with_receive_buffer
-    from ..peers.logger import DVF_CHANNELS, Recorder
+    from ..peers.logger import DVF_CHANNELS, Recorder, manifest_path
 
-    lc, stop = start_peer(with_receive_buffer(args.lcm_url), args.status_channel, "dvf-rt log")
+    taken = [p for p in (Path(args.out), manifest_path(Path(args.out))) if p.exists()]
+    if taken and not args.force:
+        print(
+            f"dvf-rt log: {taken[0]} exists ({taken[0].stat().st_size} bytes); pass --force to "
+            f"overwrite it, or 'dvf-rt log verify {args.out}' to check it",
+            file=sys.stderr,
+        )
+        return 2
+
+    lc, stop = start_peer(
+        with_receive_buffer(args.lcm_url), args.status_channel, "dvf-rt log", args
+    )
     config = {"lcm_url": args.lcm_url}
     if args.config:
         config["file"] = args.config
         config["text"] = Path(args.config).read_text()
-    recorder = Recorder(lc, Path(args.out), args.channels or DVF_CHANNELS, config)
+    # Everything the bus carried, forged or not; only the heartbeat watch believes the key.
+    raw = getattr(lc, "raw", lc)
+    recorder = Recorder(raw, Path(args.out), args.channels or DVF_CHANNELS, config)
     ready("dvf-rt log")
     start = time.monotonic()
     while not stop() and (args.duration <= 0 or time.monotonic() - start < args.duration):

@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import core
 from ..config import Scenario
+from .common import output_problem
 from .scenario_options import add_scenario_options
 
 
@@ -31,6 +32,9 @@ def run(args: argparse.Namespace) -> int:
     from ..metrics import summary
     from ..plot import plot_run
 
+    problem = output_problem(args.out, "--out")
+    if problem:
+        return fail(problem)
     scenario = Scenario(**{f.name: getattr(args, f.name) for f in fields(Scenario)})
     if not (math.isfinite(scenario.settle) and 0.0 <= scenario.settle < scenario.duration):
         return fail(

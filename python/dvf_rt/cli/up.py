@@ -2,22 +2,31 @@
 
 Starts each as its own process talking over LCM, prefixes their output with their names, arms
 the daemon once all are ready, and stops everything cleanly on Ctrl-C, after --duration, or as
-soon as any process dies (saying which and why). Ends with a summary from the log (the metrics
-of simulate) and a PNG of the run. Exit codes: 0 the run went through; 1 a process failed or
-the daemon would not arm; 2 bad arguments or configuration."""
+soon as any process dies (saying which and why); if up itself is killed, its children stop by
+themselves (dvf_rt/supervision.py). Ends with a summary from the log (the metrics of simulate)
+and a PNG of the run, all in a folder of the run's own (nothing is overwritten without
+--force). Exit codes: 0 the run went through; 1 a process failed or the daemon would not arm;
+2 bad arguments or configuration, or an existing file in the way."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
 import math
+import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
 
 from ..affinity import keep_off_cpu
+from ..peers.logger import manifest_path
+from ..supervision import child_environment
 from .common import add_lcm_option, open_lcm
 
 PEER_KEYS = {
@@ -45,11 +54,55 @@ def add_parser(sub) -> None:
         "peers (keys: the options of dvf-rt env and dvf-rt device)",
     )
     p.add_argument("--duration", type=float, default=10.0, help="armed run time [s]")
-    p.add_argument("--log", default="out/dvf_up.lcm", help="the run's LCM log")
+    p.add_argument(
+        "--log",
+        default=None,
+        help="the run's LCM log (default: OUT/up-<date>-<time>/run.lcm, a folder of its own)",
+    )
+    p.add_argument("--out", default="out", help="where each run's folder goes")
     p.add_argument("--png", default=None, help="the run's plot (default: LOG with .png)")
+    p.add_argument(
+        "--force", action="store_true", help="overwrite an existing --log, its manifest and plot"
+    )
     p.add_argument("--settle", type=float, default=1.0, help="left out of the metrics [s]")
     add_lcm_option(p)
     p.set_defaults(func=run)
+
+
+@contextlib.contextmanager
+def run_keys(config: dict):
+    """The folder of the run's keys: the file's security.keys ("" gives None: an open bus), else
+    fresh keys for this run only, in $XDG_RUNTIME_DIR (or a 0700 temporary folder; never beside
+    the log), deleted when the run ends."""
+    from ..security import deployment_keys
+
+    security = config.get("security", {})
+    if "keys" in security:
+        yield security["keys"] or None
+        return
+    runtime = os.environ.get("XDG_RUNTIME_DIR")
+    folder = tempfile.mkdtemp(
+        prefix="dvf-keys-", dir=runtime if runtime and os.path.isdir(runtime) else None
+    )
+    try:
+        deployment_keys(folder)
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def run_folder(root: Path) -> Path:
+    """A new folder for one run, `root/up-<date>-<time>` (-2, -3, ... within the same second):
+    a run never writes over another's log, manifest, configuration or plot."""
+    stamp = time.strftime("up-%Y%m%d-%H%M%S")
+    for n in range(1, 1000):
+        folder = root / (stamp if n == 1 else f"{stamp}-{n}")
+        try:
+            folder.mkdir(parents=True)
+            return folder
+        except FileExistsError:
+            continue
+    raise ValueError(f"{root}: no free run folder for {stamp}")
 
 
 def read_config(path: str | None) -> dict:
@@ -96,7 +149,12 @@ class Process:
         self.ready = threading.Event()
         self.lines: list[str] = []
         self.proc = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1
+            cmd,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            bufsize=1,
+            env=child_environment(),  # it stops when up dies, however up dies
         )
         self.thread = threading.Thread(target=self._pump, daemon=True)
         self.thread.start()
@@ -130,10 +188,6 @@ class Process:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..config import Scenario, rpy_of
-    from ..lcm_io import tool_path
-    from ..peers.requests import request
-
     try:
         config = read_config(args.config)
     except ValueError as err:
@@ -153,8 +207,24 @@ def run(args: argparse.Namespace) -> int:
         **config.get("peers", {}).get("env", {}),
     }
     device = {"wrench": "sinusoid", **config.get("peers", {}).get("device", {})}
-    log = Path(args.log)
+    log = Path(args.log) if args.log else run_folder(Path(args.out)) / "run.lcm"
     png = Path(args.png) if args.png else log.with_suffix(".png")
+    written = (log, manifest_path(log), log.with_suffix(".daemon.toml"), png)
+    taken = [p for p in written if p.exists()]
+    if taken and not args.force:
+        print(f"dvf-rt up: {taken[0]} exists; pass --force to overwrite it", file=sys.stderr)
+        return 2
+
+    with run_keys(config) as keys:
+        return launch(args, config, url, channels, env, device, log, png, keys)
+
+
+def launch(args, config, url, channels, env, device, log, png, keys) -> int:
+    """Starts the daemon and its peers (each peer given its role's key and the daemon's, when
+    `keys` names the folder), arms, runs, stops them, summarises."""
+    from ..config import Scenario, rpy_of
+    from ..lcm_io import tool_path
+    from ..peers.requests import request
 
     # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal.
     sc = Scenario(r0=float(env["r0"]), dr=float(env["dr"]), w=float(env["w"]))
@@ -164,6 +234,11 @@ def run(args: argparse.Namespace) -> int:
         position = ", ".join(repr(float(x)) for x in g0[:3, 3])
         rpy = ", ".join(repr(x) for x in rpy_of(g0[:3, :3]))
         daemon_cmd += ["--set", f"proxy.position=[{position}]", "--set", f"proxy.rpy=[{rpy}]"]
+    if keys is not None and "keys" not in config.get("security", {}):
+        daemon_cmd += ["--set", f"security.keys={json.dumps(keys)}"]
+    if "clocks" not in config:  # unless the file says: the peers up starts share this host's
+        # wall clock, so their stamps map exactly (no transport delay taken for freshness)
+        daemon_cmd += ["--set", 'clocks.joint_state="wall"', "--set", 'clocks.environment="wall"']
     if args.config:
         daemon_cmd += ["--config", args.config]
     # The daemon's effective configuration, exact, goes into the log's manifest: a replay
@@ -180,18 +255,29 @@ def run(args: argparse.Namespace) -> int:
     keep_off_cpu(read_config(str(effective)).get("realtime", {}).get("cpu", -1))
     me = [sys.executable, "-m", "dvf_rt.cli"]
     channel_flag = {"env": channels.get("environment"), "device": channels.get("joint_state")}
+
+    def key_flags(role: str | None) -> list[str]:  # a peer's own key and the daemon's
+        if keys is None:
+            return []
+        own = ["--key-file", str(Path(keys) / f"{role}.key")] if role else []
+        return own + ["--daemon-key-file", str(Path(keys) / "daemon.key")]
+
     peers = {
         "log": me
         + ["log", str(log), "--lcm-url", url, "--config", str(effective)]
+        + (["--force"] if args.force else [])
         + ["--status-channel", channels["status"]]
+        + key_flags(None)
         + (["--channels", *channels_all(channels)] if config.get("channels") else []),
         "dvf-rtd": daemon_cmd,
         "env": me
         + ["env", "--lcm-url", url, "--status-channel", channels["status"]]
+        + key_flags("environment")
         + peer_args(env)
         + (["--channel", channel_flag["env"]] if channel_flag["env"] else []),
         "device": me
         + ["device", "--lcm-url", url, "--status-channel", channels["status"]]
+        + key_flags("device")
         + peer_args(device)
         + (["--channel", channel_flag["device"]] if channel_flag["device"] else []),
     }
@@ -200,7 +286,11 @@ def run(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append("SIGTERM"))
     procs: dict[str, Process] = {}
     failure = None
-    lc = open_lcm(url, "dvf-rt up")
+    console = argparse.Namespace(
+        key_file=str(Path(keys) / "console.key") if keys else None,
+        daemon_key_file=str(Path(keys) / "daemon.key") if keys else None,
+    )
+    lc = open_lcm(url, "dvf-rt up", console, "console", channels["status"])
     try:
         # One after the other, each once the one before is ready: the logger first, so the log
         # holds every input the daemon uses (a replay needs them all).
@@ -217,7 +307,7 @@ def run(args: argparse.Namespace) -> int:
                 break
         if not failure and not interrupted:
             time.sleep(0.3)  # the estimator's window and the first environment states
-            done, said = request(
+            done, said, _ = request(
                 lc,
                 "arm",
                 channels["command"],

@@ -1,9 +1,10 @@
-"""The paper's experiments on the in-process simulator: each writes DIR/NAME.csv, DIR/NAME.md
-(our numbers beside the paper's, and why they differ) and DIR/NAME.png."""
+"""The paper's experiments on the in-process simulator (accuracy also through dvf-rt up): each
+writes DIR/NAME.csv, DIR/NAME.md (our numbers beside the paper's, and why they differ) and
+DIR/NAME.png."""
 
 from __future__ import annotations
 
-from . import delay, fig4, fig5, fig6, fig7, table2, table3, table4, table5
+from . import accuracy, delay, fig4, fig5, fig6, fig7, table2, table3, table4, table5
 
 EXPERIMENTS = {
     "table2": table2,
@@ -15,4 +16,5 @@ EXPERIMENTS = {
     "fig6": fig6,
     "fig7": fig7,
     "delay": delay,
+    "accuracy": accuracy,
 }

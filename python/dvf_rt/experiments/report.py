@@ -37,10 +37,13 @@ def trends(results: dict) -> list[str]:
         )
     if "table3" in results:
         rows = sorted(results["table3"])  # by R-T ratio
-        falls = all(b[2] <= a[2] for a, b in zip(rows, rows[1:]))
+        # strictly: each step of the ratio shortens it by one 1 ms sample of e_p at least
+        flat = [(a[0], b[0], a[2]) for a, b in zip(rows, rows[1:]) if not b[2] < a[2] - 0.5e-3]
         out.append(
-            f"Table 3: the settling time falls as the R-T ratio grows: {_mark(falls)} "
-            "(the TTE does not move with it here: see table3 below)."
+            "Table 3: the settling time falls, strictly (by at least 1 ms), at each step up of "
+            f"the R-T ratio: {_mark(not flat)}"
+            + "".join(f"; from {a:g} to {b:g} it stays at {t:.3f} s" for a, b, t in flat)
+            + " (the TTE does not move with it here: see table3 below)."
         )
     if "table4" in results:
         ok = True
@@ -62,6 +65,17 @@ def goals(results: dict) -> list[list[str]]:
     return out
 
 
+def daemon_goals(results: dict) -> list[list[str]]:
+    """The accuracy experiment's rows through dvf-rt up, with their goals where they have one."""
+    from .accuracy import goal
+
+    return [
+        [f"{r[1]:g}", f"{r[2]:g}", f"{r[3]:.4f}", f"{r[4]:.4f} - {r[5]:.4f}", goal(r) or "-"]
+        for r in results.get("accuracy", [])
+        if r[0] == "dvf-rt up"
+    ]
+
+
 def write(path: Path, out_dir: Path, results: dict, seconds: dict, command: str) -> Path:
     from .runner import markdown_table
 
@@ -79,6 +93,15 @@ def write(path: Path, out_dir: Path, results: dict, seconds: dict, command: str)
         "(the `delay` experiment):",
         "",
         markdown_table(["transport delay [ms]", "TTE [mm]", "goal [mm]", ""], goals(results)),
+        "",
+        "Through the daemon (`dvf-rt up`: the environment peer's states over udpm), 40 rad/s, "
+        "k_p 20, dft, each case run several times (the `accuracy` experiment, which has the "
+        "simulator's rows beside):",
+        "",
+        markdown_table(
+            ["law [Hz]", "environment states [Hz]", "TTE, median [mm]", "range [mm]", "goal [mm]"],
+            daemon_goals(results),
+        ),
         "",
         "## The paper's trends",
         "",

@@ -52,7 +52,12 @@ def daemon_config(s) -> str:
         "estimator": dict(mode=s.estimator),
         "proxy": dict(position=g0[:3, 3], rpy=rpy_of(g0[:3, :3])),
         "peers.env": dict(
-            kind="sphere", r0=float(s.r0), dr=float(s.dr), w=float(s.w), center=s.center
+            kind="sphere",
+            r0=float(s.r0),
+            dr=float(s.dr),
+            w=float(s.w),
+            center=s.center,
+            **({"rate": float(s.environment_rate)} if s.environment_rate > 0 else {}),
         ),
         "peers.device": dict(
             wrench=s.wrench,

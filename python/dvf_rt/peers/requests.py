@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 SAFETY_NAMES = {0: "DISARMED", 1: "ARMED", 2: "HOLD", 3: "STOPPED"}
+
+
+class Answer(NamedTuple):
+    done: bool  # the daemon's status shows the request carried out
+    said: str  # its last word (state and reason), or why there is none
+    heard: bool  # a dvf-rtd answered at all (False: none on the status channel)
 
 
 def request(
@@ -15,9 +22,9 @@ def request(
     timeout: float = 3.0,
     run_id: int = 0,
     requester: str = "dvf-rt",
-) -> tuple[bool, str]:
+) -> Answer:
     """Send ARM or DISARM (again every 0.25 s) until the daemon's status shows it done, or
-    `timeout` [s]. Returns (done, the daemon's last word: state and reason)."""
+    `timeout` [s]."""
     from ..lcmtypes import command_t, status_t
     from .clock import wall_utime
 
@@ -43,10 +50,12 @@ def request(
                         continue
                     last = f"{SAFETY_NAMES.get(st.safety, st.safety)}: {st.reason}"
                     if st.safety == want:
-                        return True, last
+                        return Answer(True, last, True)
                 answers.clear()
         if last is None:
-            return False, f"no answer from dvf-rtd on {status_channel} within {timeout:g} s"
-        return False, f"not {command}ed within {timeout:g} s; dvf-rtd says {last}"
+            return Answer(
+                False, f"no answer from dvf-rtd on {status_channel} within {timeout:g} s", False
+            )
+        return Answer(False, f"not {command}ed within {timeout:g} s; dvf-rtd says {last}", True)
     finally:
         lc.unsubscribe(sub)

@@ -13,6 +13,9 @@ class Clock {
   virtual ~Clock() = default;
   virtual double now() const noexcept = 0;       // [s] run clock
   virtual int64_t wall_us() const noexcept = 0;  // [us] wall clock (CLOCK_REALTIME)
+  // [ns] the wall clock's reading minus the run clock's, now: how a stamp on this host's wall
+  // clock becomes a run-clock time (ClockPolicy::kWall).
+  virtual int64_t wall_offset_ns() const noexcept = 0;
   // Until the run clock reads `t` [s] (at once when it already does).
   virtual void sleep_until(double t) noexcept = 0;
 };
@@ -23,7 +26,8 @@ class MonotonicClock final : public Clock {
   void start() noexcept;  // the run clock's zero is now
   double now() const noexcept override;
   int64_t wall_us() const noexcept override;
-  void sleep_until(double t) noexcept override;  // absolute clock_nanosleep, EINTR retried
+  int64_t wall_offset_ns() const noexcept override;  // the two clocks read back to back
+  void sleep_until(double t) noexcept override;      // absolute clock_nanosleep, EINTR retried
 
  private:
   int64_t start_ns_ = 0;  // [ns] CLOCK_MONOTONIC at the start
@@ -32,16 +36,21 @@ class MonotonicClock final : public Clock {
 class VirtualClock final : public Clock {
  public:
   // `wall0_us`: the wall clock when the run clock reads 0.
-  explicit VirtualClock(int64_t wall0_us = 1700000000000000) : wall0_us_(wall0_us) {}
+  explicit VirtualClock(int64_t wall0_us = 1700000000000000)
+      : wall0_us_(wall0_us), wall_offset_ns_(wall0_us * 1000) {}
   void set(double t) noexcept { t_ = t; }
+  // The offset wall_offset_ns() reports (replay: as the run recorded it).
+  void set_wall_offset_ns(int64_t offset) noexcept { wall_offset_ns_ = offset; }
   double now() const noexcept override { return t_; }
   int64_t wall_us() const noexcept override;
+  int64_t wall_offset_ns() const noexcept override { return wall_offset_ns_; }
   void sleep_until(double t) noexcept override {
     if (t > t_) t_ = t;
   }
 
  private:
   int64_t wall0_us_;
+  int64_t wall_offset_ns_;
   double t_ = 0.0;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dvf_rt/cycle/rt_cycle.hpp"
+#include "dvf_rt/daemon/clock_policy.hpp"
 #include "dvf_rt/daemon/safety.hpp"
 
 namespace dvf_rt {
@@ -21,10 +22,24 @@ struct ChannelNames {
   std::string status = "DVF_STATUS";
 };
 
+// The clock policy of the streams whose stamps a configuration may choose (the others' are
+// fixed by what they are: requests and heartbeats count by their arrival).
+struct StreamClocks {
+  ClockPolicy joint_state = ClockPolicy::kSendTime;
+  ClockPolicy environment = ClockPolicy::kSendTime;
+};
+
+// Authenticated messages (docs/security.md, daemon/message_auth.hpp).
+struct SecurityConfig {
+  std::string keys;     // folder of the role keys (ROLE.key); "": an open bus
+  double window = 1.0;  // [s] a signed message's stamp this far from this host's clock: stale
+};
+
 struct DaemonConfig {
   std::string source = "flags";  // the file it was read from, for messages
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   ChannelNames channels;
+  StreamClocks clocks;
   CycleConfig cycle;  // rates, delay, controller, estimator, device-to-proxy mapping
   std::string urdf;   // the device model ("": the shipped PHANToM Omni)
   std::string base = "base", tip = "stylus";
@@ -32,6 +47,7 @@ struct DaemonConfig {
   Vec3 proxy_rpy = Vec3::Zero();                // [rad] its orientation, roll-pitch-yaw
   Vec3 device_rpy = Vec3::Zero();               // [rad] device base in W (device_to_proxy)
   SafetyConfig safety;
+  SecurityConfig security;
   double status_rate = 20.0;  // [Hz]
   bool realtime = true;       // SCHED_FIFO and mlockall when permitted
   int priority = 80;          // [-] SCHED_FIFO priority

@@ -23,9 +23,13 @@ struct ArrivalLog {
   int64_t seq[kMaxArrivals] = {};
   int64_t utime[kMaxArrivals] = {};  // [us]
   double t_recv[kMaxArrivals] = {};  // [s] run clock
+  int8_t flags[kMaxArrivals] = {};   // kNewSender
+
+  static constexpr int8_t kNewSender = 1;  // the first message of an authenticated sender
 
   void clear() noexcept { n = lost = 0; }
-  void add(int8_t s, int8_t i, int64_t message_seq, int64_t message_utime, double t) noexcept {
+  void add(int8_t s, int8_t i, int64_t message_seq, int64_t message_utime, double t,
+           int8_t message_flags) noexcept {
     if (n == kMaxArrivals) {
       ++lost;
       return;
@@ -35,6 +39,7 @@ struct ArrivalLog {
     seq[n] = message_seq;
     utime[n] = message_utime;
     t_recv[n] = t;
+    flags[n] = message_flags;
     ++n;
   }
 };
@@ -62,6 +67,8 @@ struct CycleRecord {
   float wake[kMaxTicksPerCycle] = {};
   int8_t slept[kMaxTicksPerCycle] = {};
   ArrivalLog arrivals;
+  int8_t clock_policy[5] = {};  // each stream's ClockPolicy, by the arrivals' stream numbers
+  int64_t wall_offset_ns = 0;   // [ns] wall minus run clock, for ClockPolicy::kWall, this cycle
 };
 
 // What a field is to a replay: a result of the daemon's code (compared), or what the live run
@@ -114,6 +121,8 @@ void for_each_field(A& a, B& b, F&& f) {
   f("hold", R, at(a.hold), at(b.hold), n);
   f("wake", G, at(a.wake), at(b.wake), n);
   f("slept", G, at(a.slept), at(b.slept), n);
+  f("clock_policy", G, at(a.clock_policy), at(b.clock_policy), 5);
+  f("wall_offset_ns", G, &a.wall_offset_ns, &b.wall_offset_ns, 1);
 }
 
 // The compared fields' names and the largest |recorded - replayed| of each so far.

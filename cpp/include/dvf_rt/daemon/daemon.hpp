@@ -32,6 +32,7 @@ class Daemon {
   // Runs until `stop` is set or run.duration has passed; returns the exit code.
   int run(const std::atomic<bool>& stop);
   int64_t run_id() const;
+  bool authenticated() const;  // security.keys given: inputs signed, outputs signed
 
  private:
   struct Impl;

@@ -11,7 +11,9 @@
 // allocates and never throws; it hands records to publish_pending() through lock-free queues.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "dvf_rt/cycle/rt_cycle.hpp"
@@ -25,12 +27,18 @@
 
 namespace dvf_rt {
 
+// How each stream's messages are judged authentic (StreamPolicy::authenticate); empty: open.
+using AuthHooks =
+    std::array<std::function<AuthResult(const void* data, int size, int64_t wall_us)>, kStreams>;
+
 class DaemonCore {
  public:
   // `device` and `bus` and `clock` must outlive it; `run_id` != 0; X_WT0: the proxy's start.
-  // Throws std::invalid_argument for a configuration the cycle cannot run.
+  // With `config.security.keys` it authenticates its inputs and signs its outputs with the
+  // keys there; else its inputs are judged by `hooks` (replay hands the recorded verdicts).
+  // Throws std::invalid_argument for a configuration the cycle cannot run or a bad key.
   DaemonCore(const DaemonConfig& config, const DeviceModel& device, Bus& bus, const Clock& clock,
-             int64_t run_id, const SE3& X_WT0);
+             int64_t run_id, const SE3& X_WT0, const AuthHooks& hooks = {});
   ~DaemonCore();
 
   // Tick k, at k / haptic_rate on the run clock; `lateness` [s] and `slept` as the loop measured
@@ -48,6 +56,7 @@ class DaemonCore {
   const char* safety_reason() const;
   const RtCycle& cycle() const;
   StreamCounts counts(Stream stream) const;
+  bool authenticated() const;  // its inputs must be signed, its outputs are
 
  private:
   struct Impl;

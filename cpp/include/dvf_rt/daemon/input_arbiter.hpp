@@ -15,7 +15,9 @@
 
 #include "dvf_rt/control/controller.hpp"
 #include "dvf_rt/daemon/clock_map.hpp"
+#include "dvf_rt/daemon/clock_policy.hpp"
 #include "dvf_rt/daemon/cycle_record.hpp"
+#include "dvf_rt/daemon/message_auth.hpp"
 #include "dvf_rt/daemon/seq_gate.hpp"
 #include "dvf_rt/reference/environment_state.hpp"
 
@@ -37,10 +39,6 @@ enum class Ordering : int8_t {
   kSeq,      // newest by seq wins (SeqGate: followed again after resync_after older in a row)
   kArrival,  // each message as it came (requests, heartbeats)
 };
-enum class ClockPolicy : int8_t {
-  kSendTime,  // utime is the sender's clock when it sent: mapped by the smallest delay seen
-  kArrival,   // the message's time is when it arrived
-};
 
 struct StreamPolicy {
   std::string name;     // for messages, e.g. "joint_state"
@@ -52,11 +50,13 @@ struct StreamPolicy {
   // that was never acted on); otherwise it is simply skipped (a sample stream's jitter).
   bool superseded_refused = false;
   ClockPolicy clock = ClockPolicy::kSendTime;
-  double stale_after = 0.0;  // [s] the stream is stale this long after its newest message
-  int resync_after = 50;     // [-] see Ordering::kSeq
-  // Checks a message's bytes before they are decoded, on the receive side (authentication);
-  // empty: every message is taken.
-  std::function<bool(const void* data, int size)> verify;
+  double stale_after = 0.0;      // [s] the stream is stale this long after its newest message
+  int resync_after = 50;         // [-] see Ordering::kSeq
+  Role role = Role::kConsole;    // who may publish it when the daemon has keys
+  bool signed_with_keys = true;  // with keys, only its role's signed messages are taken
+  // Judges a message's bytes before they are decoded, on the receive side (`wall_us`: this
+  // host's wall clock at arrival); empty: every message is taken (an open daemon).
+  std::function<AuthResult(const void* data, int size, int64_t wall_us)> authenticate;
 };
 
 // The table for `config`: joint samples, environment states, configurations, commands, status.
@@ -66,9 +66,10 @@ constexpr int kMaxJoints = 16;
 
 struct Arrival {
   int64_t seq = 0;
-  int64_t utime = 0;    // [us] the sender's stamp
-  double t_recv = 0.0;  // [s] arrival, run clock
-  double t = 0.0;       // [s] its time on the run clock, by the stream's clock policy
+  int64_t utime = 0;        // [us] the sender's stamp
+  double t_recv = 0.0;      // [s] arrival, run clock
+  double t = 0.0;           // [s] its time on the run clock, by the stream's clock policy
+  bool new_sender = false;  // the first message of an authenticated sender (a new epoch)
 };
 struct JointSample {
   Arrival at;
@@ -111,9 +112,10 @@ struct TickInputs {
 };
 
 struct StreamCounts {
-  int64_t received = 0;  // decoded and queued
-  int64_t dropped = 0;   // did not verify, did not decode, or found the queue full
-  int64_t rejected = 0;  // drained but refused (older, time going back, invalid)
+  int64_t received = 0;                 // decoded and queued
+  int64_t dropped = 0;                  // not authentic, did not decode, or found the queue full
+  int64_t rejected = 0;                 // drained but refused (older, time going back, invalid)
+  int64_t refused[kAuthRefusals] = {};  // of the dropped: not authentic, by AuthRefusal
 };
 
 class InputArbiter {
@@ -122,12 +124,15 @@ class InputArbiter {
   InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof, int64_t run_id);
   ~InputArbiter();
 
-  // Receive side: one message's bytes on `stream`, arrived at t_recv [s] on the run clock.
-  void receive(Stream stream, const void* data, int size, double t_recv);
+  // Receive side: one message's bytes on `stream`, arrived at t_recv [s] on the run clock and
+  // wall_us [us] on this host's wall clock.
+  void receive(Stream stream, const void* data, int size, double t_recv, int64_t wall_us);
 
   // Real-time side: everything queued, at tick t [s]; each message drained is listed in `log`
-  // as drained at the cycle's tick `tick_in_cycle`. Allocation-free.
-  const TickInputs& drain(double t, int tick_in_cycle, ArrivalLog* log) noexcept;
+  // as drained at the cycle's tick `tick_in_cycle`. `wall_offset_ns`: the wall clock minus the
+  // run clock [ns], for the streams of ClockPolicy::kWall. Allocation-free.
+  const TickInputs& drain(double t, int tick_in_cycle, int64_t wall_offset_ns,
+                          ArrivalLog* log) noexcept;
   // A drained message its consumer refused (a configuration the cycle cannot run): counted.
   void refused(Stream s) noexcept;
 

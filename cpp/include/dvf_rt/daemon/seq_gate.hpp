@@ -28,6 +28,11 @@ class SeqGate {
     ++resyncs_;
     return true;
   }
+  // A new sender (an authenticated restart, known by its signed epoch): followed from its next.
+  void restart() noexcept {
+    started_ = false;
+    older_ = 0;
+  }
   long resyncs() const { return resyncs_; }
 
  private:

@@ -1,0 +1,187 @@
+"""The authenticated bus between real processes over real udpm, in a network namespace: what a
+process without the keys (or with the wrong ones) can do to a run of `dvf-rt up`, which is
+authenticated by default. The rules themselves, each in simulated time, are in
+tests/cpp/test_daemon_core.cpp; the attack table of docs/reliability.md comes from here."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import stat
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from conftest import URL, start_up
+
+from dvf_rt import lcmtypes
+from dvf_rt.config import Scenario
+from dvf_rt.metrics import summary
+from dvf_rt.runlog import load_run, read_events, run_summary
+from dvf_rt.security import REFUSALS, Signer, Verifier, read_key
+
+ME = [sys.executable, "-m", "dvf_rt.cli"]
+
+
+def stop(proc) -> str:
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=60)
+    return "".join(proc.lines) + out
+
+
+def test_keys_are_written_owner_only_and_a_readable_one_is_refused(tmp_path):
+    done = subprocess.run(
+        ME + ["keygen", "--role", "console", str(tmp_path / "c.key")],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert stat.S_IMODE((tmp_path / "c.key").stat().st_mode) == 0o600
+    assert len(read_key(tmp_path / "c.key")) == 32
+    again = subprocess.run(
+        ME + ["keygen", "--role", "console", str(tmp_path / "c.key")],
+        capture_output=True,
+        text=True,
+    )
+    assert again.returncode == 2 and "--force" in again.stderr
+    os.chmod(tmp_path / "c.key", 0o644)
+    with pytest.raises(ValueError, match="expected mode 0600"):
+        read_key(tmp_path / "c.key")
+    arm = subprocess.run(
+        ME + ["arm", "--key-file", str(tmp_path / "c.key"), "--lcm-url", "memq://"],
+        capture_output=True,
+        text=True,
+    )
+    assert arm.returncode == 2 and "chmod 600" in arm.stderr, arm.stderr
+    d = tmp_path / "keys"
+    done = subprocess.run(ME + ["keygen", "--deployment", str(d)], capture_output=True, text=True)
+    assert done.returncode == 0
+    config = d / "daemon.toml"
+    os.chmod(d / "device.key", 0o640)
+    config.write_text(f'[security]\nkeys = "{d}"\n')
+    from dvf_rt.lcm_io import tool_path
+
+    rtd = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--config", str(config), "--duration", "0.1"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert rtd.returncode == 2 and "device.key: readable by group or others" in rtd.stderr
+
+
+def test_a_python_signature_verifies_as_the_daemon_checks_it():
+    """The two implementations agree on the trailer: Python signs, Python verifies as the
+    daemon's rules say (the C++ side is checked against the Python signer through the running
+    daemon below); a copy, another role's key, a flipped byte and an old stamp are refused."""
+    key, other = os.urandom(32), os.urandom(32)
+    s = Signer("device", key)
+    m = s.sign("DVF_JOINT_STATE", b"message")
+    v = Verifier("device", key)
+    assert v.refusal("DVF_JOINT_STATE", m) is None
+    assert v.refusal("DVF_JOINT_STATE", m) == "replayed"
+    assert (
+        Verifier("device", other).refusal("DVF_JOINT_STATE", s.sign("DVF_JOINT_STATE", b"x"))
+        == "bad tag"
+    )
+    assert v.refusal("DVF_ENVIRONMENT", s.sign("DVF_JOINT_STATE", b"x")) == "bad tag"  # channel
+    flipped = bytearray(s.sign("DVF_JOINT_STATE", b"x"))
+    flipped[0] ^= 1
+    assert v.refusal("DVF_JOINT_STATE", bytes(flipped)) == "bad tag"
+    old = s.sign("DVF_JOINT_STATE", b"x", stamp_us=time.time_ns() // 1000 - 5_000_000)
+    assert v.refusal("DVF_JOINT_STATE", old) == "stale"
+    assert v.refusal("DVF_JOINT_STATE", b"message") == "unsigned"
+
+
+def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path):
+    """While `dvf-rt up` runs armed (authenticated by default): forged DISARMs, configurations,
+    joint samples and environment states, unsigned, with a wrong key, with the environment's
+    key on the other channels, genuine messages with a flipped tag, re-sent at once and a
+    second later, and the first seconds of the run played back onto the live bus by
+    lcm-logplayer. None is acted on: the daemon stays ARMED with its configuration, every one
+    is counted with its reason, and the run's TTE is what a run without attack gives."""
+    capture = tmp_path / "capture.lcm"
+    logger = subprocess.Popen(
+        netns + ["/usr/bin/lcm-logger", f"--lcm-url={URL}", str(capture)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    log = tmp_path / "run.lcm"
+    proc = start_up(netns, log, 3600)
+    try:
+        text = log.with_suffix(".daemon.toml").read_text()
+        keys = re.search(r'^keys = "([^"]*)"', text, re.M).group(1)
+        assert keys and os.path.isdir(keys), text
+        assert str(tmp_path) not in keys  # never beside the log
+        time.sleep(1.5)
+        logger.send_signal(signal.SIGINT)
+        logger.wait(timeout=10)
+        disarm = subprocess.run(  # with no key: heard, not obeyed
+            netns + ME + ["disarm", "--lcm-url", URL, "--timeout", "1"],
+            capture_output=True,
+            text=True,
+        )
+        assert disarm.returncode == 1 and "not disarmed" in disarm.stderr, disarm.stderr
+        statuses = [s for _, s in read_events(capture, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+        run_id = statuses[-1].run_id
+        attacked_from = time.time()
+        attack = subprocess.run(
+            netns
+            + [sys.executable, "-m", "dvf_rt.peers.attacker", URL, str(run_id)]
+            + [os.path.join(keys, "environment.key"), "200", "7"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert attack.returncode == 0, attack.stderr
+        sent = json.loads(attack.stdout.strip().splitlines()[-1])
+        played = subprocess.run(
+            netns + ["/usr/bin/lcm-logplayer", f"--lcm-url={URL}", str(capture)],
+            capture_output=True,
+            timeout=60,
+        )
+        assert played.returncode == 0, played.stderr
+        attacked_to = time.time()
+        time.sleep(1.0)
+    finally:
+        out = stop(proc)
+        if logger.poll() is None:
+            logger.send_signal(signal.SIGINT)
+            logger.wait(timeout=10)
+    assert proc.returncode == 0, out
+    assert not os.path.exists(keys), "the run's keys were left behind"
+    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    last = statuses[-1]
+    assert last.authenticated == 1 and "open bus" not in last.message
+    refused = {ch: dict(zip(REFUSALS, r)) for ch, r in zip(last.channel, last.auth_refused)}
+    from dvf_rt.logfile import scan
+
+    replayed_log = {ch: 0 for ch in refused}
+    for e in scan(capture).events:
+        replayed_log[e.channel] = replayed_log.get(e.channel, 0) + 1
+    for channel in ("DVF_COMMAND", "DVF_CONFIG", "DVF_JOINT_STATE", "DVF_ENVIRONMENT"):
+        mine = {k: sent[k][channel] for k in sent}
+        print(f"{channel}: sent {mine}, lcm-logplayer {replayed_log[channel]}; refused")
+        print(f"  {refused[channel]}")
+        r = refused[channel]
+        assert sum(r.values()) >= sum(mine.values()) + replayed_log[channel], (channel, r)
+        assert r["unsigned"] >= mine["unsigned"] > 0
+        assert r["bad tag"] >= mine["wrong key"] + mine["flipped"]
+        assert r["wrong role"] >= mine["wrong role"]
+        copies = mine["at once"] + mine["1 s later"] + replayed_log[channel]
+        assert r["replayed"] + r["stale"] >= copies
+    assert sent["at once"]["DVF_JOINT_STATE"] > 0 and replayed_log["DVF_JOINT_STATE"] > 1000
+    run = load_run(log)
+    utime = np.array([m.utime for m in run["proxy_states"]]) * 1e-6
+    window = (utime >= attacked_from) & (utime <= attacked_to)
+    assert window.sum() > 200
+    assert (run["safety"][window] == lcmtypes.status_t.SAFETY_ARMED).all(), "the attack held it"
+    assert all(s.config_result == "" for s in statuses), "a forged configuration was judged"
+    tte = run_summary(run, settle=1.0)["TTE"]
+    expected = summary(Scenario(duration=5.0, hand="device").run(), settle=1.0)["TTE"]
+    print(f"TTE under attack {tte * 1e3:.4f} mm, simulate {expected * 1e3:.4f} mm")
+    assert np.sqrt(max(tte**2 - expected**2, 0.0)) < 2e-6  # as test_daemon's run without attack
