@@ -234,6 +234,30 @@ RoleKeys write_keys(const std::string& name) {
   return keys;
 }
 
+// The bus's whole traffic as a logger records it, each message first passed to `change`.
+void write_log(const std::string& path, std::vector<FakeBus::Message> log,
+               const std::function<void(FakeBus::Message&)>& change = {}) {
+  lcm::LogFile out(path, "w");
+  lcm::LogEvent e{};
+  for (FakeBus::Message& m : log) {
+    if (change) change(m);
+    e.timestamp = e.eventnum;
+    e.channel = m.channel;
+    e.datalen = static_cast<int32_t>(m.data.size());
+    e.data = m.data.data();
+    out.writeEvent(&e);
+    ++e.eventnum;
+  }
+}
+
+// A daemon configuration with security.keys naming a folder of new keys (`keys`: them).
+DaemonConfig keyed(const std::string& name, RoleKeys* keys) {
+  *keys = write_keys(name);
+  DaemonConfig config;
+  config.security.keys = testing::TempDir() + "/" + name;
+  return config;
+}
+
 }  // namespace
 
 TEST(DaemonCore, StartsDisarmedAndArmsOnlyOnRequestOnceBothStreamsAreFresh) {
@@ -551,9 +575,8 @@ TEST(DaemonCore, JunkThatDoesNotDecodeIsDroppedAndCounted) {
 // every other kind is refused before it is decoded and counted by its reason, in the status
 // too; a signed DISARM is obeyed; its own outputs are signed with the daemon's key.
 TEST(DaemonCore, WithKeysOnlyFreshMessagesSignedByTheirRoleAreTakenAndEachRefusalIsCounted) {
-  DaemonConfig config;
-  const RoleKeys keys = write_keys("keys_refusals");
-  config.security.keys = testing::TempDir() + "/keys_refusals";
+  RoleKeys keys;
+  const DaemonConfig config = keyed("keys_refusals", &keys);
   Bench b(config);
   ASSERT_TRUE(b.daemon->authenticated());
   b.sign_with(keys);
@@ -624,9 +647,8 @@ TEST(DaemonCore, WithKeysOnlyFreshMessagesSignedByTheirRoleAreTakenAndEachRefusa
 // A signed sender that restarts (a new epoch, seq from 0) is followed at once; copies of its
 // old messages, however many, are refused and cannot make the seq gate resynchronise.
 TEST(DaemonCore, ARestartedSignedSenderIsFollowedAtOnceAndCopiesCannotResyncTheGate) {
-  DaemonConfig config;
-  const RoleKeys keys = write_keys("keys_restart");
-  config.security.keys = testing::TempDir() + "/keys_restart";
+  RoleKeys keys;
+  const DaemonConfig config = keyed("keys_restart", &keys);
   Bench b(config);
   b.sign_with(keys);
   b.arm_and_settle();
@@ -667,9 +689,8 @@ TEST(DaemonCore, ARestartedSignedSenderIsFollowedAtOnceAndCopiesCannotResyncTheG
 // A signed run replays bit for bit without its keys: the record says which messages the run
 // took and which began a new sender.
 TEST(DaemonCore, ASignedRunReplaysBitForBitWithoutItsKeys) {
-  DaemonConfig config;
-  const RoleKeys keys = write_keys("keys_replay");
-  config.security.keys = testing::TempDir() + "/keys_replay";
+  RoleKeys keys;
+  const DaemonConfig config = keyed("keys_replay", &keys);
   Bench b(config);
   b.sign_with(keys);
   b.before_tick = [&](long k) {
@@ -688,18 +709,7 @@ TEST(DaemonCore, ASignedRunReplaysBitForBitWithoutItsKeys) {
   b.arm_and_settle();
   b.run_for(1.0);
   const std::string path = testing::TempDir() + "/daemon_core_signed.lcm";
-  {
-    lcm::LogFile out(path, "w");
-    lcm::LogEvent e{};
-    for (FakeBus::Message& m : b.log) {
-      e.timestamp = e.eventnum;
-      e.channel = m.channel;
-      e.datalen = static_cast<int32_t>(m.data.size());
-      e.data = m.data.data();
-      out.writeEvent(&e);
-      ++e.eventnum;
-    }
-  }
+  write_log(path, b.log);
   int new_senders = 0;
   for (const auto& p : b.proxies) {
     for (int8_t f : p.arrival_flags) new_senders += f & 1;
@@ -766,17 +776,7 @@ TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSamp
   // The bus's whole traffic as a logger records it: the peers' messages and the daemon's.
   const std::string path = testing::TempDir() + "/daemon_core_replay.lcm";
   auto write = [&](const std::function<void(FakeBus::Message&)>& change) {
-    lcm::LogFile out(path, "w");
-    lcm::LogEvent e{};
-    for (FakeBus::Message m : b.log) {
-      change(m);
-      e.timestamp = e.eventnum;
-      e.channel = m.channel;
-      e.datalen = static_cast<int32_t>(m.data.size());
-      e.data = m.data.data();
-      out.writeEvent(&e);
-      ++e.eventnum;
-    }
+    write_log(path, b.log, change);
   };
   write([](FakeBus::Message&) {});
   ReplayResult r = replay_log(LogReader(path), config, b.device, false);

@@ -129,8 +129,8 @@ AuthResult StreamAuthenticator::check(const std::string& channel, const void* da
   AuthResult r;
   const auto* bytes = static_cast<const uint8_t*>(data);
   const int n = size - kTrailerBytes;
+  if (n < 0 || std::memcmp(bytes + n, kMagic, 4) != 0) return r;  // kUnsigned
   const uint8_t* head = bytes + n;
-  if (n < 0 || std::memcmp(head, kMagic, 4) != 0) return r;  // kUnsigned
   const int claimed = head[4];
   uint8_t tag[crypto_auth_hmacsha256_BYTES];
   const auto verifies = [&](int role) {
