@@ -169,13 +169,18 @@ def start_up(netns, log, duration, *args):
     return proc
 
 
-def console_keys(log) -> list[str]:
-    """The console's key options for the run `dvf-rt up` is logging to `log` (its keys' folder
-    is named in the daemon's effective configuration beside the log)."""
+def run_keys_folder(log) -> str:
+    """The folder of the keys of the run `dvf-rt up` is logging to `log`, as the daemon's
+    effective configuration beside the log names it ("" for an open bus)."""
     import re
 
     text = Path(str(log)).with_suffix(".daemon.toml").read_text()
-    keys = re.search(r'^keys = "([^"]*)"', text, re.M).group(1)
+    return re.search(r'^keys = "([^"]*)"', text, re.M).group(1)
+
+
+def console_keys(log) -> list[str]:
+    """The console's key options for the run `dvf-rt up` is logging to `log`."""
+    keys = run_keys_folder(log)
     return ["--key-file", f"{keys}/console.key", "--daemon-key-file", f"{keys}/daemon.key"]
 
 

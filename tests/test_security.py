@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import signal
 import stat
 import subprocess
@@ -16,7 +15,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import URL, start_up
+from conftest import URL, run_keys_folder, start_up
 
 from dvf_rt import lcmtypes
 from dvf_rt.config import Scenario
@@ -113,9 +112,8 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 3600)
     try:
-        text = log.with_suffix(".daemon.toml").read_text()
-        keys = re.search(r'^keys = "([^"]*)"', text, re.M).group(1)
-        assert keys and os.path.isdir(keys), text
+        keys = run_keys_folder(log)
+        assert keys and os.path.isdir(keys), keys
         assert str(tmp_path) not in keys  # never beside the log
         time.sleep(1.5)
         logger.send_signal(signal.SIGINT)

@@ -256,11 +256,14 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     me = [sys.executable, "-m", "dvf_rt.cli"]
     channel_flag = {"env": channels.get("environment"), "device": channels.get("joint_state")}
 
+    def key_file(role: str) -> str | None:  # a role's key of this run, none on an open bus
+        return str(Path(keys) / f"{role}.key") if keys else None
+
     def key_flags(role: str | None) -> list[str]:  # a peer's own key and the daemon's
         if keys is None:
             return []
-        own = ["--key-file", str(Path(keys) / f"{role}.key")] if role else []
-        return own + ["--daemon-key-file", str(Path(keys) / "daemon.key")]
+        own = ["--key-file", key_file(role)] if role else []
+        return own + ["--daemon-key-file", key_file("daemon")]
 
     peers = {
         "log": me
@@ -286,10 +289,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append("SIGTERM"))
     procs: dict[str, Process] = {}
     failure = None
-    console = argparse.Namespace(
-        key_file=str(Path(keys) / "console.key") if keys else None,
-        daemon_key_file=str(Path(keys) / "daemon.key") if keys else None,
-    )
+    console = argparse.Namespace(key_file=key_file("console"), daemon_key_file=key_file("daemon"))
     lc = open_lcm(url, "dvf-rt up", console, "console", channels["status"])
     try:
         # One after the other, each once the one before is ready: the logger first, so the log
