@@ -64,3 +64,19 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
             assert r["max_difference"] < 5e-12, r
     step = next(r for r in rows if r["group"] == "step")
     assert step["limited_fraction"] > 0.1  # the row that names the limits makes them bind
+
+
+def test_the_authenticated_compute_row_is_judged_on_its_p99():
+    """Within 10 % or 1 us of the open bus's p99 is met; a real slowdown is not."""
+    from dvf_rt.bench.report import system_lines
+
+    def row(p99_us):
+        return {
+            "name": "daemon compute time per tick, authenticated (dvf-rt up)",
+            "baseline": "the same run on an open bus",
+            "compute_us": [4.0, p99_us],
+            "base_compute_us": [4.0, 20.0],
+        }
+
+    verdicts = [system_lines([row(p)])[0][-1] for p in (19.0, 22.9, 23.1, 40.0)]
+    assert [v.endswith("(met)") for v in verdicts] == [True, True, False, False], verdicts

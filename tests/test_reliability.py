@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import URL, assert_replayed_whole, open_bus, start_up
+from conftest import URL, assert_replayed_whole, open_bus, run_keys_folder, start_up
 
 from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
@@ -26,8 +26,12 @@ NUMERIC = ("p_WT", "quat_WT", "p_WD", "quat_WD", "log_e", "F_T", "V_WD", "V_adm_
 NUMERIC += ("V_ff_T", "V_cmd_T", "t_joint", "t_env", "wake")
 
 
-def faults(netns, what: str, count: int, seed: int = 1, timeout: float = 600.0) -> dict:
+def faults(
+    netns, what: str, count: int, seed: int = 1, timeout: float = 600.0, keys: str | None = None
+) -> dict:
+    """The fault injector's result; with `keys` (a deployment's folder) it signs as an insider."""
     cmd = [sys.executable, "-m", "dvf_rt.peers.faults", what, URL, str(count), str(seed)]
+    cmd += [keys] if keys else []
     done = subprocess.run(netns + cmd, capture_output=True, text=True, timeout=timeout)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -112,14 +116,20 @@ def test_junk_on_every_channel_is_dropped_and_counted_and_the_loop_keeps_its_rat
     assert rate >= 0.99 * 200.0
 
 
-def test_nonfinite_fields_are_rejected_counted_and_never_published(netns, tmp_path, full_counts):
+@pytest.mark.parametrize("bus", ["open", "signed"])
+def test_nonfinite_fields_are_rejected_counted_and_never_published(
+    netns, tmp_path, full_counts, bus
+):
     """Copies of the live joint and environment messages, one seq newer, with a NaN or an
     infinity in one numeric field, and configurations with a non-finite gain: each refused and
-    counted, and no non-finite value ever published. Fast: 1 000; full: 1e5."""
+    counted, and no non-finite value ever published; on the signed bus sent by an insider with
+    the run's keys, so that they pass authentication and meet the validators behind it. Fast:
+    1 000; full: 1e5."""
     count = 100_000 if full_counts else 1_000
     log = tmp_path / "run.lcm"
-    proc = start_up(netns, log, 3600, *open_bus(tmp_path))  # the validators, not the tags
-    result = faults(netns, "nonfinite", count, timeout=count / 500 + 120)
+    proc = start_up(netns, log, 3600, *(open_bus(tmp_path) if bus == "open" else []))
+    keys = run_keys_folder(log) if bus == "signed" else None
+    result = faults(netns, "nonfinite", count, timeout=count / 500 + 120, keys=keys)
     assert result["complete"], result
     time.sleep(0.3)
     text = stop(proc)
@@ -131,6 +141,10 @@ def test_nonfinite_fields_are_rejected_counted_and_never_published(netns, tmp_pa
         # a corrupted copy is refused as non-finite, or it makes the live message with its seq
         # a refused duplicate; a burst of configurations overflows their queue (dropped)
         assert rejected[channel] + dropped[channel] >= n, (channel, n, rejected, dropped)
+        if bus == "signed":  # all of them authentic: refused by the validators, not the tags
+            auth = dict(zip(last.channel, last.auth_refused))[channel]
+            assert sum(auth) == 0, (channel, auth)
+    assert last.authenticated == (bus == "signed")
     outputs = assert_every_output_finite(log)
     print(
         f"non-finite: sent {result['sent']}, rejected {rejected}, dropped {dropped}; "
@@ -222,14 +236,34 @@ class Bus:
     """dvf-rt log, dvf-rtd and peers started one by one in a namespace, stopped in reverse."""
 
     def __init__(
-        self, netns, log, realtime: bool = False, program_path=None, env=None, daemon_args=()
+        self,
+        netns,
+        log,
+        realtime: bool = False,
+        program_path=None,
+        env=None,
+        daemon_args=(),
+        keys: str | None = None,
     ):
-        self.netns, self.procs = netns, []
+        """`keys`: a deployment's folder: the daemon authenticates, the peers sign (key())."""
+        self.netns, self.procs, self.keys = netns, [], keys
         self.start(*ME, "log", str(log), "--lcm-url", URL)
         time.sleep(1.0)
         daemon = program_path or program("dvf-rtd")
         realtime_flag = [] if realtime else ["--no-realtime"]
-        self.start(daemon, "--lcm-url", URL, *realtime_flag, *daemon_args, env=env)
+        keyed = ["--set", f'security.keys="{keys}"'] if keys else []
+        self.start(daemon, "--lcm-url", URL, *realtime_flag, *daemon_args, *keyed, env=env)
+
+    def key(self, role: str) -> list[str]:
+        """A peer's key options for `role` (none on an open bus)."""
+        if not self.keys:
+            return []
+        return [
+            "--key-file",
+            f"{self.keys}/{role}.key",
+            "--daemon-key-file",
+            f"{self.keys}/daemon.key",
+        ]
 
     def start(self, *cmd, env=None):
         p = subprocess.Popen(
@@ -244,7 +278,9 @@ class Bus:
 
     def arm(self):
         arm = subprocess.run(
-            self.netns + ME + ["arm", "--lcm-url", URL], capture_output=True, text=True
+            self.netns + ME + ["arm", "--lcm-url", URL, *self.key("console")],
+            capture_output=True,
+            text=True,
         )
         assert arm.returncode == 0, arm.stdout
 
@@ -436,10 +472,16 @@ def test_the_fault_injector_refuses_bad_arguments_with_exit_2():
 
 
 def relayed(bus, kind: str, seconds: float):
-    """The environment and device peers on the raw channels, `faults KIND` relaying them."""
-    bus.start(*ME, "env", "--lcm-url", URL, "--channel", "DVF_ENVIRONMENT_RAW")
-    bus.start(*ME, "device", "--lcm-url", URL, "--channel", "DVF_JOINT_RAW")
-    return bus.start(sys.executable, "-m", "dvf_rt.peers.faults", kind, URL, str(seconds), "1")
+    """The environment and device peers on the raw channels, `faults KIND` relaying them (a
+    signing relay with the bus's keys)."""
+    bus.start(
+        *ME, "env", "--lcm-url", URL, "--channel", "DVF_ENVIRONMENT_RAW", *bus.key("environment")
+    )
+    bus.start(*ME, "device", "--lcm-url", URL, "--channel", "DVF_JOINT_RAW", *bus.key("device"))
+    keys = [bus.keys] if bus.keys else []
+    return bus.start(
+        sys.executable, "-m", "dvf_rt.peers.faults", kind, URL, str(seconds), "1", *keys
+    )
 
 
 def relay_result(relay) -> dict:
@@ -485,14 +527,19 @@ def test_joint_samples_duplicated_swapped_backwards_in_time_or_after_a_gap(netns
     assert_replayed_whole(log, replay(log), at_least=200)
 
 
-def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns, tmp_path):
+@pytest.mark.parametrize("bus", ["open", "signed"])
+def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns, tmp_path, bus):
     """The joint and environment streams at 10 times their rate (every copy newer by seq)
     plus junk on every channel, after 3 s at their own rate: the loop keeps its status rate,
     the compute time's p99 stays within 2x of the quiet part's, the newest sample is the one
-    used."""
+    used. Signed: the relay holds the keys and signs every copy and the junk, so each is
+    verified in the receive thread (and the junk then meets the decoders)."""
+    from dvf_rt.security import deployment_keys
+
     realtime = os.geteuid() == 0
     log = tmp_path / "run.lcm"
-    bus = Bus(netns, log, realtime=realtime)
+    keys = str(deployment_keys(tmp_path / "keys")) if bus == "signed" else None
+    bus = Bus(netns, log, realtime=realtime, keys=keys)
     relay = relayed(bus, "flood", 7)
     time.sleep(1.5)
     bus.arm()
@@ -563,6 +610,10 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
     assert wait_loud < 1.5e-3 and (np.diff(used) > 0).all()
     assert_within_limits(load_run(log))
     assert_every_output_finite(log)
+    last = statuses[-1]
+    assert last.authenticated == (keys is not None)
+    if keys:  # every copy authentic, the junk too: none refused by its tag
+        assert all(sum(r) == 0 for r in last.auth_refused), list(last.auth_refused)
 
 
 def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_safe(netns, tmp_path):

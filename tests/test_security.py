@@ -183,3 +183,69 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
     expected = summary(Scenario(duration=5.0, hand="device").run(), settle=1.0)["TTE"]
     print(f"TTE under attack {tte * 1e3:.4f} mm, simulate {expected * 1e3:.4f} mm")
     assert np.sqrt(max(tte**2 - expected**2, 0.0)) < 2e-6  # as test_daemon's run without attack
+
+
+def test_the_enabling_device_holds_the_run_while_released_and_replay_checks_every_tag(
+    netns, tmp_path
+):
+    """`dvf-rt up` on a deployment's persistent keys holds the console's enabling device (its
+    daemon has safety.enable_timeout): up stopped (SIGSTOP) for 0.6 s is a released switch,
+    the daemon HOLDs with the reason after the timeout and re-arms once up holds it again. The
+    replay reproduces that run bit for bit; with the deployment's keys every tag is checked
+    and verifies, with another deployment's keys the run is not authentic (exit 1), without
+    keys it says the tags were not checked."""
+    from dvf_rt.security import deployment_keys
+
+    keys = deployment_keys(tmp_path / "keys")
+    config = tmp_path / "up.toml"
+    config.write_text(f'[security]\nkeys = "{keys}"\n')
+    log = tmp_path / "run.lcm"
+    proc = start_up(netns, log, 3600, "--config", str(config))
+    try:
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGSTOP)
+        released = time.time()
+        time.sleep(0.6)
+        proc.send_signal(signal.SIGCONT)
+        time.sleep(1.0)
+    finally:
+        proc.send_signal(signal.SIGCONT)
+        out = stop(proc)
+    assert proc.returncode == 0, out
+    assert "enable_timeout = 0.25" in log.with_suffix(".daemon.toml").read_text()
+    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    holds = [s for s in statuses if s.safety == lcmtypes.status_t.SAFETY_HOLD]
+    assert holds and {s.reason for s in holds} == {"enabling device released"}, holds
+    after = holds[0].utime * 1e-6 - released
+    print(f"HOLD {after * 1e3:.0f} ms after the release (timeout 250 ms, ENABLE every 50 ms)")
+    assert 0.25 - 0.05 - 0.01 <= after <= 0.25 + 0.2, after  # a host stall may add to it
+    rearmed = [s for s in statuses if s.utime > holds[-1].utime]
+    assert rearmed and rearmed[0].safety == lcmtypes.status_t.SAFETY_ARMED, rearmed[:1]
+
+    def replay(*flags):
+        return subprocess.run(
+            ME + ["replay", str(log), *flags], capture_output=True, text=True, timeout=300
+        )
+
+    checked = replay("--keys", str(keys))
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    assert "reproduced bit for bit" in checked.stdout
+    n = int(checked.stdout.split("authentic: all ")[1].split()[0])
+    assert n > 2 * statuses[-1].cycles, checked.stdout  # its inputs and its records
+    other = deployment_keys(tmp_path / "other")
+    foreign = replay("--keys", str(other))
+    assert foreign.returncode == 1 and "NOT authentic" in foreign.stdout, foreign.stdout
+    assert f"{n} of {n} tags refused" in foreign.stdout, foreign.stdout
+    plain = replay()
+    assert plain.returncode == 0 and "tags not checked" in plain.stdout, plain.stdout
+    (other / "daemon.key").unlink()
+    missing = replay("--keys", str(other))
+    assert missing.returncode == 2 and "daemon.key" in missing.stderr, missing.stderr
+
+
+def test_enable_refuses_bad_arguments_with_exit_2():
+    for flags, said in ((["--duration", "-1"], "--duration"), (["--period", "0"], "--period")):
+        done = subprocess.run(
+            ME + ["enable", *flags, "--lcm-url", "memq://"], capture_output=True, text=True
+        )
+        assert done.returncode == 2 and said in done.stderr, done.stderr

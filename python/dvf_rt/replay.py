@@ -35,17 +35,22 @@ class ReplayCrashed(RuntimeError):
     have): a fault of the replay, never an answer about the log."""
 
 
-def replay(log: Path) -> dict:
+def replay(log: Path, keys: Path | None = None) -> dict:
     """Replays `log` on the configuration its manifest records. Returns dvf-rt-replay's result:
     "recorded_cycles" (control cycles of the run in the log), "cycles" (of them compared),
     "ticks", "max_diff" ({field: largest |recorded - replayed|}), "stopped" (why it ended
     early, or None), "events", "damage" (or None), "damage_offset", "damage_event",
-    "run_seconds" (of the run replayed), "seconds" (the replay took) and "settings_from".
+    "run_seconds" (of the run replayed), "seconds" (the replay took), "signed" (the run's
+    records carry tags), "tags" (with `keys`, the deployment's key folder: {"checked",
+    "refused", "first_refused"} over every input the run took and every record it published;
+    else None) and "settings_from".
     Raises ValueError, saying why, for a log that cannot be replayed (dvf-rt-replay's exit 1),
     and ReplayCrashed when the replay itself crashed."""
     text, source = recorded_configuration(log)
     with tempfile.NamedTemporaryFile("w", suffix=".toml") as config:
         args = [str(tool_path("dvf-rt-replay")), str(log)]
+        if keys is not None:
+            args += ["--keys", str(keys)]
         if text:
             config.write(text)
             config.flush()
@@ -56,7 +61,7 @@ def replay(log: Path) -> dict:
     if done.returncode < 0:
         name = signal.Signals(-done.returncode).name
         raise ReplayCrashed(f"dvf-rt-replay was killed by {name}: {done.stderr.strip()[-500:]}")
-    if done.returncode == 1:
+    if done.returncode in (1, 2):  # a log it cannot replay, or keys it cannot read
         raise ValueError(done.stderr.strip().removeprefix("dvf-rt-replay: "))
     if done.returncode != 0:
         raise ReplayCrashed(

@@ -14,6 +14,7 @@ import hmac
 import os
 import stat
 import struct
+import threading
 import time
 from pathlib import Path
 
@@ -22,6 +23,12 @@ MAGIC = b"DVFA"
 HEAD = struct.Struct(">4sbqqq")  # magic, role, epoch, counter, stamp_us
 TRAILER_BYTES = HEAD.size + 32
 REFUSALS = ("unsigned", "bad tag", "wrong role", "stale", "replayed")  # status_t's order
+CHANNEL_ROLES = {  # the daemon's input channels (their default names) and who may publish each
+    "DVF_COMMAND": "console",
+    "DVF_CONFIG": "console",
+    "DVF_JOINT_STATE": "device",
+    "DVF_ENVIRONMENT": "environment",
+}
 
 
 def read_key(path: str | Path) -> bytes:
@@ -86,6 +93,33 @@ class Signer:
         return message + head + _tag(self.key, channel, message, head)
 
 
+def without_trailer(data: bytes) -> bytes:
+    """The message of `data`, its trailer (if it has one) cut off: what a relay re-signs."""
+    if len(data) >= TRAILER_BYTES and data[-TRAILER_BYTES:][:4] == MAGIC:
+        return data[:-TRAILER_BYTES]
+    return data
+
+
+class RelaySigner:
+    """A signing relay's publisher: each message re-signed with the key of its channel's role
+    (CHANNEL_ROLES) from a deployment's folder, a trailer it came with cut off first; with no
+    folder, published as it is (an open bus). Everything else is the lcm.LCM's."""
+
+    def __init__(self, lc, keys: str | Path | None):
+        self._lc = lc
+        self._signers = {}
+        if keys is not None:
+            for role in set(CHANNEL_ROLES.values()):
+                self._signers[role] = Signer(role, read_key(Path(keys) / f"{role}.key"))
+
+    def publish(self, channel: str, data: bytes) -> None:
+        signer = self._signers.get(CHANNEL_ROLES.get(channel))
+        self._lc.publish(channel, signer.sign(channel, without_trailer(data)) if signer else data)
+
+    def __getattr__(self, name):  # subscribing and handling: the LCM's own
+        return getattr(self._lc, name)
+
+
 class Verifier:
     """Checks messages of one role as the daemon does (a peer checking the daemon's status):
     the tag under that role's key, the stamp within `window` [s] of this host's clock, and
@@ -121,15 +155,19 @@ class Verifier:
 class SecureLCM:
     """An lcm.LCM whose publish() signs with this process's role key and whose subscribers on
     the `trusted` channels ({channel: (role, key)}) hear only messages that verify (the
-    daemon's status), each subscriber through a verifier of its own; the rest is lcm.LCM's."""
+    daemon's status), each subscriber through a verifier of its own; the rest is lcm.LCM's.
+    publish() may be called from several threads: each message leaves in its counter's order
+    (a receiver refuses a counter that went back as replayed)."""
 
     def __init__(self, lc, signer: Signer | None, trusted: dict | None = None):
         self._lc, self._signer, self._trusted = lc, signer, trusted or {}
+        self._publishing = threading.Lock()
         self.refused: dict[str, int] = {}
         self.raw = lc  # unchecked, unsigned: for a logger, which records what the bus carried
 
     def publish(self, channel: str, data: bytes) -> None:
-        self._lc.publish(channel, self._signer.sign(channel, data) if self._signer else data)
+        with self._publishing:
+            self._lc.publish(channel, self._signer.sign(channel, data) if self._signer else data)
 
     def subscribe(self, channel: str, handler):
         if channel not in self._trusted:

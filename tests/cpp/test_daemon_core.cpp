@@ -209,9 +209,9 @@ class Bench {
   }
 };
 
-// A deployment's four role keys (seeded, not secret) in a folder of their own, mode 0600 as
-// dvf-rt keygen writes them.
-RoleKeys write_keys(const std::string& name) {
+// A deployment's four role keys (seeded by `salt`, not secret) in a folder of their own, mode
+// 0600 as dvf-rt keygen writes them.
+RoleKeys write_keys(const std::string& name, int salt = 0) {
   const std::string dir = testing::TempDir() + "/" + name;
   mkdir(dir.c_str(), 0700);
   RoleKeys keys;
@@ -219,7 +219,7 @@ RoleKeys write_keys(const std::string& name) {
   for (int r = 0; r < kRoles; ++r) {
     std::string hex;
     for (int i = 0; i < kKeyBytes; ++i) {
-      keys.key[r][i] = static_cast<uint8_t>(37 * r + 11 * i + 5);
+      keys.key[r][i] = static_cast<uint8_t>(37 * r + 11 * i + 5 + salt);
       char two[3];
       std::snprintf(two, sizeof two, "%02x", keys.key[r][i]);
       hex += two;
@@ -715,6 +715,89 @@ TEST(DaemonCore, ASignedRunReplaysBitForBitWithoutItsKeys) {
     for (int8_t f : p.arrival_flags) new_senders += f & 1;
   }
   EXPECT_EQ(new_senders, 4);  // each role's first message, and the device's restart
+  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
+  EXPECT_EQ(r.stopped, "");
+  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
+  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
+  EXPECT_TRUE(r.signed_run);
+  EXPECT_FALSE(r.tags_checked);
+  // With the keys every tag is checked: each input the run took (its records list them) and
+  // each record; none refused.
+  long taken = 0;
+  for (const auto& p : b.proxies) taken += p.num_arrivals;
+  const ReplayResult with_keys = replay_log(LogReader(path), config, b.device, false, &keys);
+  ASSERT_TRUE(with_keys.tags_checked);
+  EXPECT_EQ(with_keys.tags.checked, taken + static_cast<long>(b.proxies.size()));
+  EXPECT_EQ(with_keys.tags.refused, 0) << with_keys.tags.first_refused;
+  for (const auto& [field, d] : with_keys.max_diff) EXPECT_EQ(d, 0.0) << field;
+  // Another deployment's keys refuse every one; one flipped tag byte in a record, that one.
+  const RoleKeys others = write_keys("keys_replay_other", 1);
+  const ReplayResult foreign = replay_log(LogReader(path), config, b.device, false, &others);
+  EXPECT_EQ(foreign.tags.refused, foreign.tags.checked);
+  EXPECT_EQ(foreign.tags.checked, with_keys.tags.checked);
+  int record = 0;
+  write_log(path, b.log, [&](FakeBus::Message& m) {
+    if (m.channel == config.channels.proxy_state && record++ == 100) m.data.back() ^= 1;
+  });
+  const ReplayResult forged = replay_log(LogReader(path), config, b.device, false, &keys);
+  EXPECT_EQ(forged.tags.refused, 1);
+  const std::string expected =
+      "the record of the cycle at tick " + std::to_string(b.proxies[100].tick) + ": bad tag";
+  EXPECT_EQ(forged.tags.first_refused, expected);
+  for (const auto& [field, d] : forged.max_diff) EXPECT_EQ(d, 0.0) << field;  // the tag only
+  const ReplayResult unsigned_run = [&] {
+    Bench open;
+    open.arm_and_settle();
+    open.run_for(0.2);
+    write_log(path, open.log);
+    return replay_log(LogReader(path), DaemonConfig{}, open.device, false, &keys);
+  }();
+  EXPECT_FALSE(unsigned_run.signed_run);
+  EXPECT_EQ(unsigned_run.tags.refused, unsigned_run.tags.checked);
+  EXPECT_EQ(unsigned_run.tags.first_refused.substr(unsigned_run.tags.first_refused.size() - 8),
+            "unsigned");
+  std::remove(path.c_str());
+}
+
+// With safety.enable_timeout the console's enabling device must be held: ENABLE (console
+// role) arms and keeps it ARMED, its silence gives HOLD with the reason, ENABLE again re-arms;
+// the commands are in the record, so the replay reproduces all of it.
+TEST(DaemonCore, TheEnablingDeviceKeepsItArmedOnlyWhileHeldAndReplayFollowsIt) {
+  DaemonConfig config;
+  config.safety.enable_timeout = 0.1;
+  Bench b(config);
+  bool held = false;
+  b.before_tick = [&](long k) {
+    if (held && k % 20 == 0) b.send_command(dvf_lcm::command_t::ENABLE);
+  };
+  b.run_for(0.05);
+  b.send_command(dvf_lcm::command_t::ARM);
+  b.run_for(0.05);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kDisarmed);
+  EXPECT_STREQ(b.daemon->safety_reason(), "enabling device released");
+  held = true;
+  b.run_for(0.05);
+  b.send_command(dvf_lcm::command_t::ARM);
+  b.run_for(0.5);
+  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  held = false;
+  const long released = b.k;
+  b.run_for(0.3);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+  const auto hold = std::find_if(b.statuses.begin(), b.statuses.end(), [](const auto& s) {
+    return s.safety == dvf_lcm::status_t::SAFETY_HOLD;
+  });
+  ASSERT_NE(hold, b.statuses.end());
+  EXPECT_EQ(hold->reason, "enabling device released");
+  // the last ENABLE was sent at most 20 ticks before the release; HOLD by timeout + one tick
+  const double after = (b.tick_of(*hold) - released) * b.daemon->dt();
+  EXPECT_LE(after, config.safety.enable_timeout + b.daemon->dt() + 1e-9);
+  EXPECT_GE(after, config.safety.enable_timeout - 0.02 - 1e-9);
+  held = true;
+  b.run_for(0.3);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  const std::string path = testing::TempDir() + "/daemon_core_enable.lcm";
+  write_log(path, b.log);
   const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
   EXPECT_EQ(r.stopped, "");
   EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));

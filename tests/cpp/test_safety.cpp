@@ -1,6 +1,8 @@
 // The daemon's safety machine in simulated time (daemon/safety.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "dvf_rt/daemon/safety.hpp"
@@ -127,4 +129,55 @@ TEST(Safety, AnotherDaemonOnTheBusRefusesArmingAndHoldsAnArmedOne) {
   m.update(later);
   EXPECT_EQ(m.state(), SafetyState::kHold);
   EXPECT_STREQ(m.reason(), "another dvf-rtd on this bus");
+}
+
+// With enable_timeout, the console's enabling device must be held: arming is refused without
+// it, its release (no ENABLE for longer than the timeout) gives HOLD within one tick of the
+// timeout, and holding it again re-arms after rearm_after; without it, nothing of this applies.
+TEST(Safety, TheEnablingDeviceMustBeHeldToArmAndItsReleaseHolds) {
+  SafetyConfig config;
+  config.enable_timeout = 0.1;
+  SafetyMachine m(config);
+  SafetyInputs in = fresh_at(1.0, 1.0);
+  in.arm = true;
+  EXPECT_TRUE(m.update(in));
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  EXPECT_STREQ(m.reason(), "enabling device released");
+  in.has_enable = true;
+  in.t_enable = 0.85;  // heard 150 ms ago: released
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  in.t_enable = 0.95;
+  EXPECT_TRUE(m.update(in));
+  ASSERT_EQ(m.state(), SafetyState::kArmed);
+  const double dt = 1e-3, released = 1.2;  // ENABLE every 20 ms until 1.2 s
+  double entered = -1.0;
+  for (int k = 1; k < 1000 && entered < 0.0; ++k) {
+    const double t = 1.0 + k * dt;
+    SafetyInputs tick = fresh_at(t, t);
+    tick.has_enable = true;
+    tick.t_enable = std::min(std::floor(t / 0.02) * 0.02, released);
+    m.update(tick);
+    if (m.state() == SafetyState::kHold) entered = t;
+  }
+  ASSERT_GT(entered, released);  // it entered HOLD at all, after the release
+  EXPECT_STREQ(m.reason(), "enabling device released");
+  EXPECT_GT(entered - released, config.enable_timeout);
+  EXPECT_LE(entered - released, config.enable_timeout + dt + 1e-12);
+  double armed = -1.0;
+  for (int k = 0; k < 1000 && armed < 0.0; ++k) {  // held again from 2 s
+    const double t = 2.0 + k * dt;
+    SafetyInputs tick = fresh_at(t, t);
+    tick.has_enable = true;
+    tick.t_enable = t;
+    m.update(tick);
+    if (m.state() == SafetyState::kArmed) armed = t;
+  }
+  ASSERT_GT(armed, 0.0);
+  EXPECT_NEAR(armed - 2.0, config.rearm_after, dt + 1e-12);
+  SafetyMachine none({});  // enable_timeout 0: no enabling device needed
+  in = fresh_at(1.0, 1.0);
+  in.arm = true;
+  none.update(in);
+  EXPECT_EQ(none.state(), SafetyState::kArmed);
 }

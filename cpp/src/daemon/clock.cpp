@@ -38,6 +38,8 @@ void MonotonicClock::sleep_until(double t) noexcept {
   }
 }
 
-int64_t VirtualClock::wall_us() const noexcept { return wall0_us_ + std::llround(t_ * 1e6); }
+int64_t VirtualClock::wall_us() const noexcept {
+  return (wall_offset_ns_ + std::llround(t_ * 1e9)) / 1000;
+}
 
 }  // namespace dvf_rt

@@ -293,6 +293,11 @@ const std::vector<Key>& keys() {
       number(
           "safety.stall_limit", "s", "a tick this late means the loop stalled: HOLD",
           [](C& c) -> double& { return c.safety.stall_limit; }, Check::kPositive),
+      number(
+          "safety.enable_timeout", "s",
+          "ARMED only while the console's enabling device was heard this recently (command_t "
+          "ENABLE), else HOLD; 0: none required",
+          [](C& c) -> double& { return c.safety.enable_timeout; }, Check::kNonNegative),
       flag("realtime.enabled", "SCHED_FIFO and mlockall when permitted (a warning when not)",
            [](C& c) -> bool& { return c.realtime; }),
       integer(

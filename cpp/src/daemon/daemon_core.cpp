@@ -234,6 +234,8 @@ struct DaemonCore::Impl {
     // As the record keeps it, so that a replay judges the same lateness alike.
     s.lateness = static_cast<float>(lateness);
     s.other_daemon = in.other_daemon;
+    s.has_enable = in.has_enable;
+    s.t_enable = in.t_enable;
     s.arm = in.arm;
     s.disarm = in.disarm;
     s.stop = stopping;

@@ -288,14 +288,19 @@ const TickInputs& InputArbiter::drain(double t, int tick, int64_t wall_offset_ns
     log->add(kCommandStream, static_cast<int8_t>(tick), c.at.seq, c.at.utime, c.at.t_recv,
              c.at.new_sender ? ArrivalLog::kNewSender : 0);
     const bool ours = c.run_id == 0 || c.run_id == d.run_id;
-    const bool known =
-        c.command == dvf_lcm::command_t::ARM || c.command == dvf_lcm::command_t::DISARM;
+    const bool known = c.command == dvf_lcm::command_t::ARM ||
+                       c.command == dvf_lcm::command_t::DISARM ||
+                       c.command == dvf_lcm::command_t::ENABLE;
     if (!ours || !known) {
       ++d.commands.rejected;
       continue;
     }
     in.arm |= c.command == dvf_lcm::command_t::ARM;
     in.disarm |= c.command == dvf_lcm::command_t::DISARM;
+    if (c.command == dvf_lcm::command_t::ENABLE) {
+      in.t_enable = in.has_enable ? std::max(in.t_enable, c.at.t_recv) : c.at.t_recv;
+      in.has_enable = true;
+    }
   }
   d.peers.drain(kPeerStatusStream, tick, wall_offset_ns, log,
                 [](const PeerStatus&) { return true; });

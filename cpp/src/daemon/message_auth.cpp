@@ -118,6 +118,11 @@ void Signer::sign(const std::string& channel, const void* data, int size, int64_
   tag_of(key_, channel, message, size, head, head + kHeadBytes);
 }
 
+bool has_trailer(const void* data, int size) noexcept {
+  return size >= kTrailerBytes &&
+         std::memcmp(static_cast<const uint8_t*>(data) + size - kTrailerBytes, kMagic, 4) == 0;
+}
+
 StreamAuthenticator::StreamAuthenticator(Role role, const std::array<Key, kRoles>& keys,
                                          const std::array<bool, kRoles>& has_key, double window)
     : role_(role), keys_(keys), has_key_(has_key), window_us_(static_cast<int64_t>(window * 1e6)) {
@@ -128,8 +133,8 @@ AuthResult StreamAuthenticator::check(const std::string& channel, const void* da
                                       int64_t now_us) noexcept {
   AuthResult r;
   const auto* bytes = static_cast<const uint8_t*>(data);
+  if (!has_trailer(data, size)) return r;  // kUnsigned
   const int n = size - kTrailerBytes;
-  if (n < 0 || std::memcmp(bytes + n, kMagic, 4) != 0) return r;  // kUnsigned
   const uint8_t* head = bytes + n;
   const int claimed = head[4];
   uint8_t tag[crypto_auth_hmacsha256_BYTES];

@@ -1,7 +1,9 @@
 #include "dvf_rt/daemon/replay.hpp"
 
 #include <Eigen/Geometry>
+#include <array>
 #include <deque>
+#include <memory>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -93,10 +95,19 @@ bool decode_proxy_state(const void* data, int size, dvf_lcm::proxy_state_t* m) {
   return proxy_state_fits(data, size, kMaxTicksPerCycle, kMaxArrivals) && lcm_decode(data, size, m);
 }
 
+// A log has no present: a record's stamp is not judged against one (30 years either way).
+constexpr double kAnyTime = 1e9;  // [s]
+
+// Counts one verdict of the tag check; true for the first refusal, which the caller names.
+bool first_refusal(const AuthResult& r, TagCheck* tags) {
+  ++tags->checked;
+  return !r.ok && tags->refused++ == 0;
+}
+
 }  // namespace
 
 ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const DeviceModel& device,
-                        bool start_from_log) {
+                        bool start_from_log, const RoleKeys* keys) {
   const std::string& channel = config.channels.proxy_state;
   // The run: the first proxy state of this layout names it.
   dvf_lcm::proxy_state_t first{};
@@ -128,16 +139,34 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
   VirtualClock clock;
   LogBus bus(log, clock);
   // The messages handed are the ones the run took (its record lists only those): each is taken
-  // as authentic, a new sender where the run found one. Tags are not checked here.
+  // as authentic, a new sender where the run found one; with keys, its tag is checked as well.
   DaemonConfig replayed_config = config;
   replayed_config.security.keys.clear();
   // The stamps are mapped as the run mapped them, whatever the configuration given says.
   replayed_config.clocks.joint_state = static_cast<ClockPolicy>(first.clock_policy[kJointStream]);
   replayed_config.clocks.environment =
       static_cast<ClockPolicy>(first.clock_policy[kEnvironmentStream]);
+  const auto policies = stream_policies(config);
+  ReplayResult result;
+  result.tags_checked = keys != nullptr;
+  std::array<std::unique_ptr<StreamAuthenticator>, kStreams> checkers;
   AuthHooks as_recorded;
-  for (auto& hook : as_recorded) {
-    hook = [&bus](const void*, int, int64_t) {
+  for (int i = 0; i < kStreams; ++i) {
+    const StreamPolicy& p = policies[i];
+    if (keys != nullptr && p.signed_with_keys) {
+      checkers[i] = std::make_unique<StreamAuthenticator>(p.role, keys->key, keys->has,
+                                                          config.security.window);
+    }
+    as_recorded[i] = [&bus, &result, &p, checker = checkers[i].get()](const void* data, int size,
+                                                                      int64_t wall_us) {
+      if (checker != nullptr) {
+        const AuthResult v = checker->check(p.channel, data, size, wall_us);
+        if (first_refusal(v, &result.tags)) {
+          result.tags.first_refused = p.name + " message handed at wall clock " +
+                                      std::to_string(wall_us) +
+                                      " us: " + auth_refusal_name(v.refusal);
+        }
+      }
       AuthResult r;
       r.ok = true;
       r.new_sender = (bus.flags() & ArrivalLog::kNewSender) != 0;
@@ -145,9 +174,10 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
     };
   }
   DaemonCore daemon(replayed_config, device, bus, clock, first.run_id, X_WT0, as_recorded);
-  const auto policies = stream_policies(config);
+  const RoleKeys none;
+  const RoleKeys& k = keys != nullptr ? *keys : none;
+  StreamAuthenticator records(Role::kDaemon, k.key, k.has, kAnyTime);
 
-  ReplayResult result;
   RecordDiff diff;
   CycleRecord recorded, replayed;
   dvf_lcm::proxy_state_t m{};
@@ -158,6 +188,15 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
       continue;
     }
     ++result.recorded_cycles;
+    if (result.recorded_cycles == 1) result.signed_run = has_trailer(e.data, e.size);
+    if (keys != nullptr) {
+      const AuthResult v = records.check(channel, e.data, e.size, m.utime);
+      if (first_refusal(v, &result.tags)) {
+        result.tags.first_refused = "the record of the cycle at tick " +
+                                    std::to_string(recorded.tick) + ": " +
+                                    auth_refusal_name(v.refusal);
+      }
+    }
     if (!result.stopped.empty()) continue;
     const std::string so_far =
         ": replayed the " + std::to_string(result.cycles) + " cycles before it";

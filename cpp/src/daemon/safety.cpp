@@ -37,6 +37,10 @@ constexpr const char* kLiveAgain = "environment fresh: reference live again";
 
 const char* SafetyMachine::fault(const SafetyInputs& in, bool frozen_ok) const noexcept {
   if (in.other_daemon) return "another dvf-rtd on this bus";
+  if (config_.enable_timeout > 0.0 &&
+      (!in.has_enable || in.now - in.t_enable > config_.enable_timeout)) {
+    return "enabling device released";
+  }
   if (!in.has_joint) return "no joint sample yet";
   if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
   if (!in.has_environment) return "no environment state yet";

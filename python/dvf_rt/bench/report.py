@@ -116,6 +116,19 @@ def system_lines(rows: list[dict]) -> list[tuple[str, ...]]:
                     f"{goal} ({'met' if ok else 'NOT met'})",
                 )
             )
+        elif "compute_us" in r:
+            o, b = r["compute_us"], r["base_compute_us"]
+            ok = o[1] <= 1.1 * b[1] + 1.0  # noise: 10 % or 1 us, whichever is more
+            out.append(
+                (
+                    r["name"],
+                    f"p50 {o[0]:.1f} / p99 {o[1]:.1f} us",
+                    r["baseline"],
+                    f"p50 {b[0]:.1f} / p99 {b[1]:.1f} us",
+                    f"p50 {o[0] / b[0]:.2f}x, p99 {o[1] / b[1]:.2f}x",
+                    f"p99 unchanged: within 10 % or 1 us ({'met' if ok else 'NOT met'})",
+                )
+            )
         elif "speed" in r:
             ok = r["ok"] and r["speed"] >= 100
             out.append(

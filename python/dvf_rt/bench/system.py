@@ -1,9 +1,10 @@
 """System rows: the daemon's wake-up latency against cyclictest, the end-to-end latency over
-udpm against a bare LCM round trip, replay speed, resident memory over a long run, and the
-parallel speed-up of the Fig. 5 sweep. Real processes, real LCM; as root each measurement runs
+udpm against a bare LCM round trip, the daemon's compute time with authentication on against
+off, replay speed, resident memory over a long run, and the parallel speed-up of the Fig. 5
+sweep. Real processes, real LCM; as root each measurement runs
 in a network namespace of its own (multicast routed on lo), so its traffic meets no other's.
 
-`python -m dvf_rt.bench.system wake|e2e ...` is the part that runs inside the namespace."""
+`python -m dvf_rt.bench.system wake|e2e|auth ...` is the part that runs inside the namespace."""
 
 from __future__ import annotations
 
@@ -167,6 +168,43 @@ def _collect_e2e(seconds: float) -> dict:
     return {"bare_s": bare, "e2e_s": e2e, "sizes": sizes}
 
 
+def _collect_auth(seconds: float, signed: bool) -> dict:
+    """`dvf-rt up` (authenticated, its default, or on an open bus): the daemon's compute time
+    per status window while armed."""
+    import lcm
+
+    from ..lcmtypes import status_t
+
+    lc = lcm.LCM(DEFAULT_URL)
+    p50: list[float] = []
+    p99: list[float] = []
+    window: list[float] = []
+    flags: set[int] = set()
+
+    def on_status(ch, data):
+        s = status_t.decode(data)  # a trailer after the message is ignored (docs/security.md)
+        if s.run_id != 0 and s.safety == status_t.SAFETY_ARMED:
+            p50.append(s.compute_p50)
+            p99.append(s.compute_p99)
+            window.append(s.window)
+            flags.add(s.authenticated)
+
+    subscribe(lc, "DVF_STATUS", on_status)
+    with tempfile.TemporaryDirectory() as d:
+        cmd = [program("dvf-rt"), "up", "--duration", str(seconds), "--out", d]
+        if not signed:
+            conf = Path(d) / "open.toml"
+            conf.write_text('[security]\nkeys = ""  # an open bus\n')
+            cmd += ["--config", str(conf)]
+        up = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        while up.poll() is None:
+            lc.handle_timeout(100)
+        err = up.stderr.read()
+    if up.returncode != 0:
+        raise RuntimeError(f"dvf-rt up failed (exit {up.returncode}):\n{err[-1000:]}")
+    return {"p50_s": p50, "p99_s": p99, "window_s": window, "authenticated": sorted(flags)}
+
+
 # ---- the rows ----------------------------------------------------------------------------
 
 
@@ -239,6 +277,42 @@ def e2e_row(seconds: float, log=print) -> dict:
         "ours_us": quantiles_us(r["e2e_s"]),
         "base_us": quantiles_us(r["bare_s"]),
         "samples": len(r["e2e_s"]),
+    }
+
+
+def auth_row(seconds: float, turns: int = 3, log=print) -> dict:
+    """The daemon's compute time per tick under `dvf-rt up`, authenticated against the same run
+    on an open bus, in alternating turns: verifying runs in the receive thread and signing in
+    the publishing thread, so the real-time thread's figures should not move."""
+    windows: dict[bool, dict[str, list[float]]] = {
+        s: {"p50_s": [], "p99_s": [], "window_s": []} for s in (True, False)
+    }
+    for turn in range(turns):
+        for signed in (True, False):
+            what = "authenticated" if signed else "open bus"
+            log(f"compute time, {what}: turn {turn + 1} of {turns}")
+            with netns.maybe_namespace("dvf_bench") as prefix:
+                r = _inside(prefix, "auth", str(seconds), str(int(signed)), timeout=seconds + 120)
+            if r["authenticated"] != [int(signed)]:
+                raise RuntimeError(
+                    f"{what}: the daemon reported authenticated={r['authenticated']}"
+                )
+            for q in windows[signed]:
+                windows[signed][q].extend(r[q])
+
+    def medians(w):
+        return [1e6 * float(np.median(w["p50_s"])), 1e6 * float(np.median(w["p99_s"]))]
+
+    return {
+        "group": "system",
+        "name": "daemon compute time per tick, authenticated (dvf-rt up)",
+        "baseline": "the same run on an open bus",
+        "detail": f"{turns} alternating turns of {seconds:g} s armed each; medians over the "
+        f"status windows ({1e3 * np.median(windows[True]['window_s']):.0f} ms each) of each "
+        "window's p50 and p99",
+        "compute_us": medians(windows[True]),
+        "base_compute_us": medians(windows[False]),
+        "windows": [len(windows[True]["p99_s"]), len(windows[False]["p99_s"])],
     }
 
 
@@ -382,6 +456,8 @@ if __name__ == "__main__":
         result = _collect_wake(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1")
     elif what == "e2e":
         result = _collect_e2e(float(sys.argv[2]))
+    elif what == "auth":
+        result = _collect_auth(float(sys.argv[2]), sys.argv[3] == "1")
     else:
-        raise SystemExit(f"unknown measurement {what!r}: wake or e2e")
+        raise SystemExit(f"unknown measurement {what!r}: wake, e2e or auth")
     print(json.dumps(result))

@@ -18,6 +18,10 @@ EXPLAIN = {
     "from one turn to the next: a ratio of p99s over 30 s turns is noise of that size.",
     "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
     "5 ticks, so a joint sample waits up to a period for its message: the goal allows that.",
+    "authenticated": "Verification runs in the daemon's receive thread and signing in its "
+    "publishing thread, never in the real-time thread whose compute time this row reports; "
+    "what moves its figures is the host's noise between turns (a stall lands in the p99 of "
+    "the window it hits).",
     "sweep": "The sweep's cases are independent simulations; what does not divide over the "
     "cores is the start of the worker processes (importing numpy and the core) and the plot "
     "drawn at the end, a second or so of the whole.",
@@ -87,6 +91,7 @@ def system_rows(seconds: float, long: float, out_dir: Path, log) -> list[dict]:
 
     rows = system.wake_rows(seconds, log=log)
     rows.append(system.e2e_row(seconds, log=log))
+    rows.append(system.auth_row(seconds, log=log))
     if long > 0:
         r = system.long_run(long, out_dir, log=log)
         rows += [r["replay"], r["rss"]]
@@ -104,7 +109,9 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
             out.append(f"{r['group']}: {r['name']}: {EXPLAIN[r['group']]}")
     for line in system_lines(system):
         if "NOT met" in line[-1]:
-            key = next((k for k in ("wake", "end-to-end", "sweep") if k in line[0]), "")
+            key = next(
+                (k for k in ("wake", "end-to-end", "authenticated", "sweep") if k in line[0]), ""
+            )
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")
     out.append(

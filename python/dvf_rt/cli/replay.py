@@ -1,7 +1,9 @@
 """dvf-rt replay: a daemon's log fed back through the bound C++ core, compared with what the
 daemon published; or, with --publish, re-published over LCM like lcm-logplayer.
-Exit codes: 0 reproduced within --tolerance (or published), 1 differences beyond it or a log
-that cannot be replayed, 2 bad arguments, 3 the replay itself crashed (the signal named)."""
+With --keys it also checks the tag of every input the run took and every record it published.
+Exit codes: 0 reproduced within --tolerance (or published), 1 differences beyond it, a tag
+refused (with --keys) or a log that cannot be replayed, 2 bad arguments, 3 the replay itself
+crashed (the signal named)."""
 
 from __future__ import annotations
 
@@ -28,6 +30,13 @@ def add_parser(sub) -> None:
         help="re-publish the log's messages over LCM with their timing instead",
     )
     p.add_argument("--speed", type=float, default=1.0, help="with --publish: x real time")
+    p.add_argument(
+        "--keys",
+        default=None,
+        metavar="DIR",
+        help="the deployment's key folder (ROLE.key): check the tag of every input the run "
+        "took and every record it published",
+    )
     add_lcm_option(p)
     p.set_defaults(func=run)
 
@@ -62,8 +71,17 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.publish:
         return publish(log, args.lcm_url, args.speed)
+    if args.keys is not None:
+        from ..security import ROLES, read_key
+
+        try:
+            for role in ROLES:
+                read_key(Path(args.keys) / f"{role}.key")
+        except ValueError as err:
+            print(f"dvf-rt replay: --keys: {err}", file=sys.stderr)
+            return 2
     try:
-        result = replay(log)
+        result = replay(log, Path(args.keys) if args.keys is not None else None)
     except ValueError as err:
         print(f"dvf-rt replay: {err}", file=sys.stderr)
         return 1
@@ -88,12 +106,34 @@ def run(args: argparse.Namespace) -> int:
     )
     for name, d in result["max_diff"].items():
         print(f"  {name:10s} {d:.3g}")
-    if worst <= args.tolerance:
+    authentic = check_tags(result, args.keys)
+    if worst <= args.tolerance and authentic:
         how = "bit for bit" if worst == 0 else f"within {args.tolerance:g}"
         print(
             f"reproduced {how}"
             + ("" if whole else f" over those {result['cycles']} cycles only: not the whole log")
         )
         return 0
-    print(f"NOT reproduced: {worst:.3g} > tolerance {args.tolerance:g}")
+    if worst > args.tolerance:
+        print(f"NOT reproduced: {worst:.3g} > tolerance {args.tolerance:g}")
     return 1
+
+
+def check_tags(result: dict, keys: str | None) -> bool:
+    """Says what is known of the run's tags; false when a tag was checked and refused."""
+    tags = result["tags"]
+    if tags is None:
+        print(
+            "tags not checked: the run was authenticated (give --keys with its key folder)"
+            if result["signed"]
+            else "tags: none (a run on an open bus)"
+        )
+        return True
+    if tags["refused"]:
+        print(
+            f"NOT authentic: {tags['refused']} of {tags['checked']} tags refused under the keys "
+            f"in {keys}; the first: {tags['first_refused']}"
+        )
+        return False
+    print(f"authentic: all {tags['checked']} tags verify under the keys in {keys}")
+    return True

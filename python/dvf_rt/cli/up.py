@@ -29,6 +29,9 @@ from ..peers.logger import manifest_path
 from ..supervision import child_environment
 from .common import add_lcm_option, open_lcm
 
+# [s] the daemon HOLDs when the console's enabling device has not been heard for this long; up
+# holds it (ENABLE every 50 ms) from before the arm request until after the disarm.
+ENABLE_TIMEOUT = 0.25
 PEER_KEYS = {
     "env": {"kind", "r0", "dr", "w", "rate", "center", "point", "normal", "pause"},
     "device": {
@@ -224,7 +227,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     `keys` names the folder), arms, runs, stops them, summarises."""
     from ..config import Scenario, rpy_of
     from ..lcm_io import tool_path
-    from ..peers.requests import request
+    from ..peers.requests import EnablingDevice, request
 
     # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal.
     sc = Scenario(r0=float(env["r0"]), dr=float(env["dr"]), w=float(env["w"]))
@@ -236,6 +239,8 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
         daemon_cmd += ["--set", f"proxy.position=[{position}]", "--set", f"proxy.rpy=[{rpy}]"]
     if keys is not None and "keys" not in config.get("security", {}):
         daemon_cmd += ["--set", f"security.keys={json.dumps(keys)}"]
+    if "enable_timeout" not in config.get("safety", {}):  # the console's enabling device
+        daemon_cmd += ["--set", f"safety.enable_timeout={ENABLE_TIMEOUT!r}"]
     if "clocks" not in config:  # unless the file says: the peers up starts share this host's
         # wall clock, so their stamps map exactly (no transport delay taken for freshness)
         daemon_cmd += ["--set", 'clocks.joint_state="wall"', "--set", 'clocks.environment="wall"']
@@ -291,6 +296,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     failure = None
     console = argparse.Namespace(key_file=key_file("console"), daemon_key_file=key_file("daemon"))
     lc = open_lcm(url, "dvf-rt up", console, "console", channels["status"])
+    enabling = EnablingDevice(lc, channels["command"], requester="dvf-rt up")
     try:
         # One after the other, each once the one before is ready: the logger first, so the log
         # holds every input the daemon uses (a replay needs them all).
@@ -306,6 +312,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
             if failure or interrupted:
                 break
         if not failure and not interrupted:
+            enabling.hold()  # until after the disarm
             time.sleep(0.3)  # the estimator's window and the first environment states
             done, said, _ = request(
                 lc,
@@ -334,6 +341,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
                 timeout=1.0,
                 requester="dvf-rt up",
             )
+        enabling.release()
         codes = {}
         for name in ("dvf-rtd", "device", "env", "log"):
             if name in procs:

@@ -26,12 +26,8 @@ import time
 
 import numpy as np
 
-CHANNELS = {  # the daemon's input channels and the role that may publish each
-    "DVF_COMMAND": "console",
-    "DVF_CONFIG": "console",
-    "DVF_JOINT_STATE": "device",
-    "DVF_ENVIRONMENT": "environment",
-}
+from ..security import CHANNEL_ROLES
+
 KINDS = ("unsigned", "wrong key", "wrong role", "flipped", "at once", "1 s later")
 
 
@@ -74,7 +70,7 @@ def run(url: str, run_id: int, environment_key: str, count: int, seed: int) -> d
 
     rng = np.random.default_rng(seed)
     lc = lcm.LCM(url)
-    sent = {kind: dict.fromkeys(CHANNELS, 0) for kind in KINDS}
+    sent = {kind: dict.fromkeys(CHANNEL_ROLES, 0) for kind in KINDS}
     heard: list[tuple[float, str, bytes]] = []
     mine: set[bytes] = set()  # what it sent itself, which it hears too
 
@@ -82,7 +78,7 @@ def run(url: str, run_id: int, environment_key: str, count: int, seed: int) -> d
         if data not in mine:
             heard.append((time.monotonic(), channel, data))
 
-    for channel in CHANNELS:
+    for channel in CHANNEL_ROLES:
         lc.subscribe(channel, hear)
 
     def publish(channel, data):
@@ -95,12 +91,12 @@ def run(url: str, run_id: int, environment_key: str, count: int, seed: int) -> d
             pass
 
     stolen = Signer("environment", read_key(environment_key))
-    own = {role: Signer(role, rng.bytes(32)) for role in set(CHANNELS.values())}
+    own = {role: Signer(role, rng.bytes(32)) for role in set(CHANNEL_ROLES.values())}
     for _ in range(count):
         for channel, message in forgeries(run_id).items():
             publish(channel, message)
             sent["unsigned"][channel] += 1
-            publish(channel, own[CHANNELS[channel]].sign(channel, message))
+            publish(channel, own[CHANNEL_ROLES[channel]].sign(channel, message))
             sent["wrong key"][channel] += 1
             if channel != "DVF_ENVIRONMENT":  # on its own channel the key is the right one
                 publish(channel, stolen.sign(channel, message))

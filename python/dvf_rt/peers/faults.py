@@ -1,5 +1,8 @@
 """Fault injection over LCM, for the reliability suite (tests/test_reliability.py) and for
-anyone shaking their own set-up. Seeded: the same arguments send the same bytes.
+anyone shaking their own set-up. Seeded: the same arguments send the same bytes. With KEYS (a
+deployment's key folder, the last argument) every message but junk's is signed with its
+channel's role key, as an insider holding the keys would (a relay's re-signed: the trailer it
+came with cut off): the faults then reach the daemon's validators behind its authentication.
 
     python -m dvf_rt.peers.faults junk URL COUNT SEED
         COUNT messages on every channel the daemon subscribes to: random bytes of random
@@ -261,7 +264,7 @@ class JumpProfile:
 
 
 KINDS = ("junk", "nonfinite", "jump", "disorder", "flood")
-USAGE = f"usage: python -m dvf_rt.peers.faults {'|'.join(KINDS)} URL COUNT|SECONDS SEED"
+USAGE = f"usage: python -m dvf_rt.peers.faults {'|'.join(KINDS)} URL COUNT|SECONDS SEED [KEYS]"
 
 
 def main(argv: list[str]) -> int:
@@ -269,9 +272,12 @@ def main(argv: list[str]) -> int:
 
     try:
         what, url, count, seed = argv[0], argv[1], int(argv[2]), int(argv[3])
+        if len(argv) > 5:
+            raise ValueError
     except (IndexError, ValueError):
         print(
-            f"faults: {' '.join(argv)!r}: expected 4 arguments, the last two integers\n{USAGE}",
+            f"faults: {' '.join(argv)!r}: expected 4 arguments, the last two integers, and "
+            f"optionally KEYS\n{USAGE}",
             file=sys.stderr,
         )
         return 2
@@ -287,6 +293,14 @@ def main(argv: list[str]) -> int:
     except RuntimeError as err:
         print(f"faults: {url}: LCM could not start ({err})", file=sys.stderr)
         return 2
+    if what != "junk":  # junk stays unsigned: junk
+        from ..security import RelaySigner
+
+        try:
+            lc = RelaySigner(lc, argv[4] if len(argv) == 5 else None)
+        except ValueError as err:
+            print(f"faults: KEYS: {err}", file=sys.stderr)
+            return 2
     if what == "junk":
         result = junk(lc, count, seed)
     elif what == "nonfinite":

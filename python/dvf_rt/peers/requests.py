@@ -1,7 +1,9 @@
-"""Arm and disarm the daemon: send the request, wait for its status to confirm or refuse."""
+"""The console's requests: arm and disarm the daemon (send the request, wait for its status to
+confirm or refuse), and its enabling device held (docs/security.md)."""
 
 from __future__ import annotations
 
+import threading
 import time
 from typing import NamedTuple
 
@@ -59,3 +61,58 @@ def request(
         return Answer(False, f"not {command}ed within {timeout:g} s; dvf-rtd says {last}", True)
     finally:
         lc.unsubscribe(sub)
+
+
+class EnablingDevice:
+    """The simulated console's enabling device (a deadman switch), held from hold() (or entering
+    the context) to release(): a thread of its own sends ENABLE every `period` [s], so that a
+    daemon configured with safety.enable_timeout arms and stays ARMED; once released the
+    daemon HOLDs within its timeout. `lc` must allow publishing from two threads (SecureLCM
+    does)."""
+
+    def __init__(
+        self,
+        lc,
+        command_channel: str = "DVF_COMMAND",
+        run_id: int = 0,
+        period: float = 0.05,
+        requester: str = "dvf-rt",
+    ):
+        if not period > 0:
+            raise ValueError(f"EnablingDevice: period {period}: expected > 0 s")
+        self._lc, self._channel, self._period = lc, command_channel, period
+        self._run_id, self._requester = run_id, requester
+        self._released = threading.Event()
+        self._thread = threading.Thread(target=self._hold, name="enabling device", daemon=True)
+        self.sent = 0
+
+    def _hold(self) -> None:
+        from ..lcmtypes import command_t
+        from .clock import wall_utime
+
+        msg = command_t()
+        msg.command = command_t.ENABLE
+        msg.run_id = self._run_id
+        msg.requester = self._requester
+        while not self._released.is_set():
+            msg.utime = wall_utime()
+            msg.seq = self.sent
+            self._lc.publish(self._channel, msg.encode())
+            self.sent += 1
+            self._released.wait(self._period)
+
+    def hold(self) -> EnablingDevice:
+        self._thread.start()
+        return self
+
+    def release(self) -> None:
+        """Idempotent; nothing to do when it was never held."""
+        self._released.set()
+        if self._thread.is_alive():
+            self._thread.join()
+
+    def __enter__(self) -> EnablingDevice:
+        return self.hold()
+
+    def __exit__(self, *exc) -> None:
+        self.release()

@@ -36,10 +36,9 @@ class MonotonicClock final : public Clock {
 class VirtualClock final : public Clock {
  public:
   // `wall0_us`: the wall clock when the run clock reads 0.
-  explicit VirtualClock(int64_t wall0_us = 1700000000000000)
-      : wall0_us_(wall0_us), wall_offset_ns_(wall0_us * 1000) {}
+  explicit VirtualClock(int64_t wall0_us = 1700000000000000) : wall_offset_ns_(wall0_us * 1000) {}
   void set(double t) noexcept { t_ = t; }
-  // The offset wall_offset_ns() reports (replay: as the run recorded it).
+  // The wall clock's offset from the run clock from now on (replay: as the run recorded it).
   void set_wall_offset_ns(int64_t offset) noexcept { wall_offset_ns_ = offset; }
   double now() const noexcept override { return t_; }
   int64_t wall_us() const noexcept override;
@@ -49,7 +48,6 @@ class VirtualClock final : public Clock {
   }
 
  private:
-  int64_t wall0_us_;
   int64_t wall_offset_ns_;
   double t_ = 0.0;
 };

@@ -109,6 +109,8 @@ struct TickInputs {
   int bad_in_a_row = 0;                       // [-] refused newest samples in a row, any stream
   bool other_daemon = false;                  // another dvf-rtd heard within stale_after
   int64_t other_run_id = 0;
+  bool has_enable = false;  // an ENABLE addressed to this run was ever drained
+  double t_enable = 0.0;    // [s] the newest one's arrival
 };
 
 struct StreamCounts {

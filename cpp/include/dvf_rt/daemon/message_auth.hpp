@@ -29,6 +29,9 @@ using Key = std::array<uint8_t, kKeyBytes>;
 // std::invalid_argument saying what is wrong (group- or world-readable, malformed, missing).
 Key read_key_file(const std::string& path);
 
+// Whether the bytes end in a trailer (are signed, validly or not).
+bool has_trailer(const void* data, int size) noexcept;
+
 // Why a message was refused, in status_t.auth_refused's order.
 enum class AuthRefusal : int8_t {
   kUnsigned = 0,   // no trailer

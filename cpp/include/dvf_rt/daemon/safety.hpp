@@ -1,8 +1,10 @@
 // The daemon's safety state machine, judged on the cycle's clock (so it is tested in simulated
 // time). DISARMED at start; ARMED on an explicit request once the joint and environment
-// streams are fresh and no other daemon is on the bus; HOLD when a stream goes stale, inputs
-// are non-finite several times in a row, the loop itself stalled or another daemon appears
-// (two controllers must never both drive); ARMED again only after `rearm_after` without fault.
+// streams are fresh, no other daemon is on the bus and (with enable_timeout) the console's
+// enabling device is held; HOLD when a stream goes stale, inputs are non-finite several times
+// in a row, the loop itself stalled, another daemon appears (two controllers must never both
+// drive) or the enabling device is released; ARMED again only after `rearm_after` without
+// fault.
 // In every state but ARMED the cycle holds: its command ramps to zero within the
 // acceleration limits and the proxy comes to rest.
 #pragma once
@@ -31,6 +33,9 @@ struct SafetyConfig {
   int bad_input_limit = 3;    // [-] non-finite inputs in a row that give HOLD
   double rearm_after = 0.1;   // [s] fresh data needed before HOLD returns to ARMED
   double stall_limit = 0.02;  // [s] a tick this late means the loop stalled: HOLD
+  // [s] > 0: ARMED only while the console's enabling device is held, an ENABLE no older than
+  // this (docs/security.md); else HOLD. 0: no enabling device (the proxy test bed).
+  double enable_timeout = 0.0;
 };
 
 // What the machine sees at one tick.
@@ -43,6 +48,8 @@ struct SafetyInputs {
   int bad_in_a_row = 0;        // [-] non-finite inputs in a row, on any input stream
   double lateness = 0.0;       // [s] how late the tick woke
   bool other_daemon = false;   // another dvf-rtd (another run id) was heard on the bus lately
+  bool has_enable = false;     // an ENABLE (the enabling device held) was ever heard
+  double t_enable = 0.0;       // [s] the newest one's arrival
   bool arm = false;            // an arm request arrived
   bool disarm = false;         // a disarm request arrived
   bool stop = false;           // the daemon is stopping
