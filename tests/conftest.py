@@ -141,6 +141,7 @@ def full_counts(request) -> bool:
 
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
+HOST_STALL = 5e-3  # [s] a tick woken a control period late: the host stalled the loop
 
 
 def start_up(netns, log, duration, *args):

@@ -14,7 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import URL, assert_replayed_whole, console_keys, logged_environment_at, start_up
+from conftest import (
+    HOST_STALL,
+    URL,
+    assert_replayed_whole,
+    console_keys,
+    logged_environment_at,
+    start_up,
+)
 
 from dvf_rt import core, lcmtypes
 from dvf_rt.config import Scenario
@@ -41,7 +48,7 @@ def test_daemon_arms_tracks_the_sphere_and_matches_simulate(netns, tmp_path):
     assert "arm: ARMED" in done.stdout and "summary:" in done.stdout
     run = load_run(log)
     assert len(run["statuses"]) >= 40  # 20 Hz
-    s = run_summary(run, settle=1.0)
+    s = run_summary(run, settle=1.0, stall=HOST_STALL)
     assert s["samples"] > 300
     sim = Scenario(duration=5.0, hand="device")
     expected = summary(sim.run(), settle=1.0)["TTE"]
@@ -519,7 +526,7 @@ def test_peers_on_another_host_give_the_metrics_of_a_single_host_run(tmp_path):
                     p.send_signal(signal.SIGINT)
                     p.communicate(timeout=30)
     run = load_run(log)
-    s = run_summary(run, settle=1.0)
+    s = run_summary(run, settle=1.0, stall=HOST_STALL)
     expected = summary(Scenario(duration=5.0, hand="device").run(), settle=1.0)["TTE"]
     print(
         f"two hosts over a veth pair: TTE {s['TTE'] * 1e3:.4f} mm over {s['samples']} cycles, "

@@ -272,3 +272,27 @@ def test_nothing_is_written_over_without_force(runs, tmp_path):
     assert len(set(folders)) == 3 and all(
         f.is_dir() and f.parent == tmp_path / "out" for f in folders
     )
+
+
+def test_a_stall_restarts_the_settle_count_only_when_asked():
+    """run_summary over a synthetic run at 200 Hz: ARMED throughout, e_p 1 mm for 0.2 s after a
+    host stall at 2 s (a tick woken 80 ms late), 1 um elsewhere. Without `stall` the transient
+    is in the TTE; with it, the second after the stall is left out and counted."""
+    t = np.arange(0.0, 5.0, 0.005)
+    e_p = np.where((t >= 2.0) & (t < 2.2), 1e-3, 1e-6)
+    n = len(t)
+    run = {
+        "t": t,
+        "safety": np.ones(n, int),
+        "e_p": e_p,
+        "e_r": np.zeros(n),
+        "V_adm": np.zeros((n, 6)),
+        "V_fb": np.zeros((n, 6)),
+        "F_T": np.ones((n, 6)),
+        "wake_max": np.where(np.isclose(t, 2.0), 0.08, 2e-5),
+        "statuses": [],
+    }
+    plain, aware = run_summary(run, settle=1.0), run_summary(run, settle=1.0, stall=5e-3)
+    assert plain["TTE"] > 1e-4 and plain["stalled_cycles"] == 0, plain
+    assert aware["TTE"] == pytest.approx(1e-6) and aware["stalled_cycles"] == 1, aware
+    assert aware["samples"] == plain["samples"] - 201  # the stalled cycle and the second after

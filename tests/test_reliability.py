@@ -8,6 +8,7 @@ import json
 import math
 import os
 import signal
+import struct
 import subprocess
 import sys
 import threading
@@ -20,7 +21,8 @@ from conftest import URL, assert_replayed_whole, open_bus, run_keys_folder, star
 
 from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
-from dvf_rt.runlog import load_run, read_events
+from dvf_rt.runlog import load_run, message_types, read_events
+from dvf_rt.security import REFUSALS
 
 NUMERIC = ("p_WT", "quat_WT", "p_WD", "quat_WD", "log_e", "F_T", "V_WD", "V_adm_T", "V_fb_T")
 NUMERIC += ("V_ff_T", "V_cmd_T", "t_joint", "t_env", "wake")
@@ -73,6 +75,100 @@ def stop(proc) -> str:
     return "".join(proc.lines) + out
 
 
+def socket_drops(pid: int) -> int:
+    """Datagrams the kernel dropped on process `pid`'s UDP sockets (its receive buffer was
+    full): the drops column of /proc/PID/net/udp for the inodes among its descriptors."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        target = os.readlink(fd)
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    drops = 0
+    for line in Path(f"/proc/{pid}/net/udp").read_text().splitlines()[1:]:
+        cols = line.split()
+        if cols[9] in inodes:
+            drops += int(cols[12])
+    return drops
+
+
+def genuine_between(log, channel: str, u0: int, u1: int) -> int:
+    """How many messages the run's own sender published on `channel` with utime in (u0, u1]:
+    the advance of its seq (+1 per message) from the last message stamped by u0 to the last by
+    u1, both where no junk is on the bus (the half second before each); 0 for a channel with
+    no sender publishing by u1 (nobody, or a one-shot request such as dvf-rt arm's, answered
+    before the flood: had it gone on into it, more would arrive than counted, and fail)."""
+
+    from dvf_rt.logfile import scan
+
+    decode = message_types()[channel].decode
+    events = [e for e in scan(log).events if e.channel == channel]
+
+    def last_seq(u):
+        # logged and stamped in the half second before u: junk decoded into a message with a
+        # wild seq would need both its utime and its logging time there
+        seqs = []
+        for e in events:
+            if u - 500_000 < e.utime <= u:
+                try:
+                    m = decode(e.data)
+                except (ValueError, struct.error, IndexError, OverflowError, MemoryError):
+                    continue  # junk the logger got late
+                if u - 500_000 < m.utime <= u:
+                    seqs.append(m.seq)
+        return max(seqs) if seqs else None
+
+    a, b = last_seq(u0), last_seq(u1)
+    if b is None:
+        return 0
+    assert a is not None, f"{channel}: a sender started during the flood (seq {b} by u1)"
+    return b - a
+
+
+def assert_every_arrival_counted(log, sent: dict, u0: int, u1: int, drops: int, signed: bool):
+    """Every datagram that reached the daemon between wall times u0 and u1 [us] is counted,
+    decoded (received) or not (dropped): on each channel, by the daemon's reports at u0 and
+    u1, what arrived is the junk `sent` on it plus what its own sender published meanwhile
+    (its seq's advance), less what the kernel dropped on the daemon's socket (`drops`, all
+    channels, junk and genuine alike). On the signed bus every junk datagram that arrived is
+    refused as not authentic, and nothing else is. The kernel's drops are those and a share of
+    the other traffic on the port. Returns what was lost per channel."""
+    statuses = daemon_statuses(log)
+    s0 = max((s for s in statuses if s.utime <= u0), key=lambda s: s.utime)
+    s1 = max((s for s in statuses if s.utime <= u1), key=lambda s: s.utime)
+
+    def delta(field, channel):
+        i = list(s1.channel).index(channel)
+        return np.asarray(getattr(s1, field)[i]) - np.asarray(getattr(s0, field)[i])
+
+    lost = {}
+    for channel, n in sent.items():
+        arrived = int(delta("received", channel) + delta("dropped", channel))
+        genuine = genuine_between(log, channel, s0.utime, s1.utime)
+        lost[channel] = n + genuine - arrived
+        # a message in flight at either report is counted on the other side of it
+        assert -2 <= lost[channel] <= drops + 2, (channel, n, genuine, arrived, drops)
+        if signed:
+            refused = delta("auth_refused", channel)
+            why = dict(zip(REFUSALS, refused.tolist()))
+            # the junk that arrived, and none of the genuine messages
+            assert n - drops - 2 <= refused.sum() <= n, (channel, n, drops, why)
+            assert arrived - refused.sum() <= genuine + 2, (channel, arrived, genuine, why)
+            assert delta("rejected", channel) == 0, channel  # none decoded
+    # the kernel's drops are every datagram on the daemon's port it could not queue: the junk
+    # and the genuine messages above, and some of the others on the bus (the daemon's own
+    # status and proxy states, looped back to its socket)
+    others = {
+        c: genuine_between(log, c, s0.utime, s1.utime) for c in set(message_types()) - set(sent)
+    }
+    slack = 2 * (len(sent) + len(others))
+    assert -slack <= drops - sum(lost.values()) <= sum(others.values()) + slack, (
+        lost,
+        drops,
+        others,
+    )
+    return lost
+
+
 @pytest.mark.parametrize("bus", ["open", "signed"])
 def test_junk_on_every_channel_is_dropped_and_counted_and_the_loop_keeps_its_rate(
     netns, tmp_path, full_counts, bus
@@ -85,33 +181,32 @@ def test_junk_on_every_channel_is_dropped_and_counted_and_the_loop_keeps_its_rat
     count = 250_000 if full_counts else 2_000
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 3600, *(open_bus(tmp_path) if bus == "open" else []))
+    pid = _daemon_pid(proc.pid)
+    drops0, u0 = socket_drops(pid), int(time.time() * 1e6)
     t0 = time.monotonic()
     sent = faults(netns, "junk", count)["sent"]
     flood_s = time.monotonic() - t0
+    time.sleep(1.0)  # the daemon reads what is left in its socket
+    drops, u1 = socket_drops(pid) - drops0, int(time.time() * 1e6)
     time.sleep(0.5)
     text = stop(proc)
     assert "died" not in text and "exit codes" not in text, text  # every process lived
+    lost = assert_every_arrival_counted(log, sent, u0, u1, drops, signed=bus == "signed")
     statuses = daemon_statuses(log)
     last = statuses[-1]
     dropped = dict(zip(last.channel, last.dropped))
     rejected = dict(zip(last.channel, last.rejected))
-    for channel, n in sent.items():
-        # most junk does not decode (bit flips past the type hash decode into nonsense values,
-        # rejected or, for a joint sample, at worst a stale stream): all of it is accounted for
-        assert dropped[channel] + rejected[channel] >= 0.5 * n, (channel, n, dropped, rejected)
-        if bus == "signed" and channel != "DVF_STATUS":  # another daemon's status is open
-            auth = dict(zip(last.channel, last.auth_refused))[channel]
-            # all of it refused as not authentic, none decoded (a burst this fast may lose a
-            # few datagrams in the socket before the daemon reads them)
-            assert sum(auth) >= 0.99 * n and rejected[channel] == 0, (channel, n, auth)
     assert last.authenticated == (bus == "signed")
     # the loop kept its rate through the flood: control cycles against the wall clock
     span = (last.utime - statuses[0].utime) * 1e-6
     rate = (last.cycles - statuses[0].cycles) / span
     outputs = assert_every_output_finite(log)
     print(
-        f"junk: {sum(sent.values())} messages in {flood_s:.1f} s, dropped {dropped}, rejected "
-        f"{rejected}; {rate:.1f} control cycles/s of 200; {outputs} proxy states, all finite"
+        f"junk: {sum(sent.values())} messages in {flood_s:.1f} s; every arrival counted: "
+        f"{sum(lost.values())} of the junk and genuine messages did not arrive, of the {drops} "
+        f"the kernel dropped on the daemon's socket (the rest: the bus's other traffic); "
+        f"dropped {dropped}, rejected {rejected}; {rate:.1f} control cycles/s of 200; "
+        f"{outputs} proxy states, all finite"
     )
     assert rate >= 0.99 * 200.0
 
@@ -720,9 +815,12 @@ def test_a_sanitized_daemon_survives_the_junk_and_nonfinite_fuzz(netns, tmp_path
     bus.start(*ME, "device", "--lcm-url", URL)
     time.sleep(2.0)  # ASan slows the start
     bus.arm()
-    junk = faults(netns, "junk", junk_count)
-    bad = faults(netns, "nonfinite", nonfinite_count)
     daemon = bus.procs[1]
+    drops0, u0 = socket_drops(daemon.pid), int(time.time() * 1e6)
+    junk = faults(netns, "junk", junk_count)
+    time.sleep(1.0)  # the daemon reads what is left in its socket
+    drops, u1 = socket_drops(daemon.pid) - drops0, int(time.time() * 1e6)
+    bad = faults(netns, "nonfinite", nonfinite_count)
     assert daemon.poll() is None, "the sanitized daemon died"
     daemon.send_signal(signal.SIGTERM)
     out, _ = daemon.communicate(timeout=60)
@@ -732,6 +830,8 @@ def test_a_sanitized_daemon_survives_the_junk_and_nonfinite_fuzz(netns, tmp_path
     assert "Sanitizer" not in out and "runtime error" not in out, out[-3000:]
     assert daemon.returncode == 0, out[-3000:]
     assert assert_every_output_finite(log) > 500  # it ran the whole time
+    # its counters account for every junk datagram that reached it, as the plain build's do
+    assert_every_arrival_counted(log, junk["sent"], u0, u1, drops, signed=False)
 
 
 def _peer_pid(root: int, peer: str) -> int:

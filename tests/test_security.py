@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import URL, run_keys_folder, start_up
+from conftest import HOST_STALL, URL, run_keys_folder, start_up
 
 from dvf_rt import lcmtypes
 from dvf_rt.config import Scenario
@@ -177,11 +177,22 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
     utime = np.array([m.utime for m in run["proxy_states"]]) * 1e-6
     window = (utime >= attacked_from) & (utime <= attacked_to)
     assert window.sum() > 200
-    assert (run["safety"][window] == lcmtypes.status_t.SAFETY_ARMED).all(), "the attack held it"
+    # Never disarmed or stopped by a forgery; a HOLD only for a stream gone stale, which a
+    # stall of this host (60-130 ms, against the 20 ms joint limit) causes, attack or none.
+    st = lcmtypes.status_t
+    during = run["safety"][window]
+    assert np.isin(during, [st.SAFETY_ARMED, st.SAFETY_HOLD]).all(), np.unique(during)
+    held = {s.reason for s in statuses if s.safety == st.SAFETY_HOLD}
+    assert all("stale" in why for why in held), held
+    assert (during == st.SAFETY_ARMED).mean() > 0.9, (during == st.SAFETY_ARMED).mean()
     assert all(s.config_result == "" for s in statuses), "a forged configuration was judged"
-    tte = run_summary(run, settle=1.0)["TTE"]
+    s = run_summary(run, settle=1.0, stall=HOST_STALL)
+    tte = s["TTE"]
     expected = summary(Scenario(duration=5.0, hand="device").run(), settle=1.0)["TTE"]
-    print(f"TTE under attack {tte * 1e3:.4f} mm, simulate {expected * 1e3:.4f} mm")
+    print(
+        f"TTE under attack {tte * 1e3:.4f} mm, simulate {expected * 1e3:.4f} mm "
+        f"({s['stalled_cycles']} cycles of a host stall and the second after each left out)"
+    )
     assert np.sqrt(max(tte**2 - expected**2, 0.0)) < 2e-6  # as test_daemon's run without attack
 
 
@@ -190,19 +201,38 @@ def test_the_enabling_device_holds_the_run_while_released_and_replay_checks_ever
 ):
     """`dvf-rt up` on a deployment's persistent keys holds the console's enabling device (its
     daemon has safety.enable_timeout): up stopped (SIGSTOP) for 0.6 s is a released switch,
-    the daemon HOLDs with the reason after the timeout and re-arms once up holds it again. The
-    replay reproduces that run bit for bit; with the deployment's keys every tag is checked
+    the daemon HOLDs with the reason after the timeout and re-arms once up holds it again.
+    `dvf-rt status` reports the daemon with its key and nothing with another's. The replay
+    reproduces that run bit for bit; with the deployment's keys every tag is checked
     and verifies, with another deployment's keys the run is not authentic (exit 1), without
     keys it says the tags were not checked."""
     from dvf_rt.security import deployment_keys
 
     keys = deployment_keys(tmp_path / "keys")
+    other = deployment_keys(tmp_path / "other")
     config = tmp_path / "up.toml"
     config.write_text(f'[security]\nkeys = "{keys}"\n')
     log = tmp_path / "run.lcm"
     proc = start_up(netns, log, 3600, "--config", str(config))
+
+    def status(key_folder, *flags):
+        key = ["--daemon-key-file", str(key_folder / "daemon.key")]
+        cmd = ME + ["status", "--once", "--lcm-url", URL, "--timeout", "1", *key, *flags]
+        return subprocess.run(netns + cmd, capture_output=True, text=True, timeout=30)
+
     try:
         time.sleep(1.0)
+        # dvf-rt status believes the daemon's signed heartbeat, and only that
+        mine, foreign, as_json = status(keys), status(other), status(keys, "--json")
+        live = subprocess.Popen(
+            netns + ME + ["status", "--lcm-url", URL, "--daemon-key-file", f"{keys}/daemon.key"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        time.sleep(1.5)
+        live.send_signal(signal.SIGINT)
+        live_out, _ = live.communicate(timeout=10)
         proc.send_signal(signal.SIGSTOP)
         released = time.time()
         time.sleep(0.6)
@@ -212,11 +242,28 @@ def test_the_enabling_device_holds_the_run_while_released_and_replay_checks_ever
         proc.send_signal(signal.SIGCONT)
         out = stop(proc)
     assert proc.returncode == 0, out
+    assert mine.returncode == 0 and ": ARMED (" in mine.stdout, mine.stdout + mine.stderr
+    assert "; authenticated" in mine.stdout and "not the daemon's" not in mine.stdout
+    assert foreign.returncode == 4 and "dvf-rtd run" not in foreign.stdout, foreign.stdout
+    assert "not the daemon's (ignored): " in foreign.stdout and "bad tag" in foreign.stdout
+    (daemon,) = json.loads(as_json.stdout)["daemons"]
+    assert daemon["safety"] == "ARMED" and daemon["authenticated"], daemon
+    assert 0.8 * 200 < daemon["control_rate_hz"] < 1.2 * 200, daemon
+    assert 0.8 * 20 < daemon["status_rate_hz"] < 1.2 * 20, daemon
+    assert daemon["channels"]["DVF_JOINT_STATE"]["received"] > 1000, daemon
+    # live: a block per refresh until Ctrl-C, then exit 0
+    assert live.returncode == 0 and live_out.count("(Ctrl-C ends)") >= 2, live_out
+    assert f"dvf-rtd run {daemon['run_id']}: ARMED" in live_out, live_out
     assert "enable_timeout = 0.25" in log.with_suffix(".daemon.toml").read_text()
     statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
     holds = [s for s in statuses if s.safety == lcmtypes.status_t.SAFETY_HOLD]
-    assert holds and {s.reason for s in holds} == {"enabling device released"}, holds
-    after = holds[0].utime * 1e-6 - released
+    released_holds = [s for s in holds if s.reason == "enabling device released"]
+    # a host stall of 60-130 ms may hold the run too, for its own stale input, and say so
+    stalls = {s.reason for s in holds} - {"enabling device released"}
+    assert released_holds and all("stale" in r for r in stalls), {s.reason for s in holds}
+    if stalls:
+        print(f"also held by a host stall: {', '.join(sorted(stalls))}")
+    after = released_holds[0].utime * 1e-6 - released
     print(f"HOLD {after * 1e3:.0f} ms after the release (timeout 250 ms, ENABLE every 50 ms)")
     assert 0.25 - 0.05 - 0.01 <= after <= 0.25 + 0.2, after  # a host stall may add to it
     rearmed = [s for s in statuses if s.utime > holds[-1].utime]
@@ -232,10 +279,9 @@ def test_the_enabling_device_holds_the_run_while_released_and_replay_checks_ever
     assert "reproduced bit for bit" in checked.stdout
     n = int(checked.stdout.split("authentic: all ")[1].split()[0])
     assert n > 2 * statuses[-1].cycles, checked.stdout  # its inputs and its records
-    other = deployment_keys(tmp_path / "other")
-    foreign = replay("--keys", str(other))
-    assert foreign.returncode == 1 and "NOT authentic" in foreign.stdout, foreign.stdout
-    assert f"{n} of {n} tags refused" in foreign.stdout, foreign.stdout
+    untrusted = replay("--keys", str(other))
+    assert untrusted.returncode == 1 and "NOT authentic" in untrusted.stdout, untrusted.stdout
+    assert f"{n} of {n} tags refused" in untrusted.stdout, untrusted.stdout
     plain = replay()
     assert plain.returncode == 0 and "tags not checked" in plain.stdout, plain.stdout
     (other / "daemon.key").unlink()
@@ -249,3 +295,18 @@ def test_enable_refuses_bad_arguments_with_exit_2():
             ME + ["enable", *flags, "--lcm-url", "memq://"], capture_output=True, text=True
         )
         assert done.returncode == 2 and said in done.stderr, done.stderr
+
+
+def test_status_refuses_bad_arguments_and_says_when_no_daemon_is_heard():
+    def status(*flags):
+        cmd = ME + ["status", *flags, "--lcm-url", "memq://"]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=30)
+
+    bad = status("--once", "--timeout", "0")
+    assert bad.returncode == 2 and "--timeout" in bad.stderr, bad.stderr
+    loose = status("--json")
+    assert loose.returncode == 2 and "--json needs --once" in loose.stderr, loose.stderr
+    none = status("--once", "--timeout", "0.2")
+    assert none.returncode == 4 and "no daemon heard" in none.stderr, none.stderr
+    empty = status("--once", "--json", "--timeout", "0.2")
+    assert empty.returncode == 4 and json.loads(empty.stdout)["daemons"] == [], empty.stdout

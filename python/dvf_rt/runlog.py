@@ -93,6 +93,7 @@ def load_run(path: Path) -> dict:
         "V_fb": np.array([m.V_fb_T for m in proxies]),
         "V_cmd": np.array([m.V_cmd_T for m in proxies]),
         "safety": np.array([m.safety for m in proxies]),
+        "wake_max": np.array([max(m.wake, default=0.0) for m in proxies]),
         "status": np.array([m.status for m in proxies], dtype=np.uint32),
         "env_seq": np.array([m.env_seq[0] for m in proxies]),
         "t_env": np.array([m.t_env[0] for m in proxies]),
@@ -133,20 +134,26 @@ def true_errors(run: dict) -> dict:
     return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d)}
 
 
-def run_summary(run: dict, settle: float = 1.0) -> dict:
+def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> dict:
     """TTE [m], RTE [rad], RFI, TFI over the control cycles that have been ARMED without a
     break for at least `settle` seconds (the metrics of simulate; a HOLD episode restarts the
-    count), with the run's timing and safety figures."""
+    count), with the run's timing and safety figures. With `stall` [s], a cycle with a tick
+    the real-time thread woke for later than that (a stall of the host, which the loop then
+    catches up) restarts the count too: the metrics of the controller, not of the host; the
+    ARMED cycles so marked are counted in `stalled_cycles`."""
     from .metrics import following_indices, rte, tte
 
     armed = run["safety"] == 1
+    stalled = np.zeros(len(armed), bool) if stall is None else run["wake_max"] > stall
     since = np.full(len(armed), -np.inf)  # start of the current armed stretch
     start = None
     for k, a in enumerate(armed):
+        a = a and not stalled[k]
         start = (run["t"][k] if start is None else start) if a else None
         since[k] = run["t"][k] - start if a else -np.inf
     keep = armed & (since >= settle) & np.isfinite(run["e_p"])
     out = {"cycles": len(run["t"]), "armed_cycles": int(armed.sum()), "samples": int(keep.sum())}
+    out["stalled_cycles"] = int((stalled & armed).sum())
     if keep.any():
         rfi, tfi = following_indices(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])
         out.update(TTE=tte(run["e_p"][keep]), RTE=rte(run["e_r"][keep]), RFI=rfi, TFI=tfi)

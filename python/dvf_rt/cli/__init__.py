@@ -18,6 +18,7 @@ from . import (
     replay,
     report,
     sim,
+    status,
     up,
     view,
 )
@@ -29,6 +30,7 @@ COMMANDS = (
     env,
     device,
     arm,
+    status,
     configure,
     keygen,
     log,
