@@ -14,7 +14,7 @@ setup() {
     "$PYTHON" -m venv "$VENV"
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
   fi
-  "$VENV/bin/python" -m pip install --quiet ".[test,plot]"
+  "$VENV/bin/python" -m pip install --quiet ".[test,plot,export]"
 }
 
 case "${1:-}" in

@@ -219,6 +219,7 @@ def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_pa
     assert good.returncode == 0 and "applied seq" in good.stdout, good.stdout + good.stderr
     assert bad.returncode == 1, bad.stdout + bad.stderr
     assert "rejected seq" in bad.stdout and "k_p max(k_r, 1) T must be < 2" in bad.stdout
+    assert bad.stdout.rstrip().endswith("(--k-p 500)"), bad.stdout  # the option that set it
     # the daemon ran on with the good one: the last cycles carry its seq
     states = [m for _, m in read_events(log, {"DVF_PROXY_STATE"})]
     assert states[-1].config_seq[0] >= 0 and states[-1].safety in (1, 3)
@@ -264,6 +265,77 @@ def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, t
     statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
     assert statuses[-1].state == lcmtypes.status_t.STOPPED
     assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
+
+
+def test_two_controllers_never_share_a_bus_and_a_held_run_is_not_reported_as_done(netns, tmp_path):
+    """A second `dvf-rt up` on a bus where a daemon runs starts nothing (exit 5, naming that
+    run, pointing at --lcm-url); a daemon that joins the bus later holds the first run, whose
+    summary is then about its own run id and whose exit code says it did not go through."""
+    import re
+
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    first = start_up(netns, tmp_path / "first.lcm", 60)
+    (first_run,) = {m for line in first.lines for m in re.findall(r"dvf-rtd: run (\d+) on", line)}
+    bare = None
+    try:
+        second = subprocess.run(
+            netns + me + ["up", "--lcm-url", URL, "--out", str(tmp_path / "second")],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        bare = subprocess.Popen(
+            netns + [str(tool_path("dvf-rtd")), "--lcm-url", URL],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        started = bare.stdout.readline()
+        time.sleep(1.0)  # heard by the first daemon, which holds
+    finally:
+        if bare is not None:
+            bare.send_signal(signal.SIGTERM)
+            bare.communicate(timeout=30)
+        first.send_signal(signal.SIGINT)
+        out, _ = first.communicate(timeout=60)
+    text = "".join(first.lines) + out
+    assert second.returncode == 5 and second.stdout == "", second.stdout + second.stderr
+    assert f"another dvf-rtd is on {URL}: dvf-rtd run {first_run}: ARMED" in second.stderr
+    assert "--lcm-url" in second.stderr and not (tmp_path / "second").exists()
+    (bare_run,) = re.findall(r"dvf-rtd: run (\d+) on", started)
+    assert first.returncode == 1, text
+    assert f"run {first_run} shared its bus with another dvf-rtd (run {bare_run})" in text, text
+    assert f"summary: run {first_run}," in text, text
+
+
+def test_up_set_reaches_the_daemon_and_a_bad_one_starts_nothing(netns, tmp_path):
+    """up --set KEY=VALUE is dvf-rtd's --set, over what up sets itself: checked by the daemon
+    before anything runs (exit 2 naming the key, no run folder left behind); a good one is in
+    the run's effective configuration. With -q only up's own lines are printed."""
+    import re
+
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    out = tmp_path / "out"
+    bad = subprocess.run(
+        netns + me + ["up", "--lcm-url", URL, "--out", str(out), "--set", "controller.k_p=-1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert bad.returncode == 2 and "--set controller.k_p" in bad.stderr, bad.stdout + bad.stderr
+    assert not out.exists() or not any(out.iterdir()), list(out.iterdir())
+    log = tmp_path / "run.lcm"
+    position = "proxy.position=[0.0, 0.0, 0.0234375]"  # up places the proxy itself otherwise
+    proc = start_up(netns, log, 2, "-q", "--set", "controller.k_p=25", "--set", position)
+    done, _ = proc.communicate(timeout=60)
+    text = "".join(proc.lines) + done
+    assert proc.returncode == 0, text
+    # -q: up's own lines and the summary only
+    assert "summary: run " in text and "[up    ] arm: ARMED" in text, text
+    assert "[dvf-rtd]" not in text and "[env   ]" not in text, text
+    effective = log.with_suffix(".daemon.toml").read_text()
+    assert re.search(r"^k_p = 25(\.0)?\b", effective, re.M), effective
+    assert re.search(r"^position = \[0(\.0)?, 0(\.0)?, 0\.0234375\]", effective, re.M), effective
 
 
 def children_of(pid: int) -> list[int]:
@@ -372,12 +444,72 @@ def test_the_cli_names_the_mistake_and_its_own_usage(netns, tmp_path):
     )
     assert arm.returncode == 4 and arm.stdout == "", arm.stdout + arm.stderr
     assert "no answer from dvf-rtd" in arm.stderr
+    configure = subprocess.run(
+        netns + me + ["configure", "--lcm-url", URL, "--timeout", "0.5"],
+        capture_output=True,
+        text=True,
+    )
+    assert configure.returncode == 4 and configure.stdout == "", configure.stdout
+    assert "no answer from dvf-rtd" in configure.stderr
     read, write = os.pipe()
     os.close(read)  # the reader is gone, as `| head` is after its lines
     sim = ["sim", "--duration", "0.3", "--settle", "0.1", "--out", str(tmp_path / "x.png")]
     piped = subprocess.run(me + sim, stdout=write, stderr=subprocess.PIPE, text=True)
     os.close(write)
     assert piped.returncode == 141 and piped.stderr == "", piped.stderr
+
+
+@pytest.mark.parametrize(
+    "table, line, message",
+    [
+        ("env", 'w = "fast"', """peers.env.w = "fast": invalid float value"""),
+        ("env", "w = nan", r"peers.env.w = NaN: must be finite \[rad/s\]"),
+        ("env", "dr = 0.02", r"peers.env.dr = 0.02: must be finite with \|dr\| < r0"),
+        ("env", "rate = 0", r"peers.env.rate = 0: must be finite and > 0 \[Hz\]"),
+        ("env", "pause = 3", r"peers.env.pause = 3: expected a list of \[at, for\] pairs"),
+        ("env", "wx = 5", "peers.env.wx: unknown key; expected one of .*; did you mean w?"),
+        ("device", 'wrench = "figure9"', """peers.device.wrench = "figure9": invalid choice"""),
+        ("device", "force = -1", r"peers.device.force = -1: must be finite and >= 0 \[N\]"),
+        ("device", "axis = [0, 0]", r"peers.device.axis = \[0, 0\]: expected 3 arguments"),
+        ("device", 'urdf = "nope.urdf"', "peers.device.urdf = .*: must be a URDF file"),
+    ],
+)
+def test_up_refuses_a_peer_table_the_peer_would_refuse_before_anything_starts(
+    tmp_path, table, line, message
+):
+    """[peers.env] and [peers.device] are read by the peers' own parsers and checks: a value
+    the peer would refuse, or fail on after every process had started, is named as written
+    (file:peers.TABLE.KEY = value) with what is expected; exit 2, nothing started or written."""
+    import re
+
+    config = tmp_path / "up.toml"
+    config.write_text(f"[peers.{table}]\n{line}\n")
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    out = tmp_path / "out"
+    done = subprocess.run(
+        me + ["up", "--config", str(config), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2 and done.stdout == "", done.stdout + done.stderr
+    assert re.search(f"{re.escape(str(config))}:{message}", done.stderr), done.stderr
+    assert "Traceback" not in done.stderr and not out.exists()
+
+
+def test_a_peer_refuses_its_own_bad_option_by_name_without_a_traceback():
+    me = [sys.executable, "-m", "dvf_rt.cli"]
+    for peer, args, message in [
+        ("env", ["--rate", "0"], "dvf-rt env: --rate 0: must be finite and > 0 [Hz]"),
+        ("env", ["--w", "inf"], "dvf-rt env: --w inf: must be finite [rad/s]"),
+        ("device", ["--rate", "nan"], "dvf-rt device: --rate nan: must be finite and > 0"),
+        ("device", ["--duration", "-1"], "dvf-rt device: --duration -1: must be finite and >= 0"),
+    ]:
+        done = subprocess.run(
+            me + [peer, *args, "--lcm-url", "memq://"], capture_output=True, text=True, timeout=60
+        )
+        assert done.returncode == 2 and message in done.stderr, (peer, args, done.stderr)
+        assert "Traceback" not in done.stderr and "ready" not in done.stdout
 
 
 def test_daemon_help_and_exit_codes_are_documented():

@@ -67,7 +67,9 @@ def test_a_log_written_by_debians_lcm_logger_replays(runs):
     assert "no daemon configuration recorded" in done.stdout  # what it could not check
     assert done.returncode == 0, done.stdout + done.stderr
     verified = cli("log", "verify", str(runs["debian"]))
-    assert verified.returncode == 0 and "no manifest" in verified.stdout
+    # intact; complete unless Debian's logger (its own queue) lost a message, which it says
+    assert verified.returncode in (0, 3) and "no manifest" in verified.stdout, verified.stdout
+    assert (verified.returncode == 3) == ("INCOMPLETE" in verified.stdout), verified.stdout
 
 
 def mutate(src: Path, dst: Path, how: str, k: int) -> int:
@@ -150,6 +152,17 @@ def test_report_metrics_agree_with_numpy(runs):
     done = cli("report", str(runs["dvf"]))
     assert done.returncode == 0 and f"TTE {s['TTE'] * 1e3:.4f} mm" in done.stdout
     assert "Table 5" in done.stdout and "settling time" in done.stdout
+    # report's figure is its own: Table 5 as a heat map beside the errors, not up's plot
+    from PIL import Image
+
+    png = runs["dvf"].with_suffix(".report.png")
+    assert f"wrote {png}" in done.stdout
+    with Image.open(png) as report, Image.open(runs["dvf"].with_suffix(".png")) as up:
+        assert report.size != up.size, (report.size, up.size)
+        right = np.asarray(report.convert("RGB"))[:, report.size[0] * 2 // 3 :].astype(int)
+    red = (right[..., 0] > 170) & (right[..., 1] < 110) & (right[..., 2] < 110)
+    blue = (right[..., 2] > 170) & (right[..., 0] < 110) & (right[..., 1] < 140)
+    assert red.sum() > 200 and blue.sum() > 200, (red.sum(), blue.sum())
 
 
 def test_a_log_is_shown_in_3d_with_its_beating_sphere(runs, tmp_path):
@@ -252,6 +265,140 @@ def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(ru
     result = replay(log)
     assert 0 < result["cycles"] < result["recorded_cycles"], result
     assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+
+
+def test_log_verify_says_a_log_missing_messages_by_seq_is_incomplete(runs, tmp_path):
+    """A run's own log is intact and complete (exit 0: the console's requests and its enabling
+    device number their messages apart, and count as two senders); the same log without
+    three joint samples, its manifest rewritten to match, is intact but incomplete (exit 3)."""
+    import hashlib
+    import json
+
+    import lcm
+
+    from dvf_rt.lcmtypes import joint_state_t
+
+    whole = cli("log", "verify", str(runs["dvf"]))
+    assert whole.returncode == 0 and whole.stdout.endswith("  intact\n"), whole.stdout
+    events = list(lcm.EventLog(str(runs["dvf"]), "r"))
+    seqs = [joint_state_t.decode(e.data).seq for e in events if e.channel == "DVF_JOINT_STATE"]
+    lost = {seqs[len(seqs) // 3], seqs[len(seqs) // 2], seqs[len(seqs) // 2 + 1]}
+    log = tmp_path / "gaps.lcm"
+    out = lcm.EventLog(str(log), "w", overwrite=True)
+    for e in events:
+        if e.channel == "DVF_JOINT_STATE" and joint_state_t.decode(e.data).seq in lost:
+            continue
+        out.write_event(e.timestamp, e.channel, e.data)
+    out.close()
+    manifest = json.loads(runs["dvf"].with_suffix(".lcm.json").read_text())
+    manifest["sha256"] = hashlib.sha256(log.read_bytes()).hexdigest()
+    manifest["channels"]["DVF_JOINT_STATE"]["count"] -= len(lost)
+    log.with_suffix(".lcm.json").write_text(json.dumps(manifest))
+    assert verify(log)["intact"] and verify(log)["seq_gaps"] == {"DVF_JOINT_STATE": 3}
+    done = cli("log", "verify", str(log))
+    assert done.returncode == 3, done.stdout
+    assert "DVF_JOINT_STATE: 3 messages missing by seq" in done.stdout
+    assert "intact but INCOMPLETE: 3 messages missing by seq" in done.stdout
+
+
+@pytest.mark.parametrize("where", ["venv", "debian"])
+def test_either_lcm_logger_first_on_path_records_with_the_url_form_the_docs_use(
+    netns, tmp_path, where
+):
+    """The README's `lcm-logger --lcm-url=URL LOG` with PyPI lcm's logger (first on PATH in
+    the venv) and with Debian's: each records the bus, and the log verifies."""
+    logger = (
+        Path(sys.executable).parent / "lcm-logger" if where == "venv" else "/usr/bin/lcm-logger"
+    )
+    log = tmp_path / "run.lcm"
+    recorder = subprocess.Popen(
+        netns + [str(logger), f"--lcm-url={URL}", str(log)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(0.5)
+    device = subprocess.run(
+        netns + DVF + ["device", "--duration", "0.5", "--lcm-url", URL],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    recorder.send_signal(signal.SIGINT)
+    _, err = recorder.communicate(timeout=10)
+    assert device.returncode == 0, device.stdout + device.stderr
+    joints = [e for e in scan(log).events if e.channel == "DVF_JOINT_STATE"]
+    assert len(joints) > 400, (where, len(joints), err)
+    assert cli("log", "verify", str(log)).returncode in (0, 3)  # intact (no manifest)
+
+
+def lcm_units(type_name: str) -> dict[str, list[str]]:
+    """field -> its units, as the comment in lcm_types/TYPE.lcm gives them ("[rad/s, m/s]":
+    two, the first for the rotation half)."""
+    import re
+
+    text = (Path(__file__).parents[1] / "lcm_types" / f"{type_name}.lcm").read_text()
+    found = re.findall(r"^\s*\w+\s+(\w+)(?:\[\w+\])?;\s*//\s*\[([^\]]*)\]", text, re.M)
+    return {field: [u.strip() for u in units.split(",")] for field, units in found}
+
+
+def test_export_writes_a_table_per_stream_that_an_independent_reader_agrees_with(runs, tmp_path):
+    """dvf-rt export: proxy_state, status, environment and joint_state tables, as CSV and as
+    Parquet, against the log read with lcm.EventLog and the generated decoders; every column's
+    unit as the message type's own comment gives it; nothing overwritten without --force."""
+    import lcm
+    import pandas as pd
+
+    from dvf_rt.lcmtypes import environment_t, joint_state_t, proxy_state_t
+
+    log = runs["dvf"]
+    done = cli("export", str(log), "--out", str(tmp_path / "csv"))
+    assert done.returncode == 0, done.stdout + done.stderr
+    csv = {p.stem: pd.read_csv(p) for p in (tmp_path / "csv").glob("*.csv")}
+    assert set(csv) == {"proxy_state", "status", "environment", "joint_state"}, set(csv)
+    done = cli("export", str(log), "--format", "parquet", "--out", str(tmp_path / "pq"))
+    assert done.returncode == 0, done.stdout + done.stderr
+    for name, frame in csv.items():
+        pq = pd.read_parquet(tmp_path / "pq" / f"{name}.parquet")
+        pd.testing.assert_frame_equal(frame, pq, check_dtype=False)
+    again = cli("export", str(log), "--out", str(tmp_path / "csv"))
+    assert again.returncode == 2 and "--force" in again.stderr
+    # the oracle: every message of each stream, decoded here
+    decoded = {"DVF_PROXY_STATE": [], "DVF_JOINT_STATE": [], "DVF_ENVIRONMENT": []}
+    types = {"DVF_PROXY_STATE": proxy_state_t, "DVF_JOINT_STATE": joint_state_t}
+    types["DVF_ENVIRONMENT"] = environment_t
+    for e in lcm.EventLog(str(log), "r"):
+        if e.channel in types:
+            decoded[e.channel].append(types[e.channel].decode(e.data))
+    proxies, joints, envs = (decoded[c] for c in decoded)
+    p = csv["proxy_state"]
+    assert len(p) == len(proxies) and list(p["seq [-]"]) == [m.seq for m in proxies]
+    k = len(proxies) // 2
+    assert p["V_cmd_T_vy [m/s]"][k] == proxies[k].V_cmd_T[4]  # exact through the CSV
+    assert p["F_T_mz [N m]"][k] == proxies[k].F_T[2] and p["e_r [rad]"][k] == proxies[k].e_r
+    assert p["quat_WT_w [-]"][k] == proxies[k].quat_WT[0]
+    j = csv["joint_state"]
+    assert len(j) == len(joints) and j["position_5 [rad]"][k] == joints[k].position[5]
+    env = csv["environment"]
+    assert len(env) == len(envs) and env["radius [m]"][k] == envs[k].params[3]
+    assert env["dradius [m/s]"][k] == envs[k].dparams[3]
+    assert env["ddradius [m/s^2]"][k] == envs[k].ddparams[3]
+    # units as the message types' comments say them
+    for name, type_name in [
+        ("proxy_state", "proxy_state_t"),
+        ("status", "status_t"),
+        ("joint_state", "joint_state_t"),
+    ]:
+        units = lcm_units(type_name)
+        for column in csv[name].columns:
+            field, unit = column[:-1].split(" [")
+            base = field if field in units else field.rsplit("_", 1)[0]
+            if base not in units:  # position_3, velocity_0: an array's entries
+                base = field.rsplit("_", 1)[0]
+            said = units[base]
+            if len(said) == 2:  # the rotation half first: wx wy wz / mx my mz
+                said = [said[0] if field[-2] in "wm" else said[1]]
+            assert unit in said, (name, column, said)
 
 
 def test_nothing_is_written_over_without_force(runs, tmp_path):

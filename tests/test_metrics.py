@@ -36,3 +36,11 @@ def test_correlation_table_matches_numpy(rng):
     table = correlation_table(V, F)
     expected = np.corrcoef(V.T, F.T)[:6, 6:]
     np.testing.assert_allclose(table, expected, atol=1e-12)
+
+
+def test_figure_titles_say_a_small_error_in_the_unit_that_shows_it():
+    from dvf_rt.plot import angle_label, length_label
+
+    assert length_label(4.1e-7) == "0.41 um" and length_label(9.2e-6) == "9.2 um"
+    assert length_label(1.234e-3) == "1.23 mm" and length_label(float("nan")) == "n/a"
+    assert angle_label(0.0017) == "1.7 mrad" and angle_label(0.05) == "0.05 rad"

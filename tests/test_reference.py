@@ -186,7 +186,7 @@ def test_python_defined_curve():
 
 
 def test_curve_bad_input():
-    with pytest.raises(ValueError, match="CircleCurve: radius"):
+    with pytest.raises(ValueError, match="CircleCurve: dr must be finite with \\|dr\\| < r0"):
         core.CircleCurve([0, 0, 0.0], [0, 0, 1.0], 0.01, 0.02)
     with pytest.raises(ValueError, match="PolylineCurve: needs 2 to 64 waypoints"):
         core.PolylineCurve(np.eye(4)[None])
@@ -376,8 +376,12 @@ def test_degenerate_geometry_is_flagged():
 
 
 def test_surface_bad_input():
-    with pytest.raises(ValueError, match=r"Sphere: radius"):
+    with pytest.raises(ValueError, match=r"Sphere: dr must be finite with \|dr\| < r0"):
         core.Sphere([0, 0, 0.0], 0.01, -0.01)
+    with pytest.raises(ValueError, match=r"Sphere: w must be finite \[rad/s\]; got nan"):
+        core.Sphere([0, 0, 0.0], 0.01, 0.0, float("nan"))
+    with pytest.raises(ValueError, match=r"Sphere: r0 must be finite and > 0 \[m\]"):
+        core.Sphere([0, 0, 0.0], 0.0, 0.0, 5.0)
     with pytest.raises(ValueError, match="Ellipsoid: R: not a rotation"):
         core.Ellipsoid([0, 0, 0.0], 2 * np.eye(3), [1.0, 1, 1])
     with pytest.raises(ValueError, match="Ellipsoid: semi-axes"):

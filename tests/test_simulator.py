@@ -207,14 +207,19 @@ def test_sim_cli_writes_metrics_and_png(tmp_path):
         text=True,
         timeout=60,
     )
-    assert bad.returncode == 2 and "feedforward: 'x' is not one of" in bad.stderr
+    assert bad.returncode == 2 and "--feedforward x: 'x' is not one of" in bad.stderr
 
 
 @pytest.mark.parametrize(
     "args, message",
     [
         (["--settle", "nan"], "--settle nan: expected a finite time >= 0"),
-        (["--duration", "0.5"], "shorter than --duration 0.5"),
+        (["--duration", "0.5", "--settle", "1"], "--settle 1: .* shorter than --duration 0.5"),
+        (["--duration", "-1"], "--duration -1: must be > 0"),
+        (["--w", "nan"], r"--w nan: must be finite \[rad/s\]"),
+        (["--dr", "0.02"], r"--dr 0.02: must be finite with \|dr\| < r0"),
+        (["--force", "-1"], r"--force -1: must be finite and >= 0 \[N\]"),
+        (["--k-p", "-3"], "--k-p -3: must be finite and > 0"),
         (["--k-p", "1e300"], r"k_p max\(k_r, 1\) T must be < 2"),
         (["--v-max", "-1"], "limits v_max"),
     ],
@@ -233,6 +238,23 @@ def test_sim_cli_never_exits_0_with_nan_metrics(args, message):
     assert done.returncode == 2, done.stdout
     assert re.search(message, done.stderr), done.stderr
     assert "TTE" not in done.stdout
+
+
+def test_sim_cli_settles_a_short_run_over_half_its_duration(tmp_path):
+    """--duration shorter than twice the default settle: the metrics leave out its first half
+    instead of refusing the run."""
+    import subprocess
+    import sys
+
+    png = tmp_path / "x.png"
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "sim", "--duration", "1", "--out", str(png)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "(after 0.5 s)" in done.stdout, done.stdout
 
 
 def test_environment_seen_as_sampled_state_tracks_as_the_closed_form():

@@ -12,9 +12,18 @@ from .logfile import scan
 from .runlog import message_types
 
 
+def sender(m) -> tuple:
+    """Who counts a message's seq, as far as the message says: a daemon run (run_id), a
+    component's heartbeat, a requester (the console's tools number their requests each, and
+    an enabling device its ENABLE heartbeat apart from them)."""
+    who = tuple(getattr(m, a) for a in ("run_id", "component", "requester") if hasattr(m, a))
+    return who + ((m.command == m.ENABLE,) if hasattr(m, "ENABLE") else ())
+
+
 def verify(path: Path) -> dict:
     """Findings: {"events", "damage" (str or None), "undecodable" [(event, offset, channel)],
-    "manifest" [problems], "seq_gaps" {channel: lost}, "intact" bool}."""
+    "manifest" [problems], "seq_gaps" {channel: lost, summed over its senders}, "intact"
+    bool (nothing damaged), "complete" bool (intact, and no message missing by seq)}."""
     path = Path(path)
     s = scan(path)
     types = message_types()
@@ -29,10 +38,11 @@ def verify(path: Path) -> dict:
         except (ValueError, OSError, struct.error):
             undecodable.append((e.number, e.offset, e.channel))
             continue
-        prev = last_seq.get(e.channel)
+        key = (e.channel, sender(m))
+        prev = last_seq.get(key)
         if prev is not None and m.seq > prev + 1:
             gaps[e.channel] = gaps.get(e.channel, 0) + int(m.seq - prev - 1)
-        last_seq[e.channel] = m.seq
+        last_seq[key] = m.seq
     problems = []
     manifest_path = Path(str(path) + ".json")
     if manifest_path.exists():
@@ -67,4 +77,5 @@ def verify(path: Path) -> dict:
         "seq_gaps": gaps,
         "counts": counts,
         "intact": intact,
+        "complete": intact and not gaps,
     }

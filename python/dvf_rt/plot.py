@@ -7,6 +7,21 @@ from pathlib import Path
 import numpy as np
 
 
+def length_label(x: float) -> str:
+    """A length [m] in the unit that shows it, 3 significant digits: um below 1 mm, else mm
+    (0.41 um, not 0.000 mm)."""
+    if not np.isfinite(x):
+        return "n/a"
+    return f"{x * 1e6:.3g} um" if abs(x) < 1e-3 else f"{x * 1e3:.3g} mm"
+
+
+def angle_label(x: float) -> str:
+    """An angle [rad] likewise: mrad below 0.01 rad, else rad."""
+    if not np.isfinite(x):
+        return "n/a"
+    return f"{x * 1e3:.3g} mrad" if abs(x) < 1e-2 else f"{x:.3g} rad"
+
+
 def pyplot():
     """matplotlib.pyplot on the headless Agg backend (raises ImportError without matplotlib)."""
     import matplotlib
@@ -34,9 +49,10 @@ def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
 
     t = run["t"]
     fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
-    axes[0].plot(t, 1e3 * run["e_p"], lw=0.8)
+    # log scales: the approach spans millimetres, the steady state microns
+    axes[0].semilogy(t, 1e3 * run["e_p"], lw=0.8)
     axes[0].set_ylabel("e_p = |p - p_d| [mm]")
-    axes[1].plot(t, run["e_r"], lw=0.8, color="tab:orange")
+    axes[1].semilogy(t, run["e_r"], lw=0.8, color="tab:orange")
     axes[1].set_ylabel("e_r = |psi| [rad]")
     labels = ["m_x", "m_y", "m_z", "f_x", "f_y", "f_z"]
     F = run["F_T"]
@@ -55,4 +71,47 @@ def plot_run(run: dict, path: str | Path, title: str = "") -> Path:
         ax.grid(alpha=0.3)
     if title:
         axes[0].set_title(title, fontsize=9)
+    return save_figure(fig, path)
+
+
+def plot_report(
+    run: dict, table: np.ndarray | None, band: float, settled: float, path: str | Path, title: str
+) -> Path:
+    """dvf-rt report's figure of a daemon run: e_p on a log scale with the settling band and
+    the settling time, the safety state, and Table 5 (V_C^b against F^b) as a heat map."""
+    plt = pyplot()
+
+    fig = plt.figure(figsize=(11, 6))
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.6, 1), height_ratios=(3, 1))
+    ax = fig.add_subplot(grid[0, 0])
+    t = run["t"]
+    ax.semilogy(t, run["e_p"] * 1e3, lw=0.7)
+    ax.axhline(band * 1e3, color="k", ls=":", lw=0.8, label=f"band {length_label(band)}")
+    armed = np.flatnonzero(run["safety"] == 1)
+    if len(armed) and np.isfinite(settled):
+        ax.axvline(t[armed[0]] + settled, color="C3", lw=0.8, label=f"settled {settled:.2f} s")
+    ax.set_ylabel("e_p [mm]")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3, which="both")
+    safety = fig.add_subplot(grid[1, 0], sharex=ax)
+    safety.step(t, run["safety"], where="post")
+    safety.set_yticks([0, 1, 2], ["DISARMED", "ARMED", "HOLD"])
+    safety.set_xlabel("run time [s]")
+    heat = fig.add_subplot(grid[:, 1])
+    names_v, names_f = ("wx", "wy", "wz", "vx", "vy", "vz"), ("mx", "my", "mz", "fx", "fy", "fz")
+    if table is None:
+        heat.text(0.5, 0.5, "Table 5: too few armed cycles", ha="center", va="center")
+        heat.set_axis_off()
+    else:
+        image = heat.imshow(np.nan_to_num(table), cmap="coolwarm", vmin=-1.0, vmax=1.0)
+        for i in range(6):
+            for j in range(6):
+                value = table[i, j]
+                text = "n/a" if not np.isfinite(value) else f"{value:.2f}"
+                heat.text(j, i, text, ha="center", va="center", fontsize=7)
+        heat.set_xticks(range(6), [f"{n} (F^b)" for n in names_f], rotation=45, fontsize=8)
+        heat.set_yticks(range(6), [f"{n} (V_C^b)" for n in names_v], fontsize=8)
+        heat.set_title("Table 5: Pearson correlation [-]", fontsize=9)
+        fig.colorbar(image, ax=heat, fraction=0.046)
+    fig.suptitle(title, fontsize=10)
     return save_figure(fig, path)

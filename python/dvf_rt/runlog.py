@@ -69,20 +69,22 @@ def usable_environment(m) -> bool:
     return counts.get(m.kind) == m.num_params and all(math.isfinite(v) for v in values)
 
 
-def load_run(path: Path) -> dict:
+def load_run(path: Path, run_id: int | None = None) -> dict:
     """Arrays of a daemon run: one row per proxy_state_t (control cycle), plus the status
     reports and the environment states by seq (the first usable one of each seq, in the order
-    they arrived, as the daemon took them)."""
+    they arrived, as the daemon took them). With `run_id`, that daemon run's proxy states and
+    status only (a log may hold another daemon's too)."""
     proxies, statuses, envs = [], [], {}
     for channel, m in read_events(path):
-        if channel == "DVF_PROXY_STATE":
+        if channel == "DVF_PROXY_STATE" and run_id in (None, m.run_id):
             proxies.append(m)
-        elif channel == "DVF_STATUS" and m.component == "dvf-rtd":
+        elif channel == "DVF_STATUS" and m.component == "dvf-rtd" and run_id in (None, m.run_id):
             statuses.append(m)
         elif channel == "DVF_ENVIRONMENT" and m.seq not in envs and usable_environment(m):
             envs[m.seq] = m
     if not proxies:
-        raise ValueError(f"{path}: no proxy_state_t in the log: did the daemon run?")
+        run = "" if run_id is None else f" of run {run_id}"
+        raise ValueError(f"{path}: no proxy_state_t{run} in the log: did the daemon run?")
     run = {
         "t": np.array([m.t for m in proxies]),
         "tick": np.array([m.tick for m in proxies]),
@@ -181,10 +183,11 @@ def plot_daemon_run(run: dict, path: Path, title: str) -> Path:
 
     t = run["t"]
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    axes[0].plot(t, run["e_p"] * 1e3, lw=0.8)
+    # log scales: the approach spans millimetres, the steady state microns
+    axes[0].semilogy(t, run["e_p"] * 1e3, lw=0.8)
     axes[0].set_ylabel("e_p [mm]")
     ax = axes[0].twinx()
-    ax.plot(t, run["e_r"], lw=0.6, color="C1")
+    ax.semilogy(t, run["e_r"], lw=0.6, color="C1")
     ax.set_ylabel("e_r [rad]", color="C1")
     for i, name in enumerate("xyz"):
         axes[1].plot(t, run["F_T"][:, 3 + i], lw=0.7, label=f"f_{name}")

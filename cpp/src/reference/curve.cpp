@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
+#include "dvf_rt/reference/shapes.hpp"
 
 namespace dvf_rt {
 
@@ -60,10 +61,7 @@ CircleCurve::CircleCurve(const Vec3& center, const Vec3& normal, double r0, doub
     : Curve(0.0, 2.0 * M_PI, true), center_(center), r0_(r0), dr_(dr), w_(w) {
   require(center.allFinite(), "CircleCurve: center must be finite");
   require(normal.allFinite() && normal.norm() > 1e-12, "CircleCurve: normal must be non-zero");
-  require(
-      std::isfinite(r0) && std::isfinite(dr) && std::isfinite(w) && r0 > 0.0 && std::abs(dr) < r0,
-      "CircleCurve: radius r0 + dr sin(w t) must stay positive (r0 > |dr|); got r0 = " +
-          std::to_string(r0) + ", dr = " + std::to_string(dr));
+  check_breathing_radius("CircleCurve", r0, dr, w);
   R_plane_ = frame_from_normal(normal.normalized());
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "dvf_rt/common/check.hpp"
+
 namespace dvf_rt {
 
 Mat3 SphereShape::hessian(const Vec3& x) const {
@@ -59,6 +61,15 @@ Vec3 EllipsoidShape::initial_guess(const Vec3& p) const {
   const double f1 = value(p) + 1.0;  // sum (y_i / a_i)^2
   if (!(f1 > 1e-24)) return c + a(2) * R.col(2);
   return c + (p - c) / std::sqrt(f1);
+}
+
+void check_breathing_radius(const std::string& where, double r0, double dr, double w) {
+  require(std::isfinite(w), where + ": w must be finite [rad/s]; got " + std::to_string(w));
+  require(std::isfinite(r0) && r0 > 0.0,
+          where + ": r0 must be finite and > 0 [m]; got " + std::to_string(r0));
+  require(std::isfinite(dr) && std::abs(dr) < r0,
+          where + ": dr must be finite with |dr| < r0 = " + std::to_string(r0) +
+              " (the radius r0 + dr sin(w t) stays positive) [m]; got " + std::to_string(dr));
 }
 
 }  // namespace dvf_rt

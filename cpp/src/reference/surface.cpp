@@ -21,10 +21,7 @@ EnvironmentState empty_state(EnvironmentKind kind, double t) {
 Sphere::Sphere(const Vec3& center, double r0, double dr, double w)
     : center_(center), r0_(r0), dr_(dr), w_(w) {
   require(center.allFinite(), "Sphere: center must be finite");
-  require(
-      std::isfinite(r0) && std::isfinite(dr) && std::isfinite(w) && r0 > 0.0 && std::abs(dr) < r0,
-      "Sphere: radius r0 + dr sin(w t) must stay positive (r0 > |dr|); got r0 = " +
-          std::to_string(r0) + ", dr = " + std::to_string(dr));
+  check_breathing_radius("Sphere", r0, dr, w);
 }
 
 double Sphere::value(const Vec3& x, double t) const { return shape(t).value(x); }

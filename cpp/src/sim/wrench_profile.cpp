@@ -16,8 +16,11 @@ void check_profile(const WrenchProfileConfig& c, const char* where) {
   if (!(std::isfinite(c.frequency) && c.frequency >= 0.0)) {
     throw std::invalid_argument(w + ": frequency must be finite and >= 0 [Hz]");
   }
-  if (!(std::isfinite(c.force) && c.force >= 0.0 && std::isfinite(c.moment) && c.moment >= 0.0)) {
-    throw std::invalid_argument(w + ": force and moment amplitudes must be finite and >= 0");
+  if (!(std::isfinite(c.force) && c.force >= 0.0)) {
+    throw std::invalid_argument(w + ": force must be finite and >= 0 [N] (the amplitude)");
+  }
+  if (!(std::isfinite(c.moment) && c.moment >= 0.0)) {
+    throw std::invalid_argument(w + ": moment must be finite and >= 0 [N m] (the amplitude)");
   }
   if (!(std::isfinite(c.noise_cutoff) && c.noise_cutoff > 0.0)) {
     throw std::invalid_argument(w + ": noise_cutoff must be finite and > 0 [Hz]");

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -115,6 +116,44 @@ def stop_on_signals():
 def ready(who: str) -> None:
     """The line `dvf-rt up` waits for."""
     print(f"{who}: ready", flush=True)
+
+
+def in_user_terms(message: str, spelled: dict[str, str]) -> str:
+    """A core refusal ("Where: field rest", e.g. "ControllerConfig: k_p must be > 0") said
+    with the field as the user wrote it (`spelled`: field -> "--k-p -3" or "peers.env.w =
+    nan"): "--k-p -3: must be > 0" ("--k-p 900: k_p T must be < 2" where the field is part
+    of an expression). Messages about fields the user did not set are kept."""
+    import re
+
+    m = re.match(r"^[^:]*: (\w+)(:? )(.*)$", message, re.DOTALL)
+    if not m or m.group(1) not in spelled:
+        return message
+    field, rest = m.group(1), m.group(3)
+    # the field goes where it is the subject ("k_p must ..."), and stays in an expression
+    said = rest if re.match(r"(must|is|'|and)\b", rest) or m.group(2) == ": " else f"{field} {rest}"
+    return f"{spelled[field]}: {said}"
+
+
+def as_typed(args) -> dict[str, str]:
+    """Each option of a parsed command line as it is typed: dest -> "--k-p 20"."""
+
+    def shown(value) -> str:
+        if isinstance(value, (list, tuple)):
+            return " ".join(shown(v) for v in value)
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+    return {k: f"--{k.replace('_', '-')} {shown(v)}" for k, v in vars(args).items()}
+
+
+def check_peer_timing(args) -> None:
+    """A publishing peer's --rate, --duration and --pause: ValueError ("peer: field ...",
+    for in_user_terms) unless they make a schedule."""
+    if not (math.isfinite(args.rate) and args.rate > 0.0):
+        raise ValueError("peer: rate must be finite and > 0 [Hz]")
+    if not (math.isfinite(args.duration) and args.duration >= 0.0):
+        raise ValueError("peer: duration must be finite and >= 0 [s] (0: until a signal)")
+    if not all(math.isfinite(x) and x >= 0.0 for pair in args.pause for x in pair):
+        raise ValueError("peer: pause must be pairs AT FOR of finite times >= 0 [s]")
 
 
 def output_problem(path: str, flag: str, folder: bool = False) -> str | None:

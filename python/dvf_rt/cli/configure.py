@@ -4,9 +4,11 @@ configuration (blended without a jump) or rejects it whole and says why."""
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
-from .common import add_key_options, add_lcm_option, open_lcm
+from .arm import NO_DAEMON
+from .common import add_key_options, add_lcm_option, as_typed, open_lcm
 
 FIELDS = (
     ("k_p", "1/s"),
@@ -47,14 +49,16 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Send a whole controller configuration; exit 0 once applied, 1 if rejected or no answer.
-    The values are not checked here: the daemon is the one that decides."""
-    from ..lcmtypes import controller_config_t, status_t
+    """Send a whole controller configuration; exit 0 once applied, 1 if rejected (the reason,
+    and the option that set the field), 4 if no daemon answers. The values are not checked
+    here: the daemon is the one that decides."""
+    from ..lcmtypes import controller_config_t
     from ..peers.clock import wall_utime
+    from .status import decode_status
 
     lc = open_lcm(args.lcm_url, "dvf-rt configure", args, "console", args.status_channel)
     answers = []
-    lc.subscribe(args.status_channel, lambda _c, d: answers.append(status_t.decode(d)))
+    lc.subscribe(args.status_channel, lambda _c, data: answers.append(decode_status(data)))
     m = controller_config_t()
     for name, _ in FIELDS:
         setattr(m, name, getattr(args, name))
@@ -70,11 +74,21 @@ def run(args: argparse.Namespace) -> int:
     deadline = time.monotonic() + args.timeout
     while time.monotonic() < deadline:
         lc.handle_timeout(20)
-        for st in answers:
+        for st in filter(None, answers):
             result = st.config_result
-            if result.startswith((f"applied seq {m.seq}", f"rejected seq {m.seq}")):
+            if result.startswith(f"applied seq {m.seq}"):
                 print(f"dvf-rt configure: {result}", flush=True)
-                return 0 if result.startswith("applied") else 1
+                return 0
+            if result.startswith(f"rejected seq {m.seq}"):
+                # the daemon names its field: say which option of this command set it
+                field = result.partition(": ")[2].split(" ", 1)[0]
+                typed = as_typed(args).get(field)
+                print(f"dvf-rt configure: {result}" + (f" ({typed})" if typed else ""))
+                return 1
         answers.clear()
-    print(f"dvf-rt configure: no answer from dvf-rtd within {args.timeout:g} s", flush=True)
-    return 1
+    print(
+        f"dvf-rt configure: no answer from dvf-rtd on {args.status_channel} within "
+        f"{args.timeout:g} s",
+        file=sys.stderr,
+    )
+    return NO_DAEMON

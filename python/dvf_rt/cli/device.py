@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from .common import add_peer_options, ready, start_peer
+from .common import add_peer_options, as_typed, check_peer_timing, in_user_terms, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -47,23 +48,33 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def profile_from(args: argparse.Namespace):
+    """The hand the options describe; ValueError ("Where: field ...") for a value out of
+    range, checked before anything starts (`dvf-rt up` checks its [peers.device] table so)."""
+    from .. import core
+
+    check_peer_timing(args)
+    if args.urdf is not None and not Path(args.urdf).is_file():
+        raise ValueError("device: urdf must be a URDF file (not found)")
+    return core.WrenchProfile(
+        args.wrench,
+        args.intensity,
+        np.asarray(args.axis, float),
+        args.frequency,
+        force=args.force,
+        moment=args.moment,
+        seed=args.seed,
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """The virtual Omni under a scripted hand, publishing its encoder readings on LCM."""
-    from .. import core
     from ..peers.device import run_device
 
     try:
-        profile = core.WrenchProfile(
-            args.wrench,
-            args.intensity,
-            np.asarray(args.axis, float),
-            args.frequency,
-            force=args.force,
-            moment=args.moment,
-            seed=args.seed,
-        )
+        profile = profile_from(args)
     except ValueError as err:
-        print(f"dvf-rt device: {err}", file=sys.stderr)
+        print(f"dvf-rt device: {in_user_terms(str(err), as_typed(args))}", file=sys.stderr)
         return 2
     lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt device", args, "device")
     ready("dvf-rt device")

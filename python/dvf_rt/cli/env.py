@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_peer_options, ready, start_peer
+from .common import add_peer_options, as_typed, check_peer_timing, in_user_terms, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -56,7 +56,11 @@ def add_parser(sub) -> None:
 
 
 def profile_from(args: argparse.Namespace):
+    """The motion the options describe; ValueError ("Where: field ...") for a value out of
+    range, checked before anything starts (`dvf-rt up` checks its [peers.env] table so)."""
     from ..peers.environment import make_profile
+
+    check_peer_timing(args)
 
     if args.kind == "sphere":
         return make_profile("sphere", center=args.center, r0=args.r0, dr=args.dr, w=args.w)
@@ -87,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         profile = profile_from(args)
     except ValueError as err:
-        print(f"dvf-rt env: {err}", file=sys.stderr)
+        print(f"dvf-rt env: {in_user_terms(str(err), as_typed(args))}", file=sys.stderr)
         return 2
     lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt env", args, "environment")
     ready("dvf-rt env")

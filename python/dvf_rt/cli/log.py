@@ -1,7 +1,8 @@
 """dvf-rt log OUT: record channels to a standard LCM log, with a manifest beside it.
 dvf-rt log verify LOG: say whether a log is intact, and where its damage starts.
-Exit codes of verify: 0 intact, 1 damaged (structure, a message that does not decode, or a
-manifest that does not match), 2 bad arguments or no such file."""
+Exit codes of verify: 0 intact and complete, 1 damaged (structure, a message that does not
+decode, or a manifest that does not match), 2 bad arguments or no such file, 3 intact but
+incomplete (messages missing by seq: lost before the logger)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ import json
 import time
 
 from .common import add_key_options, add_lcm_option, ready, start_peer
+
+INCOMPLETE = 3  # exit code of verify: intact, but messages missing by seq
 
 
 def add_parser(sub) -> None:
@@ -52,8 +55,14 @@ def verify(path: str) -> int:
         print(f"  {problem}")
     for channel, lost in r["seq_gaps"].items():
         print(f"  {channel}: {lost} messages missing by seq (lost before the logger)")
-    print("  intact" if r["intact"] else "  NOT intact")
-    return 0 if r["intact"] else 1
+    if not r["intact"]:
+        print("  NOT intact")
+        return 1
+    if not r["complete"]:
+        print(f"  intact but INCOMPLETE: {sum(r['seq_gaps'].values())} messages missing by seq")
+        return INCOMPLETE
+    print("  intact")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:

@@ -32,7 +32,8 @@ def settling_time(run: dict, band: float) -> float:
 
 def run(args: argparse.Namespace) -> int:
     from ..metrics import correlation_table
-    from ..runlog import load_run, plot_daemon_run, run_summary
+    from ..plot import angle_label, length_label, plot_report
+    from ..runlog import load_run, run_summary
 
     log = Path(args.log)
     if not log.exists():
@@ -53,13 +54,15 @@ def run(args: argparse.Namespace) -> int:
         f"TFI {s['TFI']:.4f}"
     )
     band = max(2.0 * s["TTE"], 1e-5) if np.isfinite(s["TTE"]) else 1e-4
-    print(f"  settling time {settling_time(run, band):.3f} s (e_p within {band * 1e3:.3f} mm)")
+    settled = settling_time(run, band)
+    print(f"  settling time {settled:.3f} s (e_p within {band * 1e3:.3f} mm)")
     if "hold_episodes" in s:
         print(
             f"  HOLD episodes {s['hold_episodes']}   overruns {s['overruns']}   wake-up p50 "
             f"{s['wake_p50'] * 1e6:.0f} us, p99 {s['wake_p99'] * 1e6:.0f} us"
         )
     keep = run["safety"] == 1
+    table = None
     if keep.sum() > 10:
         table = correlation_table(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])
         print("  Table 5 (Pearson, V_C^b rows against F^b columns):")
@@ -68,8 +71,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"    {name}  " + "".join(f"{x:8.3f}" for x in row))
     png = Path(args.png) if args.png else log.with_suffix(".report.png")
     try:
-        title = f"{log.name}: TTE {s['TTE'] * 1e3:.3f} mm"
-        print(f"  wrote {plot_daemon_run(run, png, title)}")
+        title = (
+            f"{log.name}: TTE {length_label(s['TTE'])}, RTE {angle_label(s['RTE'])}, "
+            f"{s['samples']} cycles armed {args.settle:g} s or more"
+        )
+        print(f"  wrote {plot_report(run, table, band, settled, png, title)}")
     except ImportError:
         print("  no PNG: matplotlib is not installed")
     return 0

@@ -5,14 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from dataclasses import fields
 
 import numpy as np
 
 from .. import core
-from ..config import Scenario
-from .common import output_problem
-from .scenario_options import add_scenario_options
+from .common import in_user_terms, output_problem
+from .scenario_options import add_scenario_options, scenario_from, spelling
 
 
 def add_parser(sub) -> None:
@@ -30,22 +28,17 @@ def fail(message: str) -> int:
 def run(args: argparse.Namespace) -> int:
     """Closed-loop run of the beating-heart sphere (built-in scenario); metrics and a PNG."""
     from ..metrics import summary
-    from ..plot import plot_run
+    from ..plot import angle_label, length_label, plot_run
 
     problem = output_problem(args.out, "--out")
     if problem:
         return fail(problem)
-    scenario = Scenario(**{f.name: getattr(args, f.name) for f in fields(Scenario)})
-    if not (math.isfinite(scenario.settle) and 0.0 <= scenario.settle < scenario.duration):
-        return fail(
-            f"--settle {scenario.settle:g}: expected a finite time >= 0 [s] and shorter than "
-            f"--duration {scenario.duration:g}"
-        )
     try:
+        scenario = scenario_from(args)
         run = scenario.run()
         m = summary(run, settle=scenario.settle)
     except ValueError as err:
-        return fail(str(err))
+        return fail(in_user_terms(str(err), spelling(args)))
     if not (math.isfinite(m["TTE"]) and math.isfinite(m["RTE"])):
         return fail("the run's errors are not finite; check the gains and the scenario")
     print(
@@ -70,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  status flags seen: {', '.join(core.status_names(flags)) or 'none'}")
     title = (
         f"w = {scenario.w:g} rad/s, ff = {scenario.feedforward}, k_p = {scenario.k_p:g}, "
-        f"TTE = {m['TTE'] * 1e3:.3f} mm, RTE = {m['RTE']:.4f} rad"
+        f"TTE = {length_label(m['TTE'])}, RTE = {angle_label(m['RTE'])}"
     )
     try:
         print(f"  wrote {plot_run(run, args.out, title)}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import struct
 import sys
 import time
 
@@ -29,6 +30,17 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def decode_status(data: bytes):
+    """status_t from the bus, None for bytes that are not one (a trailer after the message is
+    ignored by the decoder: docs/security.md)."""
+    from ..lcmtypes import status_t
+
+    try:
+        return status_t.decode(data)
+    except (ValueError, struct.error, IndexError, OverflowError, MemoryError):
+        return None
+
+
 class Heard:
     """The newest status of each daemon run on the bus, with its control and status rates
     (from its first status heard to its newest: cycles and seq over the time between)."""
@@ -36,6 +48,12 @@ class Heard:
     def __init__(self):
         self.first: dict[int, object] = {}
         self.newest: dict[int, object] = {}
+
+    def take(self, data: bytes) -> None:
+        """A status_t as it came off the bus; bytes that do not decode into one are ignored."""
+        s = decode_status(data)
+        if s is not None:
+            self.add(s)
 
     def add(self, s) -> None:
         if s.component != "dvf-rtd" or s.run_id == 0:
@@ -133,7 +151,6 @@ def refusals(lc) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..lcm_io import subscribe
-    from ..lcmtypes import status_t
 
     if args.once and not 0 < args.timeout < float("inf"):
         print(f"dvf-rt status: --timeout {args.timeout}: expected > 0 s", file=sys.stderr)
@@ -143,8 +160,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     lc = open_lcm(args.lcm_url, "dvf-rt status", args, None, args.status_channel)
     heard = Heard()
-    # a trailer after the message is ignored by the decoder (docs/security.md)
-    subscribe(lc, args.status_channel, lambda _ch, data: heard.add(status_t.decode(data)))
+    subscribe(lc, args.status_channel, lambda _ch, data: heard.take(data))
     if args.once:
         end = time.monotonic() + args.timeout
         while (left := end - time.monotonic()) > 0:

@@ -5,8 +5,10 @@ the daemon once all are ready, and stops everything cleanly on Ctrl-C, after --d
 soon as any process dies (saying which and why); if up itself is killed, its children stop by
 themselves (dvf_rt/supervision.py). Ends with a summary from the log (the metrics of simulate)
 and a PNG of the run, all in a folder of the run's own (nothing is overwritten without
---force). Exit codes: 0 the run went through; 1 a process failed or the daemon would not arm;
-2 bad arguments or configuration, or an existing file in the way."""
+--force). It starts nothing while another dvf-rtd is heard on its bus, and its summary and
+exit code are about its own daemon's run only. Exit codes: 0 the run went through; 1 a process
+failed, the daemon would not arm, or another daemon held it; 2 bad arguments or configuration,
+or an existing file in the way; 3 LCM could not start; 5 another dvf-rtd is on the bus."""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -32,24 +35,27 @@ from .common import add_lcm_option, open_lcm
 # [s] the daemon HOLDs when the console's enabling device has not been heard for this long; up
 # holds it (ENABLE every 50 ms) from before the arm request until after the disarm.
 ENABLE_TIMEOUT = 0.25
-PEER_KEYS = {
-    "env": {"kind", "r0", "dr", "w", "rate", "center", "point", "normal", "pause"},
-    "device": {
-        "wrench",
-        "intensity",
-        "axis",
-        "frequency",
-        "force",
-        "moment",
-        "seed",
-        "rate",
-        "pause",
-    },
-}
+BUS_TAKEN = 5  # exit code: another dvf-rtd is on the bus
+# [s] up listens this long for another daemon's heartbeat (20 Hz) before it starts anything
+BUS_LISTEN = 0.6
+# the first line dvf-rtd writes, once it runs (DISARMED): its run id
+DAEMON_STARTED = re.compile(r"dvf-rtd: run (\d+) on .*; DISARMED;")
+# what a daemon's status message says while it hears another dvf-rtd, which holds it
+# (daemon/daemon_core.cpp): the other's run id
+OTHER_DAEMON = re.compile(r"another dvf-rtd on this bus: run (\d+)")
+
+# The options of dvf-rt env and dvf-rt device that up sets itself (the bus, the channel, the
+# keys, the lifetime): not keys of their [peers.*] tables.
+UP_SETS = {"lcm-url", "channel", "status-channel", "key-file", "daemon-key-file", "duration"}
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("up", help="start dvf-rtd with its peers, run, summarise")
+    p = sub.add_parser(
+        "up",
+        help="start dvf-rtd with its peers, run, summarise",
+        description=__doc__,
+        formatter_class=Help,
+    )
     p.add_argument(
         "--config",
         default=None,
@@ -68,8 +74,35 @@ def add_parser(sub) -> None:
         "--force", action="store_true", help="overwrite an existing --log, its manifest and plot"
     )
     p.add_argument("--settle", type=float, default=1.0, help="left out of the metrics [s]")
+    p.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="print only up's own lines and the summary, not each process's output (a "
+        "process that dies is still named with its last line)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="one dvf-rtd configuration key in TOML syntax, as dvf-rtd --set takes it, e.g. "
+        "controller.k_p=20 (repeatable; over --config and what up sets; checked before the run)",
+    )
     add_lcm_option(p)
     p.set_defaults(func=run)
+
+
+class Help(argparse.RawDescriptionHelpFormatter):
+    """up --help: the module's text as written, and each option's default where its help does
+    not say it already."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if default in (None, False, [], argparse.SUPPRESS) or "default" in text.lower():
+            return text
+        return f"{text} (default: {default})"
 
 
 @contextlib.contextmanager
@@ -120,16 +153,76 @@ def read_config(path: str | None) -> dict:
             data = tomllib.load(f)
     except (OSError, tomllib.TOMLDecodeError) as err:
         raise ValueError(f"{path}: {err}") from err
-    for peer, table in data.get("peers", {}).items():
-        if peer not in PEER_KEYS:
+    for peer in data.get("peers", {}):
+        if peer not in ("env", "device"):
             raise ValueError(f"{path}:peers.{peer}: unknown peer; expected env or device")
-        for key in table:
-            if key not in PEER_KEYS[peer]:
-                raise ValueError(
-                    f"{path}:peers.{peer}.{key}: unknown key; expected one of "
-                    f"{', '.join(sorted(PEER_KEYS[peer]))}"
-                )
     return data
+
+
+def daemons_heard(url: str, channel: str, seconds: float):
+    """status.Heard: every dvf-rtd heard on `channel` within `seconds`, signed or not: another
+    deployment's daemon counts too (two controllers must never share a bus)."""
+    from .status import Heard
+
+    lc = open_lcm(url, "dvf-rt up")
+    heard = Heard()
+    sub = lc.subscribe(channel, lambda _channel, data: heard.take(data))
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        lc.handle_timeout(max(1, int(left * 1e3)))
+    lc.unsubscribe(sub)
+    return heard
+
+
+def peer_parser(peer: str) -> argparse.ArgumentParser:
+    """dvf-rt env's or dvf-rt device's own parser."""
+    from . import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices[peer]
+
+
+def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespace:
+    """The options `table` ([peers.PEER]) gives the peer, read by the peer's own parser and
+    checked by its own checks before any process starts: ValueError naming the key as written
+    (file:peers.env.w = "fast") and what is expected."""
+    from . import suggest
+    from .common import in_user_terms
+    from .device import profile_from as device_profile
+    from .env import profile_from as env_profile
+
+    parser = peer_parser(peer)
+    keys = sorted(
+        o[2:]
+        for a in parser._actions
+        for o in a.option_strings
+        if o.startswith("--") and o[2:] not in UP_SETS | {"help"}
+    )
+    where = f"{path}:peers.{peer}"
+    for key in table:
+        if key not in keys:
+            raise ValueError(
+                f"{where}.{key}: unknown key; expected one of {', '.join(keys)}{suggest(key, keys)}"
+            )
+    typed = {k.replace("-", "_"): f"{where}.{k} = {json.dumps(v)}" for k, v in table.items()}
+    pauses = table.get("pause", [])
+    if not (isinstance(pauses, list) and all(isinstance(p, list) and len(p) == 2 for p in pauses)):
+        raise ValueError(f"{typed['pause']}: expected a list of [at, for] pairs [s]")
+
+    def refuse(message: str):  # the parser's error, said of the key
+        m = re.match(r"argument --([\w-]+)[^:]*: (.*)", message)
+        dest = m.group(1).replace("-", "_") if m else None
+        raise ValueError(f"{typed[dest]}: {m.group(2)}" if dest in typed else f"{where}: {message}")
+
+    parser.error = refuse
+    args = parser.parse_args(peer_args(table))
+    try:
+        (env_profile if peer == "env" else device_profile)(args)
+    except ValueError as err:
+        said = in_user_terms(str(err), typed)
+        raise ValueError(said if said != str(err) else f"{where}: {err}") from None
+    return args
 
 
 def peer_args(table: dict) -> list[str]:
@@ -147,9 +240,10 @@ def peer_args(table: dict) -> list[str]:
 class Process:
     """A child whose output lines are printed with its name in front."""
 
-    def __init__(self, name: str, cmd: list[str]):
-        self.name = name
+    def __init__(self, name: str, cmd: list[str], echo: bool = True):
+        self.name, self.echo = name, echo
         self.ready = threading.Event()
+        self.run_id: int | None = None  # a daemon's, from its first line
         self.lines: list[str] = []
         self.proc = subprocess.Popen(
             cmd,
@@ -166,9 +260,13 @@ class Process:
         for line in self.proc.stdout:
             line = line.rstrip("\n")
             self.lines.append(line)
-            if line.endswith(": ready") or " DISARMED" in line:
+            started = DAEMON_STARTED.match(line)
+            if started:
+                self.run_id = int(started.group(1))
+            if line.endswith(": ready") or started:
                 self.ready.set()
-            print(f"[{self.name:6s}] {line}", flush=True)
+            if self.echo:
+                print(f"[{self.name:6s}] {line}", flush=True)
 
     def died(self) -> str | None:
         code = self.proc.poll()
@@ -193,6 +291,8 @@ class Process:
 def run(args: argparse.Namespace) -> int:
     try:
         config = read_config(args.config)
+        tables = config.get("peers", {})
+        env, _ = (peer_settings(args.config, p, tables.get(p, {})) for p in ("env", "device"))
     except ValueError as err:
         print(f"dvf-rt up: {err}", file=sys.stderr)
         return 2
@@ -201,15 +301,18 @@ def run(args: argparse.Namespace) -> int:
         return 2
     url = config.get("lcm", {}).get("url", args.lcm_url)
     channels = {"command": "DVF_COMMAND", "status": "DVF_STATUS", **config.get("channels", {})}
-    env = {
-        "kind": "sphere",
-        "r0": 0.015,
-        "dr": 0.005,
-        "w": 5.0,
-        "rate": 500.0,
-        **config.get("peers", {}).get("env", {}),
-    }
-    device = {"wrench": "sinusoid", **config.get("peers", {}).get("device", {})}
+    others = daemons_heard(url, channels["status"], BUS_LISTEN)
+    if others.newest:
+        from .status import describe
+
+        heard = "; ".join(describe(others.record(i))[0] for i in sorted(others.newest))
+        print(
+            f"dvf-rt up: another dvf-rtd is on {url}: {heard}."
+            " Two controllers must not share a bus: stop it, or give this run a bus of its own"
+            " (--lcm-url, or [lcm] url in --config)",
+            file=sys.stderr,
+        )
+        return BUS_TAKEN
     log = Path(args.log) if args.log else run_folder(Path(args.out)) / "run.lcm"
     png = Path(args.png) if args.png else log.with_suffix(".png")
     written = (log, manifest_path(log), log.with_suffix(".daemon.toml"), png)
@@ -218,11 +321,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"dvf-rt up: {taken[0]} exists; pass --force to overwrite it", file=sys.stderr)
         return 2
 
-    with run_keys(config) as keys:
-        return launch(args, config, url, channels, env, device, log, png, keys)
+    try:
+        with run_keys(config) as keys:
+            return launch(args, config, url, channels, env, log, png, keys)
+    finally:  # a run folder of its own that nothing was written to is not left behind
+        if not args.log and not any(log.parent.iterdir()):
+            log.parent.rmdir()
 
 
-def launch(args, config, url, channels, env, device, log, png, keys) -> int:
+def launch(args, config, url, channels, env, log, png, keys) -> int:
     """Starts the daemon and its peers (each peer given its role's key and the daemon's, when
     `keys` names the folder), arms, runs, stops them, summarises."""
     from ..config import Scenario, rpy_of
@@ -230,7 +337,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     from ..peers.requests import EnablingDevice, request
 
     # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal.
-    sc = Scenario(r0=float(env["r0"]), dr=float(env["dr"]), w=float(env["w"]))
+    sc = Scenario(r0=env.r0, dr=env.dr, w=env.w)
     g0 = sc.initial_pose()
     daemon_cmd = [str(tool_path("dvf-rtd")), "--lcm-url", url]
     if "proxy" not in config:  # unless the file places it
@@ -246,6 +353,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
         daemon_cmd += ["--set", 'clocks.joint_state="wall"', "--set", 'clocks.environment="wall"']
     if args.config:
         daemon_cmd += ["--config", args.config]
+    daemon_cmd += [word for kv in args.set for word in ("--set", kv)]  # the last word
     # The daemon's effective configuration, exact, goes into the log's manifest: a replay
     # rebuilds the very same cycle from it.
     effective = log.with_suffix(".daemon.toml")
@@ -281,12 +389,12 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
         "env": me
         + ["env", "--lcm-url", url, "--status-channel", channels["status"]]
         + key_flags("environment")
-        + peer_args(env)
+        + peer_args(config.get("peers", {}).get("env", {}))
         + (["--channel", channel_flag["env"]] if channel_flag["env"] else []),
         "device": me
         + ["device", "--lcm-url", url, "--status-channel", channels["status"]]
         + key_flags("device")
-        + peer_args(device)
+        + peer_args(config.get("peers", {}).get("device", {}))
         + (["--channel", channel_flag["device"]] if channel_flag["device"] else []),
     }
     interrupted = []
@@ -296,12 +404,12 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     failure = None
     console = argparse.Namespace(key_file=key_file("console"), daemon_key_file=key_file("daemon"))
     lc = open_lcm(url, "dvf-rt up", console, "console", channels["status"])
-    enabling = EnablingDevice(lc, channels["command"], requester="dvf-rt up")
+    enabling, run_id = None, None  # the daemon's run, once it runs
     try:
         # One after the other, each once the one before is ready: the logger first, so the log
         # holds every input the daemon uses (a replay needs them all).
         for name, cmd in peers.items():
-            procs[name] = p = Process(name, cmd)
+            procs[name] = p = Process(name, cmd, echo=not args.quiet)
             deadline = time.monotonic() + 30.0
             while not p.ready.wait(0.05):
                 failure = p.died() or (
@@ -311,8 +419,12 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
                     break
             if failure or interrupted:
                 break
+        run_id = procs["dvf-rtd"].run_id if "dvf-rtd" in procs else None
         if not failure and not interrupted:
-            enabling.hold()  # until after the disarm
+            # every request names this run: another daemon's answer is not this one's
+            enabling = EnablingDevice(
+                lc, channels["command"], run_id=run_id, requester="dvf-rt up"
+            ).hold()  # until after the disarm
             time.sleep(0.3)  # the estimator's window and the first environment states
             done, said, _ = request(
                 lc,
@@ -320,6 +432,7 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
                 channels["command"],
                 channels["status"],
                 timeout=5.0,
+                run_id=run_id,
                 requester="dvf-rt up",
             )
             print(f"[up    ] arm: {said}", flush=True)
@@ -339,9 +452,11 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
                 channels["command"],
                 channels["status"],
                 timeout=1.0,
+                run_id=run_id or 0,
                 requester="dvf-rt up",
             )
-        enabling.release()
+        if enabling is not None:
+            enabling.release()
         codes = {}
         for name in ("dvf-rtd", "device", "env", "log"):
             if name in procs:
@@ -354,9 +469,9 @@ def launch(args, config, url, channels, env, device, log, png, keys) -> int:
     if bad and not failure:
         failure = f"exit codes {bad}"
         print(f"dvf-rt up: {failure}", file=sys.stderr)
-    if not log.exists():
+    if not log.exists() or run_id is None:
         return 1
-    return summarise(log, png, args.settle, failure is None)
+    return summarise(log, png, args.settle, failure is None, run_id)
 
 
 def channels_all(channels: dict) -> list[str]:
@@ -372,14 +487,25 @@ def channels_all(channels: dict) -> list[str]:
     return list(names.values())
 
 
-def summarise(log: Path, png: Path, settle: float, ok: bool) -> int:
+def summarise(log: Path, png: Path, settle: float, ok: bool, run_id: int) -> int:
+    """The metrics of this run (`run_id`: another daemon's messages in the log are not its);
+    1 unless it went through (`ok`) with finite metrics and no other daemon held it."""
+    from ..plot import angle_label, length_label
     from ..runlog import load_run, plot_daemon_run, run_summary
 
     try:
-        run = load_run(log)
+        run = load_run(log, run_id)
     except ValueError as err:
         print(f"dvf-rt up: {err}", file=sys.stderr)
         return 1
+    others = sorted({int(m) for s in run["statuses"] for m in OTHER_DAEMON.findall(s.message)})
+    if others:
+        print(
+            f"dvf-rt up: run {run_id} shared its bus with another dvf-rtd (run "
+            f"{', '.join(map(str, others))}), which held it: the run did not go through",
+            file=sys.stderr,
+        )
+        ok = False
     s = run_summary(run, settle=settle)
     armed_s = s["armed_cycles"] / max(1, s["cycles"]) * (run["t"][-1] - run["t"][0])
     print(
@@ -395,7 +521,7 @@ def summarise(log: Path, png: Path, settle: float, ok: bool) -> int:
             f"  overruns {s['overruns']}   HOLD episodes {s['hold_episodes']}   wake-up "
             f"latency p50 {s['wake_p50'] * 1e6:.0f} us, p99 {s['wake_p99'] * 1e6:.0f} us"
         )
-    title = f"dvf-rt up: TTE {s['TTE'] * 1e3:.3f} mm, RTE {s['RTE']:.4f} rad"
+    title = f"dvf-rt up: TTE {length_label(s['TTE'])}, RTE {angle_label(s['RTE'])}"
     try:
         print(f"  wrote {plot_daemon_run(run, png, title)}")
     except ImportError:

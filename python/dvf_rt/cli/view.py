@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import fields
 from pathlib import Path
 
-from .scenario_options import add_scenario_options
+from .common import in_user_terms
+from .scenario_options import add_scenario_options, scenario_from, spelling
 
 
 def add_parser(sub) -> None:
@@ -23,7 +23,6 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..config import Scenario
     from ..view import frames_from_log, frames_from_sim, view
 
     if not (args.fps > 0 and args.speed > 0 and args.trail >= 0):
@@ -42,8 +41,13 @@ def run(args: argparse.Namespace) -> int:
                 return 2
             frames = frames_from_log(load_run(Path(args.log)))
         else:
-            s = Scenario(**{f.name: getattr(args, f.name) for f in fields(Scenario)})
-            frames = frames_from_sim(s.run(), s)
+            try:
+                s = scenario_from(args)
+                run = s.run()
+            except ValueError as err:
+                print(f"dvf-rt view: {in_user_terms(str(err), spelling(args))}", file=sys.stderr)
+                return 2
+            frames = frames_from_sim(run, s)
         n = view(frames, Path(args.gif), fps=args.fps, speed=args.speed, trail=args.trail)
     except ValueError as err:
         print(f"dvf-rt view: {err}", file=sys.stderr)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "dvf_rt/common/status.hpp"
 #include "dvf_rt/math/se3.hpp"
@@ -42,5 +43,9 @@ struct EllipsoidShape {
   // Radial scaling of p onto f = 0 (the Newton projection's start).
   Vec3 initial_guess(const Vec3& p) const;
 };
+
+// Set-up check of a breathing radius r0 + dr sin(w t) (sphere, circle): throws, naming `where`
+// and the field, unless w is finite, r0 > 0 and |dr| < r0 (the radius stays positive).
+void check_breathing_radius(const std::string& where, double r0, double dr, double w);
 
 }  // namespace dvf_rt
