@@ -141,7 +141,10 @@ def full_counts(request) -> bool:
 
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
-HOST_STALL = 5e-3  # [s] a tick woken a control period late: the host stalled the loop
+# [s] a tick woken this late: the host stalled the loop (this VM's stalls last 60-130 ms),
+# well above a loaded 2-core machine's scheduling latency (up to ~10 ms measured for a
+# daemon on SCHED_OTHER during the full suite), which is the loop's own to absorb
+HOST_STALL = 30e-3
 
 
 def start_up(netns, log, duration, *args):

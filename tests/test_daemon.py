@@ -238,6 +238,11 @@ def test_bad_configuration_file_gives_exit_2_with_file_and_key(tmp_path):
         [str(tool_path("dvf-rtd")), "-c", str(bad)], capture_output=True, text=True, timeout=30
     )
     assert done.returncode == 2 and f"{bad}:timing.control_rate" in done.stderr
+    bad.write_text("[timing]\ncontrol_rate = 10\n")  # 100 ticks a cycle
+    done = subprocess.run(
+        [str(tool_path("dvf-rtd")), "-c", str(bad)], capture_output=True, text=True, timeout=30
+    )
+    assert done.returncode == 2 and "more than 64 haptic ticks per control cycle" in done.stderr
     done = subprocess.run(
         [str(tool_path("dvf-rtd")), "--set", "safety.joint_stale=0"],
         capture_output=True,
@@ -512,6 +517,19 @@ def test_a_peer_refuses_its_own_bad_option_by_name_without_a_traceback():
         assert "Traceback" not in done.stderr and "ready" not in done.stdout
 
 
+def test_the_python_side_names_the_daemons_default_channels():
+    """dvf_rt.channels, the one Python spelling of each stream's channel, is dvf-rtd's own
+    [channels] defaults."""
+    import tomllib
+
+    from dvf_rt.channels import DEFAULTS
+
+    printed = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--print-config"], capture_output=True, text=True, timeout=30
+    )
+    assert tomllib.loads(printed.stdout)["channels"] == DEFAULTS
+
+
 def test_daemon_help_and_exit_codes_are_documented():
     done = subprocess.run(
         [str(tool_path("dvf-rtd")), "--help"], capture_output=True, text=True, timeout=30
@@ -531,6 +549,25 @@ def test_daemon_help_and_exit_codes_are_documented():
             if line.startswith("k_p = ")
         ).split()[2]
     )
+
+
+def test_the_daemon_prints_each_number_in_the_shortest_form_that_reads_back():
+    """--print-config (and so docs/dvf-rtd.toml and the configuration up records) writes 0.1,
+    not 0.10000000000000001: each number as Python's repr, the shortest exact form, has it."""
+    import re
+
+    printed = subprocess.run(
+        [str(tool_path("dvf-rtd")), "--print-config", "--set", "controller.c_p=0.3"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        check=True,
+    ).stdout
+    values = [v.split("#")[0].split("=", 1)[1] for v in printed.splitlines() if " = " in v]
+    numbers = re.findall(r"-?\d+\.\d+(?:e[+-]?\d+)?|-?\d+e[+-]?\d+", " ".join(values))
+    assert len(numbers) > 30, numbers
+    assert [n for n in numbers if n != repr(float(n))] == [], printed
+    assert "c_p = 0.3  #" in printed
 
 
 def test_the_documented_configuration_is_the_daemons_and_loads(tmp_path):
@@ -709,11 +746,13 @@ def test_a_logger_stopped_for_a_host_stall_loses_nothing(netns, tmp_path):
         log.send_signal(signal.SIGSTOP)
         time.sleep(0.4)
         log.send_signal(signal.SIGCONT)
-        device.communicate(timeout=30)
+        said, _ = device.communicate(timeout=30)
     finally:
         log.send_signal(signal.SIGCONT)
         log.send_signal(signal.SIGINT)
         log.communicate(timeout=30)
+    # what the device published (on a loaded host it skips the periods it missed)
+    sent = int(re.search(r"sent (\d+) joint samples", said).group(1))
     # one record per socket: a line of addresses and users, then its skmem line(s)
     records = re.split(r"\n(?=\S)", ss)
     mine = [r for r in records if f"pid={log.pid}," in r]
@@ -724,4 +763,5 @@ def test_a_logger_stopped_for_a_host_stall_loses_nothing(netns, tmp_path):
         f"{found['events']} joint samples logged, missing by seq: {found['seq_gaps']}"
     )
     assert rb and max(rb) >= min(2 * 4194304, 2 * rmem_max) * 0.99
-    assert found["events"] > 2000 and found["seq_gaps"] == {} and found["intact"]
+    assert sent > 1400, said  # the stream ran through the stop and 1 s either side of it
+    assert found["events"] == sent and found["seq_gaps"] == {} and found["intact"], found

@@ -199,3 +199,20 @@ def test_info_command_runs_the_self_test():
     assert done.returncode == 0, done.stdout + done.stderr
     assert "liblcm     1.3.1" in done.stdout
     assert "ok: 3 round trips Python -> C++ -> Python" in done.stdout
+
+
+def test_the_message_names_the_modes_as_the_core_does():
+    """controller_config_t's FF_* and LAW_* constants, as dvf-rt configure reads them, are the
+    names the core's ControllerConfig takes, no more and no fewer."""
+    import re
+
+    import pytest
+
+    from dvf_rt import core
+    from dvf_rt.cli.configure import codes
+
+    for field, prefix in (("feedforward", "FF_"), ("law", "LAW_")):
+        with pytest.raises(ValueError) as refused:
+            core.ControllerConfig(**{field: "?"})
+        named = re.search(r"is not one of (.*)$", str(refused.value)).group(1).split(", ")
+        assert set(named) == set(codes(prefix)), (field, named, codes(prefix))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import signal
 import subprocess
@@ -306,7 +307,10 @@ def test_either_lcm_logger_first_on_path_records_with_the_url_form_the_docs_use(
     netns, tmp_path, where
 ):
     """The README's `lcm-logger --lcm-url=URL LOG` with PyPI lcm's logger (first on PATH in
-    the venv) and with Debian's: each records the bus, and the log verifies."""
+    the venv) and with Debian's: each records the bus from its first message on, and the log
+    verifies."""
+    from dvf_rt.lcmtypes import joint_state_t
+
     logger = (
         Path(sys.executable).parent / "lcm-logger" if where == "venv" else "/usr/bin/lcm-logger"
     )
@@ -324,11 +328,18 @@ def test_either_lcm_logger_first_on_path_records_with_the_url_form_the_docs_use(
         text=True,
         timeout=60,
     )
+    time.sleep(0.3)  # what is still in flight
     recorder.send_signal(signal.SIGINT)
     _, err = recorder.communicate(timeout=10)
     assert device.returncode == 0, device.stdout + device.stderr
-    joints = [e for e in scan(log).events if e.channel == "DVF_JOINT_STATE"]
-    assert len(joints) > 400, (where, len(joints), err)
+    sent = int(re.search(r"sent (\d+) joint samples", device.stdout).group(1))
+    events = [e for e in scan(log).events if e.channel == "DVF_JOINT_STATE"]
+    seqs = [joint_state_t.decode(e.data).seq for e in events]
+    assert sent > 200 and seqs == list(range(len(seqs))), (where, sent, err)
+    # PyPI lcm 1.5.3's logger writes to disk every --flush-interval (100 ms) and loses what
+    # it had not written when SIGINT stops it (the README says so); Debian's loses nothing
+    lost = sent - len(seqs)
+    assert lost == 0 if where == "debian" else 0 <= lost <= 0.1 * 1000, (where, sent, lost)
     assert cli("log", "verify", str(log)).returncode in (0, 3)  # intact (no manifest)
 
 

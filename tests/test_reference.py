@@ -470,3 +470,17 @@ def test_reference_velocity_agrees_with_a_finite_difference_in_time(surface, rng
             reference_rate_by_finite_differences(surface, g, t),
             atol=1e-7 * max(1.0, np.abs(V_d).max()),
         )
+
+
+@pytest.mark.parametrize("p", [[1e300, 0.0, 0.0], [1e300, -1e300, 0.0], [3e307, 3e307, 3e307]])
+def test_a_tool_far_beyond_overflow_still_gets_the_foot_on_the_sphere(p):
+    """|p - c| overflows a plain norm: the reference stays on the surface, along p's direction
+    (it was the centre, with status OK)."""
+    sphere = core.Sphere([0.0, 0.0, 0.0], 0.015, 0.005, 5.0)
+    g = np.eye(4)
+    g[:3, 3] = p
+    ref = core.SurfaceTracker(sphere).update(g, 0.0)
+    foot = ref.g_d[:3, 3]
+    assert np.linalg.norm(foot) == pytest.approx(0.015, rel=1e-12)
+    direction = np.array(p) / 1e300  # scaled, so that its norm does not overflow
+    np.testing.assert_allclose(foot / 0.015, direction / np.linalg.norm(direction), atol=1e-12)

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from . import core
+from .channels import ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
 from .runlog import message_types, read_events
 
 # twists (omega [rad/s], v [m/s]) and wrenches (m [N m], f [N]): rotation first (MATH.md)
@@ -150,15 +151,15 @@ def tables(path: Path) -> dict[str, dict[str, np.ndarray]]:
     streams: dict[str, list] = {channel: [] for channel in message_types()}
     for channel, m in read_events(Path(path)):
         streams[channel].append(m)
-    daemon = [m for m in streams["DVF_STATUS"] if m.component == "dvf-rtd"]
-    if not streams["DVF_PROXY_STATE"] and not daemon:
+    daemon = [m for m in streams[STATUS_CHANNEL] if m.component == "dvf-rtd"]
+    if not streams[PROXY_STATE_CHANNEL] and not daemon:
         raise ValueError(f"{path}: no proxy_state_t or daemon status in the log")
     out = {}
-    if streams["DVF_PROXY_STATE"]:
-        out["proxy_state"] = columns_of(streams["DVF_PROXY_STATE"], PROXY_STATE)
+    if streams[PROXY_STATE_CHANNEL]:
+        out["proxy_state"] = columns_of(streams[PROXY_STATE_CHANNEL], PROXY_STATE)
     if daemon:
         out["status"] = columns_of(daemon, STATUS)
-    out.update(environment_tables(streams["DVF_ENVIRONMENT"]))
-    if streams["DVF_JOINT_STATE"]:
-        out["joint_state"] = joint_table(streams["DVF_JOINT_STATE"])
+    out.update(environment_tables(streams[ENVIRONMENT_CHANNEL]))
+    if streams[JOINT_STATE_CHANNEL]:
+        out["joint_state"] = joint_table(streams[JOINT_STATE_CHANNEL])
     return out

@@ -11,6 +11,14 @@ from pathlib import Path
 import numpy as np
 
 from . import core
+from .channels import (
+    COMMAND_CHANNEL,
+    CONFIG_CHANNEL,
+    ENVIRONMENT_CHANNEL,
+    JOINT_STATE_CHANNEL,
+    PROXY_STATE_CHANNEL,
+    STATUS_CHANNEL,
+)
 
 
 def quat_to_matrix(q) -> np.ndarray:
@@ -36,12 +44,12 @@ def message_types() -> dict:
     from . import lcmtypes
 
     return {
-        "DVF_PROXY_STATE": lcmtypes.proxy_state_t,
-        "DVF_STATUS": lcmtypes.status_t,
-        "DVF_ENVIRONMENT": lcmtypes.environment_t,
-        "DVF_JOINT_STATE": lcmtypes.joint_state_t,
-        "DVF_CONFIG": lcmtypes.controller_config_t,
-        "DVF_COMMAND": lcmtypes.command_t,
+        PROXY_STATE_CHANNEL: lcmtypes.proxy_state_t,
+        STATUS_CHANNEL: lcmtypes.status_t,
+        ENVIRONMENT_CHANNEL: lcmtypes.environment_t,
+        JOINT_STATE_CHANNEL: lcmtypes.joint_state_t,
+        CONFIG_CHANNEL: lcmtypes.controller_config_t,
+        COMMAND_CHANNEL: lcmtypes.command_t,
     }
 
 
@@ -76,11 +84,11 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
     status only (a log may hold another daemon's too)."""
     proxies, statuses, envs = [], [], {}
     for channel, m in read_events(path):
-        if channel == "DVF_PROXY_STATE" and run_id in (None, m.run_id):
+        if channel == PROXY_STATE_CHANNEL and run_id in (None, m.run_id):
             proxies.append(m)
-        elif channel == "DVF_STATUS" and m.component == "dvf-rtd" and run_id in (None, m.run_id):
+        elif channel == STATUS_CHANNEL and m.component == "dvf-rtd" and run_id in (None, m.run_id):
             statuses.append(m)
-        elif channel == "DVF_ENVIRONMENT" and m.seq not in envs and usable_environment(m):
+        elif channel == ENVIRONMENT_CHANNEL and m.seq not in envs and usable_environment(m):
             envs[m.seq] = m
     if not proxies:
         run = "" if run_id is None else f" of run {run_id}"

@@ -18,16 +18,18 @@ import threading
 import time
 from pathlib import Path
 
+from .channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
+
 ROLES = ("console", "device", "environment", "daemon")
 MAGIC = b"DVFA"
 HEAD = struct.Struct(">4sbqqq")  # magic, role, epoch, counter, stamp_us
 TRAILER_BYTES = HEAD.size + 32
 REFUSALS = ("unsigned", "bad tag", "wrong role", "stale", "replayed")  # status_t's order
 CHANNEL_ROLES = {  # the daemon's input channels (their default names) and who may publish each
-    "DVF_COMMAND": "console",
-    "DVF_CONFIG": "console",
-    "DVF_JOINT_STATE": "device",
-    "DVF_ENVIRONMENT": "environment",
+    COMMAND_CHANNEL: "console",
+    CONFIG_CHANNEL: "console",
+    JOINT_STATE_CHANNEL: "device",
+    ENVIRONMENT_CHANNEL: "environment",
 }
 
 

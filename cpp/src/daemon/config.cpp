@@ -2,9 +2,14 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <functional>
-#include <sstream>
+
+#include "dvf_rt/daemon/cycle_record.hpp"
 
 namespace dvf_rt {
 namespace {
@@ -24,12 +29,23 @@ struct Key {
   throw ConfigError(where + ": " + what);
 }
 
+// The shortest form that reads back exactly, laid out as Python's repr: 0.1 (not
+// 0.10000000000000001), 1000.0, 1e-05, 1.5e+300.
 std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(17);
-  out << x;
-  std::string s = out.str();
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0.0 ? "inf" : "-inf");
+  char buf[48];
+  int digits = 1;
+  for (; digits < 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
+  std::snprintf(buf, sizeof buf, "%.*e", digits - 1, x);
+  const int exponent = std::atoi(std::strchr(buf, 'e') + 1);
+  if (exponent >= -4 && exponent < 16) {
+    std::snprintf(buf, sizeof buf, "%.*f", std::max(0, digits - 1 - exponent), x);
+  }
+  std::string s = buf;
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
 
@@ -344,10 +360,12 @@ void check_whole(DaemonConfig& c) {
          number_text(c.cycle.control_rate) + " Hz does not divide haptic_rate " +
              number_text(c.cycle.haptic_rate) + " Hz; expected haptic_rate / n");
   }
-  if (whole_ticks(1.0 / c.cycle.control_rate, c.cycle.haptic_rate) > 64) {
-    fail(s + ":timing.control_rate",
-         "more than 64 haptic ticks per control cycle; expected "
-         "control_rate >= haptic_rate / 64");
+  if (whole_ticks(1.0 / c.cycle.control_rate, c.cycle.haptic_rate) > kMaxTicksPerCycle) {
+    const std::string most = std::to_string(kMaxTicksPerCycle);
+    fail(s + ":timing.control_rate", "more than " + most +
+                                         " haptic ticks per control cycle (what a record "
+                                         "holds); expected control_rate >= haptic_rate / " +
+                                         most);
   }
   if (whole_ticks(c.cycle.transport_delay, c.cycle.haptic_rate) < 0) {
     fail(s + ":timing.transport_delay", "not a whole number of haptic ticks");

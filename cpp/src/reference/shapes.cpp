@@ -17,11 +17,14 @@ uint32_t SphereShape::closest_point(const Vec3& p, const Vec3& fallback, Vec3* f
                                     Vec3* normal) const {
   const Vec3 d = p - c;
   uint32_t status = kOk;
-  if (d.norm() <= 1e-9 * r) {
+  // stableNorm: a tool 1e300 m away still has a direction (norm() overflows to inf, and
+  // d / inf = 0 would put the foot at the centre)
+  const double rho = d.stableNorm();
+  if (rho <= 1e-9 * r) {
     status |= kDegenerateNormal;
     *normal = fallback.normalized();
   } else {
-    *normal = d.normalized();
+    *normal = d / rho;
   }
   *foot = c + r * *normal;
   return status;

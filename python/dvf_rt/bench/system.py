@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import netns
 from ..affinity import keep_off_cpu
+from ..channels import JOINT_STATE_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
 from ..lcm_io import DEFAULT_URL, subscribe, tool_path
 
 PCTS = (50, 99, 99.9, 100)
@@ -75,7 +76,7 @@ def _collect_wake(rate: float, seconds: float, realtime: bool) -> dict:
         # overrun did not sleep (cyclictest skips the periods it missed)
         wake.extend(w for w, slept in zip(m.wake, m.slept) if slept)
 
-    subscribe(lc, "DVF_PROXY_STATE", on_state)
+    subscribe(lc, PROXY_STATE_CHANNEL, on_state)
     d = _daemon(rate, seconds + 1.0, realtime)
     keep_off_cpu(rt_cpu())  # cyclictest runs alone there; the daemon's real-time thread must too
     end = time.monotonic() + seconds + 3.0
@@ -160,9 +161,9 @@ def _collect_e2e(seconds: float) -> dict:
         return [s for s in proxy_state_t.decode(data).joint_seq if s >= 0]
 
     def sample(k):
-        lc2.publish("DVF_JOINT_STATE", joint_message(q, k, int(time.time() * 1e6)).encode())
+        lc2.publish(JOINT_STATE_CHANNEL, joint_message(q, k, int(time.time() * 1e6)).encode())
 
-    e2e = _round_trips(lc2, sample, "DVF_PROXY_STATE", daemon_seqs, 1000.0, seconds)
+    e2e = _round_trips(lc2, sample, PROXY_STATE_CHANNEL, daemon_seqs, 1000.0, seconds)
     d.terminate()
     d.wait(timeout=10)
     return {"bare_s": bare, "e2e_s": e2e, "sizes": sizes}
@@ -189,7 +190,7 @@ def _collect_auth(seconds: float, signed: bool) -> dict:
             window.append(s.window)
             flags.add(s.authenticated)
 
-    subscribe(lc, "DVF_STATUS", on_status)
+    subscribe(lc, STATUS_CHANNEL, on_status)
     with tempfile.TemporaryDirectory() as d:
         cmd = [program("dvf-rt"), "up", "--duration", str(seconds), "--out", d]
         if not signed:

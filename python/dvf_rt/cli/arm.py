@@ -11,6 +11,7 @@ import argparse
 import sys
 import time
 
+from ..channels import COMMAND_CHANNEL, STATUS_CHANNEL
 from .common import add_key_options, add_lcm_option, open_lcm, stop_on_signals
 
 NO_DAEMON = 4  # exit code: nothing answered on the status channel
@@ -23,8 +24,8 @@ def add_parser(sub) -> None:
         )
         p.add_argument("--timeout", type=float, default=3.0, help="wait at most [s]")
         p.add_argument("--run-id", type=int, default=0, help="the daemon run (0: whichever)")
-        p.add_argument("--command-channel", default="DVF_COMMAND")
-        p.add_argument("--status-channel", default="DVF_STATUS")
+        p.add_argument("--command-channel", default=COMMAND_CHANNEL)
+        p.add_argument("--status-channel", default=STATUS_CHANNEL)
         add_key_options(p, "console")
         add_lcm_option(p)
         p.set_defaults(func=run, command=name)
@@ -34,7 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument("--duration", type=float, default=0.0, help="hold [s] (0: until Ctrl-C)")
     p.add_argument("--period", type=float, default=0.05, help="ENABLE sent every [s]")
     p.add_argument("--run-id", type=int, default=0, help="the daemon run (0: whichever)")
-    p.add_argument("--command-channel", default="DVF_COMMAND")
+    p.add_argument("--command-channel", default=COMMAND_CHANNEL)
     add_key_options(p, "console")
     add_lcm_option(p)
     p.set_defaults(func=enable)

@@ -8,6 +8,7 @@ import signal
 import sys
 from pathlib import Path
 
+from ..channels import STATUS_CHANNEL
 from ..lcm_io import DEFAULT_URL
 
 
@@ -37,7 +38,7 @@ def add_peer_options(parser, channel: str, who: str, role: str | None = None) ->
     --pause (a stalled `who`) and its keys (`role`)."""
     add_key_options(parser, role)
     parser.add_argument("--channel", default=channel)
-    parser.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
+    parser.add_argument("--status-channel", default=STATUS_CHANNEL, help="the daemon's heartbeat")
     parser.add_argument(
         "--pause",
         type=float,
@@ -72,7 +73,7 @@ def open_lcm(
     who: str,
     args=None,
     role: str | None = None,
-    status_channel: str = "DVF_STATUS",
+    status_channel: str = STATUS_CHANNEL,
 ):
     """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause). With
     `args`' --key-file it signs as `role`; with --daemon-key-file its subscribers on

@@ -7,6 +7,7 @@ import argparse
 import sys
 import time
 
+from ..channels import CONFIG_CHANNEL, STATUS_CHANNEL
 from .arm import NO_DAEMON
 from .common import add_key_options, add_lcm_option, as_typed, open_lcm
 
@@ -23,6 +24,15 @@ FIELDS = (
 )
 
 
+def codes(prefix: str) -> dict[str, int]:
+    """controller_config_t's PREFIX_* constants by their names in lower case ("FF_": none, dc,
+    dft; "LAW_": separate, double_geodesic, logarithmic): the core's names of the modes."""
+    from ..lcmtypes import controller_config_t
+
+    constants = vars(controller_config_t).items()
+    return {k[len(prefix) :].lower(): v for k, v in constants if k.startswith(prefix)}
+
+
 def add_parser(sub) -> None:
     from .. import core
 
@@ -36,13 +46,11 @@ def add_parser(sub) -> None:
             default=getattr(defaults, name),
             help=f"[{unit}]",
         )
-    p.add_argument("--feedforward", default=defaults.feedforward, choices=("none", "dc", "dft"))
-    p.add_argument(
-        "--law", default=defaults.law, choices=("separate", "double_geodesic", "logarithmic")
-    )
+    p.add_argument("--feedforward", default=defaults.feedforward, choices=sorted(codes("FF_")))
+    p.add_argument("--law", default=defaults.law, choices=sorted(codes("LAW_")))
     p.add_argument("--timeout", type=float, default=3.0, help="wait at most [s]")
-    p.add_argument("--config-channel", default="DVF_CONFIG")
-    p.add_argument("--status-channel", default="DVF_STATUS")
+    p.add_argument("--config-channel", default=CONFIG_CHANNEL)
+    p.add_argument("--status-channel", default=STATUS_CHANNEL)
     add_key_options(p, "console")
     add_lcm_option(p)
     p.set_defaults(func=run)
@@ -62,12 +70,8 @@ def run(args: argparse.Namespace) -> int:
     m = controller_config_t()
     for name, _ in FIELDS:
         setattr(m, name, getattr(args, name))
-    m.feedforward = {"none": m.FF_NONE, "dc": m.FF_DC, "dft": m.FF_DFT}[args.feedforward]
-    m.law = {
-        "separate": m.LAW_SEPARATE,
-        "double_geodesic": m.LAW_DOUBLE_GEODESIC,
-        "logarithmic": m.LAW_LOGARITHMIC,
-    }[args.law]
+    m.feedforward = codes("FF_")[args.feedforward]
+    m.law = codes("LAW_")[args.law]
     m.utime = wall_utime()
     m.seq = m.utime  # increasing across invocations: the newest by seq wins
     lc.publish(args.config_channel, m.encode())

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..channels import JOINT_STATE_CHANNEL
 from .common import add_peer_options, as_typed, check_peer_timing, in_user_terms, ready, start_peer
 
 
@@ -44,7 +45,7 @@ def add_parser(sub) -> None:
     p.add_argument("--rate", type=float, default=1000.0, help="joint samples per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--urdf", default=None, help="device model (default: the shipped Omni)")
-    add_peer_options(p, "DVF_JOINT_STATE", "driver", role="device")
+    add_peer_options(p, JOINT_STATE_CHANNEL, "driver", role="device")
     p.set_defaults(func=run)
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..channels import ENVIRONMENT_CHANNEL
+from ..config import DEFAULT_SCENARIO
 from .common import add_peer_options, as_typed, check_peer_timing, in_user_terms, ready, start_peer
 
 
@@ -17,14 +19,15 @@ def add_parser(sub) -> None:
         "ellipsoid with breathing semi-axes; circle: a breathing circle (a curve); heart: "
         "cardiac harmonics plus respiration (see dvf_rt.peers.environment.HeartProfile)",
     )
-    p.add_argument("--r0", type=float, default=0.015, help="mean radius [m] (sphere, heart)")
+    sphere = DEFAULT_SCENARIO  # the paper's beating sphere, as dvf-rt sim has it
+    p.add_argument("--r0", type=float, default=sphere.r0, help="mean radius [m] (sphere, heart)")
     p.add_argument(
         "--dr",
         type=float,
-        default=0.005,
+        default=sphere.dr,
         help="radius amplitude (sphere) or displacement amplitude (plane) [m]",
     )
-    p.add_argument("--w", type=float, default=5.0, help="deforming frequency [rad/s]")
+    p.add_argument("--w", type=float, default=sphere.w, help="deforming frequency [rad/s]")
     p.add_argument(
         "--center",
         type=float,
@@ -51,7 +54,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--rate", type=float, default=500.0, help="messages per second [Hz]")
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
-    add_peer_options(p, "DVF_ENVIRONMENT", "generator", role="environment")
+    add_peer_options(p, ENVIRONMENT_CHANNEL, "generator", role="environment")
     p.set_defaults(func=run)
 
 

@@ -10,6 +10,7 @@ import argparse
 import json
 import time
 
+from ..channels import STATUS_CHANNEL
 from .common import add_key_options, add_lcm_option, ready, start_peer
 
 INCOMPLETE = 3  # exit code of verify: intact, but messages missing by seq
@@ -26,7 +27,7 @@ def add_parser(sub) -> None:
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--channels", nargs="+", default=None, help="default: every DVF_ channel")
     p.add_argument("--config", default=None, help="a configuration file to record in the manifest")
-    p.add_argument("--status-channel", default="DVF_STATUS", help="the daemon's heartbeat")
+    p.add_argument("--status-channel", default=STATUS_CHANNEL, help="the daemon's heartbeat")
     p.add_argument("--force", action="store_true", help="overwrite OUT and its manifest")
     add_key_options(p, None)
     add_lcm_option(p)

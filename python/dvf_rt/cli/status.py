@@ -13,6 +13,7 @@ import struct
 import sys
 import time
 
+from ..channels import STATUS_CHANNEL
 from .arm import NO_DAEMON
 from .common import add_key_options, add_lcm_option, open_lcm, stop_on_signals
 
@@ -24,7 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--once", action="store_true", help="listen --timeout, print, exit")
     p.add_argument("--json", action="store_true", help="with --once: one JSON document")
     p.add_argument("--timeout", type=float, default=1.0, help="with --once: listen for [s]")
-    p.add_argument("--status-channel", default="DVF_STATUS")
+    p.add_argument("--status-channel", default=STATUS_CHANNEL)
     add_key_options(p, None)
     add_lcm_option(p)
     p.set_defaults(func=run)

@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 from ..affinity import keep_off_cpu
+from ..channels import COMMAND_CHANNEL, STATUS_CHANNEL
 from ..peers.logger import manifest_path
 from ..supervision import child_environment
 from .common import add_lcm_option, open_lcm
@@ -300,7 +301,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"dvf-rt up: --duration {args.duration}: expected a time > 0 [s]", file=sys.stderr)
         return 2
     url = config.get("lcm", {}).get("url", args.lcm_url)
-    channels = {"command": "DVF_COMMAND", "status": "DVF_STATUS", **config.get("channels", {})}
+    channels = {"command": COMMAND_CHANNEL, "status": STATUS_CHANNEL, **config.get("channels", {})}
     others = daemons_heard(url, channels["status"], BUS_LISTEN)
     if others.newest:
         from .status import describe
@@ -475,16 +476,10 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
 
 
 def channels_all(channels: dict) -> list[str]:
-    from ..peers.logger import DVF_CHANNELS
+    """Every stream's channel: the file's [channels] over the defaults."""
+    from ..channels import DEFAULTS
 
-    names = dict(
-        zip(
-            ("joint_state", "environment", "config", "command", "proxy_state", "status"),
-            DVF_CHANNELS,
-        )
-    )
-    names.update(channels)
-    return list(names.values())
+    return list({**DEFAULTS, **channels}.values())
 
 
 def summarise(log: Path, png: Path, settle: float, ok: bool, run_id: int) -> int:

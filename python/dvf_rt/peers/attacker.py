@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..security import CHANNEL_ROLES
 
 KINDS = ("unsigned", "wrong key", "wrong role", "flipped", "at once", "1 s later")
@@ -56,10 +57,10 @@ def forgeries(run_id: int) -> dict:
     )
     env = environment_message(state, 10**9, now)
     return {
-        "DVF_COMMAND": disarm.encode(),
-        "DVF_CONFIG": config.encode(),
-        "DVF_JOINT_STATE": joint.encode(),
-        "DVF_ENVIRONMENT": env.encode(),
+        COMMAND_CHANNEL: disarm.encode(),
+        CONFIG_CHANNEL: config.encode(),
+        JOINT_STATE_CHANNEL: joint.encode(),
+        ENVIRONMENT_CHANNEL: env.encode(),
     }
 
 
@@ -98,7 +99,7 @@ def run(url: str, run_id: int, environment_key: str, count: int, seed: int) -> d
             sent["unsigned"][channel] += 1
             publish(channel, own[CHANNEL_ROLES[channel]].sign(channel, message))
             sent["wrong key"][channel] += 1
-            if channel != "DVF_ENVIRONMENT":  # on its own channel the key is the right one
+            if channel != ENVIRONMENT_CHANNEL:  # on its own channel the key is the right one
                 publish(channel, stolen.sign(channel, message))
                 sent["wrong role"][channel] += 1
         pace()

@@ -39,12 +39,18 @@ import time
 
 import numpy as np
 
+from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..lcm_io import subscribe
 
-CHANNELS = ("DVF_JOINT_STATE", "DVF_ENVIRONMENT", "DVF_CONFIG", "DVF_COMMAND")
+CHANNELS = (JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL, CONFIG_CHANNEL, COMMAND_CHANNEL)
 # Where the first length field of each message is (bytes, after the 8-byte hash): the array
 # counts of joint_state_t and environment_t, the first string's of the others.
-LENGTH_AT = {"DVF_JOINT_STATE": 24, "DVF_ENVIRONMENT": 33, "DVF_CONFIG": 24, "DVF_COMMAND": 24}
+LENGTH_AT = {
+    JOINT_STATE_CHANNEL: 24,
+    ENVIRONMENT_CHANNEL: 33,
+    CONFIG_CHANNEL: 24,
+    COMMAND_CHANNEL: 24,
+}
 
 
 def _valid_messages():
@@ -103,7 +109,7 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
 
     rng = np.random.default_rng(seed)
     bad = (float("nan"), float("inf"), float("-inf"))
-    sent = {"DVF_JOINT_STATE": 0, "DVF_ENVIRONMENT": 0, "DVF_CONFIG": 0}
+    sent = {JOINT_STATE_CHANNEL: 0, ENVIRONMENT_CHANNEL: 0, CONFIG_CHANNEL: 0}
     done = [0]
 
     def corrupt(fields, m):
@@ -139,7 +145,10 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
         sent[channel] += 1
         done[0] += 1
 
-    subs = [subscribe(lc, "DVF_JOINT_STATE", on_joint), subscribe(lc, "DVF_ENVIRONMENT", on_env)]
+    subs = [
+        subscribe(lc, JOINT_STATE_CHANNEL, on_joint),
+        subscribe(lc, ENVIRONMENT_CHANNEL, on_env),
+    ]
     end = time.monotonic() + timeout
     k = 0
     while done[0] < count and time.monotonic() < end:
@@ -148,8 +157,8 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
             c = controller_config_t()
             c.seq = 10**9 + k
             c.k_p, c.k_r, c.feedforward, c.law = bad[k % 3], 1.0, 2, 3
-            lc.publish("DVF_CONFIG", c.encode())
-            sent["DVF_CONFIG"] += 1
+            lc.publish(CONFIG_CHANNEL, c.encode())
+            sent[CONFIG_CHANNEL] += 1
             k += 1
     for s in subs:
         lc.unsubscribe(s)
@@ -168,7 +177,7 @@ def restamp(data: bytes, seq: int, utime_shift_us: int = 0) -> bytes:
     )
 
 
-RAW = {"DVF_JOINT_RAW": "DVF_JOINT_STATE", "DVF_ENVIRONMENT_RAW": "DVF_ENVIRONMENT"}
+RAW = {"DVF_JOINT_RAW": JOINT_STATE_CHANNEL, "DVF_ENVIRONMENT_RAW": ENVIRONMENT_CHANNEL}
 # disorder's schedule [s] after it starts: clean, then each fault for half a second, a gap.
 DISORDER = {"duplicate": (2.0, 2.5), "reorder": (2.5, 3.0), "backwards": (3.0, 3.5)}
 GAP = (3.8, 0.15)  # start, length [s]: longer than safety.joint_stale
@@ -191,7 +200,7 @@ def disorder(lc, seconds: float, seed: int) -> dict:
 
     def forward(channel, data, t):
         out = RAW[channel]
-        if out != "DVF_JOINT_STATE":
+        if out != JOINT_STATE_CHANNEL:
             lc.publish(out, data)
             return
         seq = 2 * int.from_bytes(data[16:24], "big", signed=True)
@@ -236,7 +245,7 @@ def flood(lc, seconds: float, seed: int, factor: int = 10, idle: float = 3.0) ->
         for i in range(n):
             lc.publish(out, restamp(data, factor * seq + factor - n + i, i - n + 1))
         sent[out] += n
-        if out == "DVF_JOINT_STATE" and n > 1:
+        if out == JOINT_STATE_CHANNEL and n > 1:
             for junk_channel in CHANNELS:
                 lc.publish(junk_channel, rng.bytes(int(rng.integers(1, 200))))
                 sent[junk_channel] += 1
@@ -308,8 +317,8 @@ def main(argv: list[str]) -> int:
     elif what == "jump":
         from .environment import run_generator
 
-        sent = run_generator(lc, "DVF_ENVIRONMENT", JumpProfile(), 500.0, count, lambda: False)
-        result = {"sent": {"DVF_ENVIRONMENT": sent}}
+        sent = run_generator(lc, ENVIRONMENT_CHANNEL, JumpProfile(), 500.0, count, lambda: False)
+        result = {"sent": {ENVIRONMENT_CHANNEL: sent}}
     elif what == "disorder":
         result = disorder(lc, count, seed)
     elif what == "flood":

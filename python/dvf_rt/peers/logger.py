@@ -9,16 +9,10 @@ import platform
 import time
 from pathlib import Path
 
+from ..channels import DEFAULTS, STATUS_CHANNEL
 from ..lcm_io import subscribe
 
-DVF_CHANNELS = (
-    "DVF_JOINT_STATE",
-    "DVF_ENVIRONMENT",
-    "DVF_CONFIG",
-    "DVF_COMMAND",
-    "DVF_PROXY_STATE",
-    "DVF_STATUS",
-)
+DVF_CHANNELS = tuple(DEFAULTS.values())  # every stream, by its default name
 
 
 def message_utime(data: bytes) -> int | None:
@@ -63,7 +57,7 @@ class Recorder:
         if utime is not None:
             entry["first_utime"] = utime if entry["first_utime"] is None else entry["first_utime"]
             entry["last_utime"] = utime
-        if channel == "DVF_STATUS" and not self.run_id:
+        if channel == STATUS_CHANNEL and not self.run_id:
             from ..lcmtypes import status_t
 
             try:

@@ -7,6 +7,8 @@ import threading
 import time
 from typing import NamedTuple
 
+from ..channels import COMMAND_CHANNEL, STATUS_CHANNEL
+
 SAFETY_NAMES = {0: "DISARMED", 1: "ARMED", 2: "HOLD", 3: "STOPPED"}
 
 
@@ -19,8 +21,8 @@ class Answer(NamedTuple):
 def request(
     lc,
     command: str,
-    command_channel: str = "DVF_COMMAND",
-    status_channel: str = "DVF_STATUS",
+    command_channel: str = COMMAND_CHANNEL,
+    status_channel: str = STATUS_CHANNEL,
     timeout: float = 3.0,
     run_id: int = 0,
     requester: str = "dvf-rt",
@@ -73,7 +75,7 @@ class EnablingDevice:
     def __init__(
         self,
         lc,
-        command_channel: str = "DVF_COMMAND",
+        command_channel: str = COMMAND_CHANNEL,
         run_id: int = 0,
         period: float = 0.05,
         requester: str = "dvf-rt",
