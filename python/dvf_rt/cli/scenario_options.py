@@ -7,6 +7,7 @@ import math
 from dataclasses import fields
 
 from ..config import Scenario
+from .common import as_typed
 
 # --settle's default when --duration is shorter than twice the scenario's settle [-]
 SHORT_RUN_SETTLE = 0.5
@@ -45,23 +46,10 @@ def option(field: str) -> str:
     return "--" + field.replace("_", "-")
 
 
-def spelling(args: argparse.Namespace) -> dict[str, str]:
-    """Each scenario field as the user would type it: field -> "--k-p 20"."""
-    out = {}
-    for f in fields(Scenario):
-        value = getattr(args, f.name)
-        if isinstance(value, (tuple, list)):
-            shown = " ".join(f"{x:g}" for x in value)
-        else:
-            shown = f"{value:g}" if isinstance(value, float) else str(value)
-        out[f.name] = f"{option(f.name)} {shown}"
-    return out
-
-
 def scenario_from(args: argparse.Namespace) -> Scenario:
     """The scenario the options set (--settle's default resolved). ValueError for a --settle
     that does not fit the run; the core checks the rest when the scenario runs, and
-    `in_user_terms(err, spelling(args))` says its refusal with the option as typed."""
+    `in_user_terms(err, as_typed(args))` says its refusal with the option as typed."""
     values = {f.name: getattr(args, f.name) for f in fields(Scenario)}
     duration = values["duration"]
     valid = math.isfinite(duration) and duration > 0.0  # else the core refuses --duration
@@ -70,7 +58,7 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
         short = valid and duration < 2.0 * settle
         values["settle"] = SHORT_RUN_SETTLE * duration if short else settle
     elif valid and not (math.isfinite(values["settle"]) and 0.0 <= values["settle"] < duration):
-        said = spelling(args)
+        said = as_typed(args)
         raise ValueError(
             f"{said['settle']}: expected a finite time >= 0 [s] and shorter than {said['duration']}"
         )

@@ -9,8 +9,8 @@ import sys
 import numpy as np
 
 from .. import core
-from .common import in_user_terms, output_problem
-from .scenario_options import add_scenario_options, scenario_from, spelling
+from .common import as_typed, in_user_terms, output_problem
+from .scenario_options import add_scenario_options, scenario_from
 
 
 def add_parser(sub) -> None:
@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
         run = scenario.run()
         m = summary(run, settle=scenario.settle)
     except ValueError as err:
-        return fail(in_user_terms(str(err), spelling(args)))
+        return fail(in_user_terms(str(err), as_typed(args)))
     if not (math.isfinite(m["TTE"]) and math.isfinite(m["RTE"])):
         return fail("the run's errors are not finite; check the gains and the scenario")
     print(

@@ -7,8 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import in_user_terms
-from .scenario_options import add_scenario_options, scenario_from, spelling
+from .common import as_typed, in_user_terms
+from .scenario_options import add_scenario_options, scenario_from
 
 
 def add_parser(sub) -> None:
@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
                 s = scenario_from(args)
                 run = s.run()
             except ValueError as err:
-                print(f"dvf-rt view: {in_user_terms(str(err), spelling(args))}", file=sys.stderr)
+                print(f"dvf-rt view: {in_user_terms(str(err), as_typed(args))}", file=sys.stderr)
                 return 2
             frames = frames_from_sim(run, s)
         n = view(frames, Path(args.gif), fps=args.fps, speed=args.speed, trail=args.trail)
