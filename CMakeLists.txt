@@ -202,9 +202,11 @@ if(DVF_BUILD_TESTS)
   include(GoogleTest)
   enable_testing()
   add_executable(dvf_rt_cpp_tests
+    tests/cpp/test_adaptive_window.cpp
     tests/cpp/test_cycle_clock.cpp
     tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp
+    tests/cpp/test_device_momentum.cpp
     tests/cpp/test_loop_safety.cpp
     tests/cpp/test_measured_surface.cpp
     tests/cpp/test_safety.cpp

@@ -147,6 +147,22 @@ def main() -> None:
         "reach 15 %: with the true joint speed in the friction model (an oracle the encoders "
         "do not give) the observer's x error is 10 % at 15 ms. With 1e-5 rad encoders every "
         "goal is met.",
+        "",
+        "## The observer's momentum and C^T qd",
+        "",
+        "The observer needs p = M(q) qd and C(q, qd)^T qd at every 1 kHz sample. Both come "
+        "from one recursive pass over the chain (`device_momentum`), with no mass matrix: "
+        "with S_i joint i's screw and V_i the twist of the link after it (spatial, rotation "
+        "first) and H_i the summed spatial momenta I_k V_k of the links joint i moves, "
+        "p_i = S_i . H_i, and, since T = qd^T M qd / 2 and Lagrange's equations give "
+        "dT/dq = Mdot qd - C qd = C^T qd (Mdot = C + C^T), (C^T qd)_i = dT/dq_i = "
+        "H_i . [V_i, S_i]: moving joint i turns every later screw and link inertia about "
+        "S_i, and the two changes of T cancel but for the bracket of S_i with V_i. It is "
+        "exact (held to 1e-12 against complex-step derivatives of the numpy oracle's kinetic "
+        "energy, tests/test_device.py) where the earlier central difference of M along the "
+        "motion had an O((h qd)^2) error and cost three mass matrices and a Coriolis pass "
+        "(the benchmark rows `momentum M qd and C(q, qd)^T qd` and `observer sample`, "
+        "docs/benchmarks.md).",
     ]
     (DOCS / "estimator.md").write_text("\n".join(lines) + "\n")
 

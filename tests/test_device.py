@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from dvf_rt import core
 from dvf_rt.device import DEFAULT_URDF, load_model
-from dvf_rt.oracle.device import chain, fk_frames, rne
+from dvf_rt.oracle.device import chain, fk_frames, kinetic_energy, rne
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 Q_MID = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])  # a well-conditioned pose
@@ -292,9 +292,25 @@ def test_sg_estimate_against_a_device_that_differs_from_the_model(
 # ---- The momentum observer (estimator mode "observer") -------------------------------------
 
 
+def test_momentum_is_the_gradient_of_the_oracles_kinetic_energy(model, links, rng):
+    """M qd = dT/dqd and C(q, qd)^T qd = dT/dq (Lagrange's equations with Mdot = C + C^T), with
+    T from the numpy oracle's frames and joint axes (no mass matrix), differentiated by complex
+    steps: exact to rounding, so the one recursive pass is held to 1e-12."""
+    h = 1e-30
+    for _ in range(20):
+        q, qd = random_q(model, rng), rng.uniform(-3.0, 3.0, 6)
+        dT_dq = np.array([kinetic_energy(links, q + 1j * h * e, qd).imag / h for e in np.eye(6)])
+        dT_dqd = np.array([kinetic_energy(links, q, qd + 1j * h * e).imag / h for e in np.eye(6)])
+        p, ct_qd = model.momentum(q, qd)
+        np.testing.assert_allclose(p, dT_dqd, rtol=1e-12, atol=1e-12 * np.abs(dT_dqd).max())
+        np.testing.assert_allclose(ct_qd, dT_dq, rtol=1e-12, atol=1e-12 * np.abs(dT_dq).max())
+        np.testing.assert_allclose(p, model.mass_matrix(q) @ qd, rtol=1e-12, atol=1e-15)
+        assert np.abs(dT_dq).max() > 1e-4  # the Coriolis term is not vacuously zero here
+
+
 def test_coriolis_transpose_matches_christoffel_symbols_by_finite_differences(model, rng):
-    """C(q, qd)^T qd, from Mdot = C + C^T, against C built from the Christoffel symbols of M
-    (numpy central differences of the mass matrix): C_ij = sum_k G_ijk qd_k with
+    """C(q, qd)^T qd against C built from the Christoffel symbols of M (numpy central
+    differences of the mass matrix): C_ij = sum_k G_ijk qd_k with
     G_ijk = (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) / 2."""
     h = 1e-6
     for _ in range(5):
@@ -308,7 +324,7 @@ def test_coriolis_transpose_matches_christoffel_symbols_by_finite_differences(mo
         G = 0.5 * (dM + dM.transpose(0, 2, 1) - dM.transpose(2, 0, 1))
         C = np.einsum("ijk,k->ij", G, qd)
         np.testing.assert_allclose(C @ qd, model.coriolis(q, qd), atol=1e-9)
-        np.testing.assert_allclose(model.coriolis_transpose(q, qd, h=1e-4), C.T @ qd, atol=1e-8)
+        np.testing.assert_allclose(model.momentum(q, qd)[1], C.T @ qd, atol=1e-8)
 
 
 def phase_delay(F, ref, t, f):

@@ -99,6 +99,29 @@ void group_dynamics(const Options& o, const DeviceModel& model) {
       "dynamics", "gravity G(q)", "KDL ChainDynParam::JntToGravity", o,
       [&](int i) { set(i), device_gravity(model, *ours, q, &out), sink += out(0); },
       [&](int i) { kdl_set(i), kdl->dyn.JntToGravity(kdl->q, kdl->tau), sink += kdl->tau(0); });
+  // The observer's p = M qd and C^T qd: one recursive pass, against how it found them before
+  // (M(q) qd, and C^T qd = (M(q + h qd) - M(q - h qd)) qd / 2h - C qd by Mdot = C + C^T).
+  VecX p(6);
+  compare(
+      "dynamics", "momentum M qd and C(q, qd)^T qd (one recursive pass)",
+      "the same by differencing M: JntToMass 3x and JntToCoriolis", o,
+      [&](int i) { set(i), device_momentum(model, *ours, q, qd, &p, &out), sink += p(0) + out(0); },
+      [&](int i) {
+        constexpr double h = 1e-3;
+        kdl_set(i);
+        kdl->dyn.JntToMass(kdl->q, kdl->M);
+        p.noalias() = kdl->M.data * qd;
+        kdl->q.data = q + h * qd;
+        kdl->dyn.JntToMass(kdl->q, kdl->M);
+        out.noalias() = kdl->M.data * qd;
+        kdl->q.data = q - h * qd;
+        kdl->dyn.JntToMass(kdl->q, kdl->M);
+        out.noalias() -= kdl->M.data * qd;
+        kdl->q.data = q;
+        kdl->dyn.JntToCoriolis(kdl->q, kdl->qd, kdl->tau);
+        out = out / (2.0 * h) - kdl->tau.data;
+        sink += p(0) + out(0);
+      });
   compare(
       "dynamics", "spatial Jacobian and pose", "KDL JntToJac + JntToCart", o,
       [&](int i) { set(i), sink += device_jacobian(model, *ours, q, &J).p.x() + J(0, 0); },
@@ -135,6 +158,28 @@ void group_estimator(const Options& o, const DeviceModel& model) {
         kdl->fk.JntToCart(kdl->q, kdl->frame);
         kdl->jac.JntToJac(kdl->q, kdl->J);
         sink += kdl->tau(0) + kdl->frame.p.x() + kdl->J(0, 0);
+      });
+  // The observer: every 1 kHz sample solves (filter, momentum pass, friction window, eq. 29's
+  // damped least squares), against the sg solving sample above.
+  EstimatorConfig obs_cfg;
+  obs_cfg.mode = EstimatorMode::kObserver;
+  WrenchEstimator obs(model, obs_cfg);
+  long n = 0;
+  for (; n < 200; ++n) joint_sample(n, q), obs.push(1e-3 * (n + 1), q);
+  compare(
+      "estimator", "observer sample (filter, momentum, friction window, damped least squares)",
+      "the sg solving sample", o,
+      [&](int) {
+        joint_sample(n, q);
+        obs.push(1e-3 * (n + 1), q);
+        sink += obs.estimate(1e-3 * (n + 1)).F_S(3);
+        ++n;
+      },
+      [&](int) {
+        joint_sample(k, q);
+        est.push(1e-3 * (k + 1), q);
+        sink += est.estimate(1e-3 * (k + 1)).F_S(3);
+        ++k;
       });
   // The default configuration: 4 of 5 samples only enter the ring.
   WrenchEstimator light(model, EstimatorConfig{});

@@ -80,16 +80,15 @@ void bind_device(py::module_& m) {
           },
           py::arg("q"), py::arg("qd"), "The vector C(q, qd) qd.")
       .def(
-          "coriolis_transpose",
-          [](PyDevice& d, const py::object& q, const py::object& qd, double h) {
-            VecX c(d.model.dof());
-            device_coriolis_transpose(d.model, *d.data, joints(d, q, "coriolis_transpose: q"),
-                                      joints(d, qd, "coriolis_transpose: qd"), h, &c);
-            return c;
+          "momentum",
+          [](PyDevice& d, const py::object& q, const py::object& qd) {
+            VecX p(d.model.dof()), c(d.model.dof());
+            device_momentum(d.model, *d.data, joints(d, q, "momentum: q"),
+                            joints(d, qd, "momentum: qd"), &p, &c);
+            return py::make_tuple(p, c);
           },
-          py::arg("q"), py::arg("qd"), py::arg("h") = 1e-3,
-          "C(q, qd)^T qd = Mdot qd - C qd, Mdot along the motion by a central difference of "
-          "step h [s].")
+          py::arg("q"), py::arg("qd"),
+          "(M(q) qd, C(q, qd)^T qd) by one recursive pass over the chain (exact).")
       .def(
           "gravity",
           [](PyDevice& d, const py::object& q) {

@@ -518,10 +518,6 @@ class DeviceModel:
         """
         The vector C(q, qd) qd.
         """
-    def coriolis_transpose(self, q: typing.Any, qd: typing.Any, h: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        C(q, qd)^T qd = Mdot qd - C qd, Mdot along the motion by a central difference of step h [s].
-        """
     def fk(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         """
         4x4 stylus pose in the base frame.
@@ -540,6 +536,10 @@ class DeviceModel:
         """
     def mass_matrix(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+    def momentum(self, q: typing.Any, qd: typing.Any) -> tuple:
+        """
+        (M(q) qd, C(q, qd)^T qd) by one recursive pass over the chain (exact).
+        """
     @property
     def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...

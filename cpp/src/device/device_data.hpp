@@ -7,6 +7,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
+#include <vector>
 
 #include "dvf_rt/device/model.hpp"
 
@@ -25,6 +26,11 @@ struct DeviceData {
   KDL::JntSpaceInertiaMatrix M;
   KDL::Wrenches f_ext;
   KDL::Frame frame;
+  // device_momentum's pass: per segment its moving joint (-1: fixed) and the link's spatial
+  // momentum; per joint its screw and the twist of the link after it (world axes and origin).
+  std::vector<int> segment_joint;
+  std::vector<KDL::Wrench> h;
+  std::vector<KDL::Twist> S, V;
 };
 
 }  // namespace dvf_rt

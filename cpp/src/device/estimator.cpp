@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "device_data.hpp"
@@ -72,7 +73,6 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
       m_filtered_(VecX::Zero(model.dof())),
       p_(VecX::Zero(model.dof())),
       beta_(VecX::Zero(model.dof())),
-      M_(model.dof(), model.dof()),
       J_(6, model.dof()),
       qd_fric_(VecX::Zero(model.dof())) {
   check_estimator_config(config, "WrenchEstimator");
@@ -97,7 +97,6 @@ WrenchEstimator::WrenchEstimator(const DeviceModel& model, const EstimatorConfig
   // observer: the ring also holds the adaptive window's friction_window + 1 raw samples
   const bool observer = config.mode == EstimatorMode::kObserver;
   ring_.setZero(observer ? std::max(N, config.friction_window + 1) : N, 6);
-  line_.setZero(config.friction_window + 1);
 }
 
 double WrenchEstimator::delay() const {
@@ -200,17 +199,13 @@ void WrenchEstimator::observe() noexcept {
   // The device compensates gravity (tau_m = G), so M qdd + C qd + tau_f = tau_ext and
   // pdot = Mdot qd + M qdd = C^T qd - tau_f + tau_ext with p = M qd.
   const double dt = 1.0 / config_.sample_rate;
-  data_->q.data = q_f_;
-  data_->dyn.JntToMass(data_->q, data_->M);
-  M_ = data_->M.data;
-  // beta = C^T qd - tau_f (C^T qd by Mdot = C + C^T, Mdot along the motion over one sample).
-  device_coriolis_transpose(model_, *data_, q_f_, qd_f_, dt, &beta_);
+  // p = M qd and beta = C^T qd - tau_f, C^T qd exact from the same recursive pass as p.
+  device_momentum(model_, *data_, q_f_, qd_f_, &p_, &beta_);
   if (config_.compensate_friction) {
     friction_velocity();
     model_.friction_torque(qd_fric_, &tau_f_);
     beta_ -= tau_f_;
   }
-  p_.noalias() = M_ * qd_f_;
   // m = p - p(0) - int beta dt is int tau_ext dt (plus the noise of p). Its derivative through
   // K^2 s / (s + K)^2 is the residual r = K^2 / (s + K)^2 tau_ext: a second-order observer,
   // whose response to the momentum's noise falls off at high frequency (a first-order one
@@ -237,20 +232,36 @@ void WrenchEstimator::friction_velocity() noexcept {
     return;
   }
   const int rows = static_cast<int>(ring_.rows());
-  const double d = config_.encoder_step;
+  const int newest = (head_ - 1 + rows) % rows;
   for (int j = 0; j < model_.dof(); ++j) {
-    for (int i = 0; i <= windows; ++i) line_(i) = ring_((head_ - 1 - i + rows) % rows, j);
-    // The longest m whose line from y_m to y_0 passes within d of every y_i between them.
-    int best = 1;
-    for (int m = 2; m <= windows; ++m) {
-      const double slope = (line_(0) - line_(m)) / m;  // [rad per sample]
-      bool fits = true;
-      for (int i = 1; i < m && fits; ++i) fits = std::abs(line_(i) - (line_(0) - slope * i)) <= d;
-      if (!fits) break;
-      best = m;
-    }
-    qd_fric_(j) = (line_(0) - line_(best)) * config_.sample_rate / best;
+    const double* y = ring_.col(j).data();
+    const int m = adaptive_window(y, rows, newest, windows, config_.encoder_step);
+    const double y_m = y[newest - m < 0 ? newest - m + rows : newest - m];
+    qd_fric_(j) = (y[newest] - y_m) / m * config_.sample_rate;
   }
+}
+
+int adaptive_window(const double* y, int rows, int newest, int windows, double band) noexcept {
+  // With y_i the sample i back, the window m fits when |y_i - (y_0 - s i)| <= band for every
+  // 0 < i < m, s = (y_0 - y_m) / m: s in [(y_0 - y_i - band) / i, (y_0 - y_i + band) / i], so
+  // it fits when s lies in the intersection over i < m, kept as it grows: O(m), not O(m^2).
+  // A residual of exactly one band (quantized samples have many) counts as within: the band
+  // is widened by 1e-9 of itself, so rounding does not decide the ties.
+  const auto at = [&](int i) { return y[newest - i < 0 ? newest - i + rows : newest - i]; };
+  const double d = band * (1.0 + 1e-9);
+  const double y0 = at(0);
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  int best = 1;
+  for (int m = 2; m <= windows; ++m) {
+    const double i = m - 1, y_i = at(m - 1);
+    lo = std::max(lo, (y0 - y_i - d) / i);
+    hi = std::min(hi, (y0 - y_i + d) / i);
+    const double s = (y0 - at(m)) / m;
+    if (s < lo || s > hi) break;
+    best = m;
+  }
+  return best;
 }
 
 void WrenchEstimator::solve_wrench() noexcept {

@@ -160,7 +160,15 @@ DeviceData::DeviceData(const DeviceModel& model)
       tmp(model.dof()),
       J(model.dof()),
       M(model.dof()),
-      f_ext(model.chain().getNrOfSegments(), KDL::Wrench::Zero()) {}
+      f_ext(model.chain().getNrOfSegments(), KDL::Wrench::Zero()),
+      h(model.chain().getNrOfSegments()),
+      S(model.dof()),
+      V(model.dof()) {
+  int j = 0;
+  for (const KDL::Segment& segment : model.chain().segments) {
+    segment_joint.push_back(segment.getJoint().getType() == KDL::Joint::None ? -1 : j++);
+  }
+}
 
 void DeviceDataDeleter::operator()(DeviceData* data) const { delete data; }
 
@@ -203,18 +211,35 @@ void device_coriolis(const DeviceModel&, DeviceData& d, const VecX& q, const Vec
   *c = d.tau.data;
 }
 
-void device_coriolis_transpose(const DeviceModel&, DeviceData& d, const VecX& q, const VecX& qd,
-                               double h, VecX* ct_qd) {
-  d.q.data = q + h * qd;
-  d.dyn.JntToMass(d.q, d.M);
-  d.tmp.data.noalias() = d.M.data * qd;
-  d.q.data = q - h * qd;
-  d.dyn.JntToMass(d.q, d.M);
-  d.tmp.data.noalias() -= d.M.data * qd;
-  d.q.data = q;
-  d.qd.data = qd;
-  d.dyn.JntToCoriolis(d.q, d.qd, d.tau);
-  *ct_qd = d.tmp.data / (2.0 * h) - d.tau.data;
+void device_momentum(const DeviceModel& model, DeviceData& d, const VecX& q, const VecX& qd,
+                     VecX* p, VecX* ct_qd) {
+  const KDL::Chain& chain = model.chain();
+  const int segments = static_cast<int>(chain.getNrOfSegments());
+  KDL::Frame X_WL = KDL::Frame::Identity();  // the current link's frame in the world
+  KDL::Twist V = KDL::Twist::Zero();         // its spatial twist
+  for (int s = 0; s < segments; ++s) {
+    const KDL::Segment& segment = chain.getSegment(s);
+    const KDL::Joint& joint = segment.getJoint();
+    const int j = d.segment_joint[s];
+    if (j >= 0) {  // the screw in world axes about the world origin: (omega, o x omega)
+      const KDL::Vector axis = X_WL.M * joint.JointAxis();
+      d.S[j] = joint.getType() == KDL::Joint::TransAxis
+                   ? KDL::Twist(axis, KDL::Vector::Zero())
+                   : KDL::Twist((X_WL * joint.JointOrigin()) * axis, axis);
+      V += d.S[j] * qd(j);
+      d.V[j] = V;
+    }
+    X_WL = X_WL * segment.pose(j >= 0 ? q(j) : 0.0);
+    d.h[s] = (X_WL * segment.getInertia()) * V;
+  }
+  KDL::Wrench H = KDL::Wrench::Zero();  // the momentum of the links below segment s
+  for (int s = segments - 1; s >= 0; --s) {
+    H += d.h[s];
+    const int j = d.segment_joint[s];
+    if (j < 0) continue;
+    (*p)(j) = KDL::dot(d.S[j], H);
+    (*ct_qd)(j) = KDL::dot(d.V[j] * d.S[j], H);  // KDL's Twist * Twist is ad_V S
+  }
 }
 
 void device_gravity(const DeviceModel&, DeviceData& d, const VecX& q, VecX* g) {

@@ -33,6 +33,20 @@ GOALS = [
         "at most 1.75x the KDL calls it makes",
         lambda r: r["ratio"][0] <= 1.75,
     ),
+    (
+        "estimator",
+        "observer",
+        "the sg",
+        "at most 1.25x the sg solving sample (issue 27: <= 4 us)",
+        lambda r: r["ratio"][0] <= 1.25,
+    ),
+    (
+        "dynamics",
+        "momentum",
+        "the same by differencing",
+        "at most half the differencing it replaces",
+        lambda r: r["ratio"][0] <= 0.5,
+    ),
     ("reference", "sphere", "hand", "at most 2x a closed form", lambda r: r["ratio"][0] <= 2.0),
     ("step", "DVF", "hand", "at most 1.5x a hand-written step", lambda r: r["ratio"][0] <= 1.5),
     (

@@ -86,10 +86,12 @@ def chain(path, tip: str = "stylus") -> list[Link]:
 
 
 def fk_frames(links: list[Link], q) -> list[np.ndarray]:
-    """The pose of every joint frame after its rotation, root first (the last: the tip)."""
-    T, frames = np.eye(4), []
+    """The pose of every joint frame after its rotation, root first (the last: the tip). A
+    complex q gives complex frames (complex-step derivatives)."""
+    dtype = np.result_type(np.asarray(q), float)
+    T, frames = np.eye(4, dtype=dtype), []
     for lk, qi in zip(links, q):
-        R = np.eye(4)
+        R = np.eye(4, dtype=dtype)
         R[:3, :3] = so3_exp(qi * lk.axis)
         T = T @ lk.origin @ R
         frames.append(T)
@@ -105,6 +107,23 @@ def spatial_jacobian(links: list[Link], q) -> tuple[np.ndarray, np.ndarray]:
         J[:3, i] = z
         J[3:, i] = np.cross(T[:3, 3], z)
     return J, frames[-1]
+
+
+def kinetic_energy(links: list[Link], q, qd) -> complex:
+    """T = sum over the links of (m |v_c|^2 + w . I w) / 2, from the frames and the joint screws
+    (no mass matrix); q and qd may be complex. dT/dqd = M qd and dT/dq = C(q, qd)^T qd."""
+    frames = fk_frames(links, q)
+    w = v0 = 0.0  # the spatial twist: angular velocity, velocity of the point at the origin
+    T = 0.0
+    for lk, F, qdi in zip(links, frames, qd):
+        z = F[:3, :3] @ lk.axis
+        w = w + z * qdi
+        v0 = v0 + np.cross(F[:3, 3], z) * qdi
+        c = F[:3, :3] @ lk.com + F[:3, 3]
+        v_c = v0 + np.cross(w, c)
+        Iw = F[:3, :3] @ lk.inertia @ F[:3, :3].T
+        T = T + 0.5 * (lk.mass * (v_c @ v_c) + w @ Iw @ w)
+    return T
 
 
 def rne(links: list[Link], q, qd, qdd, g) -> np.ndarray:

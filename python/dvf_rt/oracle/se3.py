@@ -10,10 +10,10 @@ def hat(w: np.ndarray) -> np.ndarray:
 
 
 def so3_exp(w: np.ndarray) -> np.ndarray:
-    """Rodrigues' formula (eq. 3)."""
+    """Rodrigues' formula (eq. 3); complex w too (for complex-step derivatives)."""
     th = np.sqrt(w @ w)
     W = hat(w)
-    if th < 1e-8:
+    if abs(th) < 1e-8:
         return np.eye(3) + W + 0.5 * W @ W
     return np.eye(3) + (np.sin(th) / th) * W + ((1.0 - np.cos(th)) / th**2) * (W @ W)
 

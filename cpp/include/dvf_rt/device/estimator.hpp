@@ -24,8 +24,8 @@ namespace dvf_rt {
 //             and the residual r, the derivative of m through K^2 s / (s + K)^2, follows it
 //             through K^2 / (s + K)^2 (second order: the momentum's noise is rolled off; group
 //             delay 2 / K), from joint positions and velocities only (no qdd).
-//             C^T qd = Mdot qd - C qd by the identity Mdot = C + C^T, Mdot by a central
-//             difference of M along the motion. qd comes from a short Savitzky-Golay filter;
+//             p and C^T qd by one recursive pass over the chain (device_momentum, exact).
+//             qd comes from a short Savitzky-Golay filter;
 //             the joint friction's velocity from adaptive windowing on the raw encoders (below).
 enum class EstimatorMode : int8_t { kSavitzkyGolay = 0, kObserver = 1 };
 const char* estimator_mode_name(EstimatorMode mode);
@@ -85,6 +85,12 @@ struct EstimatorCounters {
   long accepted = 0, non_finite = 0, backwards = 0, out_of_limits = 0, jumps = 0, gaps = 0;
 };
 
+// First-order adaptive windowing (Janabi-Sharifi, Hayward and Chen 2000): the longest window
+// m in [1, windows] whose end-fit line from y_m to y_0 passes within `band` of every sample
+// between them, y_i the sample i back from y[newest] in a ring of `rows` (windows < rows).
+// The slope is then (y_0 - y_m) / m per sample.
+int adaptive_window(const double* y, int rows, int newest, int windows, double band) noexcept;
+
 class WrenchEstimator {
  public:
   WrenchEstimator(const DeviceModel& model, const EstimatorConfig& config);  // throws
@@ -127,9 +133,8 @@ class WrenchEstimator {
   // Momentum observer state and buffers (sized once).
   bool observer_started_ = false;
   VecX p0_, integral_, residual_, m_filtered_, p_, beta_;
-  Eigen::MatrixXd M_;
   Mat6X J_;
-  VecX qd_fric_, line_;  // the friction's velocity; one joint's window, newest first
+  VecX qd_fric_;  // the friction's velocity
   bool started_ = false;
   double t_last_ = 0.0;
   bool jump_pending_ = false;  // a jump was rejected since the last accepted sample

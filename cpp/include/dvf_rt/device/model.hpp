@@ -71,9 +71,12 @@ void device_mass_matrix(const DeviceModel& model, DeviceData& data, const VecX& 
 void device_coriolis(const DeviceModel& model, DeviceData& data, const VecX& q, const VecX& qd,
                      VecX* c);
 void device_gravity(const DeviceModel& model, DeviceData& data, const VecX& q, VecX* g);
-// C(q, qd)^T qd = Mdot qd - C qd (the identity Mdot = C + C^T), with Mdot qd the central
-// difference (M(q + h qd) - M(q - h qd)) qd / (2 h) along the motion; KDL gives only C qd.
-void device_coriolis_transpose(const DeviceModel& model, DeviceData& data, const VecX& q,
-                               const VecX& qd, double h, VecX* ct_qd);
-
+// The generalized momentum p = M(q) qd and C(q, qd)^T qd in one recursive pass, O(n), exact.
+// With S_i joint i's screw and V_i the twist of the link after it (both spatial, rotation
+// first) and H_i = sum of I_k V_k over the links k moved by joint i (their spatial momenta):
+//   p_i = S_i . H_i,   (C^T qd)_i = dT/dq_i = H_i . [V_i, S_i]
+// (T = qd^T M qd / 2, and dT/dq = Mdot qd - C qd = C^T qd by Lagrange's equations and
+// Mdot = C + C^T; derived in docs/estimator.md). Allocation-free.
+void device_momentum(const DeviceModel& model, DeviceData& data, const VecX& q, const VecX& qd,
+                     VecX* p, VecX* ct_qd);
 }  // namespace dvf_rt
