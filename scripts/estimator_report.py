@@ -17,12 +17,17 @@ Q = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
-def perturbed(mass: float, friction: float):
-    return load_model(perturbed_urdf(Path(tempfile.mkdtemp()) / "omni.urdf", mass, friction))
+def perturbed(mass: float, friction: float, spread: float = 0.0):
+    out = Path(tempfile.mkdtemp()) / "omni.urdf"
+    return load_model(perturbed_urdf(out, mass, friction, spread=spread, seed=1))
 
 
-def measure(model, device_model, mode, profile, quantization=1e-4, duration=8.0, **kw):
-    device = core.VirtualDevice(device_model, Q, seed=0, quantization=quantization)
+def measure(
+    model, device_model, mode, profile, quantization=1e-4, duration=8.0, device_kw=None, **kw
+):
+    device = core.VirtualDevice(
+        device_model, Q, seed=0, quantization=quantization, **(device_kw or {})
+    )
     run = device.run(profile, duration)
     # the adaptive window as a user configures it for their encoders: its band their step,
     # its longest window 60 samples at 1e-4 rad, 30 at 1e-5 (the crawl shows sooner)
@@ -131,6 +136,64 @@ def main() -> None:
             lines.append(
                 f"| {label} | {m} | " + " | ".join(f"{e * 100:.1f} %" for e in errs) + " |"
             )
+    # The units a lab meets: each link off on its own, the driver compensating gravity with
+    # the shipped URDF, a counterbalance off, friction the model has no term for.
+    unit = perturbed(1.0, 1.2, spread=0.15)
+    nominal = {"compensation": "nominal", "nominal": model}
+    units = (
+        ("matches the model", "own", model, {}),
+        ("links +-15 % each (mass, inertia, centre of mass), friction +20 %", "own", unit, {}),
+        ("the same", "nominal", unit, nominal),
+        (
+            "the same, counterbalance 10 % off",
+            "nominal x 1.1",
+            unit,
+            {**nominal, "compensation_scale": 1.1},
+        ),
+        (
+            "matches the model; Stribeck +50 %, ripple 20 % of Coulomb",
+            "own",
+            model,
+            {"stribeck": 0.5, "ripple": 0.2},
+        ),
+        ("matches the model, passive", "none", model, {"compensation": "none"}),
+    )
+    lines += [
+        "",
+        "Units that differ from the model where a real one does, the estimator (observer) "
+        "keeping the shipped model. Compensation: the motors' gravity torque, by the unit's "
+        "own model (a driver that knows it), by the shipped model (a driver with the URDF; "
+        "x 1.1: a counterbalance or motor constant 10 % off), or none. Released with no hand: "
+        "the phantom force is the RMS of the estimate 0.05-0.5 s after release, the creep how "
+        "far the stylus has moved by 0.5 s (what makes a released tool drift). The errors "
+        "with the 0.5 Hz hand per axis need the unit to stay in its workspace under a hand "
+        "that only pushes: where the compensation is off it drifts into its joint limits "
+        "instead (a person's hand would hold it and feel the difference).",
+        "",
+        "| unit | compensation | phantom force | creep | err x | err y | err z |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for label, comp, true, device_kw in units:
+        device = core.VirtualDevice(true, Q, seed=0, **device_kw)
+        run = device.run(core.WrenchProfile("none"), 0.5)
+        est = core.WrenchEstimator(model, mode="observer")
+        F = np.array(
+            [(est.push(t, q), est.estimate(t).F_S)[1] for t, q in zip(run["t"], run["q_meas"])]
+        )
+        phantom = np.sqrt(np.mean(np.sum(F[50:, 3:] ** 2, 1)))
+        creep = np.linalg.norm(run["X_BS"][-1][:3, 3] - run["X_BS"][0][:3, 3])
+        errs = ["drifts off"] * 3
+        if comp == "own":
+            errs = []
+            for a in axes.values():
+                hand = core.WrenchProfile("sinusoid", axis=a)
+                t, F, ref, _ = measure(model, true, "observer", hand, device_kw=device_kw)
+                errs.append(f"{rel(F, ref) * 100:.1f} %")
+        lines.append(
+            f"| {label} | {comp} | {phantom * 1e3:.2f} mN | {creep * 1e3:.2f} mm | "
+            + " | ".join(errs)
+            + " |"
+        )
     lines += [
         "",
         "Reading the delays: a phase delay wraps past half a period (sg at 5 Hz: 102 ms "

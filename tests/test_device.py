@@ -262,10 +262,89 @@ def test_device_files_without_usable_axes_or_inertia_raise(tmp_path, edit, messa
         load_model(bad)
 
 
-def perturbed_model(tmp_path, mass=1.0, friction=1.0):
+def perturbed_unit(tmp_path, mass=1.0, friction=1.0):
     from dvf_rt.device import perturbed_urdf
 
-    return load_model(perturbed_urdf(tmp_path / f"omni_m{mass}_f{friction}.urdf", mass, friction))
+    return perturbed_urdf(tmp_path / f"omni_m{mass}_f{friction}.urdf", mass, friction)
+
+
+def test_perturbed_urdf_moves_each_link_on_its_own_and_zero_spread_is_the_old_scaling(tmp_path):
+    from dvf_rt.device import perturbed_urdf
+
+    nominal = chain(DEFAULT_URDF)
+    scaled = chain(perturbed_urdf(tmp_path / "a.urdf", mass=1.15, friction=1.2))
+    for a, b in zip(nominal, scaled):
+        assert b.mass == pytest.approx(1.15 * a.mass, rel=1e-15)
+        np.testing.assert_allclose(b.com, a.com, rtol=0, atol=0)
+        assert b.friction == pytest.approx(1.2 * a.friction, rel=1e-15)
+    spread = chain(perturbed_urdf(tmp_path / "b.urdf", spread=0.15, seed=4))
+    ratios = np.array([b.mass / a.mass for a, b in zip(nominal, spread)])
+    assert np.all(np.abs(ratios - 1.0) <= 0.15) and np.ptp(ratios) > 0.05, ratios
+    for a, b in zip(nominal, spread):  # every link's centre moved, within the spread
+        assert np.abs(b.com - a.com).max() > 0.0
+        assert np.all(np.abs(b.com - a.com) <= 0.15 * np.abs(a.com) + 0.0015 + 1e-15)
+
+
+def released_acceleration(model, q0, **device_kw):
+    """The unit's joint acceleration just after release (no hand, at rest): from 2 ms of its
+    motion, q - q0 = qdd t^2 / 2."""
+    device = core.VirtualDevice(model, q0, quantization=0.0, **device_kw)
+    for _ in range(2):
+        device.step(np.zeros(6))
+    return 2.0 * (device.q - q0) / device.time**2
+
+
+@pytest.mark.parametrize("case", ["own", "nominal", "scaled", "none"])
+def test_the_virtual_units_gravity_compensation(tmp_path, model, links, case):
+    """M qdd = G_m - G at rest (on a unit without friction), with the numpy oracle's M and G of
+    the unit: compensated by its own model it stays; by a nominal model that differs, or 10 %
+    too much, or not at all, it moves off as the torque left over says."""
+    unit_urdf = perturbed_unit(tmp_path, mass=1.15, friction=0.0)  # friction would hold it
+    unit = chain(unit_urdf)
+    q0 = Q_MID
+    M = np.column_stack([rne(unit, q0, np.zeros(6), e, np.zeros(3)) for e in np.eye(6)])
+    G = rne(unit, q0, np.zeros(6), np.zeros(6), GRAVITY)
+    G_model = rne(links, q0, np.zeros(6), np.zeros(6), GRAVITY)
+    kw, G_m = {
+        "own": ({}, G),
+        "nominal": ({"compensation": "nominal", "nominal": model}, G_model),
+        "scaled": (
+            {"compensation": "nominal", "nominal": model, "compensation_scale": 1.1},
+            1.1 * G_model,
+        ),
+        "none": ({"compensation": "none"}, np.zeros(6)),
+    }[case]
+    qdd = released_acceleration(load_model(unit_urdf), q0, **kw)
+    expected = np.linalg.solve(M, G_m - G)
+    if case == "own":
+        np.testing.assert_allclose(qdd, 0.0, atol=1e-9)
+    else:
+        assert np.abs(expected).max() > 0.1  # the torque left over moves it measurably
+        np.testing.assert_allclose(qdd, expected, rtol=0.02, atol=0.02 * np.abs(expected).max())
+
+
+def test_the_virtual_units_compensation_and_friction_options_are_checked(model):
+    with pytest.raises(ValueError, match="nominal model is needed"):
+        core.VirtualDevice(model, Q_MID, compensation="nominal")
+    with pytest.raises(ValueError, match="and only then"):
+        core.VirtualDevice(model, Q_MID, nominal=model)
+    with pytest.raises(ValueError, match="not one of own, nominal, none"):
+        core.VirtualDevice(model, Q_MID, compensation="driver")
+    with pytest.raises(ValueError, match="stribeck >= 0"):
+        core.VirtualDevice(model, Q_MID, stribeck=-0.1)
+
+
+def test_stribeck_friction_holds_back_a_slow_hand_the_model_does_not_know_of(model):
+    """Static friction above the Coulomb level resists a slow push: the elbow, which the
+    0.5 Hz hand along y turns slowly, travels less than half as far with static friction four
+    times the Coulomb level; a ripple changes its path too."""
+    travel = []
+    for kw in ({}, {"stribeck": 3.0}, {"ripple": 0.5, "ripple_period": 0.02}):
+        device = core.VirtualDevice(model, Q_MID, quantization=0.0, **kw)
+        run = device.run(core.WrenchProfile("sinusoid", axis=[0, 1.0, 0], frequency=0.5), 2.0)
+        travel.append(np.abs(np.diff(run["q"][:, 2])).sum())  # [rad] the elbow's
+    assert travel[1] < 0.5 * travel[0], travel
+    assert abs(travel[2] - travel[0]) > 0.01 * travel[0], travel
 
 
 @pytest.mark.parametrize(
@@ -277,7 +356,7 @@ def perturbed_model(tmp_path, mass=1.0, friction=1.0):
 def test_sg_estimate_against_a_device_that_differs_from_the_model(
     tmp_path, model, mass, friction, bound
 ):
-    true_device = perturbed_model(tmp_path, mass, friction)
+    true_device = load_model(perturbed_unit(tmp_path, mass, friction))
     errors = []
     for axis in ([1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]):
         device = core.VirtualDevice(true_device, Q_MID, seed=0)

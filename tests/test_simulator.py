@@ -98,7 +98,9 @@ def test_profile_shapes():
 
 
 def test_hand_through_the_virtual_device_and_estimator():
-    s = Scenario(duration=4.0, hand="device", wrench="sinusoid", axis=(0.0, 1.0, 0.0))
+    s = Scenario(
+        duration=4.0, hand="device", estimator="sg", wrench="sinusoid", axis=(0.0, 1.0, 0.0)
+    )
     run = s.run()
     # the controller sees the hand's wrench through eq. 29, 100 ms late (the filter's delay)
     d = 100

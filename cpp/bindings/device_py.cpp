@@ -199,18 +199,46 @@ void bind_device(py::module_& m) {
   py::class_<VirtualDevice>(m, "VirtualDevice",
                             "Forward dynamics of the device (KDL ChainFdSolver_RNE).")
       .def(py::init([](const PyDevice& d, const py::object& q0, double rate, int substeps,
-                       double quantization, double noise, uint64_t seed) {
+                       double quantization, double noise, uint64_t seed,
+                       const std::string& compensation, const PyDevice* nominal,
+                       double compensation_scale, double stribeck, double stribeck_velocity,
+                       double ripple, double ripple_period) {
              VirtualDeviceConfig c;
              c.rate = rate;
              c.substeps = substeps;
              c.quantization = quantization;
              c.noise = noise;
              c.seed = seed;
-             return new VirtualDevice(d.model, joints(d, q0, "VirtualDevice: q0"), c);
+             if (!parse_compensation(compensation, &c.compensation)) {
+               throw py::value_error("VirtualDevice: compensation '" + compensation +
+                                     "' is not one of own, nominal, none");
+             }
+             c.compensation_scale = compensation_scale;
+             c.stribeck = stribeck;
+             c.stribeck_velocity = stribeck_velocity;
+             c.ripple = ripple;
+             c.ripple_period = ripple_period;
+             return new VirtualDevice(d.model, joints(d, q0, "VirtualDevice: q0"), c,
+                                      nominal != nullptr ? &nominal->model : nullptr);
            }),
-           py::arg("model"), py::arg("q0"), py::arg("rate") = 1000.0, py::arg("substeps") = 2,
-           py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
-           py::keep_alive<1, 2>())
+           py::arg("model"), py::arg("q0"), py::arg("rate") = VirtualDeviceConfig{}.rate,
+           py::arg("substeps") = VirtualDeviceConfig{}.substeps,
+           py::arg("quantization") = VirtualDeviceConfig{}.quantization,
+           py::arg("noise") = VirtualDeviceConfig{}.noise,
+           py::arg("seed") = VirtualDeviceConfig{}.seed,
+           py::arg("compensation") =
+               std::string(compensation_name(VirtualDeviceConfig{}.compensation)),
+           py::arg("nominal") = py::none(),
+           py::arg("compensation_scale") = VirtualDeviceConfig{}.compensation_scale,
+           py::arg("stribeck") = VirtualDeviceConfig{}.stribeck,
+           py::arg("stribeck_velocity") = VirtualDeviceConfig{}.stribeck_velocity,
+           py::arg("ripple") = VirtualDeviceConfig{}.ripple,
+           py::arg("ripple_period") = VirtualDeviceConfig{}.ripple_period, py::keep_alive<1, 2>(),
+           py::keep_alive<1, 10>(),
+           "The unit `model`; its gravity compensated by its own model (own), by `nominal`'s "
+           "times compensation_scale (nominal: a driver with the shipped URDF), or not at all "
+           "(none); Stribeck and a position ripple added to its friction (relative to its "
+           "Coulomb level; the estimator's model has neither).")
       .def_property_readonly("q", &VirtualDevice::q)
       .def_property_readonly("qd", &VirtualDevice::qd)
       .def_property_readonly("time", &VirtualDevice::time)

@@ -75,7 +75,12 @@ class Scenario:
     )
     seed: int = _p(0, "-", "random seed (noise hand, device noise)")
     hand: str = _p("device", "", "device: through the virtual Omni and eq. 29 | script")
-    estimator: str = _p("sg", "", "with the device: sg (eq. 29, 100 ms delay) | observer")
+    estimator: str = _p(
+        "observer",
+        "",
+        "with the device: observer (momentum observer, 14-27 ms) | sg (eq. 29, 100 ms delay; "
+        "the paper's experiments)",
+    )
     settle: float = _p(1.0, "s", "left out of the metrics (the initial approach)")
     start: tuple = _p((0.3, 0.0, 1.0), "-", "direction of the start from the centre")
 

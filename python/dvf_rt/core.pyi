@@ -536,7 +536,7 @@ class DeviceModel:
         """
     def mass_matrix(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
-    def momentum(self, q: typing.Any, qd: typing.Any) -> tuple:
+    def momentum(self, q: typing.Any, qd: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
         (M(q) qd, C(q, qd)^T qd) by one recursive pass over the chain (exact).
         """
@@ -602,8 +602,10 @@ class VirtualDevice:
     """
     Forward dynamics of the device (KDL ChainFdSolver_RNE).
     """
-    def __init__(self, model: DeviceModel, q0: typing.Any, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, substeps: typing.SupportsInt | typing.SupportsIndex = 2, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        ...
+    def __init__(self, model: DeviceModel, q0: typing.Any, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, substeps: typing.SupportsInt | typing.SupportsIndex = 2, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, compensation: str = 'own', nominal: DeviceModel = None, compensation_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, stribeck: typing.SupportsFloat | typing.SupportsIndex = 0.0, stribeck_velocity: typing.SupportsFloat | typing.SupportsIndex = 0.05, ripple: typing.SupportsFloat | typing.SupportsIndex = 0.0, ripple_period: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
+        """
+        The unit `model`; its gravity compensated by its own model (own), by `nominal`'s times compensation_scale (nominal: a driver with the shipped URDF), or not at all (none); Stribeck and a position ripple added to its friction (relative to its Coulomb level; the estimator's model has neither).
+        """
     def measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     def run(self, profile: WrenchProfile, duration: typing.SupportsFloat | typing.SupportsIndex) -> dict:

@@ -20,17 +20,37 @@ def load_model(path: str | Path | None = None, base: str = "base", tip: str = "s
     return core.DeviceModel(str(DEFAULT_URDF if path is None else path), base, tip)
 
 
-def perturbed_urdf(out: Path, mass: float = 1.0, friction: float = 1.0) -> Path:
+def perturbed_urdf(
+    out: Path, mass: float = 1.0, friction: float = 1.0, spread: float = 0.0, seed: int = 0
+) -> Path:
     """The shipped Omni with its masses and inertias scaled by `mass` and its joint damping and
-    friction by `friction`, written to `out`: a device that differs from the model."""
-    import re
+    friction by `friction`, written to `out`: a device that differs from the model. With
+    `spread`, each link differs on its own besides (seeded): its mass and inertia by a factor
+    in [1 - spread, 1 + spread], each coordinate of its centre of mass by up to `spread` of
+    itself plus spread x 1 cm (so the gimbal's links, centred on their joints, move too)."""
+    import random
+    import xml.etree.ElementTree as ET
 
-    def scale(text, factor):
-        return re.sub(r'="([-0-9.e]+)"', lambda k: f'="{float(k.group(1)) * factor!r}"', text)
-
-    text = DEFAULT_URDF.read_text()
-    text = re.sub(r'<mass value="[^"]+"', lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<inertia [^>]*", lambda m: scale(m.group(0), mass), text)
-    text = re.sub(r"<dynamics [^>]*", lambda m: scale(m.group(0), friction), text)
-    Path(out).write_text(text)
+    rng = random.Random(seed)
+    root = ET.parse(DEFAULT_URDF).getroot()
+    for inertial in root.iter("inertial"):
+        k = mass * (1.0 + spread * rng.uniform(-1.0, 1.0))
+        m = inertial.find("mass")
+        m.set("value", repr(float(m.get("value")) * k))
+        inertia = inertial.find("inertia")
+        for key, value in inertia.attrib.items():
+            inertia.set(key, repr(float(value) * k))
+        origin = inertial.find("origin")
+        if origin is None:
+            origin = ET.SubElement(inertial, "origin", xyz="0 0 0")
+        xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+        xyz = [
+            c * (1.0 + spread * rng.uniform(-1, 1)) + 0.01 * spread * rng.uniform(-1, 1)
+            for c in xyz
+        ]
+        origin.set("xyz", " ".join(repr(c) for c in xyz))
+    for dynamics in root.iter("dynamics"):
+        for key, value in dynamics.attrib.items():
+            dynamics.set(key, repr(float(value) * friction))
+    Path(out).write_bytes(ET.tostring(root))
     return Path(out)

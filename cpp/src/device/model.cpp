@@ -133,7 +133,7 @@ DeviceModel DeviceModel::from_urdf_string(const std::string& xml, const std::str
 }
 
 void DeviceModel::friction_torque(const VecX& qd, VecX* tau) const {
-  constexpr double v_s = 0.01;  // [rad/s] smoothing of the Coulomb term
+  constexpr double v_s = kCoulombSmoothing;
   for (int i = 0; i < dof(); ++i) {
     (*tau)(i) = damping_(i) * qd(i) + friction_(i) * std::tanh(qd(i) / v_s);
   }

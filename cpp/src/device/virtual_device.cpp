@@ -8,8 +8,24 @@
 
 namespace dvf_rt {
 
+const char* compensation_name(VirtualDeviceConfig::Compensation c) {
+  using C = VirtualDeviceConfig::Compensation;
+  return c == C::kNominal ? "nominal" : c == C::kNone ? "none" : "own";
+}
+
+bool parse_compensation(const std::string& name, VirtualDeviceConfig::Compensation* c) {
+  using C = VirtualDeviceConfig::Compensation;
+  for (const C k : {C::kOwn, C::kNominal, C::kNone}) {
+    if (name == compensation_name(k)) {
+      *c = k;
+      return true;
+    }
+  }
+  return false;
+}
+
 VirtualDevice::VirtualDevice(const DeviceModel& model, const VecX& q0,
-                             const VirtualDeviceConfig& config)
+                             const VirtualDeviceConfig& config, const DeviceModel* nominal)
     : model_(model),
       config_(config),
       data_(make_device_data(model)),
@@ -27,6 +43,23 @@ VirtualDevice::VirtualDevice(const DeviceModel& model, const VecX& q0,
         "VirtualDevice: rate > 0, substeps >= 1 and non-negative quantization, noise and "
         "limit_frequency expected");
   }
+  const bool by_nominal = config.compensation == VirtualDeviceConfig::Compensation::kNominal;
+  if (by_nominal != (nominal != nullptr)) {
+    throw std::invalid_argument(
+        "VirtualDevice: a nominal model is needed for compensation 'nominal', and only then");
+  }
+  if (nominal != nullptr && nominal->dof() != n) {
+    throw std::invalid_argument("VirtualDevice: the nominal model has " +
+                                std::to_string(nominal->dof()) + " joints, the unit " +
+                                std::to_string(n));
+  }
+  if (!(std::isfinite(config.compensation_scale) && config.stribeck >= 0.0 &&
+        config.stribeck_velocity > 0.0 && config.ripple >= 0.0 && config.ripple_period > 0.0)) {
+    throw std::invalid_argument(
+        "VirtualDevice: a finite compensation_scale, stribeck >= 0, stribeck_velocity > 0, "
+        "ripple >= 0 and ripple_period > 0 expected");
+  }
+  if (nominal != nullptr) nominal_data_ = make_device_data(*nominal);
   data_->q.data = q0;
   data_->dyn.JntToMass(data_->q, data_->M);
   const VecX inertia = data_->M.data.diagonal();
@@ -42,9 +75,27 @@ void VirtualDevice::acceleration(const VecX& q, const VecX& qd, const Vec6& F_b,
   const int n = model_.dof();
   data_->q.data = q;
   data_->qd.data = qd;
-  // Motor torques: the device's gravity compensation G(q); minus friction; soft limits.
-  data_->dyn.JntToGravity(data_->q, data_->tmp);
+  // Motor torques: the gravity compensation G_m(q); minus friction; soft limits.
+  using C = VirtualDeviceConfig::Compensation;
+  if (config_.compensation == C::kOwn) {
+    data_->dyn.JntToGravity(data_->q, data_->tmp);
+  } else if (config_.compensation == C::kNominal) {
+    nominal_data_->q.data = q;
+    nominal_data_->dyn.JntToGravity(nominal_data_->q, data_->tmp);
+    data_->tmp.data *= config_.compensation_scale;
+  } else {
+    data_->tmp.data.setZero();
+  }
   model_.friction_torque(qd, &tau_f_);
+  if (config_.stribeck > 0.0 || config_.ripple > 0.0) {
+    constexpr double v_s = DeviceModel::kCoulombSmoothing;
+    for (int i = 0; i < n; ++i) {
+      const double v = qd(i) / config_.stribeck_velocity;
+      const double excess = config_.stribeck * std::exp(-v * v) +
+                            config_.ripple * std::sin(2.0 * M_PI * q(i) / config_.ripple_period);
+      tau_f_(i) += excess * model_.friction()(i) * std::tanh(qd(i) / v_s);
+    }
+  }
   for (int i = 0; i < n; ++i) {
     double limit = 0.0;
     const double over = q(i) > model_.upper()(i)   ? q(i) - model_.upper()(i)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import describe, markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 # Through the daemon, the goals of issue 24 [mm], by the environment's rate [Hz].
 GOALS = {1000.0: 0.010, 500.0: 0.012}
@@ -16,9 +16,8 @@ PATHS = ("simulate", "dvf-rt up")
 
 
 def scenario(control_rate: float, environment_rate: float, duration: float):
-    from ..config import Scenario
 
-    return Scenario(
+    return paper_scenario(
         w=40.0,
         k_p=20.0,
         feedforward="dft",

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import describe, markdown_table, outcome, run_cases, write_csv
+from .runner import describe, markdown_table, outcome, paper_scenario, run_cases, write_csv
 
 
 def case(args):
-    from ..config import Scenario
 
     d, mode, duration = args
-    s = Scenario(w=40.0, k_p=20.0, feedforward=mode, transport_delay=d, duration=duration)
+    s = paper_scenario(w=40.0, k_p=20.0, feedforward=mode, transport_delay=d, duration=duration)
     return [d * 1e3, mode, outcome(s)[0]["TTE"] * 1e3]
 
 

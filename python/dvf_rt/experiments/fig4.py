@@ -7,17 +7,24 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import describe, markdown_table, outcome, run_cases, settling_time, write_csv
+from .runner import (
+    describe,
+    markdown_table,
+    outcome,
+    paper_scenario,
+    run_cases,
+    settling_time,
+    write_csv,
+)
 
 GAINS = (2.0, 5.0, 10.0, 20.0)
 BAND = 0.05e-3  # [m]
 
 
 def case(args):
-    from ..config import Scenario
 
     kp, duration = args
-    _, run = outcome(Scenario(k_p=kp, wrench="none", duration=duration))
+    _, run = outcome(paper_scenario(k_p=kp, wrench="none", duration=duration))
     return [kp, settling_time(run, BAND), float(run["e_p"][-1]) * 1e3], (
         run["t"],
         run["e_p"],

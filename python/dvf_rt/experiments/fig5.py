@@ -6,14 +6,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import WHY_DIFFERENT, describe, markdown_table, outcome, run_cases, write_csv
+from .runner import (
+    WHY_DIFFERENT,
+    describe,
+    markdown_table,
+    outcome,
+    paper_scenario,
+    run_cases,
+    write_csv,
+)
 
 
 def case(args):
-    from ..config import Scenario
 
     w, mode, kp, duration = args
-    s = Scenario(w=w, feedforward=mode, k_p=kp, k_r=1.0, c_r=0.1, c_p=0.1, duration=duration)
+    s = paper_scenario(w=w, feedforward=mode, k_p=kp, k_r=1.0, c_r=0.1, c_p=0.1, duration=duration)
     m, _ = outcome(s)
     return [w, mode, kp, m["TTE"] * 1e3, m["RTE"]]
 

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import describe, markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 AXIS = (1.0, 1.0, 0.5)  # the pivot axis (world), an arbitrary one
 
 
 def case(args):
-    from ..config import Scenario
     from ..metrics import summary
 
     kind, duration = args
@@ -21,7 +20,7 @@ def case(args):
         if kind == "force"
         else dict(wrench="pivot", axis=AXIS, moment=0.5)
     )
-    s = Scenario(w=5.0, k_p=2.0, k_r=1.0, hand="script", duration=duration, **kw)
+    s = paper_scenario(w=5.0, k_p=2.0, k_r=1.0, hand="script", duration=duration, **kw)
     run = s.run()
     m = summary(run, settle=s.settle)
     return [kind, m["TTE"] * 1e3, m["RTE"]], (run["t"], run["F_T"], run["e_p"], run["e_r"])

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import describe, markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 # The line: a constant 0.05 N along world x (5 mm/s at c_p 0.1 m/(s N)) from the top of the
 # sphere. The circle: 0.05 N turning at 0.25 Hz in the tangent plane, a circle of radius
@@ -20,11 +20,10 @@ PATHS = {
 
 
 def case(args):
-    from ..config import Scenario
     from ..metrics import summary
 
     path, duration = args
-    s = Scenario(
+    s = paper_scenario(
         w=5.0,
         k_p=10.0,
         k_r=1.0,

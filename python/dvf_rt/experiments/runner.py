@@ -19,6 +19,14 @@ WHY_DIFFERENT = (
 )
 
 
+def paper_scenario(**kw):
+    """A Scenario on the paper's test bed: the wrench by eq. 29 (estimator sg, as WHY_DIFFERENT
+    says), whatever dvf-rt sim's and dvf-rt up's default estimator is."""
+    from ..config import Scenario
+
+    return Scenario(**{"estimator": "sg", **kw})
+
+
 def describe(doc: str) -> str:
     """An experiment's docstring as the paragraph under its report's title."""
     return " ".join(doc.split()) + "\n\n"

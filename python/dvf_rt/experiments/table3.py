@@ -10,6 +10,7 @@ from .runner import (
     describe,
     markdown_table,
     outcome,
+    paper_scenario,
     run_cases,
     settling_time,
     write_csv,
@@ -35,10 +36,11 @@ COUPLING = (
 
 
 def case(args):
-    from ..config import Scenario
 
     kr, duration = args
-    s = Scenario(w=40.0, k_p=20.0, k_r=kr, c_r=0.1, c_p=0.1, feedforward="dft", duration=duration)
+    s = paper_scenario(
+        w=40.0, k_p=20.0, k_r=kr, c_r=0.1, c_p=0.1, feedforward="dft", duration=duration
+    )
     m, run = outcome(s)
     return [kr, m["TTE"] * 1e3, settling_time(run, BAND)]
 

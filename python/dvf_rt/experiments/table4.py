@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .runner import describe, markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 PAPER = {  # (intensity, R-T ratio): (RFI, TFI, RTE [rad], TTE [mm])
     ("low", 4.0): (0.1296, 0.6148, 0.0093, 0.1046),
@@ -24,7 +24,6 @@ PAPER = {  # (intensity, R-T ratio): (RFI, TFI, RTE [rad], TTE [mm])
 
 
 def case(args):
-    from ..config import Scenario
     from ..metrics import summary
 
     intensity, kr, duration = args
@@ -32,7 +31,7 @@ def case(args):
     # twist would arrive (README), and the paper's RFI needs it. Its shaft twist turns the tool
     # (c_r M = 0.5 rad/s at medium) as fast as the drag turns it over the sphere (7.5 mm/s on
     # 15 mm): a person twisting the pen as they drag it, not a token moment.
-    s = Scenario(
+    s = paper_scenario(
         w=5.0,
         k_p=10.0,
         k_r=kr,

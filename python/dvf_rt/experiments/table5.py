@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import describe, markdown_table, run_cases, write_csv
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 ROWS = ("wx", "wy", "wz", "vx", "vy", "vz")
 COLS = ("mx", "my", "mz", "fx", "fy", "fz")
@@ -26,13 +26,12 @@ PAPER = np.array(
 
 
 def case(args):
-    from ..config import Scenario
     from ..metrics import correlation_table
 
     duration, seed = args
     # The hand on the proxy directly: a person's random drag and twist (band-limited noise of
     # moment and force); through the Omni's passive gimbal little moment would arrive.
-    s = Scenario(w=5.0, k_p=10.0, wrench="noise", hand="script", duration=duration, seed=seed)
+    s = paper_scenario(w=5.0, k_p=10.0, wrench="noise", hand="script", duration=duration, seed=seed)
     run = s.run()
     keep = run["t"] >= s.settle
     V_C = run["V_adm"][keep] + run["V_fb"][keep]

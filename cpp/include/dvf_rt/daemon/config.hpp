@@ -35,13 +35,22 @@ struct SecurityConfig {
   double window = 1.0;  // [s] a signed message's stamp this far from this host's clock: stale
 };
 
+inline CycleConfig daemon_cycle_defaults() {
+  CycleConfig c;
+  c.estimator.mode = EstimatorMode::kObserver;
+  return c;
+}
+
 struct DaemonConfig {
   std::string source = "flags";  // the file it was read from, for messages
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   ChannelNames channels;
   StreamClocks clocks;
-  CycleConfig cycle;  // rates, delay, controller, estimator, device-to-proxy mapping
-  std::string urdf;   // the device model ("": the shipped PHANToM Omni)
+  // rates, delay, controller, estimator, device-to-proxy mapping; the daemon estimates the
+  // hand's wrench by the momentum observer (docs/estimator.md: better than eq. 29's sg in
+  // every case measured), the core's EstimatorConfig keeps the paper's sg
+  CycleConfig cycle = daemon_cycle_defaults();
+  std::string urdf;  // the device model ("": the shipped PHANToM Omni)
   std::string base = "base", tip = "stylus";
   Vec3 proxy_position = Vec3(0.0, 0.0, 0.017);  // [m] proxy start in W
   Vec3 proxy_rpy = Vec3::Zero();                // [rad] its orientation, roll-pitch-yaw

@@ -40,7 +40,8 @@ class DeviceModel {
   const VecX& velocity_limit() const { return velocity_; }  // [rad/s] inf where none
   const Vec3& gravity() const { return gravity_; }          // [m/s^2] in base axes
 
-  // Joint friction tau_f = b qd + f_c tanh(qd / v_s), v_s = 0.01 rad/s.
+  // Joint friction tau_f = b qd + f_c tanh(qd / v_s), v_s = kCoulombSmoothing.
+  static constexpr double kCoulombSmoothing = 0.01;  // [rad/s]
   void friction_torque(const VecX& qd, VecX* tau) const;
   bool within_limits(const double* q, double margin = 0.0) const;
 
