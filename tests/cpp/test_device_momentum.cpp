@@ -57,6 +57,13 @@ TEST(DeviceMomentum, IsTheMassMatrixTimesQdAndTheCoriolisTransposeOfKdl) {
     const VecX expected = (Mp - Mm) * qd / (2.0 * h) - c;
     EXPECT_LT((ct - expected).norm(), 1e-9) << "trial " << trial;
     EXPECT_GT(ct.norm(), 1e-4) << "trial " << trial;  // not a vacuous comparison
+    // the screws it went through are the spatial Jacobian, and its last frame the tip's
+    Mat6X J(6, 3), J_expected(6, 3);
+    SE3 g;
+    device_momentum(model, *data, q, qd, &p, &ct, &J, &g);
+    const SE3 g_expected = device_jacobian(model, *data, q, &J_expected);
+    EXPECT_LT((J - J_expected).norm(), 1e-14) << "trial " << trial;
+    EXPECT_LT((g.R - g_expected.R).norm() + (g.p - g_expected.p).norm(), 1e-14);
   }
 }
 

@@ -178,7 +178,7 @@ void WrenchEstimator::update_estimate() noexcept {
   }
   if (!sg) {
     observe();
-    solve_wrench();
+    solve_wrench(X_BS_);
     return;
   }
   // eq. 29 right-hand side: M qdd + C qd (inverse dynamics without gravity) + joint friction.
@@ -192,7 +192,7 @@ void WrenchEstimator::update_estimate() noexcept {
     model_.friction_torque(qd_f_, &tau_f_);
     tau_ += tau_f_;
   }
-  solve_wrench();
+  solve_wrench(device_jacobian(model_, *data_, q_f_, &J_));
 }
 
 void WrenchEstimator::observe() noexcept {
@@ -200,7 +200,7 @@ void WrenchEstimator::observe() noexcept {
   // pdot = Mdot qd + M qdd = C^T qd - tau_f + tau_ext with p = M qd.
   const double dt = 1.0 / config_.sample_rate;
   // p = M qd and beta = C^T qd - tau_f, C^T qd exact from the same recursive pass as p.
-  device_momentum(model_, *data_, q_f_, qd_f_, &p_, &beta_);
+  device_momentum(model_, *data_, q_f_, qd_f_, &p_, &beta_, &J_, &X_BS_);  // and J, X_BS
   if (config_.compensate_friction) {
     friction_velocity();
     model_.friction_torque(qd_fric_, &tau_f_);
@@ -264,8 +264,7 @@ int adaptive_window(const double* y, int rows, int newest, int windows, double b
   return best;
 }
 
-void WrenchEstimator::solve_wrench() noexcept {
-  const SE3 g = device_jacobian(model_, *data_, q_f_, &J_);
+void WrenchEstimator::solve_wrench(const SE3& g) noexcept {
 #ifdef DVF_RT_INJECT_ALLOCATION
   // Only in dvf-rt-rtcheck-faulty: the hidden temporary the allocation check must catch.
   const VecX hidden = q_f_ + qd_f_;

@@ -212,7 +212,7 @@ void device_coriolis(const DeviceModel&, DeviceData& d, const VecX& q, const Vec
 }
 
 void device_momentum(const DeviceModel& model, DeviceData& d, const VecX& q, const VecX& qd,
-                     VecX* p, VecX* ct_qd) {
+                     VecX* p, VecX* ct_qd, Mat6X* J, SE3* X_BS) {
   const KDL::Chain& chain = model.chain();
   const int segments = static_cast<int>(chain.getNrOfSegments());
   KDL::Frame X_WL = KDL::Frame::Identity();  // the current link's frame in the world
@@ -239,6 +239,20 @@ void device_momentum(const DeviceModel& model, DeviceData& d, const VecX& q, con
     if (j < 0) continue;
     (*p)(j) = KDL::dot(d.S[j], H);
     (*ct_qd)(j) = KDL::dot(d.V[j] * d.S[j], H);  // KDL's Twist * Twist is ad_V S
+  }
+  if (J != nullptr) {
+    for (int j = 0; j < model.dof(); ++j) {
+      for (int k = 0; k < 3; ++k) {
+        (*J)(k, j) = d.S[j].rot(k);
+        (*J)(k + 3, j) = d.S[j].vel(k);
+      }
+    }
+  }
+  if (X_BS != nullptr) {
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 3; ++k) X_BS->R(i, k) = X_WL.M(i, k);
+      X_BS->p(i) = X_WL.p(i);
+    }
   }
 }
 

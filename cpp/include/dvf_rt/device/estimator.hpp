@@ -117,8 +117,9 @@ class WrenchEstimator {
   void observe() noexcept;
   // qd_fric_ by adaptive windowing on the raw samples in ring_ (observer mode).
   void friction_velocity() noexcept;
-  // J^T F = tau_ by damped least squares, then Ad* (eq. 29), into last_.
-  void solve_wrench() noexcept;
+  // J^T F = tau_ by damped least squares with J_ at the stylus pose g, then Ad* (eq. 29),
+  // into last_.
+  void solve_wrench(const SE3& g) noexcept;
 
   const DeviceModel& model_;
   EstimatorConfig config_;
@@ -134,6 +135,7 @@ class WrenchEstimator {
   bool observer_started_ = false;
   VecX p0_, integral_, residual_, m_filtered_, p_, beta_;
   Mat6X J_;
+  SE3 X_BS_;      // observer: the stylus pose of the momentum pass
   VecX qd_fric_;  // the friction's velocity
   bool started_ = false;
   double t_last_ = 0.0;

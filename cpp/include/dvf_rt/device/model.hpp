@@ -78,6 +78,8 @@ void device_gravity(const DeviceModel& model, DeviceData& data, const VecX& q, V
 //   p_i = S_i . H_i,   (C^T qd)_i = dT/dq_i = H_i . [V_i, S_i]
 // (T = qd^T M qd / 2, and dT/dq = Mdot qd - C qd = C^T qd by Lagrange's equations and
 // Mdot = C + C^T; derived in docs/estimator.md). Allocation-free.
+// Given J (6 x n) and X_BS, also the spatial Jacobian (its columns are the screws S_i) and the
+// stylus pose the pass went through, as device_jacobian gives them.
 void device_momentum(const DeviceModel& model, DeviceData& data, const VecX& q, const VecX& qd,
-                     VecX* p, VecX* ct_qd);
+                     VecX* p, VecX* ct_qd, Mat6X* J = nullptr, SE3* X_BS = nullptr);
 }  // namespace dvf_rt
