@@ -22,6 +22,15 @@ KDL::Frame to_kdl(const urdf::Pose& p) {
       KDL::Vector(p.position.x, p.position.y, p.position.z));
 }
 
+SE3 to_se3(const KDL::Frame& F) {
+  SE3 g;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) g.R(i, j) = F.M(i, j);
+    g.p(i) = F.p(i);
+  }
+  return g;
+}
+
 KDL::RigidBodyInertia to_kdl(const urdf::InertialSharedPtr& in) {
   if (!in) return KDL::RigidBodyInertia::Zero();
   const KDL::RotationalInertia I(in->ixx, in->iyy, in->izz, in->ixy, in->ixz, in->iyz);
@@ -179,12 +188,7 @@ DeviceDataPtr make_device_data(const DeviceModel& model) {
 SE3 device_fk(const DeviceModel&, DeviceData& d, const VecX& q) {
   d.q.data = q;
   d.fk.JntToCart(d.q, d.frame);
-  SE3 g;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) g.R(i, j) = d.frame.M(i, j);
-    g.p(i) = d.frame.p(i);
-  }
-  return g;
+  return to_se3(d.frame);
 }
 
 SE3 device_jacobian(const DeviceModel& model, DeviceData& d, const VecX& q, Mat6X* J) {
@@ -248,12 +252,7 @@ void device_momentum(const DeviceModel& model, DeviceData& d, const VecX& q, con
       }
     }
   }
-  if (X_BS != nullptr) {
-    for (int i = 0; i < 3; ++i) {
-      for (int k = 0; k < 3; ++k) X_BS->R(i, k) = X_WL.M(i, k);
-      X_BS->p(i) = X_WL.p(i);
-    }
-  }
+  if (X_BS != nullptr) *X_BS = to_se3(X_WL);
 }
 
 void device_gravity(const DeviceModel&, DeviceData& d, const VecX& q, VecX* g) {
