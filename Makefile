@@ -17,7 +17,7 @@ test:
 install:
 	./scripts/install-deps.sh
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet ".[test,plot,export]"
+	$(PY) -m pip install --quiet ".[test,plot,export,live]"
 
 lint: install
 	command -v clang-format >/dev/null || apt-get install -y -qq clang-format

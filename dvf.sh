@@ -14,7 +14,7 @@ setup() {
     "$PYTHON" -m venv "$VENV"
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
   fi
-  "$VENV/bin/python" -m pip install --quiet ".[test,plot,export]"
+  "$VENV/bin/python" -m pip install --quiet ".[test,plot,export,live]"
 }
 
 case "${1:-}" in

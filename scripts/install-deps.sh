@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev liborocos-kdl-dev liblcm-dev liblcm-bin libglib2.0-dev liburdfdom-dev
   libgtest-dev libtomlplusplus-dev libcli11-dev libreaderwriterqueue-dev libsodium-dev
   python3-venv python3-dev iproute2 rt-tests
+  chromium-headless-shell
 )
 
 missing=()

@@ -484,3 +484,22 @@ def test_a_tool_far_beyond_overflow_still_gets_the_foot_on_the_sphere(p):
     assert np.linalg.norm(foot) == pytest.approx(0.015, rel=1e-12)
     direction = np.array(p) / 1e300  # scaled, so that its norm does not overflow
     np.testing.assert_allclose(foot / 0.015, direction / np.linalg.norm(direction), atol=1e-12)
+
+
+def test_extrapolate_is_the_second_order_taylor_polynomial_and_refuses_bad_states(rng):
+    # the oracle: environment_t's comment, p(t) = p + dp h + ddp h^2 / 2, h = t - t_env
+    for kind, (_, n) in core.environment_kinds().items():
+        p, dp, ddp = rng.uniform(0.5, 1.0, n), rng.normal(size=n), rng.normal(size=n)
+        h = rng.uniform(-0.1, 0.1)
+        np.testing.assert_allclose(
+            core.extrapolate(kind, 2.0, p, dp, ddp, 2.0 + h),
+            p + dp * h + ddp * h * h / 2,
+            rtol=1e-13,
+            err_msg=kind,
+        )
+    with pytest.raises(ValueError, match="takes 4 values"):
+        core.extrapolate("sphere", 0.0, [0, 0, 0], [0, 0, 0], [0, 0, 0], 0.1)
+    with pytest.raises(ValueError, match="not one of"):
+        core.extrapolate("torus", 0.0, [0, 0, 0, 1], [0] * 4, [0] * 4, 0.1)
+    with pytest.raises(ValueError, match="finite time"):
+        core.extrapolate("sphere", 0.0, [0, 0, 0, 1], [0] * 4, [0] * 4, float("nan"))

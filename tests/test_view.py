@@ -31,3 +31,27 @@ def test_bad_arguments_exit_2_saying_what(args, tmp_path):
     )
     assert done.returncode == 2 and "expected fps > 0" in done.stderr
     assert not (tmp_path / "x.gif").exists()
+
+
+@pytest.mark.parametrize(
+    "args, said",
+    [
+        (["--live", "LOG"], "not both"),
+        (["--rerun"], "--rerun shows a LOG"),
+        (["--live", "--no-serve"], "--no-serve: nothing would be shown"),
+        (["--live", "--web-port", "0"], "--web-port 0: expected a tcp port"),
+        (["--live", "--grpc-port", "9090"], "both 9090"),
+        (["--live", "--stop-after", "-1"], "--stop-after -1.0: expected a time > 0"),
+        (["--live", "--rate", "0"], "--rate 0.0: expected a rate > 0"),
+        (["LOG", "--rerun", "--save", "SAVED"], "exists; pass --overwrite"),
+        (["missing.lcm", "--rerun"], "missing.lcm: no such file"),
+    ],
+)
+def test_the_viewer_s_options_are_refused_by_name_before_anything_starts(args, said, tmp_path):
+    log, saved = tmp_path / "run.lcm", tmp_path / "saved.rrd"
+    log.write_bytes(b"")
+    saved.write_bytes(b"kept")
+    args = [str(log) if a == "LOG" else str(saved) if a == "SAVED" else a for a in args]
+    done = subprocess.run(DVF + ["view", *args], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 2 and said in done.stderr, done.stderr
+    assert saved.read_bytes() == b"kept"

@@ -323,6 +323,25 @@ void bind_reference(py::module_& m) {
       },
       "{name: (environment_t kind code, number of parameters)}.");
 
+  m.def(
+      "extrapolate",
+      [](const std::string& kind, double t_env, const py::object& params, const py::object& dparams,
+         const py::object& ddparams, double t) {
+        const EnvironmentState st =
+            state_from(kind, t_env, params, dparams, ddparams, "extrapolate");
+        if (!std::isfinite(t)) {
+          throw py::value_error("extrapolate: t = " + std::to_string(t) +
+                                ": expected a finite time [s]");
+        }
+        Eigen::VectorXd out(st.num_params);
+        extrapolate(st, t, out.data());
+        return out;
+      },
+      py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams"), py::arg("ddparams"),
+      py::arg("t"),
+      "An environment state's parameters at t, as the daemon extrapolates them: p + dp h + ddp "
+      "h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError).");
+
   py::class_<MeasuredSurface, Surface>(
       m, "MeasuredSurface",
       "A surface known only as measured state, extrapolated to any t by its derivatives: "

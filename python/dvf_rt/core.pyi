@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -767,6 +767,10 @@ def dvf_law(config: ControllerConfig, g: typing.Any, g_d: typing.Any, V_d: typin
 def environment_kinds() -> dict:
     """
     {name: (environment_t kind code, number of parameters)}.
+    """
+def extrapolate(kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any, ddparams: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    An environment state's parameters at t, as the daemon extrapolates them: p + dp h + ddp h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError).
     """
 def feedback_twist(law: str, k_p: typing.SupportsFloat | typing.SupportsIndex, k_r: typing.SupportsFloat | typing.SupportsIndex, g: typing.Any, g_d: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     """

@@ -20,7 +20,7 @@ def frames_from_sim(run: dict, scenario) -> dict:
 def frames_from_log(run: dict) -> dict:
     """The arrays view() draws, from a daemon log read by runlog.load_run: the proxy and the
     true reference of the logged environment each control cycle; the surface when it is a
-    sphere (its centre and radius extrapolated as the daemon did)."""
+    sphere (its centre and radius extrapolated by the daemon's own code)."""
     from . import core
 
     kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
@@ -29,9 +29,9 @@ def frames_from_log(run: dict) -> dict:
     for k in range(n):
         env = run["environments"].get(int(run["env_seq"][k]))
         if env is not None and kinds.get(env.kind) == "sphere":
-            h = run["t"][k] - run["t_env"][k]
-            p = np.asarray(env.params[:4]) + h * np.asarray(env.dparams[:4])
-            p += 0.5 * h * h * np.asarray(env.ddparams[:4])
+            p = core.extrapolate(
+                "sphere", run["t_env"][k], env.params, env.dparams, env.ddparams, run["t"][k]
+            )
             center[k], radius[k] = p[:3], p[3]
     return {"t": run["t"], "g": run["g"], "g_d": run["g_d"], "center": center, "radius": radius}
 

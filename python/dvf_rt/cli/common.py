@@ -74,10 +74,12 @@ def open_lcm(
     args=None,
     role: str | None = None,
     status_channel: str = STATUS_CHANNEL,
+    daemon_outputs: tuple[str, ...] = (),
 ):
     """lcm.LCM on `url`, or exit 3 with the fix (no multicast route is the usual cause). With
     `args`' --key-file it signs as `role`; with --daemon-key-file its subscribers on
-    `status_channel` hear only the daemon's signed status (a bad key file: exit 2)."""
+    `status_channel` (and on the daemon's other `daemon_outputs`) hear only what the daemon
+    signed (a bad key file: exit 2)."""
     import lcm
 
     from ..security import SecureLCM, Signer, read_key
@@ -86,7 +88,8 @@ def open_lcm(
     daemon_key_file = getattr(args, "daemon_key_file", None)
     try:
         signer = Signer(role, read_key(key_file)) if key_file else None
-        trusted = {status_channel: ("daemon", read_key(daemon_key_file))} if daemon_key_file else {}
+        daemon = ("daemon", read_key(daemon_key_file)) if daemon_key_file else None
+        trusted = {c: daemon for c in (status_channel, *daemon_outputs)} if daemon else {}
     except ValueError as err:
         print(f"{who}: {err}", file=sys.stderr)
         sys.exit(2)
