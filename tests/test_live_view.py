@@ -56,7 +56,7 @@ def recorded(rrd: Path) -> dict[str, list[dict]]:
         columns = {n: batch.column(n).to_pylist() for n in batch.schema.names}
         for i in range(batch.num_rows):
             row = {n: one(v[i]) for n, v in columns.items() if n != "rerun.controls.RowId"}
-            row["t"] = row["t"].value * 1e-9
+            row["t"] = row["t"].value * 1e-9  # rerun keeps a duration in whole ns
             rows.setdefault(chunk.entity_path, []).append(row)
     return rows
 
@@ -121,7 +121,7 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
 
     # the arm, said at the first cycle ARMED
     (armed,) = [r for r in rows["/safety/log"] if r["TextLog:text"].startswith("ARMED")]
-    assert armed["t"] == min(m.t for m in proxies if m.safety == 1)
+    assert armed["t"] == pytest.approx(min(m.t for m in proxies if m.safety == 1), abs=1e-9)
 
 
 def pixels_of(region: np.ndarray, color) -> int:

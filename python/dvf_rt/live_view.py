@@ -39,6 +39,7 @@ LINE = 0.0004  # [m] radius of the lines drawn
 FORCE_SCALE = 0.01  # [m/N] length of the force arrow per newton
 PLANE_PATCH = 0.04  # [m] side of the plane's square drawn about the reference
 CIRCLE_POINTS = 96  # [-] points of a circle drawn
+SERIES_WINDOW = 10.0  # [s] of run time the plots show, up to the time cursor
 ENVIRONMENTS_KEPT = 256  # [-] newest environment states kept by seq (a cycle names its own)
 
 
@@ -53,21 +54,36 @@ def safety_names() -> dict[int, str]:
     }
 
 
-def blueprint():
-    """The viewer's layout: the 3D scene beside e_p, e_r, the force and the safety state."""
+def blueprint(live: bool):
+    """The viewer's layout: the 3D scene beside e_p, e_r, the force and the safety state, the
+    plots over the last SERIES_WINDOW seconds before the time cursor; `live`: the cursor
+    follows the newest cycle (else it starts paused, for scrubbing a log)."""
+    import rerun as rr
     import rerun.blueprint as rrb
+
+    window = rr.VisibleTimeRange(
+        "t",
+        start=rr.TimeRangeBoundary.cursor_relative(seconds=-SERIES_WINDOW),
+        end=rr.TimeRangeBoundary.cursor_relative(),
+    )
+
+    def series(origin, name):
+        return rrb.TimeSeriesView(origin=origin, name=name, time_ranges=window)
 
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="world", name="tool, reference and surface [m]"),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="errors/e_p_um", name="e_p [um]"),
-                rrb.TimeSeriesView(origin="errors/e_r_mrad", name="e_r [mrad]"),
-                rrb.TimeSeriesView(origin="hand/force_N", name="|f| hand [N]"),
-                rrb.TimeSeriesView(origin="safety/state", name="safety state"),
+                series("errors/e_p_um", "e_p [um]"),
+                series("errors/e_r_mrad", "e_r [mrad]"),
+                series("hand/force_N", "|f| hand [N]"),
+                series("safety/state", "safety state"),
                 rrb.TextLogView(origin="safety/log", name="safety transitions"),
             ),
             column_shares=[3, 2],
+        ),
+        rrb.TimePanel(
+            timeline="t", play_state="following" if live else "paused", state="collapsed"
         ),
         collapse_panels=True,
     )

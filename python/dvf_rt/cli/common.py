@@ -117,6 +117,18 @@ def stop_on_signals():
     return lambda: bool(stopped)
 
 
+def handled(lc, timeout_ms: int, stopped) -> bool:
+    """lc.handle_timeout(timeout_ms); False when the wait was interrupted by the signal that
+    ends the command (`stopped`, from stop_on_signals), which LCM reports as an OSError."""
+    try:
+        lc.handle_timeout(timeout_ms)
+    except OSError:
+        if stopped():
+            return False
+        raise
+    return True
+
+
 def ready(who: str) -> None:
     """The line `dvf-rt up` waits for."""
     print(f"{who}: ready", flush=True)

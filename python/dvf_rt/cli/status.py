@@ -15,7 +15,7 @@ import time
 
 from ..channels import STATUS_CHANNEL
 from .arm import NO_DAEMON
-from .common import add_key_options, add_lcm_option, open_lcm, stop_on_signals
+from .common import add_key_options, add_lcm_option, handled, open_lcm, stop_on_signals
 
 REFRESH = 0.5  # [s] between redraws of the live view
 
@@ -185,13 +185,7 @@ def run(args: argparse.Namespace) -> int:
     stopped = stop_on_signals()
     tty = sys.stdout.isatty()
     next_draw = time.monotonic()
-    while not stopped():
-        try:
-            lc.handle_timeout(50)
-        except OSError:  # the wait interrupted by the signal that ends it
-            if stopped():
-                break
-            raise
+    while not stopped() and handled(lc, 50, stopped):
         if time.monotonic() < next_draw:
             continue
         next_draw += REFRESH

@@ -17,6 +17,7 @@ from .common import (
     add_key_options,
     add_lcm_option,
     as_typed,
+    handled,
     in_user_terms,
     open_lcm,
     stop_on_signals,
@@ -170,7 +171,7 @@ def in_rerun(args: argparse.Namespace) -> int:
             server = sinks.GrpcServerSink("127.0.0.1", args.grpc_port)
             chosen.append(server)
         rec.set_sinks(*chosen)
-        rec.send_blueprint(blueprint())
+        rec.send_blueprint(blueprint(args.live))
         shown = RunView(rec, run_id=args.run_id, trail=args.trail, rate=args.rate)
         if server is not None:
             rr.serve_web_viewer(web_port=args.web_port, open_browser=False, connect_to=server.uri)
@@ -196,8 +197,8 @@ def in_rerun(args: argparse.Namespace) -> int:
         subscribe(lc, shown)
         print("dvf-rt view: ready", flush=True)
         end = math.inf if args.stop_after is None else time.monotonic() + args.stop_after
-        while not stopped() and time.monotonic() < end:
-            lc.handle_timeout(100)
+        while not stopped() and time.monotonic() < end and handled(lc, 100, stopped):
+            pass
     else:
         try:
             show_log(shown, Path(args.log))
