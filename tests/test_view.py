@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 
 from dvf_rt.config import Scenario
-from dvf_rt.view import frames_from_sim, view
+from dvf_rt.view import frames_from_sim, readout, view
 
 DVF = [sys.executable, "-m", "dvf_rt.cli"]
 
@@ -18,8 +18,14 @@ def test_one_frame_per_fps_of_run_time_at_the_speed_asked(tmp_path):
     frames = frames_from_sim(s.run(), s)
     # the sphere drawn is the one simulated: r0 + dr sin(w t) at the frame's time
     np.testing.assert_allclose(frames["radius"][500], 0.015 + 0.005 * np.sin(5.0 * 0.5))
-    n = view(frames, tmp_path / "v.gif", fps=10, speed=0.5, trail=0.2)
+    calls = []
+    n = view(frames, tmp_path / "v.gif", 10, 0.5, 0.2, progress=lambda *a: calls.append(a))
     assert n == 20  # 1 s of run at half speed, 10 frames per second of GIF
+    assert calls == [(k, 20) for k in range(20)]
+    # each frame says when it is and how far the tool is off, in the unit that shows it
+    e_p, e_r = frames["e_p"][500], frames["e_r"][500]
+    assert e_p < 1e-3 and e_r >= 1e-2  # um below 1 mm; rad from 10 mrad
+    assert readout(frames, 500) == f"t = 0.50 s   e_p {e_p * 1e6:.3g} um, e_r {e_r:.3g} rad"
     with Image.open(tmp_path / "v.gif") as im:
         assert im.n_frames == 20
 

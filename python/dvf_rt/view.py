@@ -14,7 +14,16 @@ def frames_from_sim(run: dict, scenario) -> dict:
     t = run["t"]
     radius = scenario.r0 + scenario.dr * np.sin(scenario.w * t)
     center = np.tile(np.asarray(scenario.center, float), (len(t), 1))
-    return {"t": t, "g": run["g"], "g_d": run["g_d"], "center": center, "radius": radius}
+    return {
+        "t": t,
+        "g": run["g"],
+        "g_d": run["g_d"],
+        "center": center,
+        "radius": radius,
+        "e_p": run["e_p"],
+        "e_r": run["e_r"],
+        "state": np.full(len(t), ""),
+    }
 
 
 def frames_from_log(run: dict) -> dict:
@@ -33,12 +42,42 @@ def frames_from_log(run: dict) -> dict:
                 "sphere", run["t_env"][k], env.params, env.dparams, env.ddparams, run["t"][k]
             )
             center[k], radius[k] = p[:3], p[3]
-    return {"t": run["t"], "g": run["g"], "g_d": run["g_d"], "center": center, "radius": radius}
+    from .live_view import safety_names
+
+    names = safety_names()
+    return {
+        "t": run["t"],
+        "g": run["g"],
+        "g_d": run["g_d"],
+        "center": center,
+        "radius": radius,
+        "e_p": run["e_p"],
+        "e_r": run["e_r"],
+        "state": [names.get(s, "") for s in run["safety"]],
+    }
 
 
-def view(frames: dict, path: Path, fps: float = 15.0, speed: float = 1.0, trail: float = 1.0):
+def readout(frames: dict, k: int) -> str:
+    """The frame's title: the time, e_p and e_r (eq. 30) in the units that show them, and the
+    daemon's safety state where the run has one."""
+    from .plot import angle_label, length_label
+
+    e_p, e_r = frames["e_p"][k], frames["e_r"][k]
+    errors = f"e_p {length_label(e_p)}, e_r {angle_label(e_r)}" if np.isfinite(e_p) else ""
+    return "   ".join(x for x in (f"t = {frames['t'][k]:.2f} s", errors, frames["state"][k]) if x)
+
+
+def view(
+    frames: dict,
+    path: Path,
+    fps: float = 15.0,
+    speed: float = 1.0,
+    trail: float = 1.0,
+    progress=None,
+):
     """Writes the animation to `path` (GIF): `fps` frames per second of the GIF, `speed` x real
-    time, the tool's path over the last `trail` seconds. Returns the number of frames."""
+    time, the tool's path over the last `trail` seconds; `progress(done, total)` is called
+    after each frame drawn. Returns the number of frames."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     from .plot import pyplot
@@ -84,12 +123,12 @@ def view(frames: dict, path: Path, fps: float = 15.0, speed: float = 1.0, trail:
             z_d = frames["g_d"][k, :3, 2]
             ax.plot(*np.c_[p_d[k], p_d[k] + 0.6 * shaft * z_d], color="C1", lw=1.5)
             ax.scatter(*p_d[k], color="C1", s=12, label="reference")
-        ax.set_title(f"t = {t[k]:.2f} s")
+        ax.set_title(readout(frames, k), fontsize=9)
         ax.legend(loc="upper left", fontsize=7)
 
     anim = FuncAnimation(fig, draw, frames=len(index))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(str(path), writer=PillowWriter(fps=fps))
+    anim.save(str(path), writer=PillowWriter(fps=fps), progress_callback=progress)
     plt.close(fig)
     return len(index)

@@ -102,12 +102,28 @@ def run(args: argparse.Namespace) -> int:
                 print(f"dvf-rt view: {in_user_terms(str(err), as_typed(args))}", file=sys.stderr)
                 return 2
             frames = frames_from_sim(run, s)
-        n = view(frames, Path(args.gif), fps=args.fps, speed=args.speed, trail=args.trail)
+        n = view(
+            frames, Path(args.gif), args.fps, args.speed, args.trail, progress=shown_to(sys.stderr)
+        )
     except ValueError as err:
         print(f"dvf-rt view: {err}", file=sys.stderr)
         return 1
     print(f"dvf-rt view: wrote {args.gif} ({n} frames)")
     return 0
+
+
+def shown_to(stream):
+    """A progress callback for view(): "frame k of n" on a terminal every tenth of the frames
+    (nothing where the stream is not one)."""
+    if not stream.isatty():
+        return None
+
+    def progress(done: int, total: int) -> None:
+        if done + 1 == total or (done + 1) % max(1, total // 10) == 0:
+            end = "\n" if done + 1 == total else ""
+            print(f"\rdvf-rt view: frame {done + 1} of {total}", end=end, file=stream, flush=True)
+
+    return progress
 
 
 def refusal(args: argparse.Namespace) -> str | None:

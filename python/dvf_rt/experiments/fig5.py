@@ -67,6 +67,8 @@ def plot(path: Path, rows: list, gains: list) -> None:
             axes[1].plot([r[0] for r in sel], [r[4] for r in sel], ls, marker=marker, label=label)
     axes[0].set_ylabel("TTE [mm]")
     axes[1].set_ylabel("RTE [rad]")
+    # from zero, so that an RTE independent of the frequency reads as the flat line it is
+    axes[1].set_ylim(0, 1.2 * max(r[4] for r in rows))
     for ax in axes:
         ax.set_xlabel("deforming frequency [rad/s]")
         ax.grid(alpha=0.3)
