@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from dvf_rt import core
 from dvf_rt.bench.baselines import bench_pose, joint_sample, oracle_cycle
@@ -80,3 +81,22 @@ def test_the_authenticated_compute_row_is_judged_on_its_p99():
 
     verdicts = [system_lines([row(p)])[0][-1] for p in (19.0, 22.9, 23.1, 40.0)]
     assert [v.endswith("(met)") for v in verdicts] == [True, True, False, False], verdicts
+
+
+@pytest.mark.parametrize(
+    "args, said",
+    [
+        (["--reps", "0"], "--reps 0: expected >= 1"),
+        (["--calls", "50"], "--calls 50: expected >= 100"),
+        (["--write", "FILE/bench.md"], "is a file, not a directory"),
+        (["--json", "FILE/bench.json"], "is a file, not a directory"),
+    ],
+)
+def test_bench_refuses_its_options_by_name_before_it_measures(args, said, tmp_path):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")
+    args = [a.replace("FILE", str(blocker)) for a in args]
+    cmd = [sys.executable, "-m", "dvf_rt.cli", "bench", "--no-pinocchio", *args]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and said in done.stderr, done.stderr
+    assert "C++ suite" not in done.stderr  # refused before any measurement

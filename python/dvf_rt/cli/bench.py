@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from .common import output_problem
+
 # Why a goal may not be met here, said in the report beside the figures.
 EXPLAIN = {
     "wake": "The daemon's wake-up is measured by its real-time thread at every tick that slept "
@@ -129,8 +131,20 @@ def run(args: argparse.Namespace) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     reps, calls = (3, 200) if args.quick else (args.reps, args.calls)
-    if reps < 1 or calls < 100:
-        print("dvf-rt bench: --reps must be >= 1 and --calls >= 100", file=sys.stderr)
+    problems = [
+        *([f"--reps {reps}: expected >= 1"] if reps < 1 else []),
+        *([f"--calls {calls}: expected >= 100"] if calls < 100 else []),
+        *filter(
+            None,
+            (
+                output_problem(getattr(args, f), f"--{f}")
+                for f in ("json", "write")
+                if getattr(args, f)
+            ),
+        ),
+    ]
+    if problems:
+        print(f"dvf-rt bench: {problems[0]}", file=sys.stderr)
         return 2
     if not (args.seconds >= 1.0 and args.long >= 0.0):
         print(
@@ -142,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
     timing = timing_rows(reps, calls, not args.no_pinocchio, log)
     system = system_rows(args.seconds, args.long, Path("out"), log) if args.system else []
     report.print_table(timing, system)
+    for written in filter(None, (args.json, args.write)):
+        Path(written).parent.mkdir(parents=True, exist_ok=True)
     if args.json:
         Path(args.json).write_text(json.dumps({"timing": timing, "system": system}, indent=1))
     if args.write:

@@ -20,6 +20,7 @@ from .common import (
     handled,
     in_user_terms,
     open_lcm,
+    output_problem,
     stop_on_signals,
 )
 from .scenario_options import add_scenario_options, scenario_from
@@ -154,8 +155,7 @@ def refusal(args: argparse.Namespace) -> str | None:
         save = Path(args.save)
         if save.exists() and not args.overwrite:
             return f"--save {save}: exists; pass --overwrite to replace it"
-        if save.parent.exists() and not save.parent.is_dir():
-            return f"--save {save}: {save.parent} is a file, not a directory"
+        return output_problem(args.save, "--save")
     return None
 
 
