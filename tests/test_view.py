@@ -61,3 +61,27 @@ def test_the_viewer_s_options_are_refused_by_name_before_anything_starts(args, s
     done = subprocess.run(DVF + ["view", *args], capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 2 and said in done.stderr, done.stderr
     assert saved.read_bytes() == b"kept"
+
+
+def test_an_internal_error_is_one_line_and_exit_70_and_its_traceback_is_shown_with_v(
+    monkeypatch, capsys
+):
+    """A bug is not a user's mistake: one line naming it (no traceback) and its own exit code;
+    -v, before or after the command, prints the traceback."""
+    from dvf_rt import cli
+    from dvf_rt.cli import info
+
+    def broken(args):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(info, "run", broken)
+    for argv, traceback in [(["info"], False), (["-v", "info"], True), (["info", "-v"], True)]:
+        assert cli.main(argv) == 70
+        err = capsys.readouterr().err
+        assert ("Traceback" in err) == traceback, err
+        assert "ZeroDivisionError" in err and "a bug" in err
+        if not traceback:
+            assert err.strip() == (
+                "dvf-rt info: internal error: ZeroDivisionError: a bug (a bug in dvf-rt; -v "
+                "shows its traceback)"
+            )

@@ -49,9 +49,13 @@ COMMANDS = (
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dvf-rt", description=__doc__)
     parser.add_argument("--version", action="version", version=f"dvf_rt {core.__version__}")
+    verbose = {"action": "store_true", "help": "the traceback of an internal error"}
+    parser.add_argument("-v", "--verbose", **verbose)
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.add_parser(sub)
+    for name, command in sub.choices.items():  # after the command too: dvf-rt up -v
+        command.add_argument("-v", "--verbose", dest=f"verbose_{name}", **verbose)
     return parser
 
 
@@ -85,13 +89,17 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     """Exit codes: 0 done, 1 the command ran and failed, 2 bad arguments or configuration; a
-    closed output pipe (dvf-rt report LOG | head) ends quietly with 141, as SIGPIPE would."""
+    closed output pipe (dvf-rt report LOG | head) ends quietly with 141, as SIGPIPE would;
+    Ctrl-C outside a command's own handling 130; an internal error (a bug in dvf-rt) 70, said
+    in one line, its traceback with -v."""
     import os
     import sys
+    import traceback
 
     from ..supervision import follow_supervisor
 
     follow_supervisor()  # a peer of dvf-rt up stops when up does
+    args = None
     try:
         args = parse(argv)
         code = args.func(args)
@@ -100,3 +108,15 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
         return 141
+    except KeyboardInterrupt:
+        return 130
+    except Exception as err:  # noqa: BLE001 - the last word on a bug, never a user's mistake
+        if args is None or args.verbose or getattr(args, f"verbose_{args.command}", False):
+            traceback.print_exc()
+        else:
+            print(
+                f"dvf-rt {args.command}: internal error: {type(err).__name__}: {err} (a bug in "
+                "dvf-rt; -v shows its traceback)",
+                file=sys.stderr,
+            )
+        return 70
