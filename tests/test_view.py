@@ -85,3 +85,11 @@ def test_an_internal_error_is_one_line_and_exit_70_and_its_traceback_is_shown_wi
                 "dvf-rt info: internal error: ZeroDivisionError: a bug (a bug in dvf-rt; -v "
                 "shows its traceback)"
             )
+
+
+@pytest.mark.parametrize(
+    "command", ["arm", "status", "configure", "log", "replay", "calibrate", "up", "view"]
+)
+def test_a_command_with_exit_codes_of_its_own_lists_them_in_its_help(command):
+    done = subprocess.run(DVF + [command, "--help"], capture_output=True, text=True)
+    assert done.returncode == 0 and "Exit codes" in done.stdout.replace("\n", " ")

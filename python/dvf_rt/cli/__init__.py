@@ -53,7 +53,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", **verbose)
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
+        before = set(sub.choices)
         command.add_parser(sub)
+        for name in set(sub.choices) - before:  # --help opens with the module's own text
+            sub.choices[name].description = sub.choices[name].description or command.__doc__
     for name, command in sub.choices.items():  # after the command too: dvf-rt up -v
         command.add_argument("-v", "--verbose", dest=f"verbose_{name}", **verbose)
     return parser

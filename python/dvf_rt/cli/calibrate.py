@@ -1,6 +1,7 @@
 """dvf-rt calibrate: the device's dynamics identified from a log of dvf-rt device --excite (or
 any driver publishing the contract's device_command_t), written as a URDF dvf-rtd reads
-(device.urdf)."""
+(device.urdf). Exit codes: 0 written, 2 bad arguments, 3 refused (the
+log does not determine the dynamics: too little swing, too few parameters identified)."""
 
 from __future__ import annotations
 

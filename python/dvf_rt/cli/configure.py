@@ -1,5 +1,6 @@
 """dvf-rt configure: change the running daemon's controller; it applies the whole
-configuration (blended without a jump) or rejects it whole and says why."""
+configuration (blended without a jump) or rejects it whole and says why. Exit codes: 0
+applied, 1 rejected (the daemon's reason said), 2 bad arguments, 4 no daemon answered."""
 
 from __future__ import annotations
 
