@@ -1,5 +1,6 @@
 #include "dvf_rt/daemon/lcm_bus.hpp"
 
+#include <algorithm>
 #include <lcm/lcm-cpp.hpp>
 #include <list>
 #include <stdexcept>
@@ -14,6 +15,9 @@ struct LcmBus::Impl {
 };
 
 namespace {
+// [messages] LCM holds per channel for a handling thread that is late: 16 s of joints at 1 kHz
+constexpr int kReceiveBacklog = 16384;
+
 void deliver(const lcm::ReceiveBuffer* rb, const std::string&, Bus::Handler* handler) {
   (*handler)(rb->data, static_cast<int>(rb->data_size));
 }
@@ -31,9 +35,12 @@ LcmBus::~LcmBus() = default;
 
 void LcmBus::subscribe(const std::string& channel, Handler handler, int queue) {
   Handler* h = &impl_->handlers.emplace_back(std::move(handler));
-  // LCM queues 30 messages per subscription by default and its receive thread drops the rest:
-  // 30 ms of joints after a stall of the handling thread.
-  impl_->lc.subscribeFunction(channel, &deliver, h)->setQueueCapacity(queue);
+  // LCM queues 30 messages per subscription by default and its receive thread drops the rest,
+  // counted nowhere (30 ms of joints after a stall of the handling thread). It holds at least
+  // kReceiveBacklog, so that what a late handler meets overflows the arbiter's queue (`queue`),
+  // which counts its drops; LCM's ring buffer bounds the bytes held.
+  impl_->lc.subscribeFunction(channel, &deliver, h)
+      ->setQueueCapacity(std::max(queue, kReceiveBacklog));
 }
 
 bool LcmBus::publish(const std::string& channel, const void* data, int size) {
