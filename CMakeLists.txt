@@ -213,6 +213,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_safety.cpp
     tests/cpp/test_clock_map.cpp
     tests/cpp/test_messages.cpp
+    tests/cpp/test_se3.cpp
     tests/cpp/test_seq_gate.cpp)
   # test_messages checks the daemon's pre-decode reads against lcm-gen's encoders.
   target_include_directories(dvf_rt_cpp_tests PRIVATE cpp/src/daemon)
