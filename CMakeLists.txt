@@ -212,6 +212,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_measured_surface.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_clock_map.cpp
+    tests/cpp/test_controller.cpp
     tests/cpp/test_messages.cpp
     tests/cpp/test_se3.cpp
     tests/cpp/test_seq_gate.cpp)

@@ -261,7 +261,9 @@ cmd = device_command_t()
 cmd.num_joints, cmd.torque = 3, [0.02, 0.0, 0.0]
 turned = listen(0.3, cmd)
 k = len(seen)
-listen(0.6)
+t0 = time.monotonic()  # then 0.6 s of the device's own time (its samples), however late it runs
+while len(seen) < k + 600 and time.monotonic() - t0 < 5.0:
+    lc.handle_timeout(10)
 print(json.dumps({"rest": rest, "turned": turned, "peak": max(seen[k - 50:]), "last": seen[-1]}))
 device.wait(10)
 """

@@ -202,8 +202,8 @@ TEST(Se3, TheNormIsHalfTheRootOfTwicePsiSquaredPlusQSquared) {
 
 TEST(Se3, RpyIsYawThenPitchThenRoll) {
   const Vec3 rpy(0.3, -0.7, 2.1);
-  const Mat3 oracle = Mat3(Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) *
-                           Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                           Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()));
+  const Mat3 oracle =
+      Mat3(Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+           Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()));
   EXPECT_LT(max_abs(rotation_from_rpy(rpy) - oracle), 1e-15);
 }
