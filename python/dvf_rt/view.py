@@ -14,16 +14,7 @@ def frames_from_sim(run: dict, scenario) -> dict:
     t = run["t"]
     radius = scenario.r0 + scenario.dr * np.sin(scenario.w * t)
     center = np.tile(np.asarray(scenario.center, float), (len(t), 1))
-    return {
-        "t": t,
-        "g": run["g"],
-        "g_d": run["g_d"],
-        "center": center,
-        "radius": radius,
-        "e_p": run["e_p"],
-        "e_r": run["e_r"],
-        "state": np.full(len(t), ""),
-    }
+    return frames_of(run, center, radius, [""] * len(t))
 
 
 def frames_from_log(run: dict) -> dict:
@@ -45,16 +36,14 @@ def frames_from_log(run: dict) -> dict:
     from .live_view import safety_names
 
     names = safety_names()
-    return {
-        "t": run["t"],
-        "g": run["g"],
-        "g_d": run["g_d"],
-        "center": center,
-        "radius": radius,
-        "e_p": run["e_p"],
-        "e_r": run["e_r"],
-        "state": [names.get(s, "") for s in run["safety"]],
-    }
+    return frames_of(run, center, radius, [names.get(s, "") for s in run["safety"]])
+
+
+def frames_of(run: dict, center, radius, state) -> dict:
+    """The arrays view() draws: the run's time, poses and errors (eq. 30), the sphere's
+    centre and radius and the safety state's name at each of its rows."""
+    keys = ("t", "g", "g_d", "e_p", "e_r")
+    return {**{k: run[k] for k in keys}, "center": center, "radius": radius, "state": state}
 
 
 def readout(frames: dict, k: int) -> str:
