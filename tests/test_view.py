@@ -51,6 +51,7 @@ def test_bad_arguments_exit_2_saying_what(args, tmp_path):
         (["--live", "--rate", "0"], "--rate 0.0: expected a rate > 0"),
         (["LOG", "--rerun", "--save", "SAVED"], "exists; pass --overwrite"),
         (["missing.lcm", "--rerun"], "missing.lcm: no such file"),
+        (["--save", "x.rrd"], "--save is rerun's: with --live or LOG --rerun"),
     ],
 )
 def test_the_viewer_s_options_are_refused_by_name_before_anything_starts(args, said, tmp_path):

@@ -78,6 +78,11 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.live or args.rerun:
         return in_rerun(args)
+    given = [f for f in ("save", "no_serve", "stop_after", "run_id") if getattr(args, f)]
+    if given:
+        flag = "--" + given[0].replace("_", "-")
+        print(f"dvf-rt view: {flag} is rerun's: with --live or LOG --rerun", file=sys.stderr)
+        return 2
     from ..view import frames_from_log, frames_from_sim, view
 
     if not (args.fps > 0 and args.speed > 0 and args.trail >= 0):
