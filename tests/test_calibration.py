@@ -206,7 +206,7 @@ def test_the_excited_device_on_the_bus_calibrates_from_its_log(tmp_path, netns):
     time.sleep(0.5)
     device = subprocess.run(
         netns + DVF + ["device", "--excite", "--urdf", str(unit), "--period", "5",
-                       "--duration", "26", "--lcm-url", URL],
+                       "--duration", "40", "--lcm-url", URL],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     time.sleep(0.3)

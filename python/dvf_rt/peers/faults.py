@@ -33,7 +33,6 @@ came with cut off): the faults then reach the daemon's validators behind its aut
 
 from __future__ import annotations
 
-import functools
 import json
 import sys
 import time
@@ -42,7 +41,6 @@ import numpy as np
 
 from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..lcm_io import subscribe
-from ..runlog import message_types
 
 CHANNELS = (JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL, CONFIG_CHANNEL, COMMAND_CHANNEL)
 # Where the first length field of each message is (bytes, after the 8-byte hash): the array
@@ -167,21 +165,16 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
-@functools.cache
-def _types() -> dict:
-    return message_types()
-
-
-def restamp(data: bytes, channel: str, seq: int, utime_shift_us: int = 0) -> bytes:
-    """A joint_state_t or environment_t (as `channel` carries) with a new seq and its utime
-    moved by `utime_shift_us`: decoded and encoded by the generated type."""
-    m = _types()[channel].decode(data)
-    m.seq, m.utime = seq, m.utime + utime_shift_us
-    return m.encode()
-
-
-def seq_of(data: bytes, channel: str) -> int:
-    return _types()[channel].decode(data).seq
+def restamp(data: bytes, seq: int, utime_shift_us: int = 0) -> bytes:
+    """A joint_state_t or environment_t (both start with utime and seq, big-endian, after the
+    8-byte hash) with a new seq and its utime moved by `utime_shift_us`."""
+    utime = int.from_bytes(data[8:16], "big", signed=True) + utime_shift_us
+    return (
+        data[:8]
+        + utime.to_bytes(8, "big", signed=True)
+        + seq.to_bytes(8, "big", signed=True)
+        + data[24:]
+    )
 
 
 RAW = {"DVF_JOINT_RAW": JOINT_STATE_CHANNEL, "DVF_ENVIRONMENT_RAW": ENVIRONMENT_CHANNEL}
@@ -210,8 +203,8 @@ def disorder(lc, seconds: float, seed: int) -> dict:
         if out != JOINT_STATE_CHANNEL:
             lc.publish(out, data)
             return
-        seq = 2 * seq_of(data, out)
-        msg = restamp(data, out, seq)
+        seq = 2 * int.from_bytes(data[16:24], "big", signed=True)
+        msg = restamp(data, seq)
         if GAP[0] <= t < GAP[0] + GAP[1]:
             sent["withheld"] += 1
             return
@@ -228,7 +221,7 @@ def disorder(lc, seconds: float, seed: int) -> dict:
             lc.publish(out, msg)
             sent["duplicated"] += 1
         elif phase == "backwards":
-            lc.publish(out, restamp(msg, out, seq + 1, -20000))
+            lc.publish(out, restamp(msg, seq + 1, -20000))
             sent["backwards"] += 1
 
     _relay(lc, seconds, forward)
@@ -245,12 +238,12 @@ def flood(lc, seconds: float, seed: int, factor: int = 10, idle: float = 3.0) ->
 
     def forward(channel, data, t):
         out = RAW[channel]
-        seq = seq_of(data, out)
+        seq = int.from_bytes(data[16:24], "big", signed=True)
         n = factor if t >= idle else 1
         # seq * factor + factor - 1 and the real stamp: the real one, in both phases; each copy
         # before it 1 us earlier, so that each is newer than the one before by seq and time
         for i in range(n):
-            lc.publish(out, restamp(data, out, factor * seq + factor - n + i, i - n + 1))
+            lc.publish(out, restamp(data, factor * seq + factor - n + i, i - n + 1))
         sent[out] += n
         if out == JOINT_STATE_CHANNEL and n > 1:
             for junk_channel in CHANNELS:
