@@ -119,11 +119,8 @@ class RunView:
         rec.log("errors/e_p_um", rr.SeriesLines(colors=[E_P_COLOR], names=["e_p"]), static=True)
         rec.log("errors/e_r_mrad", rr.SeriesLines(colors=[E_R_COLOR], names=["e_r"]), static=True)
         rec.log("hand/force_N", rr.SeriesLines(colors=[WRENCH_COLOR], names=["|f|"]), static=True)
-        rec.log(
-            "safety/state",
-            rr.SeriesLines(names=["0 DISARMED 1 ARMED 2 HOLD 3 STOPPED"]),
-            static=True,
-        )
+        codes = " ".join(f"{code} {name}" for code, name in sorted(self.safety_name.items()))
+        rec.log("safety/state", rr.SeriesLines(names=[codes]), static=True)
 
     def message(self, channel: str, m) -> None:
         """One decoded message off `channel` (the default channel names)."""
