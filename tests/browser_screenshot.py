@@ -2,8 +2,10 @@
 writes a screenshot of it once `seconds` have passed: python browser_screenshot.py URL PNG
 SECONDS. Run as a subprocess, so that it can run inside a test's network namespace."""
 
+import base64
 import sys
 import time
+from pathlib import Path
 
 from playwright.sync_api import sync_playwright
 
@@ -24,7 +26,11 @@ def main(url: str, png: str, seconds: float) -> None:
         page = browser.new_page(viewport={"width": 1400, "height": 900})
         page.goto(url)
         time.sleep(seconds)
-        page.screenshot(path=png)
+        # Chromium's own capture (DevTools protocol): page.screenshot first awaits
+        # document.fonts.ready, which a page busy rendering WebGL in software can hold past its
+        # timeout (seen once in three runs here).
+        shot = page.context.new_cdp_session(page).send("Page.captureScreenshot", {"format": "png"})
+        Path(png).write_bytes(base64.b64decode(shot["data"]))
         browser.close()
 
 

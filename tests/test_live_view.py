@@ -104,6 +104,13 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
         np.testing.assert_allclose(r["Transform3D:quaternion"], [x, y, z, w], atol=1e-7)
     for r in rows["/world/reference"]:
         np.testing.assert_allclose(r["Transform3D:translation"], by_seq[r["cycle"]].p_WD, atol=1e-8)
+    # the ring about each reference drawn: in its tangent plane, of the radius documented
+    targets = rows["/world/reference/target"]
+    assert [r["cycle"] for r in targets] == [r["cycle"] for r in rows["/world/reference"]]
+    for r in targets:
+        ring = np.asarray(r["LineStrips3D:strips"], float).reshape(-1, 3)
+        np.testing.assert_allclose(np.linalg.norm(ring[:, :2], axis=1), 0.004, rtol=1e-6)
+        assert np.all(ring[:, 2] == 0) and len(ring) > 32
 
     # the beating sphere each drawn cycle used, at that cycle's time: the state it names,
     # extrapolated here by the Taylor polynomial of environment_t's comment

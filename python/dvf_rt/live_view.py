@@ -38,6 +38,7 @@ SHAFT = 0.02  # [m] length of the tool's shaft and of the normal drawn
 LINE = 0.0004  # [m] radius of the lines drawn
 FORCE_SCALE = 0.01  # [m/N] length of the force arrow per newton
 PLANE_PATCH = 0.04  # [m] side of the plane's square drawn about the reference
+TARGET_RADIUS = 0.004  # [m] radius of the ring drawn about the reference in its tangent plane
 CIRCLE_POINTS = 96  # [-] points of a circle drawn
 SERIES_WINDOW = 10.0  # [s] of run time the plots show, up to the time cursor
 ENVIRONMENTS_KEPT = 256  # [-] newest environment states kept by seq (a cycle names its own)
@@ -114,6 +115,9 @@ class RunView:
         self.safety = None  # (state, reason) last written to safety/log
         self.pending = None  # (state, reason) heard in a status, not yet written
         self.shown = collections.Counter()  # messages shown, by channel
+        a = np.linspace(0, 2 * np.pi, CIRCLE_POINTS + 1)
+        ring = TARGET_RADIUS * np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])
+        self.target = rr.LineStrips3D([ring], radii=LINE, colors=[REFERENCE_COLOR])
         rec = recording
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         rec.log("errors/e_p_um", rr.SeriesLines(colors=[E_P_COLOR], names=["e_p"]), static=True)
@@ -194,6 +198,8 @@ class RunView:
         if np.isfinite(p_d).all():
             rec.log("world/reference", rr.Transform3D(translation=p_d, quaternion=xyzw(m.quat_WD)))
             rec.log("world/reference/normal", arrow([0, 0, 0.6 * SHAFT], REFERENCE_COLOR))
+            # a tool on its reference covers the normal (the same axis): the ring stays seen
+            rec.log("world/reference/target", self.target)
         env = self.environments.get(m.env_seq[0]) if m.num_ticks else None
         if env is not None and env.kind in self.kinds:
             try:
