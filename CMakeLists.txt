@@ -210,6 +210,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_device_momentum.cpp
     tests/cpp/test_estimator.cpp
     tests/cpp/test_loop_safety.cpp
+    tests/cpp/test_measured_environment.cpp
     tests/cpp/test_measured_surface.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_clock_map.cpp

@@ -42,10 +42,14 @@ def test_the_forecast_over_commands_in_flight_carries_the_delay(results):
     assert rows[(10.0, "dc")] > 3 * rows[(0.0, "dc")]  # dc pays for the delay
 
 
-def test_the_accuracy_report_runs_every_path_and_judges_the_daemon_by_its_median(results):
+def test_through_the_daemon_the_accuracy_goals_are_met_and_it_is_as_accurate_as_the_simulator(
+    results,
+):
     """The accuracy experiment: the simulator's six cases and dvf-rt up's four, each daemon
-    case REPEATS times (its median within its range, the range a real spread of runs), the
-    goals of issue 24 judged on the median of the 1 kHz law's rows, as the report says."""
+    case REPEATS times (its median within its range). Issue 24's goals hold on the median of
+    the 1 kHz law's rows, as the report says; with the paper's 200 Hz law the daemon's TTE is
+    within 1.5x of the simulator's with the analytic sphere (it was 5x before the generator
+    stamped its states from one clock reading and the forecast had a third-order term)."""
     from dvf_rt.experiments.accuracy import GOALS, REPEATS, goal
 
     out, rows = results
@@ -57,10 +61,13 @@ def test_the_accuracy_report_runs_every_path_and_judges_the_daemon_by_its_median
     judged = [r for r in daemon if r[1] == 1000.0]
     assert sorted(r[2] for r in judged) == sorted(GOALS)
     text = (out / "accuracy.md").read_text()
-    for r in judged:
-        verdict = "met" if r[3] <= GOALS[r[2]] else "NOT met"
-        assert goal(r).endswith(verdict) and f"{r[3]:.4f}" in text
     sim = {(r[1], r[2]): r[3] for r in rows if r[0] == "simulate"}
+    for r in judged:
+        assert r[3] <= GOALS[r[2]], r
+        assert goal(r).endswith(": met") and f"{r[3]:.4f}" in text
+    for r in daemon:
+        if r[1] == 200.0:
+            assert r[3] <= 1.5 * sim[(200.0, 0.0)], (r, sim)
     assert sim[(1000.0, 0.0)] < sim[(200.0, 0.0)]  # the law's rate is what the error follows
 
 

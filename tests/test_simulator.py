@@ -264,16 +264,18 @@ def test_environment_seen_as_sampled_state_tracks_as_the_closed_form():
     sc = Scenario(w=40.0, k_p=20.0, duration=3.0, hand="script")
     kw = dict(duration=3.0, g0=sc.initial_pose(), controller=sc.controller(), wrench=sc.profile())
     closed = summary(core.simulate(sc.sphere(), **kw), settle=1.0)["TTE"]
-    # The forecast extrapolates the quadratic state model h = T/2 + one sample period ahead:
-    # its radius is off by dr (w h)^3 / 6 and its rate by dr w^3 h^2 / 2, which acts over a
+    # The forecast extrapolates the states' cubic model h = T/2 + one sample period ahead, its
+    # third derivative from two states dt = 1/rate apart: its radius is off by at most
+    # dr w^4 h^3 (h/24 + dt/6) and its rate by dr w^4 h^2 (h/6 + dt/2), which acts over a
     # period T (docs/math.md). The error this adds (in quadrature) stays within that.
     T = 1.0 / sc.control_rate
     for rate in (1000.0, 100.0):
         measured = summary(core.simulate(sc.sphere(), environment_rate=rate, **kw), settle=1.0)[
             "TTE"
         ]
-        h = 0.5 * T + 1.0 / rate
-        allowed = sc.dr * ((sc.w * h) ** 3 / 6 + sc.w**3 * h**2 * T / 2)
+        h, dt = 0.5 * T + 1.0 / rate, 1.0 / rate
+        w4 = sc.dr * sc.w**4
+        allowed = w4 * h**3 * (h / 24 + dt / 6) + w4 * h**2 * (h / 6 + dt / 2) * T
         assert np.sqrt(max(measured**2 - closed**2, 0.0)) < allowed, (rate, measured, closed)
     with pytest.raises(ValueError, match="environment_rate needs a closed-form environment"):
         core.simulate(np.eye(4), environment_rate=100.0, duration=0.1)

@@ -339,8 +339,9 @@ void bind_reference(py::module_& m) {
       },
       py::arg("kind"), py::arg("t_env"), py::arg("params"), py::arg("dparams"), py::arg("ddparams"),
       py::arg("t"),
-      "An environment state's parameters at t, as the daemon extrapolates them: p + dp h + ddp "
-      "h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError).");
+      "One environment state's parameters at t, by its second-order polynomial: p + dp h + ddp "
+      "h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError). "
+      "The daemon adds a third-order term from the state before (MeasuredEnvironment).");
 
   py::class_<MeasuredSurface, Surface>(
       m, "MeasuredSurface",
@@ -366,7 +367,10 @@ void bind_reference(py::module_& m) {
   py::class_<MeasuredEnvironment>(
       m, "MeasuredEnvironment",
       "The environment as the daemon knows it: the surface or circle the latest state "
-      "describes (the kind may change), as a reference source for RtCycle.")
+      "describes (the kind may change), as a reference source for RtCycle. Each state's third "
+      "derivative is the change of ddparams since the previous state of its kind over their "
+      "time apart (at most JERK_SPAN [s]; else none; the same state set again keeps its own).")
+      .def_readonly_static("JERK_SPAN", &MeasuredEnvironment::kJerkSpan)
       .def(py::init<>())
       .def(
           "set_state",

@@ -307,8 +307,9 @@ class MeasuredSurface(Surface):
         """
 class MeasuredEnvironment:
     """
-    The environment as the daemon knows it: the surface or circle the latest state describes (the kind may change), as a reference source for RtCycle.
+    The environment as the daemon knows it: the surface or circle the latest state describes (the kind may change), as a reference source for RtCycle. Each state's third derivative is the change of ddparams since the previous state of its kind over their time apart (at most JERK_SPAN [s]; else none; the same state set again keeps its own).
     """
+    JERK_SPAN: typing.ClassVar[float] = 0.0125
     def __init__(self) -> None:
         ...
     def freeze(self, until: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -770,7 +771,7 @@ def environment_kinds() -> dict:
     """
 def extrapolate(kind: str, t_env: typing.SupportsFloat | typing.SupportsIndex, params: typing.Any, dparams: typing.Any, ddparams: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
-    An environment state's parameters at t, as the daemon extrapolates them: p + dp h + ddp h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError).
+    One environment state's parameters at t, by its second-order polynomial: p + dp h + ddp h^2 / 2, h = t - t_env (environment_t's layout per kind; a bad state is a ValueError). The daemon adds a third-order term from the state before (MeasuredEnvironment).
     """
 def feedback_twist(law: str, k_p: typing.SupportsFloat | typing.SupportsIndex, k_r: typing.SupportsFloat | typing.SupportsIndex, g: typing.Any, g_d: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     """

@@ -439,7 +439,7 @@ TEST(DaemonCore, AnotherDaemonOnTheBusRefusesArmingHoldsAndIsNamed) {
 // safety.environment_stale_action = "freeze": the environment stops while ARMED (at 20 rad/s,
 // dft, 3 ms of transport delay) and comes back. One decision on the tick's clock: no cycle's
 // reference is frozen before the status says so, and every one from then is, on the sphere
-// where the last state's Taylor polynomial put it at the stale limit, still; a fresh state
+// where the last states' Taylor polynomial put it at the stale limit, still; a fresh state
 // makes it live again, said too.
 TEST(DaemonCore, AFrozenReferenceIsAnnouncedAtTheTickItFreezes) {
   DaemonConfig config;
@@ -464,12 +464,16 @@ TEST(DaemonCore, AFrozenReferenceIsAnnouncedAtTheTickItFreezes) {
     const auto* live = b.first_status("environment fresh: reference live again");
     ASSERT_TRUE(frozen != nullptr && live != nullptr) << trial;
     const long said = b.tick_of(*frozen), said_live = b.tick_of(*live);
-    // the last state sent before the stop, and its sphere at the stale limit
-    EnvironmentState last;
+    // the last state sent before the stop, and its sphere at the stale limit: its Taylor
+    // polynomial, the third derivative from the change of acceleration since the state before
+    EnvironmentState last, before;
     const double t_env = std::floor((t_stop - 1e-9) / (2 * dt)) * 2 * dt;
     b.sphere.state(t_env, &last);
+    b.sphere.state(t_env - 2 * dt, &before);
     const double h = config.safety.environment_stale;
-    const double r_frozen = last.params[3] + last.dparams[3] * h + 0.5 * last.ddparams[3] * h * h;
+    const double jerk = (last.ddparams[3] - before.ddparams[3]) / (2 * dt);
+    const double r_frozen =
+        last.params[3] + h * (last.dparams[3] + 0.5 * h * (last.ddparams[3] + h * jerk / 3.0));
     // the first tick past it (the mapped t_env is good to its ulp at the wall clock: a tick
     // either way when the limit falls on one)
     EXPECT_NEAR(said, (t_env + h) / dt, 1.0 + 1e-6) << trial;

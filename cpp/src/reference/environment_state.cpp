@@ -54,7 +54,7 @@ const char* environment_state_problem(const EnvironmentState& s) noexcept {
   if (!std::isfinite(s.t_env)) return "t_env must be finite";
   for (int i = 0; i < n; ++i) {
     if (!(std::isfinite(s.params[i]) && std::isfinite(s.dparams[i]) &&
-          std::isfinite(s.ddparams[i]))) {
+          std::isfinite(s.ddparams[i]) && std::isfinite(s.dddparams[i]))) {
       return "every parameter and derivative must be finite";
     }
   }
@@ -82,13 +82,16 @@ const char* environment_state_problem(const EnvironmentState& s) noexcept {
 
 void extrapolate_rate(const EnvironmentState& s, double t, double* out) noexcept {
   const double h = t - s.t_env;
-  for (int i = 0; i < s.num_params; ++i) out[i] = s.dparams[i] + h * s.ddparams[i];
+  for (int i = 0; i < s.num_params; ++i) {
+    out[i] = s.dparams[i] + h * (s.ddparams[i] + 0.5 * h * s.dddparams[i]);
+  }
 }
 
 void extrapolate(const EnvironmentState& s, double t, double* out) noexcept {
   const double h = t - s.t_env;
   for (int i = 0; i < s.num_params; ++i) {
-    out[i] = s.params[i] + h * (s.dparams[i] + 0.5 * h * s.ddparams[i]);
+    const double p3 = h * s.dddparams[i] / 3.0;
+    out[i] = s.params[i] + h * (s.dparams[i] + 0.5 * h * (s.ddparams[i] + p3));
   }
 }
 

@@ -84,8 +84,28 @@ bool MeasuredEnvironment::apply(const EnvironmentState& state) noexcept {
 }
 
 bool MeasuredEnvironment::set_state(const EnvironmentState& state) noexcept {
-  if (!apply(state)) return false;
-  last_ = state;
+  EnvironmentState next = state;
+  const int n = state.num_params;
+  const bool comparable = has_last_ && last_.kind == state.kind && last_.num_params == n &&
+                          n >= 0 && n <= EnvironmentState::kMaxParams;
+  const double apart = state.t_env - last_.t_env;
+  if (comparable && apart > 0.0 && apart <= kJerkSpan) {
+    for (int i = 0; i < n; ++i) next.dddparams[i] = (state.ddparams[i] - last_.ddparams[i]) / apart;
+  } else if (comparable && apart == 0.0 &&
+             std::equal(state.params, state.params + n, last_.params) &&
+             std::equal(state.dparams, state.dparams + n, last_.dparams) &&
+             std::equal(state.ddparams, state.ddparams + n, last_.ddparams)) {
+    std::copy(last_.dddparams, last_.dddparams + n, next.dddparams);
+  } else {
+    std::fill(next.dddparams, next.dddparams + EnvironmentState::kMaxParams, 0.0);
+  }
+  if (!std::all_of(next.dddparams, next.dddparams + EnvironmentState::kMaxParams,
+                   [](double x) { return std::isfinite(x); })) {
+    std::fill(next.dddparams, next.dddparams + EnvironmentState::kMaxParams, 0.0);  // overflow
+  }
+  if (!apply(next)) return false;
+  last_ = next;
+  has_last_ = true;
   frozen_ = false;
   return true;
 }
@@ -96,6 +116,7 @@ void MeasuredEnvironment::freeze(double until) noexcept {
   extrapolate(last_, until, still.params);
   std::fill(still.dparams, still.dparams + EnvironmentState::kMaxParams, 0.0);
   std::fill(still.ddparams, still.ddparams + EnvironmentState::kMaxParams, 0.0);
+  std::fill(still.dddparams, still.dddparams + EnvironmentState::kMaxParams, 0.0);
   still.t_env = until;
   apply(still);  // refused (a radius extrapolated through zero): the last one goes on
   frozen_ = true;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
+#include "dvf_rt/reference/measured_environment.hpp"
 
 namespace dvf_rt {
 namespace {
@@ -59,14 +60,18 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
                 const WrenchProfileConfig& profile) {
   check_sim_config(config);
   const std::unique_ptr<ReferenceSource> truth_source = make_source();
-  std::unique_ptr<MeasuredSurface> measured;
+  // With environment_rate, the law knows the surface as the daemon does: sampled states
+  // (MeasuredEnvironment, its third derivative from successive states) extrapolated.
+  MeasuredEnvironment* measured = nullptr;
   std::unique_ptr<ReferenceSource> control_source;
   long env_ticks = 0;
   EnvironmentState state;
   if (config.environment_rate > 0.0) {
+    auto environment = std::make_unique<MeasuredEnvironment>();
+    measured = environment.get();
     config.environment->state(0.0, &state);
-    measured = std::make_unique<MeasuredSurface>(state);
-    control_source = std::make_unique<SurfaceSource>(*measured);
+    measured->set_state(state);
+    control_source = std::move(environment);
     env_ticks = whole_ticks(1.0 / config.environment_rate, config.haptic_rate);
   } else {
     control_source = make_source();

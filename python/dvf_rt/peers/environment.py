@@ -132,15 +132,17 @@ def environment_message(state: dict, seq: int, utime: int):
 def run_generator(lc, channel: str, profile, rate: float, duration: float, stop, pauses=()) -> int:
     """Publish profile.state(t) at `rate` Hz until `duration` [s] (0: forever) or stop(),
     except during each (start, length) [s] of `pauses`: a stalled generator."""
-    import time
-
     from .clock import Periodic, wall_utime
 
     clock = Periodic(rate)
+    wall0 = wall_utime()  # [us] the profile's zero on the wall clock
     seq = 0
     while not stop() and (duration <= 0 or clock.elapsed() < duration):
-        # The state at the instant it is stamped: utime and t_env name the same moment.
-        t, utime = time.monotonic() - clock.start, wall_utime()
+        # The state at the instant it is stamped, both from one reading: utime and t_env name
+        # the same moment (two clocks read one after the other were 0.2-0.4 ms apart when the
+        # peer was preempted between them, which put a state's sphere 40-85 um off its stamp).
+        utime = wall_utime()
+        t = 1e-6 * (utime - wall0)
         if not any(start <= t < start + length for start, length in pauses):
             lc.publish(channel, environment_message(profile.state(t), seq, utime).encode())
         seq += 1

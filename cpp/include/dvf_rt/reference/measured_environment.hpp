@@ -24,8 +24,13 @@ class MeasuredCircle final : public Curve {
 class MeasuredEnvironment final : public ReferenceSource {
  public:
   MeasuredEnvironment();  // a placeholder: hold until the first set_state
-  // The constraint of `state` (an invalid one is refused: false, the old one kept).
+  // The constraint of `state` (an invalid one is refused: false, the old one kept). Its
+  // third derivative is the change of p'' since the previous state of the same kind, divided by
+  // their time apart (0 < apart <= kJerkSpan; else none): environment_t carries two
+  // derivatives, and with them alone the forecast's rate is off by A w^3 h^2 / 2 (docs/math.md).
+  // The same state set again keeps the one it had.
   bool set_state(const EnvironmentState& state) noexcept;
+  static constexpr double kJerkSpan = 0.0125;  // [s] states at 80 Hz or faster
   // The constraint stops moving: it stays where the newest state extrapolates to at `until`
   // [s], with zero rates, until the next state (safety.environment_stale_action = "freeze",
   // decided by the daemon's safety machine). Once frozen, a second call changes nothing.
@@ -42,7 +47,8 @@ class MeasuredEnvironment final : public ReferenceSource {
   SurfaceSource surface_source_;
   CurveSource circle_source_;
   EnvironmentKind kind_ = EnvironmentKind::kSphere;
-  EnvironmentState last_;  // the newest state set
+  EnvironmentState last_;  // the newest state set, its third derivative included
+  bool has_last_ = false;  // a state has been set (last_ is not the placeholder)
   bool frozen_ = false;
 };
 
