@@ -55,10 +55,29 @@ def rng():
 
 def logged_environment_at(run: dict, m) -> np.ndarray:
     """The parameters of the environment state a proxy_state_t's control tick used, extrapolated
-    to that tick (p + p' h + p'' h^2 / 2, h = t - t_env), computed here, not by the core."""
+    to that tick as docs/math.md says, computed here, not by the core: p + p' h + p'' h^2 / 2
+    + j h^3 / 6, h = t - t_env, j the change of p'' since the state in effect the tick before
+    this one was taken (same kind), over their t_env apart, if that is at most JERK_SPAN."""
+    from dvf_rt import core
+
+    if "_env_before" not in run:  # each state's predecessor (seq, t_env), in tick order
+        before, last = {}, None
+        for p in run["proxy_states"]:
+            for seq, t_env in zip(p.env_seq, p.t_env):
+                if seq >= 0 and (last is None or seq != last[0]):
+                    before.setdefault(seq, last)
+                    last = (seq, t_env)
+        run["_env_before"] = before
     env = run["environments"][m.env_seq[0]]
     h = m.t - m.t_env[0]
-    return np.array(env.params) + h * np.array(env.dparams) + 0.5 * h * h * np.array(env.ddparams)
+    jerk = np.zeros(len(env.params))
+    prev = run["_env_before"].get(m.env_seq[0])
+    if prev is not None and prev[0] in run["environments"]:
+        e0, apart = run["environments"][prev[0]], m.t_env[0] - prev[1]
+        if e0.kind == env.kind and 0 < apart <= core.MeasuredEnvironment.JERK_SPAN:
+            jerk = (np.array(env.ddparams) - np.array(e0.ddparams)) / apart
+    taylor = (np.array(env.dparams), 0.5 * np.array(env.ddparams), jerk / 6)
+    return np.array(env.params) + sum(c * h ** (k + 1) for k, c in enumerate(taylor))
 
 
 @contextlib.contextmanager

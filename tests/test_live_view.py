@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import URL, run_keys_folder, start_up
+from conftest import URL, logged_environment_at, run_keys_folder, start_up
 from PIL import Image
 
 from dvf_rt.live_view import (
@@ -113,16 +113,15 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
         assert np.all(ring[:, 2] == 0) and len(ring) > 32
 
     # the beating sphere each drawn cycle used, at that cycle's time: the state it names,
-    # extrapolated here by the Taylor polynomial of environment_t's comment
+    # extrapolated here as docs/math.md says (the third derivative from the state before)
     envs = {}
     for e in logged(daemon_log, "DVF_ENVIRONMENT", environment_t):
         envs.setdefault(e.seq, e)
+    run = {"proxy_states": proxies, "environments": envs}
     surface = rows["/world/surface"]
     assert [r["cycle"] for r in surface] == [k for k in firsts if by_seq[k].env_seq[0] >= 0]
     for r in surface:
-        m = by_seq[r["cycle"]]
-        e, h = envs[m.env_seq[0]], m.t - m.t_env[0]
-        p = np.add(e.params, h * np.add(e.dparams, 0.5 * h * np.asarray(e.ddparams)))
+        p = logged_environment_at(run, by_seq[r["cycle"]])
         np.testing.assert_allclose(r["Ellipsoids3D:centers"], p[:3], atol=1e-7)
         np.testing.assert_allclose(r["Ellipsoids3D:half_sizes"], [p[3]] * 3, rtol=1e-6)
 

@@ -503,3 +503,24 @@ def test_extrapolate_is_the_second_order_taylor_polynomial_and_refuses_bad_state
         core.extrapolate("torus", 0.0, [0, 0, 0, 1], [0] * 4, [0] * 4, 0.1)
     with pytest.raises(ValueError, match="finite time"):
         core.extrapolate("sphere", 0.0, [0, 0, 0, 1], [0] * 4, [0] * 4, float("nan"))
+
+
+def test_measured_params_add_the_third_derivative_from_the_state_before(rng):
+    # the oracle: docs/math.md, p''' = (ddp - ddp_before) / apart when 0 < apart <= JERK_SPAN
+    span = core.MeasuredEnvironment.JERK_SPAN
+    for kind, (_, n) in core.environment_kinds().items():
+        env = core.MeasuredEnvironment()
+        p, dp = rng.uniform(0.5, 1.0, n), rng.normal(size=n)
+        dd0, dd1 = rng.normal(size=n), rng.normal(size=n)
+        for apart, jerk in [(1e-3, (dd1 - dd0) / 1e-3), (span * 1.01, np.zeros(n))]:
+            assert env.set_state(kind=kind, t_env=1.0, params=p, dparams=dp, ddparams=dd0)
+            assert env.set_state(kind=kind, t_env=1.0 + apart, params=p, dparams=dp, ddparams=dd1)
+            h = 0.004
+            np.testing.assert_allclose(
+                env.params(1.0 + apart + h),
+                p + dp * h + dd1 * h * h / 2 + jerk * h**3 / 6,
+                rtol=1e-12,
+                err_msg=f"{kind}, {apart} s apart",
+            )
+    with pytest.raises(ValueError, match="finite time"):
+        env.params(float("inf"))

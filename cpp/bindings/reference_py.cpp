@@ -401,6 +401,20 @@ void bind_reference(py::module_& m) {
           py::arg("until"),
           "The constraint stops where the newest state puts it at `until` [s], with zero "
           "rates, until the next state (the daemon's freeze on a stale environment).")
+      .def(
+          "params",
+          [](const MeasuredEnvironment& e, double t) {
+            if (!std::isfinite(t)) {
+              throw py::value_error("MeasuredEnvironment.params: t = " + std::to_string(t) +
+                                    ": expected a finite time [s]");
+            }
+            Eigen::VectorXd out(e.state().num_params);
+            extrapolate(e.state(), t, out.data());
+            return out;
+          },
+          py::arg("t"),
+          "The newest state's parameters at t, by its third-order polynomial, as the daemon "
+          "extrapolates them (environment_t's layout per kind; a freeze does not change them).")
       .def_property_readonly("frozen", &MeasuredEnvironment::frozen)
       .def_property_readonly("kind", [](const MeasuredEnvironment& e) {
         return std::string(environment_kind_name(e.kind()));

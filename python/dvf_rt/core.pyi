@@ -316,6 +316,10 @@ class MeasuredEnvironment:
         """
         The constraint stops where the newest state puts it at `until` [s], with zero rates, until the next state (the daemon's freeze on a stale environment).
         """
+    def params(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The newest state's parameters at t, by its third-order polynomial, as the daemon extrapolates them (environment_t's layout per kind; a freeze does not change them).
+        """
     def reference(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], int]:
         """
         (g_d, V_d, status): the reference for the tool pose g at t (warm-started).

@@ -4,9 +4,10 @@ a log (`dvf-rt view LOG --rerun`): one RunView takes them either way.
 
 Entities, in SI units (metres, seconds, radians, newtons), on the timeline "t" [s] (the
 daemon's run clock, proxy_state_t.t) and "cycle" (its control cycle):
-  world/surface         the constraint the cycle used, extrapolated to the cycle's time by the
-                        core's own extrapolation (sphere and ellipsoid as wireframes, plane as
-                        a square patch about the reference, circle as a line)
+  world/surface         the constraint the cycle used, extrapolated to the cycle's time as the
+                        daemon does (runlog.TickEnvironment): sphere and ellipsoid as
+                        wireframes, plane as a square patch about the reference, circle as a
+                        line
   world/tool            the tool's pose X_WT; world/tool/shaft its z axis
   world/tool/wrench     the hand's force f_T in the tool frame (eq. 29), FORCE_SCALE m per N
   world/reference       the reference's pose X_WD; world/reference/normal its z axis, the normal
@@ -23,8 +24,8 @@ import math
 
 import numpy as np
 
-from . import core
 from .channels import ENVIRONMENT_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
+from .runlog import TickEnvironment
 
 CHANNELS = (PROXY_STATE_CHANNEL, STATUS_CHANNEL, ENVIRONMENT_CHANNEL)
 # Colours (RGB), one per entity; the browser test looks for them in the viewer.
@@ -105,9 +106,9 @@ class RunView:
             )
         self.rr, self.rec = rr, recording
         self.run_id, self.trail, self.rate = run_id, trail, rate
-        self.kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
         self.safety_name = safety_names()
         self.environments: collections.OrderedDict = collections.OrderedDict()
+        self.environment = TickEnvironment(self.environments)
         self.path: collections.deque = collections.deque()
         self.drawn_slot = -math.inf  # the 1/rate slot of run time last drawn
         self.t = None  # [s] the newest cycle's run time
@@ -167,6 +168,11 @@ class RunView:
         self.safety, self.pending = self.pending, None
 
     def proxy_state(self, m) -> None:
+        known = self.environment.start(m)  # the state of the cycle's first tick
+        self.cycle(m, known)
+        self.environment.finish(m)
+
+    def cycle(self, m, known: bool) -> None:
         rr, rec = self.rr, self.rec
         self.t = m.t
         if m.safety != self.cycle_safety:
@@ -200,15 +206,9 @@ class RunView:
             rec.log("world/reference/normal", arrow([0, 0, 0.6 * SHAFT], REFERENCE_COLOR))
             # a tool on its reference covers the normal (the same axis): the ring stays seen
             rec.log("world/reference/target", self.target)
-        env = self.environments.get(m.env_seq[0]) if m.num_ticks else None
-        if env is not None and env.kind in self.kinds:
-            try:
-                params = core.extrapolate(
-                    self.kinds[env.kind], m.t_env[0], env.params, env.dparams, env.ddparams, m.t
-                )
-            except ValueError:
-                return  # a state the daemon refused too: nothing to draw
-            rec.log("world/surface", surface(self.kinds[env.kind], params, p_d))
+        if known:
+            kind = self.environment.kind
+            rec.log("world/surface", surface(kind, self.environment.measured.params(m.t), p_d))
 
 
 def xyzw(quat_wxyz):

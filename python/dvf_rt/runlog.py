@@ -117,32 +117,70 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
     return run
 
 
+class TickEnvironment:
+    """The environment as the daemon's ticks knew it: the core's MeasuredEnvironment given the
+    logged states (`environments`: environment_t by seq) in the order the ticks took them, so
+    that it derives the same third derivative from each state and the one before. Per
+    proxy_state_t, start(m) before using the state of its first tick, finish(m) after."""
+
+    def __init__(self, environments: dict):
+        self.environments = environments
+        self.measured = core.MeasuredEnvironment()
+        self.kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
+        self.seq = None  # the state the last tick took
+
+    def take(self, seq: int, t_env: float) -> bool:
+        """The tick's state in effect (seq, its time on the run clock); False: not logged,
+        or a state the daemon refused too."""
+        env = self.environments.get(int(seq))
+        if env is None or env.kind not in self.kinds:
+            return False
+        if seq != self.seq:
+            try:
+                taken = self.measured.set_state(
+                    kind=self.kinds[env.kind],
+                    t_env=float(t_env),
+                    params=env.params,
+                    dparams=env.dparams,
+                    ddparams=env.ddparams,
+                )
+            except ValueError:
+                taken = False
+            if not taken:
+                return False
+            self.seq = seq
+        return True
+
+    def start(self, m) -> bool:
+        return m.num_ticks > 0 and self.take(m.env_seq[0], m.t_env[0])
+
+    def finish(self, m) -> None:
+        for seq, t_env in zip(m.env_seq[1:], m.t_env[1:]):
+            if seq >= 0:
+                self.take(seq, t_env)
+
+    @property
+    def kind(self) -> str:
+        return self.measured.kind
+
+
 def true_errors(run: dict) -> dict:
     """e_p, e_r against the reference on the logged environment at each control tick (the
-    state in effect, extrapolated to the tick by its derivatives)."""
-    kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
-    environment = core.MeasuredEnvironment()
+    state in effect, extrapolated to the tick as the daemon did: TickEnvironment)."""
+    environment = TickEnvironment(run["environments"])
     e_p, e_r, g_d = [], [], []
-    for k in range(len(run["t"])):
-        env = run["environments"].get(int(run["env_seq"][k]))
-        if env is None:
+    for k, m in enumerate(run["proxy_states"]):
+        if environment.start(m):
+            g = run["g"][k]
+            ref, _, _ = environment.measured.reference(g, float(run["t"][k]))
+            e_p.append(np.linalg.norm(g[:3, 3] - ref[:3, 3]))
+            e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ g)[:3]))
+            g_d.append(ref)
+        else:
             e_p.append(np.nan)
             e_r.append(np.nan)
             g_d.append(np.full((4, 4), np.nan))
-            continue
-        state = dict(
-            kind=kinds[env.kind],
-            t_env=float(run["t_env"][k]),
-            params=env.params,
-            dparams=env.dparams,
-            ddparams=env.ddparams,
-        )
-        environment.set_state(**state)
-        g = run["g"][k]
-        ref, _, _ = environment.reference(g, float(run["t"][k]))
-        e_p.append(np.linalg.norm(g[:3, 3] - ref[:3, 3]))
-        e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ g)[:3]))
-        g_d.append(ref)
+        environment.finish(m)
     return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d)}
 
 

@@ -21,18 +21,16 @@ def frames_from_log(run: dict) -> dict:
     """The arrays view() draws, from a daemon log read by runlog.load_run: the proxy and the
     true reference of the logged environment each control cycle; the surface when it is a
     sphere (its centre and radius extrapolated by the daemon's own code)."""
-    from . import core
+    from .runlog import TickEnvironment
 
-    kinds = {code: name for name, (code, _) in core.environment_kinds().items()}
+    environment = TickEnvironment(run["environments"])
     n = len(run["t"])
     center, radius = np.full((n, 3), np.nan), np.full(n, np.nan)
-    for k in range(n):
-        env = run["environments"].get(int(run["env_seq"][k]))
-        if env is not None and kinds.get(env.kind) == "sphere":
-            p = core.extrapolate(
-                "sphere", run["t_env"][k], env.params, env.dparams, env.ddparams, run["t"][k]
-            )
+    for k, m in enumerate(run["proxy_states"]):
+        if environment.start(m) and environment.kind == "sphere":
+            p = environment.measured.params(run["t"][k])
             center[k], radius[k] = p[:3], p[3]
+        environment.finish(m)
     from .live_view import safety_names
 
     names = safety_names()

@@ -38,6 +38,8 @@ class MeasuredEnvironment final : public ReferenceSource {
   bool frozen() const { return frozen_; }
   const Reference& reference(const SE3& g, double t) noexcept override;
   EnvironmentKind kind() const { return kind_; }
+  // The newest state set, its derived third derivative in (a freeze leaves it as it was).
+  const EnvironmentState& state() const { return last_; }
 
  private:
   bool apply(const EnvironmentState& state) noexcept;
