@@ -221,10 +221,14 @@ void bind_controller(py::module_& m) {
              check_profile(c, "WrenchProfile");
              return c;
            }),
-           py::arg("kind") = "sinusoid", py::arg("intensity") = "medium",
-           py::arg("axis") = Vec3(Vec3::UnitX()), py::arg("frequency") = 0.5,
-           py::arg("force") = 0.1, py::arg("moment") = 0.5, py::arg("noise_cutoff") = 2.0,
-           py::arg("seed") = 0)
+           py::arg("kind") = enum_name(WrenchProfileConfig{}.kind, kWrenchKind),
+           py::arg("intensity") = enum_name(WrenchProfileConfig{}.intensity, kIntensity),
+           py::arg("axis") = WrenchProfileConfig{}.axis,
+           py::arg("frequency") = WrenchProfileConfig{}.frequency,
+           py::arg("force") = WrenchProfileConfig{}.force,
+           py::arg("moment") = WrenchProfileConfig{}.moment,
+           py::arg("noise_cutoff") = WrenchProfileConfig{}.noise_cutoff,
+           py::arg("seed") = WrenchProfileConfig{}.seed)
       .def_property_readonly(
           "kind", [](const WrenchProfileConfig& c) { return enum_name(c.kind, kWrenchKind); })
       .def_property_readonly(
@@ -259,7 +263,8 @@ void bind_controller(py::module_& m) {
          const py::object& device_to_proxy, double force_scale, double environment_rate,
          const std::string& estimator) {
         SimConfig config;
-        if (!parse_estimator_mode(estimator, &config.estimator.mode)) {
+        CycleConfig& cycle = config.cycle;
+        if (!parse_estimator_mode(estimator, &cycle.estimator.mode)) {
           throw py::value_error("simulate: estimator: '" + estimator +
                                 "' is not one of sg, observer");
         }
@@ -268,23 +273,23 @@ void bind_controller(py::module_& m) {
           config.environment = environment.cast<const Surface*>();
         }
         config.duration = duration;
-        config.haptic_rate = haptic_rate;
-        config.control_rate = control_rate;
-        config.transport_delay = transport_delay;
+        cycle.haptic_rate = haptic_rate;
+        cycle.control_rate = control_rate;
+        cycle.transport_delay = transport_delay;
         config.g0 = cv::pose(g0, "simulate: g0");
-        config.controller = controller;
+        cycle.controller = controller;
         if (!device.is_none()) {
           const PyDevice& d = device.cast<const PyDevice&>();
           config.device = &d.model;
           const cv::Array q0 = cv::as_array(device_q0, "simulate: device_q0");
           config.device_q0 = Eigen::Map<const VecX>(q0.data(), q0.size());
-          config.estimator.sample_rate = haptic_rate;
+          cycle.estimator.sample_rate = haptic_rate;
           config.virtual_device.rate = haptic_rate;
           config.virtual_device.quantization = quantization;
           config.virtual_device.noise = noise;
           config.virtual_device.seed = seed;
-          config.device_to_proxy = cv::rotation(device_to_proxy, "simulate: device_to_proxy");
-          config.force_scale = force_scale;
+          cycle.device_to_proxy = cv::rotation(device_to_proxy, "simulate: device_to_proxy");
+          cycle.force_scale = force_scale;
         }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         raise_kept_python_error();
@@ -308,15 +313,19 @@ void bind_controller(py::module_& m) {
         out["status"] = status;
         return out;
       },
-      py::arg("environment"), py::arg("duration") = 10.0, py::arg("haptic_rate") = 1000.0,
-      py::arg("control_rate") = 200.0, py::arg("transport_delay") = 0.0,
+      py::arg("environment"), py::arg("duration") = SimConfig{}.duration,
+      py::arg("haptic_rate") = CycleConfig{}.haptic_rate,
+      py::arg("control_rate") = CycleConfig{}.control_rate,
+      py::arg("transport_delay") = CycleConfig{}.transport_delay,
       py::arg("g0") = Mat4(Mat4::Identity()),
       py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
       py::arg_v("wrench", WrenchProfileConfig(), "WrenchProfile()"), py::arg("screws") = py::none(),
       py::arg("device") = py::none(), py::arg("device_q0") = py::none(),
-      py::arg("quantization") = 1e-4, py::arg("noise") = 0.0, py::arg("seed") = 0,
-      py::arg("device_to_proxy") = Mat3(Mat3::Identity()), py::arg("force_scale") = 1.0,
-      py::arg("environment_rate") = 0.0,
+      py::arg("quantization") = VirtualDeviceConfig{}.quantization,
+      py::arg("noise") = VirtualDeviceConfig{}.noise, py::arg("seed") = VirtualDeviceConfig{}.seed,
+      py::arg("device_to_proxy") = CycleConfig{}.device_to_proxy,
+      py::arg("force_scale") = CycleConfig{}.force_scale,
+      py::arg("environment_rate") = SimConfig{}.environment_rate,
       py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "

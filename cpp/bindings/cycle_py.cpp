@@ -77,10 +77,12 @@ void bind_cycle(py::module_& m) {
            }),
            py::arg("environment"), py::arg("X_WT0"),
            py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
-           py::arg("haptic_rate") = 1000.0, py::arg("control_rate") = 200.0,
-           py::arg("transport_delay") = 0.0, py::arg("screws") = py::none(),
-           py::arg("device") = py::none(), py::arg("device_to_proxy") = Mat3(Mat3::Identity()),
-           py::arg("force_scale") = 1.0,
+           py::arg("haptic_rate") = CycleConfig{}.haptic_rate,
+           py::arg("control_rate") = CycleConfig{}.control_rate,
+           py::arg("transport_delay") = CycleConfig{}.transport_delay,
+           py::arg("screws") = py::none(), py::arg("device") = py::none(),
+           py::arg("device_to_proxy") = CycleConfig{}.device_to_proxy,
+           py::arg("force_scale") = CycleConfig{}.force_scale,
            py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
            py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
       .def(

@@ -18,23 +18,11 @@ void put(std::vector<double>& out, int row, const Eigen::Matrix<double, R, C>& M
 
 }  // namespace
 
-CycleConfig cycle_config(const SimConfig& c) {
-  CycleConfig out;
-  out.haptic_rate = c.haptic_rate;
-  out.control_rate = c.control_rate;
-  out.transport_delay = c.transport_delay;
-  out.controller = c.controller;
-  out.estimator = c.estimator;
-  out.device_to_proxy = c.device_to_proxy;
-  out.force_scale = c.force_scale;
-  return out;
-}
-
 void check_sim_config(const SimConfig& c) {
   const auto need = [](bool ok, const std::string& what) { require(ok, "SimConfig: " + what); };
-  need(std::isfinite(c.duration) && c.duration > 0.0 && c.duration * c.haptic_rate < 1e9,
+  need(std::isfinite(c.duration) && c.duration > 0.0 && c.duration * c.cycle.haptic_rate < 1e9,
        "duration must be > 0 [s] and at most 1e9 haptic steps");
-  check_cycle_config(cycle_config(c), c.device, "SimConfig");
+  check_cycle_config(c.cycle, c.device, "SimConfig");
   need(is_finite(c.g0), "g0 must be finite");
   check_pose(c.g0.matrix(), "SimConfig: g0");
   if (c.environment_rate != 0.0) {
@@ -42,7 +30,7 @@ void check_sim_config(const SimConfig& c) {
     need(c.environment != nullptr && c.environment->state(0.0, &s),
          "environment_rate needs a closed-form environment (sphere, plane, ellipsoid)");
     need(std::isfinite(c.environment_rate) && c.environment_rate > 0.0 &&
-             whole_ticks(1.0 / c.environment_rate, c.haptic_rate) > 0,
+             whole_ticks(1.0 / c.environment_rate, c.cycle.haptic_rate) > 0,
          "environment_rate must be > 0 [Hz] and divide haptic_rate");
   }
   if (c.device != nullptr) {
@@ -50,7 +38,8 @@ void check_sim_config(const SimConfig& c) {
          "device_q0 must hold the device's " + std::to_string(c.device->dof()) +
              " finite joint angles");
     need(c.device->within_limits(c.device_q0.data()), "device_q0 is outside the joint limits");
-    need(c.virtual_device.rate == c.haptic_rate, "the virtual device must run at haptic_rate");
+    need(c.virtual_device.rate == c.cycle.haptic_rate,
+         "the virtual device must run at haptic_rate");
     need(std::isfinite(c.hand_stiffness) && c.hand_stiffness >= 0.0,
          "hand_stiffness must be >= 0 [N/m]");
   }
@@ -72,13 +61,13 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     config.environment->state(0.0, &state);
     measured->set_state(state);
     control_source = std::move(environment);
-    env_ticks = whole_ticks(1.0 / config.environment_rate, config.haptic_rate);
+    env_ticks = whole_ticks(1.0 / config.environment_rate, config.cycle.haptic_rate);
   } else {
     control_source = make_source();
   }
-  RtCycle cycle(*control_source, cycle_config(config), config.g0, config.device);
+  RtCycle cycle(*control_source, config.cycle, config.g0, config.device);
   const double dt = cycle.dt();
-  const int n = static_cast<int>(std::round(config.duration * config.haptic_rate));
+  const int n = static_cast<int>(std::round(config.duration * config.cycle.haptic_rate));
   WrenchProfile hand(profile);
 
   std::unique_ptr<VirtualDevice> device;

@@ -20,25 +20,21 @@
 namespace dvf_rt {
 
 struct SimConfig {
-  double duration = 10.0;        // [s]
-  double haptic_rate = 1000.0;   // [Hz] proxy integration and wrench sampling
-  double control_rate = 200.0;   // [Hz] DVF step; haptic_rate must be a multiple of it
-  double transport_delay = 0.0;  // [s] command to proxy, a multiple of 1 / haptic_rate
-  SE3 g0;                        // initial proxy pose
-  ControllerConfig controller;
+  double duration = 10.0;  // [s]
+  // The real-time cycle's own configuration: rates, transport delay, law, estimator (its
+  // sample_rate must be cycle.haptic_rate), the device's rotation and force scale.
+  CycleConfig cycle;
+  SE3 g0;  // initial proxy pose
   // > 0: the controller knows the environment only as states of `environment` sampled at this
   // rate (exact derivatives) and extrapolated between them (measured_surface.hpp), as the
   // daemon does; 0: it evaluates the closed form. The truth is always the closed form.
-  double environment_rate = 0.0;         // [Hz] a divisor of haptic_rate
+  double environment_rate = 0.0;         // [Hz] a divisor of cycle.haptic_rate
   const Surface* environment = nullptr;  // must outlive the run
   // Optional hardware-in-the-loop stand-in: the hand acts on this device (nullptr: directly on
   // the proxy). It must outlive the run.
   const DeviceModel* device = nullptr;
-  VecX device_q0;             // [rad] initial joints of the device
-  EstimatorConfig estimator;  // its sample_rate must be haptic_rate
+  VecX device_q0;  // [rad] initial joints of the device
   VirtualDeviceConfig virtual_device;
-  Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
-  double force_scale = 1.0;                 // [-] device wrench to proxy wrench
   // [N/m] the operator's arm: a spring pulling the stylus back to where it started, which a
   // scripted hand needs to stay in the device's workspace (F_hand includes it).
   double hand_stiffness = 2.0;
@@ -46,8 +42,6 @@ struct SimConfig {
 
 // Throws std::invalid_argument naming the bad field.
 void check_sim_config(const SimConfig& config);
-// The real-time cycle's part of the configuration.
-CycleConfig cycle_config(const SimConfig& config);
 
 // One row per haptic step; matrices row-major (g: 16 values, twists and wrenches: 6).
 struct SimLog {
