@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
     config.feedforward = mode;
     DvfStep step(source, config, {0.005, 0.002});
     Vec6 V = Vec6::Zero();
-    report(name, [&](int k) { V = step.update(5e-3 * k, tool(k), F, V).control.V_cmd; });
+    report(name, [&](int k) { V = step.update(5e-3 * k, tool(k), F, V).law.V_cmd; });
   }
   {
     SurfaceSource source(ellipsoid);

@@ -294,9 +294,9 @@ void group_step(const Options& o) {
     active.push_back(V);
     const StepOutput out = step.update(T * k, g, F, V);
     const Vec6 V_hand = hand_step(hand, cfg, T, T * k, g, F, V, &V_hand_prev);
-    worst = std::max(worst, (out.control.V_cmd - V_hand).cwiseAbs().maxCoeff());
-    limited += (out.control.status & (kSpeedLimited | kAccelLimited)) != 0;
-    V = out.control.V_cmd;
+    worst = std::max(worst, (out.law.V_cmd - V_hand).cwiseAbs().maxCoeff());
+    limited += (out.law.status & (kSpeedLimited | kAccelLimited)) != 0;
+    V = out.law.V_cmd;
     proxy.step(V, T);
   }
   char extra[96];
@@ -309,7 +309,7 @@ void group_step(const Options& o) {
       "hand-written step with the same outputs", o,
       [&](int i) {
         const int k = i % 2000;
-        sink += timed.update(T * k, poses[k], F, active[k]).control.V_cmd(3);
+        sink += timed.update(T * k, poses[k], F, active[k]).law.V_cmd(3);
       },
       [&](int i) {
         const int k = i % 2000;

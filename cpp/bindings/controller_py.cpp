@@ -1,8 +1,11 @@
 // Python bindings of controller.hpp, proxy.hpp, step.hpp, wrench.hpp and simulator.hpp.
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bindings.hpp"
 #include "convert.hpp"
@@ -36,6 +39,17 @@ std::string enum_name(E value, const std::map<std::string, E>& names) {
   for (const auto& [k, v] : names)
     if (v == value) return k;
   return "?";
+}
+
+// A table's names ordered by their enum values.
+template <typename E>
+py::tuple names_in_order(const std::map<std::string, E>& names) {
+  std::vector<std::pair<E, std::string>> by_value;
+  for (const auto& [k, v] : names) by_value.emplace_back(v, k);
+  std::sort(by_value.begin(), by_value.end());
+  py::list out;
+  for (const auto& [v, k] : by_value) out.append(k);
+  return py::tuple(out);
 }
 
 const std::map<std::string, WrenchKind> kWrenchKind = {
@@ -229,6 +243,28 @@ void bind_controller(py::module_& m) {
            py::arg("moment") = WrenchProfileConfig{}.moment,
            py::arg("noise_cutoff") = WrenchProfileConfig{}.noise_cutoff,
            py::arg("seed") = WrenchProfileConfig{}.seed)
+      .def_property_readonly_static(
+          "DEFAULTS",
+          [](const py::object&) {
+            const WrenchProfileConfig c{};
+            py::dict d;
+            d["kind"] = enum_name(c.kind, kWrenchKind);
+            d["intensity"] = enum_name(c.intensity, kIntensity);
+            d["axis"] = py::make_tuple(c.axis.x(), c.axis.y(), c.axis.z());
+            d["frequency"] = c.frequency;
+            d["force"] = c.force;
+            d["moment"] = c.moment;
+            d["noise_cutoff"] = c.noise_cutoff;
+            d["seed"] = c.seed;
+            return d;
+          },
+          "The constructor's defaults by name (WrenchProfileConfig's).")
+      .def_property_readonly_static(
+          "KINDS", [](const py::object&) { return names_in_order(kWrenchKind); },
+          "The kinds of hand, in the core's order.")
+      .def_property_readonly_static(
+          "INTENSITIES", [](const py::object&) { return names_in_order(kIntensity); },
+          "low, medium, high: x 0.5, 1, 2 of the amplitudes.")
       .def_property_readonly(
           "kind", [](const WrenchProfileConfig& c) { return enum_name(c.kind, kWrenchKind); })
       .def_property_readonly(

@@ -33,13 +33,13 @@ void bind_cycle(py::module_& m) {
       .def_readonly("F_T", &CycleOutput::F_T, "[N m, N] manual wrench the law saw, tool frame")
       .def_readonly("estimate", &CycleOutput::estimate)
       .def_readonly("control_ran", &CycleOutput::control_ran)
-      .def_property_readonly("terms", [](const CycleOutput& o) { return o.control.control.terms; })
+      .def_property_readonly("terms", [](const CycleOutput& o) { return o.step.law.terms; })
       .def_property_readonly("g_d",
-                             [](const CycleOutput& o) { return o.control.reference.g_d.matrix(); })
-      .def_property_readonly("V_d", [](const CycleOutput& o) { return o.control.reference.V_d; })
-      .def_property_readonly("t_ref", [](const CycleOutput& o) { return o.control.t_ref; })
+                             [](const CycleOutput& o) { return o.step.reference.g_d.matrix(); })
+      .def_property_readonly("V_d", [](const CycleOutput& o) { return o.step.reference.V_d; })
+      .def_property_readonly("t_ref", [](const CycleOutput& o) { return o.step.t_ref; })
       .def_property_readonly(
-          "V_law_T", [](const CycleOutput& o) { return o.control.control.V_cmd; },
+          "V_law_T", [](const CycleOutput& o) { return o.step.law.V_cmd; },
           "the latest control cycle's command, before the delay line")
       .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T, "command the proxy executed this tick")
       .def_readonly("status", &CycleOutput::status);
@@ -116,6 +116,18 @@ void bind_cycle(py::module_& m) {
           },
           py::arg("q") = py::none(), py::arg("t_q") = 0.0, py::arg("F_T") = py::none(),
           "One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.")
+      .def_property_readonly_static(
+          "DEFAULTS",
+          [](const py::object&) {
+            const CycleConfig c{};
+            py::dict d;
+            d["haptic_rate"] = c.haptic_rate;
+            d["control_rate"] = c.control_rate;
+            d["transport_delay"] = c.transport_delay;
+            d["force_scale"] = c.force_scale;
+            return d;
+          },
+          "The constructor's defaults by name (CycleConfig's).")
       .def(
           "configure",
           [](PyCycle& c, const ControllerConfig& cfg) { return c.cycle->configure(cfg); },

@@ -248,6 +248,25 @@ void bind_device(py::module_& m) {
            "times compensation_scale (nominal: a driver with the shipped URDF), or not at all "
            "(none); Stribeck and a position ripple added to its friction (relative to its "
            "Coulomb level; the estimator's model has neither).")
+      .def_property_readonly_static(
+          "DEFAULTS",
+          [](const py::object&) {
+            const VirtualDeviceConfig c{};
+            py::dict d;
+            d["rate"] = c.rate;
+            d["substeps"] = c.substeps;
+            d["quantization"] = c.quantization;
+            d["noise"] = c.noise;
+            d["seed"] = c.seed;
+            d["compensation"] = std::string(compensation_name(c.compensation));
+            d["compensation_scale"] = c.compensation_scale;
+            d["stribeck"] = c.stribeck;
+            d["stribeck_velocity"] = c.stribeck_velocity;
+            d["ripple"] = c.ripple;
+            d["ripple_period"] = c.ripple_period;
+            return d;
+          },
+          "The constructor's defaults by name (VirtualDeviceConfig's), for a peer's options.")
       .def_property_readonly("q", &VirtualDevice::q)
       .def_property_readonly("qd", &VirtualDevice::qd)
       .def_property_readonly("time", &VirtualDevice::time)

@@ -18,8 +18,14 @@ def rpy_of(R) -> list[float]:
     ]
 
 
-# The controller's defaults are the C++ core's (ControllerConfig{}): one source of truth.
+# The controller's, the cycle's and the hand's defaults are the C++ core's (ControllerConfig{},
+# CycleConfig{}, WrenchProfileConfig{}): one source of truth.
 _CONTROLLER = core.ControllerConfig()
+_CYCLE = core.RtCycle.DEFAULTS
+_HAND = core.WrenchProfile.DEFAULTS
+# [N m] the medium moment through the Omni: its passive gimbal transmits little before it turns
+# into its stops (the core's default is for a hand on the proxy directly)
+DEVICE_MOMENT = 0.002
 # The Omni's joints at the start: a well-conditioned pose in the middle of its workspace.
 DEVICE_START = np.array([0.0, 0.7, -1.0, 0.0, 0.5, 0.0])
 
@@ -49,29 +55,28 @@ class Scenario:
     alpha_max: float = _p(_CONTROLLER.alpha_max, "rad/s^2", "angular acceleration limit (0: none)")
     blend_time: float = _p(_CONTROLLER.blend_time, "s", "bumpless transfer after a change")
     duration: float = _p(10.0, "s", "length of the run")
-    haptic_rate: float = _p(1000.0, "Hz", "proxy, hand and device rate")
-    control_rate: float = _p(200.0, "Hz", "DVF controller rate")
+    haptic_rate: float = _p(_CYCLE["haptic_rate"], "Hz", "proxy, hand and device rate")
+    control_rate: float = _p(_CYCLE["control_rate"], "Hz", "DVF controller rate")
     environment_rate: float = _p(
         0.0,
         "Hz",
         "environment states per second, extrapolated between (as the daemon does); 0: the "
         "simulator has the analytic surface, the daemon's environment peer its default 500",
     )
-    transport_delay: float = _p(0.0, "s", "command to proxy")
-    wrench: str = _p(
-        "sinusoid",
-        "",
-        "none | constant | sinusoid | figure8 | figure8_twist | circle | pivot | noise",
+    transport_delay: float = _p(_CYCLE["transport_delay"], "s", "command to proxy")
+    wrench: str = _p(_HAND["kind"], "", " | ".join(core.WrenchProfile.KINDS))
+    intensity: str = _p(
+        _HAND["intensity"], "", " | ".join(core.WrenchProfile.INTENSITIES) + " (x 0.5, 1, 2)"
     )
-    intensity: str = _p("medium", "", "low | medium | high (x 0.5, 1, 2)")
-    axis: tuple = _p((1.0, 0.0, 0.0), "-", "force direction or pivot axis (world)")
-    frequency: float = _p(0.5, "Hz", "of the hand's motion")
-    force: float = _p(0.1, "N", "medium force amplitude")
+    axis: tuple = _p(_HAND["axis"], "-", "force direction or pivot axis (world)")
+    frequency: float = _p(_HAND["frequency"], "Hz", "of the hand's motion")
+    force: float = _p(_HAND["force"], "N", "medium force amplitude")
     moment: float = _p(
         -1.0,
         "N m",
-        "medium moment amplitude; < 0: 0.5 on the proxy directly, 0.002 through "
-        "the device (its passive gimbal transmits little before it turns into its stops)",
+        f"medium moment amplitude; < 0: {_HAND['moment']:g} on the proxy directly, "
+        f"{DEVICE_MOMENT:g} through the device (its passive gimbal transmits little before it "
+        "turns into its stops)",
     )
     seed: int = _p(0, "-", "random seed (noise hand, device noise)")
     hand: str = _p("device", "", "device: through the virtual Omni and eq. 29 | script")
@@ -89,7 +94,7 @@ class Scenario:
         """The medium moment amplitude in effect [N m]."""
         if self.moment >= 0:
             return self.moment
-        return 0.002 if self.hand == "device" else 0.5
+        return DEVICE_MOMENT if self.hand == "device" else _HAND["moment"]
 
     def sphere(self) -> core.Sphere:
         return core.Sphere(np.asarray(self.center, float), self.r0, self.dr, self.w)

@@ -119,55 +119,55 @@ Vec6 stop_ramp(const ControllerConfig& c, const Vec6& V_prev, double dt) noexcep
 namespace {
 
 // Table 2 feedback from the precomputed log(g_d^-1 g) = (psi, q); all three laws share psi.
-Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d,
+Vec6 feedback_from_log(FeedbackLaw law, double k_p, double k_r, const SE3& X_WT, const SE3& X_WD,
                        const Vec6& log_e) {
   Vec3 trans = log_e.tail<3>();  // logarithmic: q
-  if (law == FeedbackLaw::kSeparate) trans = g.p - g_d.p;
-  if (law == FeedbackLaw::kDoubleGeodesic) trans = g.R.transpose() * (g.p - g_d.p);
+  if (law == FeedbackLaw::kSeparate) trans = X_WT.p - X_WD.p;
+  if (law == FeedbackLaw::kDoubleGeodesic) trans = X_WT.R.transpose() * (X_WT.p - X_WD.p);
   Vec6 V;
   V << -k_p * k_r * log_e.head<3>(), -k_p * trans;
   return V;
 }
 
 // Ad_{g^-1} V = (R^T w, R^T (v - p x w)) for V = (w, v), without forming the 6x6 matrix.
-[[gnu::always_inline]] inline void to_body(const SE3& g, const Vec6& V, Vec3* w_b, Vec3* v_b) {
-  w_b->noalias() = g.R.transpose() * V.head<3>();
-  v_b->noalias() = g.R.transpose() * (V.tail<3>() - g.p.cross(V.head<3>()));
+[[gnu::always_inline]] inline void to_body(const SE3& X_WT, const Vec6& V, Vec3* w_b, Vec3* v_b) {
+  w_b->noalias() = X_WT.R.transpose() * V.head<3>();
+  v_b->noalias() = X_WT.R.transpose() * (V.tail<3>() - X_WT.p.cross(V.head<3>()));
 }
 
 }  // namespace
 
-Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d) {
+Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& X_WT, const SE3& X_WD) {
   if (!(std::isfinite(k_p) && k_p > 0.0 && std::isfinite(k_r) && k_r > 0.0)) {
     throw std::invalid_argument("feedback_twist: k_p and k_r must be finite and > 0, got k_p = " +
                                 std::to_string(k_p) + ", k_r = " + std::to_string(k_r));
   }
-  return feedback_from_log(law, k_p, k_r, g, g_d, se3_log(g_d.inverse() * g));
+  return feedback_from_log(law, k_p, k_r, X_WT, X_WD, se3_log(X_WD.inverse() * X_WT));
 }
 
-void dvf_law(const ControllerConfig& c, const SE3& g, const SE3& g_d, const Vec6& V_d,
-             const ScrewSet& screws, const Vec6& F_b, ControlTerms& out) noexcept {
+void dvf_law(const ControllerConfig& c, const SE3& X_WT, const SE3& X_WD, const Vec6& V_WD,
+             const ScrewSet& screws, const Vec6& F_T, ControlTerms& out) noexcept {
   // C^b F^b = Ad_{g^-1} C^s Ad_{g^-1}^T F^b (eq. 18): the wrench to the spatial frame,
   // F^s = (R m + p x R f, R f), C^s F^s = sum_i c_i S_i (S_i . F^s) (eq. 16), and back.
   Vec6 F_s;
-  F_s.tail<3>() = g.R * F_b.tail<3>();
-  F_s.head<3>() = g.R * F_b.head<3>() + g.p.cross(F_s.tail<3>());
+  F_s.tail<3>() = X_WT.R * F_T.tail<3>();
+  F_s.head<3>() = X_WT.R * F_T.head<3>() + X_WT.p.cross(F_s.tail<3>());
   Vec6 CF_s = Vec6::Zero();
   for (int i = 0; i < screws.size; ++i) {
     CF_s += (screws.c(i) * screws.S.col(i).dot(F_s)) * screws.S.col(i);
   }
   Vec3 w_b, v_b;
-  to_body(g, CF_s, &w_b, &v_b);
+  to_body(X_WT, CF_s, &w_b, &v_b);
   out.V_adm << c.c_r * w_b, c.c_p * v_b;
-  out.log_e = se3_log(g_d.inverse() * g);
-  out.V_fb = feedback_from_log(c.law, c.k_p, c.k_r, g, g_d, out.log_e);
+  out.log_e = se3_log(X_WD.inverse() * X_WT);
+  out.V_fb = feedback_from_log(c.law, c.k_p, c.k_r, X_WT, X_WD, out.log_e);
   if (c.feedforward != FeedForward::kNone) {
-    to_body(g, V_d, &w_b, &v_b);
+    to_body(X_WT, V_WD, &w_b, &v_b);
     out.V_ff << w_b, v_b;
   } else {
     out.V_ff.setZero();
   }
-  out.e_p = (g.p - g_d.p).norm();
+  out.e_p = (X_WT.p - X_WD.p).norm();
   out.e_r = out.log_e.head<3>().norm();
 }
 
@@ -214,8 +214,8 @@ void Controller::stop(double dt, ControllerOutput& out) noexcept {
   finish(out, stop_ramp(config_, V_prev_, dt), dt);
 }
 
-void Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d, const ScrewSet& screws,
-                        const Vec6& F_b, double dt, ControllerOutput& out) noexcept {
+void Controller::update(const SE3& X_WT, const SE3& X_WD, const Vec6& V_WD, const ScrewSet& screws,
+                        const Vec6& F_T, double dt, ControllerOutput& out) noexcept {
   out.status = kOk;
   if (!(std::isfinite(dt) && dt > 0.0)) {  // no time passes: nothing may change
     out.terms = ControlTerms{};
@@ -223,12 +223,12 @@ void Controller::update(const SE3& g, const SE3& g_d, const Vec6& V_d, const Scr
     out.V_cmd = V_prev_;
     return;
   }
-  Vec6 F = F_b;
+  Vec6 F = F_T;
   if (!F.allFinite()) {  // a bad wrench sample moves nothing: the admittance part is zero
     F.setZero();
     out.status |= kBadWrench;
   }
-  dvf_law(config_, g, g_d, V_d, screws, F, out.terms);
+  dvf_law(config_, X_WT, X_WD, V_WD, screws, F, out.terms);
   Vec6 V = out.terms.V_adm + out.terms.V_fb + out.terms.V_ff;
   if (!V.allFinite()) {
     finish(out, V, dt);

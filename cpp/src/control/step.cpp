@@ -18,42 +18,42 @@ DvfStep::DvfStep(ReferenceSource& source, const ControllerConfig& config, const 
   }
 }
 
-const StepOutput& DvfStep::update(double t, const SE3& g, const Vec6& F_T,
+const StepOutput& DvfStep::update(double t, const SE3& X_WT, const Vec6& F_T,
                                   const Vec6& V_active) noexcept {
-  // The pose carried over the delay (none without one: g itself, exactly).
+  // The pose carried over the delay (none without one: X_WT itself, exactly).
   const bool carry =
       timing_.transport_delay > 0.0 && controller_.config().feedforward == FeedForward::kDFT;
-  return update_forecast(t, g, F_T, carry ? g * se3_exp(timing_.transport_delay * V_active) : g,
-                         V_active);
+  return update_forecast(
+      t, X_WT, F_T, carry ? X_WT * se3_exp(timing_.transport_delay * V_active) : X_WT, V_active);
 }
 
-const StepOutput& DvfStep::update_forecast(double t, const SE3& g, const Vec6& F_T,
+const StepOutput& DvfStep::update_forecast(double t, const SE3& X_WT, const Vec6& F_T,
                                            const SE3& carried, const Vec6& V_in_effect) noexcept {
   const double T = timing_.control_period;
   const bool dft = controller_.config().feedforward == FeedForward::kDFT;
   out_.t_ref = dft ? t + timing_.transport_delay + 0.5 * T : t;
-  SE3 g_at = g;
+  SE3 X_WT_at = X_WT;
   if (dft) {
     // One fixed-point step on the pose at t_ref: predicted with the command in effect, then
     // with the preview of the command the law gives there.
-    g_at = carried * se3_exp((0.5 * T) * V_in_effect);
-    const Reference& guess = source_.reference(g_at, out_.t_ref);
+    X_WT_at = carried * se3_exp((0.5 * T) * V_in_effect);
+    const Reference& guess = source_.reference(X_WT_at, out_.t_ref);
     if (F_T.allFinite()) {
-      dvf_law(controller_.config(), g_at, guess.g_d, guess.V_d, guess.screws, F_T,
-              out_.control.terms);
-      g_at = carried * se3_exp((0.5 * T) * controller_.preview(out_.control.terms, T));
+      dvf_law(controller_.config(), X_WT_at, guess.g_d, guess.V_d, guess.screws, F_T,
+              out_.law.terms);
+      X_WT_at = carried * se3_exp((0.5 * T) * controller_.preview(out_.law.terms, T));
     }
   }
-  const Reference& r = source_.reference(g_at, out_.t_ref);
-  controller_.update(g_at, r.g_d, r.V_d, r.screws, F_T, T, out_.control);
-  out_.control.status |= r.status;
+  const Reference& r = source_.reference(X_WT_at, out_.t_ref);
+  controller_.update(X_WT_at, r.g_d, r.V_d, r.screws, F_T, T, out_.law);
+  out_.law.status |= r.status;
   out_.reference = r;
   return out_;
 }
 
 const StepOutput& DvfStep::stop() noexcept {
   out_.t_ref = 0.0;
-  controller_.stop(timing_.control_period, out_.control);
+  controller_.stop(timing_.control_period, out_.law);
   return out_;
 }
 

@@ -103,21 +103,21 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   if (k % ratio_ == 0) {
     const Vec6 active = out.V_cmd_T;
     if (hold_) {
-      out.control = step_.stop();
+      out.step = step_.stop();
     } else if (step_.controller().config().feedforward == FeedForward::kDFT) {
       // dft: the pose carried through the transport delay by the commands in flight; the
       // step moves it on by its own command (seeded with the newest in flight).
       Vec6 newest;
       const SE3 carried = delay_.carry(out.X_WT, k, delay_.delay(), dt_, active, &newest);
-      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, carried, newest);
+      out.step = step_.update_forecast(out.t, out.X_WT, out.F_T, carried, newest);
     } else {
-      out.control = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT, active);
+      out.step = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT, active);
     }
     out.control_ran = true;
-    delay_.push(k, out.control.control.V_cmd);
+    delay_.push(k, out.step.law.V_cmd);
   }
   out.V_cmd_T = delay_.release(k);
-  status |= out.control.control.status;
+  status |= out.step.law.status;
 
   // 3. The proxy over the tick.
   status |= proxy_.step(out.V_cmd_T, dt_);

@@ -178,14 +178,14 @@ struct DaemonCore::Impl {
     r.tick = k;
     r.t = t;
     r.safety = static_cast<int8_t>(safety.state());
-    const Reference& ref = out.control.reference;
+    const Reference& ref = out.step.reference;
     for (int i = 0; i < 3; ++i) {
       r.p_WT[i] = out.X_WT.p(i);
       r.p_WD[i] = ref.g_d.p(i);
     }
     to_quat(out.X_WT.R, r.quat_WT);
     to_quat(ref.g_d.R, r.quat_WD);
-    const ControlTerms& terms = out.control.control.terms;
+    const ControlTerms& terms = out.step.law.terms;
     copy6(terms.log_e, r.log_e);
     r.e_p = terms.e_p;
     r.e_r = terms.e_r;

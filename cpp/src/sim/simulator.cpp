@@ -121,9 +121,9 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     log.e_r[k] = log_e.head<3>().norm();
     put(log.F_T, k, out.F_T);
     put(log.F_hand_T, k, F_hand_T);
-    put(log.V_adm, k, out.control.control.terms.V_adm);
-    put(log.V_fb, k, out.control.control.terms.V_fb);
-    put(log.V_ff, k, out.control.control.terms.V_ff);
+    put(log.V_adm, k, out.step.law.terms.V_adm);
+    put(log.V_fb, k, out.step.law.terms.V_fb);
+    put(log.V_ff, k, out.step.law.terms.V_ff);
     put(log.V_cmd, k, out.V_cmd_T);
     put(log.V_d, k, truth.V_d);
     log.status[k] = out.status | truth.status;

@@ -10,47 +10,41 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import core
 from ..calibration.excitation import HARMONICS, PERIOD, SWING
 from ..channels import DEVICE_COMMAND_CHANNEL, JOINT_STATE_CHANNEL
+from ..config import DEVICE_MOMENT
 from .common import add_peer_options, as_typed, check_peer_timing, in_user_terms, ready, start_peer
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("device", help=run.__doc__)
-    p.add_argument(
-        "--wrench",
-        default=None,
-        choices=(
-            "none",
-            "constant",
-            "sinusoid",
-            "figure8",
-            "figure8_twist",
-            "circle",
-            "pivot",
-            "noise",
-        ),
-    )
-    p.add_argument("--intensity", default="medium", choices=("low", "medium", "high"))
+    hand, unit_defaults = core.WrenchProfile.DEFAULTS, core.VirtualDevice.DEFAULTS
+    p.add_argument("--wrench", default=None, choices=core.WrenchProfile.KINDS)
+    p.add_argument("--intensity", default=hand["intensity"], choices=core.WrenchProfile.INTENSITIES)
     p.add_argument(
         "--axis",
         type=float,
         nargs=3,
-        default=(1.0, 0.0, 0.0),
+        default=hand["axis"],
         metavar="X",
         help="force direction or pivot axis, device base axes",
     )
-    p.add_argument("--frequency", type=float, default=0.5, help="of the hand [Hz]")
-    p.add_argument("--force", type=float, default=0.1, help="medium force amplitude [N]")
-    p.add_argument("--moment", type=float, default=0.002, help="medium moment amplitude [N m]")
+    p.add_argument("--frequency", type=float, default=hand["frequency"], help="of the hand [Hz]")
+    p.add_argument("--force", type=float, default=hand["force"], help="medium force amplitude [N]")
+    p.add_argument(
+        "--moment", type=float, default=DEVICE_MOMENT, help="medium moment amplitude [N m]"
+    )
     p.add_argument("--seed", type=int, default=0, help="noise hand and encoder noise seed")
-    p.add_argument("--rate", type=float, default=1000.0, help="joint samples per second [Hz]")
+    p.add_argument(
+        "--rate", type=float, default=unit_defaults["rate"], help="joint samples per second [Hz]"
+    )
     p.add_argument("--duration", type=float, default=0.0, help="stop after [s], 0: at a signal")
     p.add_argument("--urdf", default=None, help="this unit's model (default: the shipped Omni)")
     unit = p.add_argument_group("the unit (where it differs from its model, as a real one does)")
     unit.add_argument(
         "--compensation",
-        default="own",
+        default=unit_defaults["compensation"],
         choices=("own", "nominal", "none"),
         help="the driver's gravity compensation: the unit's own, the nominal model's, none",
     )
@@ -61,12 +55,32 @@ def add_parser(sub) -> None:
         "--compensation nominal, its dynamics for the excitation's feed-forward",
     )
     unit.add_argument(
-        "--compensation-scale", type=float, default=1.0, help="nominal compensation times [-]"
+        "--compensation-scale",
+        type=float,
+        default=unit_defaults["compensation_scale"],
+        help="nominal compensation times [-]",
     )
-    unit.add_argument("--stribeck", type=float, default=0.0, help="static friction excess [-]")
-    unit.add_argument("--ripple", type=float, default=0.0, help="position ripple of friction [-]")
-    unit.add_argument("--quantization", type=float, default=1e-4, help="encoder step [rad]")
-    unit.add_argument("--noise", type=float, default=0.0, help="encoder noise, 1 sigma [rad]")
+    unit.add_argument(
+        "--stribeck",
+        type=float,
+        default=unit_defaults["stribeck"],
+        help="static friction excess [-]",
+    )
+    unit.add_argument(
+        "--ripple",
+        type=float,
+        default=unit_defaults["ripple"],
+        help="position ripple of friction [-]",
+    )
+    unit.add_argument(
+        "--quantization",
+        type=float,
+        default=unit_defaults["quantization"],
+        help="encoder step [rad]",
+    )
+    unit.add_argument(
+        "--noise", type=float, default=unit_defaults["noise"], help="encoder noise, 1 sigma [rad]"
+    )
     ex = p.add_argument_group("calibration (dvf-rt calibrate)")
     ex.add_argument(
         "--excite",
@@ -92,10 +106,8 @@ def add_parser(sub) -> None:
 def profile_from(args: argparse.Namespace):
     """The hand the options describe; ValueError ("Where: field ...") for a value out of
     range, checked before anything starts (`dvf-rt up` checks its [peers.device] table so)."""
-    from .. import core
-
     if args.wrench is None:
-        args.wrench = "none" if args.excite else "sinusoid"
+        args.wrench = "none" if args.excite else core.WrenchProfile.DEFAULTS["kind"]
     check_peer_timing(args)
     for key in ("urdf", "nominal_urdf"):
         if getattr(args, key) is not None and not Path(getattr(args, key)).is_file():

@@ -4,7 +4,9 @@
 //   K_c = diag(c_r I3, c_p I3),   K_p = k_p diag(k_r I3, I3)
 //
 // All twists are body-frame (tool) velocities (omega, v); F^b = (m, f) is the manual wrench in
-// the tool frame; V_d is the spatial reference velocity of eq. 12. Controller::update() is the
+// the tool frame; V_d is the spatial reference velocity of eq. 12. In code, with the frames in
+// the names: g = X_WT (the tool T in the world W), g_d = X_WD (the reference D), V_d = V_WD,
+// F^b = F_T. Controller::update() is the
 // real-time part: allocation-free, noexcept, a status bit set instead. Its output invariant:
 // the command is finite and within the speed and acceleration limits, always.
 #pragma once
@@ -73,12 +75,12 @@ struct ControlTerms {
 // Feedback of Table 2 with k_w = k_p k_r, k_v = k_p, on (psi, p - p_d) (separate),
 // (psi, R^T (p - p_d)) (double-geodesic) or (psi, q) = log(e) (logarithmic, eq. 23).
 // Throws std::invalid_argument unless k_p and k_r are finite and > 0.
-Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& g, const SE3& g_d);
+Vec6 feedback_twist(FeedbackLaw law, double k_p, double k_r, const SE3& X_WT, const SE3& X_WD);
 
 // Eqs. 19 and 23 without limits, into `out`. `screws` are the allowable screws in the spatial
 // frame (their compliances c_i included); C^b = Ad_{g^-1} C^s Ad_{g^-1}^T (eq. 18 corrected).
-void dvf_law(const ControllerConfig& config, const SE3& g, const SE3& g_d, const Vec6& V_d,
-             const ScrewSet& screws, const Vec6& F_b, ControlTerms& out) noexcept;
+void dvf_law(const ControllerConfig& config, const SE3& X_WT, const SE3& X_WD, const Vec6& V_WD,
+             const ScrewSet& screws, const Vec6& F_T, ControlTerms& out) noexcept;
 
 struct ControllerOutput {
   ControlTerms terms;
@@ -100,8 +102,8 @@ class Controller {
   // copied). A non-finite or non-positive dt repeats the last command (kBadTiming); a
   // non-finite law output or one the limits cannot tame gives the stop ramp (kUnsafeCommand)
   // with every term zeroed.
-  void update(const SE3& g, const SE3& g_d, const Vec6& V_d, const ScrewSet& screws,
-              const Vec6& F_b, double dt, ControllerOutput& out) noexcept;
+  void update(const SE3& X_WT, const SE3& X_WD, const Vec6& V_WD, const ScrewSet& screws,
+              const Vec6& F_T, double dt, ControllerOutput& out) noexcept;
   // HOLD: the stop ramp from the last command over dt (kHold); no law is evaluated.
   void stop(double dt, ControllerOutput& out) noexcept;
   // The command update() would hand out for these terms (blend and limits), changing nothing:

@@ -13,9 +13,9 @@ struct StepTiming {
 };
 
 struct StepOutput {
-  ControllerOutput control;
-  Reference reference;  // at the instant the law was evaluated for
-  double t_ref = 0.0;   // [s] that instant: t, or t + delay + T/2 with DFT
+  ControllerOutput law;  // the controller's output for this cycle
+  Reference reference;   // at the instant the law was evaluated for
+  double t_ref = 0.0;    // [s] that instant: t, or t + delay + T/2 with DFT
 };
 
 // One control cycle. With feed-forward `dft` the reference is forecast to the instant the
@@ -31,14 +31,15 @@ class DvfStep {
  public:
   // Throws for a bad timing or a config the period cannot run (config_problem with T).
   DvfStep(ReferenceSource& source, const ControllerConfig& config, const StepTiming& timing);
-  // One control cycle at run-relative time t [s] on the proxy pose g, the manual wrench in the
+  // One control cycle at run-relative time t [s] on the proxy pose X_WT, the manual wrench in the
   // tool frame F_T and the command the proxy is executing, V_active.
   // The result lives in the step until its next call.
-  const StepOutput& update(double t, const SE3& g, const Vec6& F_T, const Vec6& V_active) noexcept;
+  const StepOutput& update(double t, const SE3& X_WT, const Vec6& F_T,
+                           const Vec6& V_active) noexcept;
   // The same with the proxy's pose when the new command starts to act, `carried`, and the
   // command in effect then, V_in_effect (dft; ignored otherwise): the real-time cycle carries
   // the pose through the commands in flight (DelayLine::carry).
-  const StepOutput& update_forecast(double t, const SE3& g, const Vec6& F_T, const SE3& carried,
+  const StepOutput& update_forecast(double t, const SE3& X_WT, const Vec6& F_T, const SE3& carried,
                                     const Vec6& V_in_effect) noexcept;
   // HOLD: the stop ramp over one period; the reference is not looked up (the last one kept).
   const StepOutput& stop() noexcept;

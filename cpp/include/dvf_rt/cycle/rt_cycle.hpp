@@ -54,7 +54,7 @@ struct CycleOutput {
   Vec6 F_T = Vec6::Zero();      // [N m, N] manual wrench the law saw, tool frame
   WrenchEstimate estimate;      // the estimator's latest (with a device)
   bool control_ran = false;     // the DVF law ran (or the stop ramp was taken) this tick
-  StepOutput control;           // the latest control cycle
+  StepOutput step;              // the latest control cycle (its law's output: step.law)
   Vec6 V_cmd_T = Vec6::Zero();  // [rad/s, m/s] body velocity the proxy executed this tick
   uint32_t status = kOk;        // control | estimator | cycle flags of this tick
 };
