@@ -121,6 +121,19 @@ def test_each_kind_of_damage_is_found_where_it_starts(runs, tmp_path, how):
         assert "is not in the log" in replayed.stdout
 
 
+def test_the_view_of_a_log_draws_the_sphere_each_cycle_used(runs):
+    from dvf_rt.view import frames_from_log
+
+    run = load_run(runs["dvf"])
+    frames = frames_from_log(run)
+    used = [k for k, m in enumerate(run["proxy_states"]) if m.env_seq[0] >= 0]
+    assert len(used) > len(run["t"]) // 2  # the environment peer starts with the daemon
+    for k in used:
+        params = logged_environment_at(run, run["proxy_states"][k])
+        np.testing.assert_allclose(frames["center"][k], params[:3], rtol=0, atol=1e-12)
+        assert frames["radius"][k] == pytest.approx(params[3], rel=1e-12)
+
+
 def test_report_metrics_agree_with_numpy(runs):
     run = load_run(runs["dvf"])
     s = run_summary(run, settle=1.0)

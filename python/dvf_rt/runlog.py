@@ -166,22 +166,25 @@ class TickEnvironment:
 
 def true_errors(run: dict) -> dict:
     """e_p, e_r against the reference on the logged environment at each control tick (the
-    state in effect, extrapolated to the tick as the daemon did: TickEnvironment)."""
+    state in effect, extrapolated to the tick as the daemon did: TickEnvironment), and that
+    environment ("surface": its kind and parameters at the tick, or None)."""
     environment = TickEnvironment(run["environments"])
-    e_p, e_r, g_d = [], [], []
+    e_p, e_r, g_d, surface = [], [], [], []
     for k, m in enumerate(run["proxy_states"]):
         if environment.start(m):
-            g = run["g"][k]
-            ref, _, _ = environment.measured.reference(g, float(run["t"][k]))
+            g, t = run["g"][k], float(run["t"][k])
+            ref, _, _ = environment.measured.reference(g, t)
             e_p.append(np.linalg.norm(g[:3, 3] - ref[:3, 3]))
             e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ g)[:3]))
             g_d.append(ref)
+            surface.append((environment.kind, environment.measured.params(t)))
         else:
             e_p.append(np.nan)
             e_r.append(np.nan)
             g_d.append(np.full((4, 4), np.nan))
+            surface.append(None)
         environment.finish(m)
-    return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d)}
+    return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d), "surface": surface}
 
 
 def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> dict:

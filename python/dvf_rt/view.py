@@ -20,17 +20,12 @@ def frames_from_sim(run: dict, scenario) -> dict:
 def frames_from_log(run: dict) -> dict:
     """The arrays view() draws, from a daemon log read by runlog.load_run: the proxy and the
     true reference of the logged environment each control cycle; the surface when it is a
-    sphere (its centre and radius extrapolated by the daemon's own code)."""
-    from .runlog import TickEnvironment
-
-    environment = TickEnvironment(run["environments"])
+    sphere (its centre and radius as the daemon extrapolated them: runlog's "surface")."""
     n = len(run["t"])
     center, radius = np.full((n, 3), np.nan), np.full(n, np.nan)
-    for k, m in enumerate(run["proxy_states"]):
-        if environment.start(m) and environment.kind == "sphere":
-            p = environment.measured.params(run["t"][k])
-            center[k], radius[k] = p[:3], p[3]
-        environment.finish(m)
+    for k, known in enumerate(run["surface"]):
+        if known is not None and known[0] == "sphere":
+            center[k], radius[k] = known[1][:3], known[1][3]
     from .live_view import safety_names
 
     names = safety_names()

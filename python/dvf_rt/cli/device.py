@@ -54,33 +54,15 @@ def add_parser(sub) -> None:
         help="the model the driver knows (default: the shipped Omni): its gravity for "
         "--compensation nominal, its dynamics for the excitation's feed-forward",
     )
-    unit.add_argument(
-        "--compensation-scale",
-        type=float,
-        default=unit_defaults["compensation_scale"],
-        help="nominal compensation times [-]",
-    )
-    unit.add_argument(
-        "--stribeck",
-        type=float,
-        default=unit_defaults["stribeck"],
-        help="static friction excess [-]",
-    )
-    unit.add_argument(
-        "--ripple",
-        type=float,
-        default=unit_defaults["ripple"],
-        help="position ripple of friction [-]",
-    )
-    unit.add_argument(
-        "--quantization",
-        type=float,
-        default=unit_defaults["quantization"],
-        help="encoder step [rad]",
-    )
-    unit.add_argument(
-        "--noise", type=float, default=unit_defaults["noise"], help="encoder noise, 1 sigma [rad]"
-    )
+    for key, what in [
+        ("compensation_scale", "nominal compensation times [-]"),
+        ("stribeck", "static friction excess [-]"),
+        ("ripple", "position ripple of friction [-]"),
+        ("quantization", "encoder step [rad]"),
+        ("noise", "encoder noise, 1 sigma [rad]"),
+    ]:
+        flag = "--" + key.replace("_", "-")
+        unit.add_argument(flag, type=float, default=unit_defaults[key], help=what)
     ex = p.add_argument_group("calibration (dvf-rt calibrate)")
     ex.add_argument(
         "--excite",
