@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "defaults.hpp"
 #include "device_py.hpp"
 #include "dvf_rt/control/controller.hpp"
 #include "dvf_rt/control/proxy.hpp"
@@ -219,6 +220,8 @@ void bind_controller(py::module_& m) {
           },
           py::arg("V_b"), py::arg("dt"), py::arg("steps"), "steps x step(V_b, dt); their flags.");
 
+  const WrenchProfileConfig kHand{};
+  Defaults hand;
   py::class_<WrenchProfileConfig>(m, "WrenchProfile", "A scripted manual wrench.")
       .def(py::init([](const std::string& kind, const std::string& intensity,
                        const py::object& axis, double frequency, double force, double moment,
@@ -235,30 +238,13 @@ void bind_controller(py::module_& m) {
              check_profile(c, "WrenchProfile");
              return c;
            }),
-           py::arg("kind") = enum_name(WrenchProfileConfig{}.kind, kWrenchKind),
-           py::arg("intensity") = enum_name(WrenchProfileConfig{}.intensity, kIntensity),
-           py::arg("axis") = WrenchProfileConfig{}.axis,
-           py::arg("frequency") = WrenchProfileConfig{}.frequency,
-           py::arg("force") = WrenchProfileConfig{}.force,
-           py::arg("moment") = WrenchProfileConfig{}.moment,
-           py::arg("noise_cutoff") = WrenchProfileConfig{}.noise_cutoff,
-           py::arg("seed") = WrenchProfileConfig{}.seed)
-      .def_property_readonly_static(
-          "DEFAULTS",
-          [](const py::object&) {
-            const WrenchProfileConfig c{};
-            py::dict d;
-            d["kind"] = enum_name(c.kind, kWrenchKind);
-            d["intensity"] = enum_name(c.intensity, kIntensity);
-            d["axis"] = py::make_tuple(c.axis.x(), c.axis.y(), c.axis.z());
-            d["frequency"] = c.frequency;
-            d["force"] = c.force;
-            d["moment"] = c.moment;
-            d["noise_cutoff"] = c.noise_cutoff;
-            d["seed"] = c.seed;
-            return d;
-          },
-          "The constructor's defaults by name (WrenchProfileConfig's).")
+           hand.arg("kind", enum_name(kHand.kind, kWrenchKind)),
+           hand.arg("intensity", enum_name(kHand.intensity, kIntensity)),
+           hand.arg("axis", kHand.axis), hand.arg("frequency", kHand.frequency),
+           hand.arg("force", kHand.force), hand.arg("moment", kHand.moment),
+           hand.arg("noise_cutoff", kHand.noise_cutoff), hand.arg("seed", kHand.seed))
+      .def_property_readonly_static("DEFAULTS", hand.getter(),
+                                    "The constructor's defaults by name (WrenchProfileConfig's).")
       .def_property_readonly_static(
           "KINDS", [](const py::object&) { return names_in_order(kWrenchKind); },
           "The kinds of hand, in the core's order.")

@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "defaults.hpp"
 #include "device_py.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "source_py.hpp"
@@ -44,6 +45,8 @@ void bind_cycle(py::module_& m) {
       .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T, "command the proxy executed this tick")
       .def_readonly("status", &CycleOutput::status);
 
+  const CycleConfig kCycle{};
+  Defaults cycle;
   py::class_<PyCycle>(m, "RtCycle",
                       "The real-time cycle shared by simulate, the daemon and replay: estimator, "
                       "DVF step at the control rate, transport delay, proxy.")
@@ -77,12 +80,11 @@ void bind_cycle(py::module_& m) {
            }),
            py::arg("environment"), py::arg("X_WT0"),
            py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
-           py::arg("haptic_rate") = CycleConfig{}.haptic_rate,
-           py::arg("control_rate") = CycleConfig{}.control_rate,
-           py::arg("transport_delay") = CycleConfig{}.transport_delay,
-           py::arg("screws") = py::none(), py::arg("device") = py::none(),
-           py::arg("device_to_proxy") = CycleConfig{}.device_to_proxy,
-           py::arg("force_scale") = CycleConfig{}.force_scale,
+           cycle.arg("haptic_rate", kCycle.haptic_rate),
+           cycle.arg("control_rate", kCycle.control_rate),
+           cycle.arg("transport_delay", kCycle.transport_delay), py::arg("screws") = py::none(),
+           py::arg("device") = py::none(), py::arg("device_to_proxy") = kCycle.device_to_proxy,
+           cycle.arg("force_scale", kCycle.force_scale),
            py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
            py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
       .def(
@@ -116,18 +118,8 @@ void bind_cycle(py::module_& m) {
           },
           py::arg("q") = py::none(), py::arg("t_q") = 0.0, py::arg("F_T") = py::none(),
           "One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.")
-      .def_property_readonly_static(
-          "DEFAULTS",
-          [](const py::object&) {
-            const CycleConfig c{};
-            py::dict d;
-            d["haptic_rate"] = c.haptic_rate;
-            d["control_rate"] = c.control_rate;
-            d["transport_delay"] = c.transport_delay;
-            d["force_scale"] = c.force_scale;
-            return d;
-          },
-          "The constructor's defaults by name (CycleConfig's).")
+      .def_property_readonly_static("DEFAULTS", cycle.getter(),
+                                    "The constructor's defaults by name (CycleConfig's).")
       .def(
           "configure",
           [](PyCycle& c, const ControllerConfig& cfg) { return c.cycle->configure(cfg); },

@@ -7,6 +7,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "defaults.hpp"
 #include "dvf_rt/device/estimator.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
 #include "dvf_rt/device/wrench_map.hpp"
@@ -205,6 +206,8 @@ void bind_device(py::module_& m) {
       "frame T (pose X_WT); R_WB turns the base into the proxy's world (identity: parallel "
       "axes, as in the paper).");
 
+  const VirtualDeviceConfig kUnit{};
+  Defaults unit;
   py::class_<VirtualDevice>(m, "VirtualDevice",
                             "Forward dynamics of the device (KDL ChainFdSolver_RNE).")
       .def(py::init([](const PyDevice& d, const py::object& q0, double rate, int substeps,
@@ -230,42 +233,22 @@ void bind_device(py::module_& m) {
              return new VirtualDevice(d.model, joints(d, q0, "VirtualDevice: q0"), c,
                                       nominal != nullptr ? &nominal->model : nullptr);
            }),
-           py::arg("model"), py::arg("q0"), py::arg("rate") = VirtualDeviceConfig{}.rate,
-           py::arg("substeps") = VirtualDeviceConfig{}.substeps,
-           py::arg("quantization") = VirtualDeviceConfig{}.quantization,
-           py::arg("noise") = VirtualDeviceConfig{}.noise,
-           py::arg("seed") = VirtualDeviceConfig{}.seed,
-           py::arg("compensation") =
-               std::string(compensation_name(VirtualDeviceConfig{}.compensation)),
+           py::arg("model"), py::arg("q0"), unit.arg("rate", kUnit.rate),
+           unit.arg("substeps", kUnit.substeps), unit.arg("quantization", kUnit.quantization),
+           unit.arg("noise", kUnit.noise), unit.arg("seed", kUnit.seed),
+           unit.arg("compensation", std::string(compensation_name(kUnit.compensation))),
            py::arg("nominal") = py::none(),
-           py::arg("compensation_scale") = VirtualDeviceConfig{}.compensation_scale,
-           py::arg("stribeck") = VirtualDeviceConfig{}.stribeck,
-           py::arg("stribeck_velocity") = VirtualDeviceConfig{}.stribeck_velocity,
-           py::arg("ripple") = VirtualDeviceConfig{}.ripple,
-           py::arg("ripple_period") = VirtualDeviceConfig{}.ripple_period, py::keep_alive<1, 2>(),
+           unit.arg("compensation_scale", kUnit.compensation_scale),
+           unit.arg("stribeck", kUnit.stribeck),
+           unit.arg("stribeck_velocity", kUnit.stribeck_velocity), unit.arg("ripple", kUnit.ripple),
+           unit.arg("ripple_period", kUnit.ripple_period), py::keep_alive<1, 2>(),
            py::keep_alive<1, 10>(),
            "The unit `model`; its gravity compensated by its own model (own), by `nominal`'s "
            "times compensation_scale (nominal: a driver with the shipped URDF), or not at all "
            "(none); Stribeck and a position ripple added to its friction (relative to its "
            "Coulomb level; the estimator's model has neither).")
       .def_property_readonly_static(
-          "DEFAULTS",
-          [](const py::object&) {
-            const VirtualDeviceConfig c{};
-            py::dict d;
-            d["rate"] = c.rate;
-            d["substeps"] = c.substeps;
-            d["quantization"] = c.quantization;
-            d["noise"] = c.noise;
-            d["seed"] = c.seed;
-            d["compensation"] = std::string(compensation_name(c.compensation));
-            d["compensation_scale"] = c.compensation_scale;
-            d["stribeck"] = c.stribeck;
-            d["stribeck_velocity"] = c.stribeck_velocity;
-            d["ripple"] = c.ripple;
-            d["ripple_period"] = c.ripple_period;
-            return d;
-          },
+          "DEFAULTS", unit.getter(),
           "The constructor's defaults by name (VirtualDeviceConfig's), for a peer's options.")
       .def_property_readonly("q", &VirtualDevice::q)
       .def_property_readonly("qd", &VirtualDevice::qd)

@@ -501,7 +501,7 @@ class WrenchProfile:
     """
     A scripted manual wrench.
     """
-    DEFAULTS: typing.ClassVar[dict] = {'kind': 'sinusoid', 'intensity': 'medium', 'axis': (1.0, 0.0, 0.0), 'frequency': 0.5, 'force': 0.1, 'moment': 0.5, 'noise_cutoff': 2.0, 'seed': 0}
+    DEFAULTS: typing.ClassVar[dict] = {'seed': 0, 'noise_cutoff': 2.0, 'moment': 0.5, 'force': 0.1, 'frequency': 0.5, 'axis': (1.0, 0.0, 0.0), 'intensity': 'medium', 'kind': 'sinusoid'}
     INTENSITIES: typing.ClassVar[tuple] = ('low', 'medium', 'high')
     KINDS: typing.ClassVar[tuple] = ('none', 'constant', 'sinusoid', 'figure8', 'pivot', 'noise', 'figure8_twist', 'circle')
     def __init__(self, kind: str = 'sinusoid', intensity: str = 'medium', axis: typing.Any = ..., frequency: typing.SupportsFloat | typing.SupportsIndex = 0.5, force: typing.SupportsFloat | typing.SupportsIndex = 0.1, moment: typing.SupportsFloat | typing.SupportsIndex = 0.5, noise_cutoff: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
@@ -610,7 +610,7 @@ class VirtualDevice:
     """
     Forward dynamics of the device (KDL ChainFdSolver_RNE).
     """
-    DEFAULTS: typing.ClassVar[dict] = {'rate': 1000.0, 'substeps': 2, 'quantization': 0.0001, 'noise': 0.0, 'seed': 0, 'compensation': 'own', 'compensation_scale': 1.0, 'stribeck': 0.0, 'stribeck_velocity': 0.05, 'ripple': 0.0, 'ripple_period': 0.1}
+    DEFAULTS: typing.ClassVar[dict] = {'ripple_period': 0.1, 'ripple': 0.0, 'stribeck_velocity': 0.05, 'stribeck': 0.0, 'compensation_scale': 1.0, 'compensation': 'own', 'seed': 0, 'noise': 0.0, 'quantization': 0.0001, 'substeps': 2, 'rate': 1000.0}
     def __init__(self, model: DeviceModel, q0: typing.Any, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, substeps: typing.SupportsInt | typing.SupportsIndex = 2, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, compensation: str = 'own', nominal: DeviceModel = None, compensation_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, stribeck: typing.SupportsFloat | typing.SupportsIndex = 0.0, stribeck_velocity: typing.SupportsFloat | typing.SupportsIndex = 0.05, ripple: typing.SupportsFloat | typing.SupportsIndex = 0.0, ripple_period: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
         """
         The unit `model`; its gravity compensated by its own model (own), by `nominal`'s times compensation_scale (nominal: a driver with the shipped URDF), or not at all (none); Stribeck and a position ripple added to its friction (relative to its Coulomb level; the estimator's model has neither).
@@ -699,7 +699,7 @@ class RtCycle:
     """
     The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy.
     """
-    DEFAULTS: typing.ClassVar[dict] = {'haptic_rate': 1000.0, 'control_rate': 200.0, 'transport_delay': 0.0, 'force_scale': 1.0}
+    DEFAULTS: typing.ClassVar[dict] = {'force_scale': 1.0, 'transport_delay': 0.0, 'control_rate': 200.0, 'haptic_rate': 1000.0}
     def __init__(self, environment: typing.Any, X_WT0: typing.Any, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg') -> None:
         ...
     def configure(self, config: ControllerConfig) -> bool:
