@@ -83,6 +83,7 @@ set(DVF_CORE_SOURCES
   cpp/src/device/virtual_device.cpp
   cpp/src/device/wrench_map.cpp
   cpp/src/sim/device_run.cpp
+  cpp/src/sim/operator_arm.cpp
   cpp/src/sim/simulator.cpp
   cpp/src/sim/wrench_profile.cpp
 )
@@ -238,7 +239,8 @@ if(DVF_BUILD_PYTHON)
     cpp/bindings/controller_py.cpp
     cpp/bindings/device_py.cpp
     cpp/bindings/cycle_py.cpp
-    cpp/bindings/source_py.cpp)
+    cpp/bindings/source_py.cpp
+    cpp/bindings/contract_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)

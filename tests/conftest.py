@@ -14,6 +14,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.linalg import logm
 
 from dvf_rt import netns as netns_module
+from dvf_rt.channels import STATUS_CHANNEL
 
 settings.register_profile(
     "dvf",
@@ -221,7 +222,7 @@ def assert_replayed_whole(log, result, at_least: int = 100) -> None:
     uncompared, the replay not stopped early, every field's difference zero."""
     from dvf_rt.runlog import read_events
 
-    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    statuses = [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
     produced = statuses[-1].cycles
     assert result["stopped"] is None, result["stopped"]
     assert result["recorded_cycles"] == produced >= at_least, (produced, result)

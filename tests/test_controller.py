@@ -76,7 +76,7 @@ def test_laws_2_and_3_are_frame_invariant_law_1_is_not():
         # and the closed-loop trajectories: g'(t) = h g(t) exactly when invariant
         run = settle_run(g, 3.0, 2.0, law=law, rate=1000.0, duration=0.3, g_d=g_d)
         moved = settle_run(h @ g, 3.0, 2.0, law=law, rate=1000.0, duration=0.3, g_d=h @ g_d)
-        same = np.allclose(np.einsum("ij,njk->nik", h, run["g"]), moved["g"], atol=1e-10)
+        same = np.allclose(np.einsum("ij,njk->nik", h, run["X_WT"]), moved["X_WT"], atol=1e-10)
         assert same == invariant, law
 
 
@@ -103,7 +103,7 @@ def test_table2_feedback_terms():
 def sphere_reference(g):
     """Reference on the static sphere r = 15 mm and its allowable screws."""
     ref = core.SurfaceTracker(core.Sphere([0, 0, 0.0], 0.015)).update(g, 0.0)
-    return ref.g_d, ref.screws
+    return ref.X_WD, ref.screws
 
 
 def test_admittance_moves_along_preferred_directions_only():
@@ -152,7 +152,7 @@ def test_preferred_force_moves_the_proxy_at_K_c_C_F():
     )
     # 0.1 N along (1, 1, 0)/sqrt 2 at c_p = 0.1 m/(s N): 10 mm/s along it
     v = 0.01 * np.array([1.0, 1.0, 0]) / np.sqrt(2)
-    np.testing.assert_allclose(run["g"][:, :3, 3], run["t"][:, None] * v[None], atol=1e-15)
+    np.testing.assert_allclose(run["X_WT"][:, :3, 3], run["t"][:, None] * v[None], atol=1e-15)
     assert run["e_p"].max() < 1e-15
 
 
@@ -220,7 +220,7 @@ def test_run_time_change_of_gains_and_mode_has_no_jump(blend_time, bumpless):
                 )
             )
         ref = tracker.update(proxy.pose, k * dt)
-        out = ctrl.update(proxy.pose, ref.g_d, ref.V_d, ref.screws, np.zeros(6), dt)
+        out = ctrl.update(proxy.pose, ref.X_WD, ref.V_WD, ref.screws, np.zeros(6), dt)
         if V_prev is not None:
             steps.append(np.linalg.norm(out.V_cmd - V_prev))
         V_prev = out.V_cmd
@@ -252,5 +252,5 @@ def test_nan_wrench_is_rejected_at_the_python_boundary():
     ctrl = core.Controller(core.ControllerConfig(feedforward="none"))
     g = pose([0, 0, 0.0], [0, 0, 0.015])
     g_d, S = sphere_reference(g)
-    with pytest.raises(ValueError, match="Controller.update: F_b: entry 3 is nan"):
+    with pytest.raises(ValueError, match="Controller.update: F_T: entry 3 is nan"):
         ctrl.update(g, g_d, np.zeros(6), S, np.r_[0, 0, 0, np.nan, 0, 0], 0.005)

@@ -35,7 +35,7 @@ def test_ticking_the_cycle_reproduces_simulate_bit_for_bit(delay):
     for k in range(len(run["t"])):
         F_T = core.body_wrench(cycle.pose, F_world[k])
         out = cycle.update(F_T=F_T)
-        assert np.array_equal(out.X_WT, run["g"][k])
+        assert np.array_equal(out.X_WT, run["X_WT"][k])
         assert np.array_equal(out.V_cmd_T, run["V_cmd"][k])
         assert run["status"][k] & out.status == out.status
 
@@ -75,7 +75,7 @@ def check_invariant(out, prev_cmd, cfg, T):
     dV = V - prev_cmd
     assert np.linalg.norm(dV[:3]) <= cfg.alpha_max * T * (1 + 1e-9) + 1e-15
     assert np.linalg.norm(dV[3:]) <= cfg.a_max * T * (1 + 1e-9) + 1e-15
-    for name in ("X_WT", "F_T", "g_d", "V_d", "V_law_T"):
+    for name in ("X_WT", "F_T", "X_WD", "V_WD", "V_law_T"):
         assert np.all(np.isfinite(getattr(out, name))), name
     terms = out.terms
     for name in ("V_adm", "V_fb", "V_ff", "log_e"):
@@ -201,7 +201,7 @@ def test_non_finite_reference_gives_the_stop_ramp_not_nan():
     for _ in range(20):
         out_c = cycle.update()
         assert out_c.status & S.UNSAFE_COMMAND or out_c.status & S.NOT_CONVERGED
-        assert np.all(np.isfinite(out_c.V_cmd_T)) and np.all(np.isfinite(out_c.g_d))
+        assert np.all(np.isfinite(out_c.V_cmd_T)) and np.all(np.isfinite(out_c.X_WD))
 
 
 def test_huge_pose_error_is_limited_and_flagged():
@@ -264,7 +264,7 @@ def test_curve_search_at_a_non_finite_time_holds_the_reference():
     good = search.update(g, 0.1)
     held = search.update(g, np.nan)
     assert held.status & S.BAD_INPUT
-    np.testing.assert_array_equal(held.g_d, good.g_d)
+    np.testing.assert_array_equal(held.X_WD, good.X_WD)
 
 
 def test_python_surface_that_raises_is_reported_after_the_call():
@@ -333,8 +333,8 @@ def test_measured_environment_switches_kinds_and_its_circle_is_the_closed_form()
         cycle = core.RtCycle(env, g, controller=core.ControllerConfig(feedforward="none"))
         out = cycle.update()
         ref = core.CurveSearch(closed).update(g, t)
-        np.testing.assert_allclose(out.g_d, ref.g_d, atol=1e-12)
-        np.testing.assert_allclose(out.V_d, ref.V_d, atol=1e-6)
+        np.testing.assert_allclose(out.X_WD, ref.X_WD, atol=1e-12)
+        np.testing.assert_allclose(out.V_WD, ref.V_WD, atol=1e-6)
     assert env.set_state(**core.Sphere([0, 0, 0], 0.015, 0.005, 5.0).state(0.3))
     assert env.kind == "sphere"
     with pytest.raises(ValueError, match=r"a circle takes 7 values, got shape \(6,\)"):

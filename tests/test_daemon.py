@@ -24,6 +24,8 @@ from conftest import (
 )
 
 from dvf_rt import core, lcmtypes
+from dvf_rt.channels import JOINT_STATE_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
+from dvf_rt.codes import ARMED, HOLD
 from dvf_rt.config import Scenario
 from dvf_rt.lcm_io import tool_path
 from dvf_rt.metrics import summary
@@ -81,7 +83,7 @@ def test_a_surface_known_only_from_environment_messages_is_tracked(netns, tmp_pa
     done, log = up(netns, tmp_path, "--duration", "3", config=PLANE)
     assert done.returncode == 0, done.stdout + done.stderr
     run = load_run(log)
-    armed = run["safety"] == 1
+    armed = run["safety"] == ARMED
     assert armed.sum() > 200
     n = np.array([0.3, 0.0, 1.0]) / np.linalg.norm([0.3, 0.0, 1.0])
     offsets = []
@@ -112,7 +114,7 @@ def test_a_curve_known_only_from_environment_messages_is_tracked(netns, tmp_path
     done, log = up(netns, tmp_path, "--duration", "3", config=CIRCLE)
     assert done.returncode == 0, done.stdout + done.stderr
     run = load_run(log)
-    armed = np.flatnonzero(run["safety"] == 1)
+    armed = np.flatnonzero(run["safety"] == ARMED)
     assert len(armed) > 200
     for k in armed:
         m = run["proxy_states"][k]
@@ -167,7 +169,7 @@ def test_a_stalled_joint_stream_gives_hold_in_time_and_fresh_data_rearms(netns, 
     restart = [b for a, b in zip(later, later[1:]) if b - a > 0.020 and b < rearmed]
     fresh_from = restart[-1] if restart else resumed
     assert 0.1 - 1e-9 <= rearmed - fresh_from <= 0.1 + 0.03, (rearmed, resumed, restart)
-    reasons = {s.reason for _, s in read_events(log, {"DVF_STATUS"})}
+    reasons = {s.reason for _, s in read_events(log, {STATUS_CHANNEL})}
     assert "joint stream stale" in reasons and "inputs fresh again" in reasons
 
 
@@ -191,11 +193,11 @@ def test_a_stalled_environment_freezes_the_reference_when_configured_so(netns, t
     assert "environment stale: reference frozen" in said, said
     assert "environment fresh: reference live again" in said, said
     # never HOLD for the environment (a host stall may give one of its own)
-    assert not any(s.safety == 2 and "environment" in s.reason for s in run["statuses"])
+    assert not any(s.safety == HOLD and "environment" in s.reason for s in run["statuses"])
     t, t_env = run["t"], run["t_env"]
     V_d = np.array([m.V_WD for m in run["proxy_states"]])
-    stale = (t - t_env > 0.05 + 0.005) & (run["safety"] == 1)
-    live = (t - t_env < 0.02) & (run["safety"] == 1) & (t > 1.0)
+    stale = (t - t_env > 0.05 + 0.005) & (run["safety"] == ARMED)
+    live = (t - t_env < 0.02) & (run["safety"] == ARMED) & (t > 1.0)
     print(f"frozen for {stale.sum()} control cycles, live for {live.sum()}")
     assert stale.sum() > 40  # most of the 0.3 s pause, at 200 Hz
     assert np.abs(V_d[stale]).max() == 0.0
@@ -221,7 +223,7 @@ def test_run_time_configuration_is_applied_whole_or_rejected_whole(netns, tmp_pa
     assert "rejected seq" in bad.stdout and "k_p max(k_r, 1) T must be < 2" in bad.stdout
     assert bad.stdout.rstrip().endswith("(--k-p 500)"), bad.stdout  # the option that set it
     # the daemon ran on with the good one: the last cycles carry its seq
-    states = [m for _, m in read_events(log, {"DVF_PROXY_STATE"})]
+    states = [m for _, m in read_events(log, {PROXY_STATE_CHANNEL})]
     assert states[-1].config_seq[0] >= 0 and states[-1].safety in (1, 3)
 
 
@@ -263,11 +265,11 @@ def test_sigterm_stops_everything_cleanly_with_the_log_and_its_manifest(netns, t
     assert "stopped by SIGTERM" in text
     manifest = json.loads((tmp_path / "run.lcm.json").read_text())
     assert manifest["sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
-    assert manifest["channels"]["DVF_PROXY_STATE"]["count"] > 100
+    assert manifest["channels"][PROXY_STATE_CHANNEL]["count"] > 100
     assert manifest["run_id"] != 0
     assert manifest["record_schema"] == lcmtypes.proxy_state_t.SCHEMA == 3
-    assert {m.schema for _, m in read_events(log, {"DVF_PROXY_STATE"})} == {3}
-    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    assert {m.schema for _, m in read_events(log, {PROXY_STATE_CHANNEL})} == {3}
+    statuses = [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
     assert statuses[-1].state == lcmtypes.status_t.STOPPED
     assert statuses[-1].safety == lcmtypes.status_t.SAFETY_STOPPED
 
@@ -393,7 +395,7 @@ def test_up_killed_by_sigkill_takes_the_daemon_and_every_peer_with_it(netns, tmp
     armed = [
         e.utime
         for e in scan(debian).events
-        if e.channel == "DVF_PROXY_STATE"
+        if e.channel == PROXY_STATE_CHANNEL
         and lcmtypes.proxy_state_t.decode(e.data).safety == lcmtypes.status_t.SAFETY_ARMED
     ]
     assert armed, "the daemon never armed"
@@ -422,7 +424,7 @@ def test_ticks_run_to_catch_up_a_stall_are_marked_and_not_counted_as_wake_ups(ne
     time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
     proc.communicate(timeout=60)
-    states = [m for _, m in read_events(log, {"DVF_PROXY_STATE"})]
+    states = [m for _, m in read_events(log, {PROXY_STATE_CHANNEL})]
     wake = np.concatenate([m.wake for m in states])
     slept = np.concatenate([m.slept for m in states])
     dt = 1e-3
@@ -726,7 +728,7 @@ def test_a_logger_stopped_for_a_host_stall_loses_nothing(netns, tmp_path):
     out = tmp_path / "x.lcm"
     cli = [sys.executable, "-m", "dvf_rt.cli"]
     log = subprocess.Popen(
-        netns + cli + ["log", str(out), "--lcm-url", URL, "--channels", "DVF_JOINT_STATE"],
+        netns + cli + ["log", str(out), "--lcm-url", URL, "--channels", JOINT_STATE_CHANNEL],
         stdout=subprocess.PIPE,
         text=True,
     )

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from dvf_rt import lcm_io, lcmtypes
+from dvf_rt.channels import ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 
 LCM_DIR = Path(__file__).resolve().parents[1] / "lcm_types"
 TYPES = [
@@ -175,7 +176,7 @@ def test_cpp_status_decodes_in_python(samples):
     assert (m.fault_flags, m.cycles, m.overruns, m.max_latency) == (5, 123456789012, 3, 1.5e-4)
     assert m.message == "stall 120 ms \u03bc"
     assert (m.run_id, m.safety, m.reason) == (77, m.SAFETY_HOLD, "joint stream stale")
-    assert list(m.channel) == ["DVF_JOINT_STATE", "DVF_ENVIRONMENT"]
+    assert list(m.channel) == [JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL]
     assert (list(m.received), list(m.dropped), list(m.rejected)) == ([10, 20], [1, 2], [3, 4])
     assert m.proxy_states_dropped == 12
     assert (m.authenticated, m.num_auth_reasons) == (1, 5)

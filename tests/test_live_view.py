@@ -16,6 +16,8 @@ import pytest
 from conftest import URL, logged_environment_at, run_keys_folder, start_up
 from PIL import Image
 
+from dvf_rt.channels import ENVIRONMENT_CHANNEL, PROXY_STATE_CHANNEL
+from dvf_rt.codes import ARMED
 from dvf_rt.live_view import (
     E_P_COLOR,
     E_R_COLOR,
@@ -72,7 +74,7 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
     rrd = tmp_path / "run.rrd"
     cmd = DVF + ["view", str(daemon_log), "--rerun", "--save", str(rrd), "--no-serve"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    proxies = logged(daemon_log, "DVF_PROXY_STATE", proxy_state_t)
+    proxies = logged(daemon_log, PROXY_STATE_CHANNEL, proxy_state_t)
     assert done.returncode == 0, done.stderr
     assert f"{len(proxies)} cycles shown" in done.stdout
     rows = recorded(rrd)
@@ -115,7 +117,7 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
     # the beating sphere each drawn cycle used, at that cycle's time: the state it names,
     # extrapolated here as docs/math.md says (the third derivative from the state before)
     envs = {}
-    for e in logged(daemon_log, "DVF_ENVIRONMENT", environment_t):
+    for e in logged(daemon_log, ENVIRONMENT_CHANNEL, environment_t):
         envs.setdefault(e.seq, e)
     run = {"proxy_states": proxies, "environments": envs}
     surface = rows["/world/surface"]
@@ -127,7 +129,7 @@ def test_a_log_becomes_the_run_s_entities_on_its_own_clock(daemon_log, tmp_path)
 
     # the arm, said at the first cycle ARMED
     (armed,) = [r for r in rows["/safety/log"] if r["TextLog:text"].startswith("ARMED")]
-    assert armed["t"] == pytest.approx(min(m.t for m in proxies if m.safety == 1), abs=1e-9)
+    assert armed["t"] == pytest.approx(min(m.t for m in proxies if m.safety == ARMED), abs=1e-9)
 
 
 def pixels_of(region: np.ndarray, color) -> int:
@@ -209,7 +211,7 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
     shown = re.search(r"run (\d+): (\d+) cycles shown", out)
     assert shown, out
     run_id, cycles = int(shown.group(1)), int(shown.group(2))
-    daemon = {m.seq: m for m in logged(log, "DVF_PROXY_STATE", proxy_state_t)}
+    daemon = {m.seq: m for m in logged(log, PROXY_STATE_CHANNEL, proxy_state_t)}
     assert {m.run_id for m in daemon.values()} == {run_id}
     e_p = recorded(rrd)["/errors/e_p_um"]
     assert len(e_p) == cycles > 1000  # 200 cycles a second for 12 s and more

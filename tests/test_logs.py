@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 from conftest import logged_environment_at
 
+from dvf_rt.channels import ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL, PROXY_STATE_CHANNEL
+from dvf_rt.codes import ARMED
 from dvf_rt.logcheck import verify
 from dvf_rt.logfile import scan
 from dvf_rt.runlog import load_run, run_summary
@@ -97,14 +99,14 @@ def test_each_kind_of_damage_is_found_where_it_starts(runs, tmp_path, how):
     src = runs["dvf"]
     events = scan(src).events
     k = next(
-        i for i in range(len(events) // 2, len(events)) if events[i].channel == "DVF_PROXY_STATE"
+        i for i in range(len(events) // 2, len(events)) if events[i].channel == PROXY_STATE_CHANNEL
     )
     bad = tmp_path / "bad.lcm"
     offset = mutate(src, bad, how, k)
     r = verify(bad)
     assert not r["intact"]
     if how == "payload":
-        assert r["undecodable"] == [(k, offset, "DVF_PROXY_STATE")]
+        assert r["undecodable"] == [(k, offset, PROXY_STATE_CHANNEL)]
     else:
         assert (r["damage_offset"], r["damage_event"]) == (offset, k), r
         assert r["events"] == k  # every event before it is kept
@@ -140,7 +142,7 @@ def test_report_metrics_agree_with_numpy(runs):
     # independent: the sphere's reference in closed form from the logged states
     # the cycles armed without a break for at least 1 s (a HOLD, e.g. after a host stall,
     # restarts the count)
-    armed = run["safety"] == 1
+    armed = run["safety"] == ARMED
     keep = np.zeros(len(armed), bool)
     stretch_start = None
     for k, a in enumerate(armed):
@@ -256,7 +258,7 @@ def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(ru
     used = [
         s
         for e in events
-        if e.channel == "DVF_PROXY_STATE"
+        if e.channel == PROXY_STATE_CHANNEL
         for s in proxy_state_t.decode(e.data).joint_seq
         if s >= 0
     ]
@@ -264,7 +266,7 @@ def test_a_joint_sample_the_logger_lost_stops_the_replay_there_checked_so_far(ru
     log = tmp_path / "lost.lcm"
     out = lcm.EventLog(str(log), "w", overwrite=True)
     for e in events:
-        if e.channel == "DVF_JOINT_STATE" and joint_state_t.decode(e.data).seq == lost:
+        if e.channel == JOINT_STATE_CHANNEL and joint_state_t.decode(e.data).seq == lost:
             continue
         out.write_event(e.timestamp, e.channel, e.data)
     out.close()
@@ -295,20 +297,20 @@ def test_log_verify_says_a_log_missing_messages_by_seq_is_incomplete(runs, tmp_p
     whole = cli("log", "verify", str(runs["dvf"]))
     assert whole.returncode == 0 and whole.stdout.endswith("  intact\n"), whole.stdout
     events = list(lcm.EventLog(str(runs["dvf"]), "r"))
-    seqs = [joint_state_t.decode(e.data).seq for e in events if e.channel == "DVF_JOINT_STATE"]
+    seqs = [joint_state_t.decode(e.data).seq for e in events if e.channel == JOINT_STATE_CHANNEL]
     lost = {seqs[len(seqs) // 3], seqs[len(seqs) // 2], seqs[len(seqs) // 2 + 1]}
     log = tmp_path / "gaps.lcm"
     out = lcm.EventLog(str(log), "w", overwrite=True)
     for e in events:
-        if e.channel == "DVF_JOINT_STATE" and joint_state_t.decode(e.data).seq in lost:
+        if e.channel == JOINT_STATE_CHANNEL and joint_state_t.decode(e.data).seq in lost:
             continue
         out.write_event(e.timestamp, e.channel, e.data)
     out.close()
     manifest = json.loads(runs["dvf"].with_suffix(".lcm.json").read_text())
     manifest["sha256"] = hashlib.sha256(log.read_bytes()).hexdigest()
-    manifest["channels"]["DVF_JOINT_STATE"]["count"] -= len(lost)
+    manifest["channels"][JOINT_STATE_CHANNEL]["count"] -= len(lost)
     log.with_suffix(".lcm.json").write_text(json.dumps(manifest))
-    assert verify(log)["intact"] and verify(log)["seq_gaps"] == {"DVF_JOINT_STATE": 3}
+    assert verify(log)["intact"] and verify(log)["seq_gaps"] == {JOINT_STATE_CHANNEL: 3}
     done = cli("log", "verify", str(log))
     assert done.returncode == 3, done.stdout
     assert "DVF_JOINT_STATE: 3 messages missing by seq" in done.stdout
@@ -346,7 +348,7 @@ def test_either_lcm_logger_first_on_path_records_with_the_url_form_the_docs_use(
     _, err = recorder.communicate(timeout=10)
     assert device.returncode == 0, device.stdout + device.stderr
     sent = int(re.search(r"sent (\d+) joint samples", device.stdout).group(1))
-    events = [e for e in scan(log).events if e.channel == "DVF_JOINT_STATE"]
+    events = [e for e in scan(log).events if e.channel == JOINT_STATE_CHANNEL]
     seqs = [joint_state_t.decode(e.data).seq for e in events]
     assert sent > 200 and seqs == list(range(len(seqs))), (where, sent, err)
     # PyPI lcm 1.5.3's logger writes to disk every --flush-interval (100 ms) and loses what
@@ -388,9 +390,9 @@ def test_export_writes_a_table_per_stream_that_an_independent_reader_agrees_with
     again = cli("export", str(log), "--out", str(tmp_path / "csv"))
     assert again.returncode == 2 and "--force" in again.stderr
     # the oracle: every message of each stream, decoded here
-    decoded = {"DVF_PROXY_STATE": [], "DVF_JOINT_STATE": [], "DVF_ENVIRONMENT": []}
-    types = {"DVF_PROXY_STATE": proxy_state_t, "DVF_JOINT_STATE": joint_state_t}
-    types["DVF_ENVIRONMENT"] = environment_t
+    decoded = {PROXY_STATE_CHANNEL: [], JOINT_STATE_CHANNEL: [], ENVIRONMENT_CHANNEL: []}
+    types = {PROXY_STATE_CHANNEL: proxy_state_t, JOINT_STATE_CHANNEL: joint_state_t}
+    types[ENVIRONMENT_CHANNEL] = environment_t
     for e in lcm.EventLog(str(log), "r"):
         if e.channel in types:
             decoded[e.channel].append(types[e.channel].decode(e.data))

@@ -73,7 +73,7 @@ def test_nearest_point_matches_brute_force(kind, rng):
         assert ref.distance <= d + 1e-12, (ref.lam, lam)
         assert ref.distance == pytest.approx(d, abs=1e-9)
         assert ref.distance == pytest.approx(dist(curve, ref.lam, t, g), rel=1e-14)
-        np.testing.assert_allclose(ref.g_d, curve.pose(ref.lam, t), atol=1e-15)
+        np.testing.assert_allclose(ref.X_WD, curve.pose(ref.lam, t), atol=1e-15)
 
 
 @pytest.mark.parametrize("kind", sorted(CURVES))
@@ -91,7 +91,7 @@ def test_search_reports_V_t_and_V_d_at_the_minimiser(rng):
     g = random_pose(rng, 0.03)
     ref = core.CurveSearch(curve).initialize(g, 0.4)
     np.testing.assert_allclose(ref.V_t, curve.tangent(ref.lam, 0.4), atol=0)
-    np.testing.assert_allclose(ref.V_d, curve.velocity(ref.lam, 0.4), atol=0)
+    np.testing.assert_allclose(ref.V_WD, curve.velocity(ref.lam, 0.4), atol=0)
 
 
 def test_tracking_is_continuous_and_agrees_with_global_search(rng):
@@ -182,7 +182,7 @@ def test_python_defined_curve():
     b = core.CurveSearch(builtin).initialize(g, 0.7)
     assert a.lam == pytest.approx(b.lam, abs=1e-9)
     np.testing.assert_allclose(a.V_t, b.V_t, atol=1e-9)  # default finite differences
-    np.testing.assert_allclose(a.V_d, b.V_d, atol=1e-9)
+    np.testing.assert_allclose(a.V_WD, b.V_WD, atol=1e-9)
 
 
 def test_curve_bad_input():
@@ -245,11 +245,11 @@ def test_surface_reference_lies_on_the_surface_with_normal_z(kind, rng):
         g = tool_pose(rng)
         ref = tracker.update(g, t)
         assert ref.status == core.Status.OK
-        p_d, z = ref.g_d[:3, 3], ref.g_d[:3, 2]
+        p_d, z = ref.X_WD[:3, 3], ref.X_WD[:3, 2]
         assert abs(surface.value(p_d, t)) < 1e-12
         grad = surface.gradient(p_d, t)
         np.testing.assert_allclose(z, grad / np.linalg.norm(grad), atol=1e-7)
-        np.testing.assert_allclose(ref.g_d[:3, :3].T @ ref.g_d[:3, :3], np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(ref.X_WD[:3, :3].T @ ref.X_WD[:3, :3], np.eye(3), atol=1e-14)
         # the foot point is the nearest surface point (the tool lies on the normal line)
         expected = foot_oracle(surface, g[:3, 3], t, p_d + 1e-4)
         np.testing.assert_allclose(p_d, expected, atol=1e-7)
@@ -261,7 +261,7 @@ def test_roll_is_the_nearest_to_the_tool(kind, rng):
     for _ in range(5):
         g = tool_pose(rng)
         ref = core.SurfaceTracker(surface).update(g, 0.3)
-        R, R_d = g[:3, :3], ref.g_d[:3, :3]
+        R, R_d = g[:3, :3], ref.X_WD[:3, :3]
 
         def angle(theta, R=R, R_d=R_d):
             Rz = Rotation.from_rotvec([0, 0, theta]).as_matrix()
@@ -280,7 +280,7 @@ def test_tool_along_the_normal_keeps_its_rotation():
     g[:3, :3] = R
     g[:3, 3] = 0.03 * R[:, 2]
     ref = core.SurfaceTracker(sphere).update(g, 0.1)
-    np.testing.assert_allclose(ref.g_d[:3, :3], R, atol=1e-15)
+    np.testing.assert_allclose(ref.X_WD[:3, :3], R, atol=1e-15)
 
 
 def test_sphere_and_plane_V_d_are_analytic(rng):
@@ -291,11 +291,11 @@ def test_sphere_and_plane_V_d_are_analytic(rng):
         ref = core.SurfaceTracker(sphere).update(g, t)
         n = (g[:3, 3] - c) / np.linalg.norm(g[:3, 3] - c)
         rdot = 0.005 * 5.0 * np.cos(5.0 * t)
-        np.testing.assert_allclose(ref.V_d, np.r_[0, 0, 0, rdot * n], atol=1e-12)
+        np.testing.assert_allclose(ref.V_WD, np.r_[0, 0, 0, rdot * n], atol=1e-12)
     n = np.array([0.1, 0.2, 1.0]) / np.linalg.norm([0.1, 0.2, 1.0])
     plane = core.MovingPlane([0.0, 0, 0.01], n, 0.003, 7.0)
     ref = core.SurfaceTracker(plane).update(tool_pose(rng), 0.4)
-    np.testing.assert_allclose(ref.V_d, np.r_[0, 0, 0, 0.003 * 7 * np.cos(2.8) * n], atol=1e-12)
+    np.testing.assert_allclose(ref.V_WD, np.r_[0, 0, 0, 0.003 * 7 * np.cos(2.8) * n], atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", sorted(SURFACES))
@@ -314,9 +314,9 @@ def test_V_d_is_the_time_derivative_of_g_d(kind, rng):
             continue
 
         def g_d(s, g=g):
-            return core.SurfaceTracker(surface).update(g, s).g_d
+            return core.SurfaceTracker(surface).update(g, s).X_WD
 
-        np.testing.assert_allclose(ref.V_d, fd_spatial(g_d, t, 1e-6), atol=1e-7)
+        np.testing.assert_allclose(ref.V_WD, fd_spatial(g_d, t, 1e-6), atol=1e-7)
         checked += 1
     assert checked >= 15
 
@@ -327,12 +327,12 @@ def test_ellipsoid_V_d_turns_with_the_normal(rng):
     g = core.se3_exp(np.r_[0.3, -0.2, 0.1, 0.012, 0.009, 0.011])
     ref = core.SurfaceTracker(SURFACES["ellipsoid"]()).update(g, 0.3)
     assert ref.status == core.Status.OK
-    assert np.linalg.norm(ref.V_d[:3]) > 1e-3
+    assert np.linalg.norm(ref.V_WD[:3]) > 1e-3
 
 
 def test_screws_are_the_sphere_set_at_g_d(rng):
     ref = core.SurfaceTracker(SURFACES["ellipsoid"]()).update(tool_pose(rng), 0.2)
-    np.testing.assert_allclose(ref.screws, core.screws_surface(ref.g_d), atol=0)
+    np.testing.assert_allclose(ref.screws, core.screws_surface(ref.X_WD), atol=0)
 
 
 def test_degenerate_geometry_is_flagged():
@@ -341,15 +341,15 @@ def test_degenerate_geometry_is_flagged():
     g[:3, :3] = Rotation.from_rotvec([0.3, 0, 0]).as_matrix()
     ref = core.SurfaceTracker(sphere).update(g, 0.0)  # tool at the centre
     assert ref.status & core.Status.DEGENERATE_NORMAL
-    np.testing.assert_allclose(ref.g_d[:3, :3], g[:3, :3], atol=1e-15)  # tool axis as normal
-    np.testing.assert_allclose(ref.g_d[:3, 3], 0.015 * g[:3, 2], atol=1e-15)
+    np.testing.assert_allclose(ref.X_WD[:3, :3], g[:3, :3], atol=1e-15)  # tool axis as normal
+    np.testing.assert_allclose(ref.X_WD[:3, 3], 0.015 * g[:3, 2], atol=1e-15)
 
     flipped = np.diag([1.0, -1.0, -1.0, 1.0])  # tool axis -z, above the plane z = 0
     flipped[2, 3] = 0.01
     ref = core.SurfaceTracker(core.MovingPlane([0, 0, 0.0], [0, 0, 1.0])).update(flipped, 0.0)
     assert ref.status & core.Status.ROLL_AMBIGUOUS
-    np.testing.assert_allclose(ref.g_d[:3, 2], [0, 0, 1.0], atol=1e-15)
-    assert np.linalg.det(ref.g_d[:3, :3]) == pytest.approx(1.0)
+    np.testing.assert_allclose(ref.X_WD[:3, 2], [0, 0, 1.0], atol=1e-15)
+    assert np.linalg.det(ref.X_WD[:3, :3]) == pytest.approx(1.0)
 
     class NoZeroSet(core.Surface):
         def value(self, x, t):
@@ -357,7 +357,7 @@ def test_degenerate_geometry_is_flagged():
 
     ref = core.SurfaceTracker(NoZeroSet()).update(np.eye(4), 0.0)
     assert ref.status & core.Status.NOT_CONVERGED
-    assert np.isfinite(ref.g_d).all()
+    assert np.isfinite(ref.X_WD).all()
 
     class DoubleRoot(core.Surface):  # z^2 = 0: the gradient vanishes on the surface
         def value(self, x, t):
@@ -397,7 +397,7 @@ def reference_rate_by_finite_differences(surface, g, t, h=1e-5):
     of fresh trackers (no warm start shared with the one under test)."""
 
     def g_d(s):
-        return core.SurfaceTracker(surface).update(g, t + s).g_d
+        return core.SurfaceTracker(surface).update(g, t + s).X_WD
 
     inv = core.se3_inv(g_d(0.0))
     Y = {s: core.se3_log(g_d(s * h) @ inv) for s in (-2, -1, 1, 2)}
@@ -464,7 +464,7 @@ def test_reference_velocity_agrees_with_a_finite_difference_in_time(surface, rng
     for _ in range(5):
         g = core.se3_exp(np.r_[rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.01, 0.01, 2), 0.02])
         t = rng.uniform(0.0, 0.2)
-        V_d = core.SurfaceTracker(surface).update(g, t).V_d
+        V_d = core.SurfaceTracker(surface).update(g, t).V_WD
         np.testing.assert_allclose(
             V_d,
             reference_rate_by_finite_differences(surface, g, t),
@@ -480,7 +480,7 @@ def test_a_tool_far_beyond_overflow_still_gets_the_foot_on_the_sphere(p):
     g = np.eye(4)
     g[:3, 3] = p
     ref = core.SurfaceTracker(sphere).update(g, 0.0)
-    foot = ref.g_d[:3, 3]
+    foot = ref.X_WD[:3, 3]
     assert np.linalg.norm(foot) == pytest.approx(0.015, rel=1e-12)
     direction = np.array(p) / 1e300  # scaled, so that its norm does not overflow
     np.testing.assert_allclose(foot / 0.015, direction / np.linalg.norm(direction), atol=1e-12)

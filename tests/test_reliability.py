@@ -21,6 +21,13 @@ from conftest import URL, assert_replayed_whole, open_bus, run_keys_folder, star
 
 from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
+from dvf_rt.channels import (
+    ENVIRONMENT_CHANNEL,
+    JOINT_STATE_CHANNEL,
+    PROXY_STATE_CHANNEL,
+    STATUS_CHANNEL,
+)
+from dvf_rt.codes import ARMED, HOLD
 from dvf_rt.runlog import load_run, message_types, read_events
 from dvf_rt.security import REFUSALS
 
@@ -40,13 +47,13 @@ def faults(
 
 
 def daemon_statuses(log):
-    return [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    return [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
 
 
 def assert_every_output_finite(log) -> int:
     """Every numeric field of every proxy state and status the daemon published is finite."""
     n = 0
-    for _, m in read_events(log, {"DVF_PROXY_STATE"}):
+    for _, m in read_events(log, {PROXY_STATE_CHANNEL}):
         for field in NUMERIC:
             assert np.isfinite(np.asarray(getattr(m, field), float)).all(), (field, m.seq)
         assert math.isfinite(m.e_p) and math.isfinite(m.e_r)
@@ -292,7 +299,7 @@ def test_a_second_daemon_on_the_bus_is_detected_by_run_id_and_neither_drives(net
     # the proxy came to rest while both were on the bus, and stayed there: every cycle of the
     # HOLD from 50 ms in (the stop ramp, within the acceleration limits, is shorter) is still
     run = load_run(log)
-    during = run["safety"] == 2
+    during = run["safety"] == HOLD
     assert during.sum() >= 20, during.sum()  # HOLD lasted (the 1 s window, then rearm_after)
     start = np.flatnonzero(during)[0]
     settled = during & (run["t"] >= run["t"][start] + 0.05)
@@ -460,7 +467,7 @@ def test_peers_notice_a_killed_daemon_by_its_heartbeat_and_a_restarted_one(
         first.setdefault(s.run_id, s.safety)
     assert len(first) == trials + 1 and set(first.values()) == {0}, first
     # and the device and environment went on publishing through every kill
-    events = read_events(tmp_path / "run.lcm", {"DVF_JOINT_STATE", "DVF_ENVIRONMENT"})
+    events = read_events(tmp_path / "run.lcm", {JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL})
     seqs = {}
     for channel, m in events:
         seqs.setdefault(channel, []).append(m.seq)
@@ -491,7 +498,7 @@ def test_a_restarted_device_is_followed_again_after_hold(netns, tmp_path):
     held = [k for k, (state, why) in enumerate(reasons) if state == 2 and "joint" in why]
     assert held, reasons
     assert any(state == 1 and why == "inputs fresh again" for state, why in reasons[held[0] :])
-    seqs = [s for _, m in read_events(log, {"DVF_PROXY_STATE"}) for s in m.joint_seq if s >= 0]
+    seqs = [s for _, m in read_events(log, {PROXY_STATE_CHANNEL}) for s in m.joint_seq if s >= 0]
     restart = next(k for k in range(1, len(seqs)) if seqs[k] < seqs[k - 1])
     print(f"device restarted: followed again from seq {seqs[restart]} (the 50th of the new count)")
     assert 49 <= seqs[restart] <= 60
@@ -510,7 +517,7 @@ def test_a_reference_jump_keeps_every_command_within_the_limits(netns, tmp_path)
     time.sleep(3.5)
     bus.stop()
     run = load_run(log)
-    V, armed = run["V_cmd"], run["safety"] == 1
+    V, armed = run["V_cmd"], run["safety"] == ARMED
     assert_within_limits(run)
     limited = int(np.count_nonzero(run["status"] & int(core.Status.ACCEL_LIMITED)))
     jump = int(np.argmax(np.nan_to_num(run["e_p"]) > 0.005))  # the first cycle after it
@@ -606,10 +613,10 @@ def test_joint_samples_duplicated_swapped_backwards_in_time_or_after_a_gap(netns
     refused = statuses[-1].rejected[0]
     expected = sent["duplicated"] + sent["swapped"] + sent["backwards"]
     print(f"disorder: {sent}; the daemon refused {refused} joint samples (expected {expected})")
-    assert statuses[-1].channel[0] == "DVF_JOINT_STATE" and statuses[-1].dropped[0] == 0
+    assert statuses[-1].channel[0] == JOINT_STATE_CHANNEL and statuses[-1].dropped[0] == 0
     assert min(sent["duplicated"], sent["swapped"], sent["backwards"]) > 200
     assert refused == expected
-    seqs = np.array([s for _, m in read_events(log, {"DVF_PROXY_STATE"}) for s in m.joint_seq])
+    seqs = np.array([s for _, m in read_events(log, {PROXY_STATE_CHANNEL}) for s in m.joint_seq])
     used = seqs[seqs >= 0]
     assert (np.diff(used) > 0).all() and (used % 2 == 0).all()  # never a copy, never back
     reasons = [(s.safety, s.reason) for s in statuses]
@@ -645,7 +652,7 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
     utime = np.array([s.utime for s in statuses], float) * 1e-6
     rate = np.diff(received) / np.diff(utime)  # joint messages per second, each window
     windows = statuses[1:]
-    quiet = [w for w, r in zip(windows, rate) if 500 < r < 2000 and w.safety == 1]
+    quiet = [w for w, r in zip(windows, rate) if 500 < r < 2000 and w.safety == ARMED]
     # Flooded: at least 4x the device's 1 kHz (the relay, Python on a shared 2-core machine,
     # reaches 6-10x the rate it is asked for, 10x, by how busy the host is; it says which).
     loud = [w for w, r in zip(windows, rate) if r > 4000]
@@ -662,7 +669,7 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
     # of the sampling) and never a sample older than one already used.
     flood_from, quiet_until = loud[0].utime, quiet[-1].utime
     used, age, waited = [], {"quiet": [], "loud": []}, {"quiet": [], "loud": []}
-    for _, m in read_events(log, {"DVF_PROXY_STATE"}):
+    for _, m in read_events(log, {PROXY_STATE_CHANNEL}):
         arrived = {  # this cycle's joint samples: when each reached the daemon
             seq: t
             for stream, seq, t in zip(m.arrival_stream, m.arrival_seq, m.arrival_t_recv)

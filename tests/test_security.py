@@ -18,6 +18,13 @@ import pytest
 from conftest import HOST_STALL, URL, run_keys_folder, start_up
 
 from dvf_rt import lcmtypes
+from dvf_rt.channels import (
+    COMMAND_CHANNEL,
+    CONFIG_CHANNEL,
+    ENVIRONMENT_CHANNEL,
+    JOINT_STATE_CHANNEL,
+    STATUS_CHANNEL,
+)
 from dvf_rt.config import Scenario
 from dvf_rt.metrics import summary
 from dvf_rt.runlog import load_run, read_events, run_summary
@@ -79,21 +86,21 @@ def test_a_python_signature_verifies_as_the_daemon_checks_it():
     daemon below); a copy, another role's key, a flipped byte and an old stamp are refused."""
     key, other = os.urandom(32), os.urandom(32)
     s = Signer("device", key)
-    m = s.sign("DVF_JOINT_STATE", b"message")
+    m = s.sign(JOINT_STATE_CHANNEL, b"message")
     v = Verifier("device", key)
-    assert v.refusal("DVF_JOINT_STATE", m) is None
-    assert v.refusal("DVF_JOINT_STATE", m) == "replayed"
+    assert v.refusal(JOINT_STATE_CHANNEL, m) is None
+    assert v.refusal(JOINT_STATE_CHANNEL, m) == "replayed"
     assert (
-        Verifier("device", other).refusal("DVF_JOINT_STATE", s.sign("DVF_JOINT_STATE", b"x"))
+        Verifier("device", other).refusal(JOINT_STATE_CHANNEL, s.sign(JOINT_STATE_CHANNEL, b"x"))
         == "bad tag"
     )
-    assert v.refusal("DVF_ENVIRONMENT", s.sign("DVF_JOINT_STATE", b"x")) == "bad tag"  # channel
-    flipped = bytearray(s.sign("DVF_JOINT_STATE", b"x"))
+    assert v.refusal(ENVIRONMENT_CHANNEL, s.sign(JOINT_STATE_CHANNEL, b"x")) == "bad tag"  # channel
+    flipped = bytearray(s.sign(JOINT_STATE_CHANNEL, b"x"))
     flipped[0] ^= 1
-    assert v.refusal("DVF_JOINT_STATE", bytes(flipped)) == "bad tag"
-    old = s.sign("DVF_JOINT_STATE", b"x", stamp_us=time.time_ns() // 1000 - 5_000_000)
-    assert v.refusal("DVF_JOINT_STATE", old) == "stale"
-    assert v.refusal("DVF_JOINT_STATE", b"message") == "unsigned"
+    assert v.refusal(JOINT_STATE_CHANNEL, bytes(flipped)) == "bad tag"
+    old = s.sign(JOINT_STATE_CHANNEL, b"x", stamp_us=time.time_ns() // 1000 - 5_000_000)
+    assert v.refusal(JOINT_STATE_CHANNEL, old) == "stale"
+    assert v.refusal(JOINT_STATE_CHANNEL, b"message") == "unsigned"
 
 
 def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path):
@@ -124,7 +131,9 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
             text=True,
         )
         assert disarm.returncode == 1 and "not disarmed" in disarm.stderr, disarm.stderr
-        statuses = [s for _, s in read_events(capture, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+        statuses = [
+            s for _, s in read_events(capture, {STATUS_CHANNEL}) if s.component == "dvf-rtd"
+        ]
         run_id = statuses[-1].run_id
         attacked_from = time.time()
         attack = subprocess.run(
@@ -152,7 +161,7 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
             logger.wait(timeout=10)
     assert proc.returncode == 0, out
     assert not os.path.exists(keys), "the run's keys were left behind"
-    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    statuses = [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
     last = statuses[-1]
     assert last.authenticated == 1 and "open bus" not in last.message
     refused = {ch: dict(zip(REFUSALS, r)) for ch, r in zip(last.channel, last.auth_refused)}
@@ -161,7 +170,7 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
     replayed_log = {ch: 0 for ch in refused}
     for e in scan(capture).events:
         replayed_log[e.channel] = replayed_log.get(e.channel, 0) + 1
-    for channel in ("DVF_COMMAND", "DVF_CONFIG", "DVF_JOINT_STATE", "DVF_ENVIRONMENT"):
+    for channel in (COMMAND_CHANNEL, CONFIG_CHANNEL, JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL):
         mine = {k: sent[k][channel] for k in sent}
         print(f"{channel}: sent {mine}, lcm-logplayer {replayed_log[channel]}; refused")
         print(f"  {refused[channel]}")
@@ -172,7 +181,7 @@ def test_an_attacker_without_the_keys_cannot_drive_an_armed_run(netns, tmp_path)
         assert r["wrong role"] >= mine["wrong role"]
         copies = mine["at once"] + mine["1 s later"] + replayed_log[channel]
         assert r["replayed"] + r["stale"] >= copies
-    assert sent["at once"]["DVF_JOINT_STATE"] > 0 and replayed_log["DVF_JOINT_STATE"] > 1000
+    assert sent["at once"][JOINT_STATE_CHANNEL] > 0 and replayed_log[JOINT_STATE_CHANNEL] > 1000
     run = load_run(log)
     utime = np.array([m.utime for m in run["proxy_states"]]) * 1e-6
     window = (utime >= attacked_from) & (utime <= attacked_to)
@@ -250,12 +259,12 @@ def test_the_enabling_device_holds_the_run_while_released_and_replay_checks_ever
     assert daemon["safety"] == "ARMED" and daemon["authenticated"], daemon
     assert 0.8 * 200 < daemon["control_rate_hz"] < 1.2 * 200, daemon
     assert 0.8 * 20 < daemon["status_rate_hz"] < 1.2 * 20, daemon
-    assert daemon["channels"]["DVF_JOINT_STATE"]["received"] > 1000, daemon
+    assert daemon["channels"][JOINT_STATE_CHANNEL]["received"] > 1000, daemon
     # live: a block per refresh until Ctrl-C, then exit 0
     assert live.returncode == 0 and live_out.count("(Ctrl-C ends)") >= 2, live_out
     assert f"dvf-rtd run {daemon['run_id']}: ARMED" in live_out, live_out
     assert "enable_timeout = 0.25" in log.with_suffix(".daemon.toml").read_text()
-    statuses = [s for _, s in read_events(log, {"DVF_STATUS"}) if s.component == "dvf-rtd"]
+    statuses = [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
     holds = [s for s in statuses if s.safety == lcmtypes.status_t.SAFETY_HOLD]
     released_holds = [s for s in holds if s.reason == "enabling device released"]
     # a host stall of 60-130 ms may hold the run too, for its own stale input, and say so

@@ -137,7 +137,7 @@ def test_device_workspace_mapping_rotation_and_scale():
     np.testing.assert_allclose(doubled["F_T"][k], 2 * base["F_T"][k], rtol=1e-12)
     quarter = core.so3_exp([0.0, 0.0, np.pi / 2])  # device y is proxy -x
     turned = run(device_to_proxy=quarter)
-    R = base["g"][k, :3, :3]  # the proxy's frame is the same at that instant
+    R = base["X_WT"][k, :3, :3]  # the proxy's frame is the same at that instant
     world = R @ base["F_T"][k, 3:]
     np.testing.assert_allclose(R @ turned["F_T"][k, 3:], quarter @ world, atol=1e-15)
     with pytest.raises(ValueError, match="device_to_proxy: not a rotation"):
@@ -156,7 +156,7 @@ def test_curve_environment_is_tracked():
     )
     assert tte(run["e_p"][run["t"] > 0.5]) < 1e-4
     # the tangent force moved the proxy along the circle
-    angles = np.unwrap(np.arctan2(run["g"][:, 1, 3], run["g"][:, 0, 3]))
+    angles = np.unwrap(np.arctan2(run["X_WT"][:, 1, 3], run["X_WT"][:, 0, 3]))
     assert np.ptp(angles) > 0.1
 
 
@@ -279,3 +279,24 @@ def test_environment_seen_as_sampled_state_tracks_as_the_closed_form():
         assert np.sqrt(max(measured**2 - closed**2, 0.0)) < allowed, (rate, measured, closed)
     with pytest.raises(ValueError, match="environment_rate needs a closed-form environment"):
         core.simulate(np.eye(4), environment_rate=100.0, duration=0.1)
+
+
+def test_the_operator_arm_pulls_the_stylus_back_to_its_start():
+    """core.OperatorArm, which simulate and dvf-rt device push the stylus through, against
+    the spring written out: F - (0, k (p - p0)), then (R^T m, R^T f)."""
+    p0 = np.array([0.01, -0.02, 0.03])
+    arm = core.OperatorArm(p0, stiffness=3.0)
+    X_WS = np.eye(4)
+    c, s = np.cos(0.7), np.sin(0.7)
+    X_WS[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    X_WS[:3, 3] = p0 + [0.004, 0.0, -0.002]
+    F = np.array([0.1, 0.2, 0.3, 0.5, -0.4, 0.2])
+    world = F - np.r_[0, 0, 0, 3.0 * (X_WS[:3, 3] - p0)]
+    np.testing.assert_allclose(arm.world_wrench(F, X_WS), world, atol=1e-15)
+    R = X_WS[:3, :3]
+    np.testing.assert_allclose(
+        arm.stylus_wrench(F, X_WS), np.r_[R.T @ world[:3], R.T @ world[3:]], atol=1e-15
+    )
+    assert core.OperatorArm.DEFAULTS == {"stiffness": core.OperatorArm(p0).stiffness}
+    with pytest.raises(ValueError, match="OperatorArm: stiffness must be finite and >= 0"):
+        core.OperatorArm(p0, stiffness=-1.0)

@@ -23,6 +23,7 @@
 #include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
+#include "dvf_rt/common/channels.hpp"
 
 namespace {
 
@@ -150,7 +151,7 @@ int encode_samples(const std::string& dir) {
   st.safety = dvf_lcm::status_t::SAFETY_HOLD;
   st.reason = "joint stream stale";
   st.num_channels = 2;
-  st.channel = {"DVF_JOINT_STATE", "DVF_ENVIRONMENT"};
+  st.channel = {dvf_rt::kJointStateChannel.channel, dvf_rt::kEnvironmentChannel.channel};
   st.received = {10, 20};
   st.dropped = {1, 2};
   st.rejected = {3, 4};

@@ -12,6 +12,7 @@
 
 #include "device/device_data.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_rt/common/channels.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
@@ -405,7 +406,7 @@ void group_auth(const Options& o) {
   j.velocity.assign(6, 0.0);
   std::vector<uint8_t> bytes(static_cast<size_t>(j.getEncodedSize()));
   j.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  const std::string channel = "DVF_JOINT_STATE";
+  const std::string channel = kJointStateChannel.channel;
   const int size = static_cast<int>(bytes.size());
   const auto decode = [&](int) {
     dvf_lcm::joint_state_t m;

@@ -34,5 +34,6 @@ void bind_reference(pybind11::module_& m);
 void bind_controller(pybind11::module_& m);
 void bind_device(pybind11::module_& m);
 void bind_cycle(pybind11::module_& m);
+void bind_contract(pybind11::module_& m);
 
 }  // namespace dvf_rt

@@ -1,8 +1,6 @@
 // Python bindings of controller.hpp, proxy.hpp, step.hpp, wrench.hpp and simulator.hpp.
 #include <pybind11/stl.h>
 
-#include <algorithm>
-#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,10 +8,12 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "defaults.hpp"
+#include "deprecated.hpp"
 #include "device_py.hpp"
 #include "dvf_rt/control/controller.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
+#include "dvf_rt/sim/operator_arm.hpp"
 #include "dvf_rt/sim/simulator.hpp"
 #include "dvf_rt/sim/wrench_profile.hpp"
 #include "source_py.hpp"
@@ -22,48 +22,32 @@ namespace dvf_rt {
 
 namespace py = pybind11;
 namespace cv = py_convert;
+using namespace pybind11::literals;
 
 namespace {
 
-template <typename E>
-E parse_enum(const std::string& value, const std::map<std::string, E>& names,
-             const std::string& where) {
-  const auto it = names.find(value);
-  if (it != names.end()) return it->second;
+// A core name table (indexed by the enum's value) as the enum's Python spelling.
+template <typename E, size_t N>
+E parse_enum(const std::string& value, const char* const (&names)[N], const std::string& where) {
   std::string options;
-  for (const auto& [k, v] : names) options += (options.empty() ? "" : ", ") + k;
+  for (size_t i = 0; i < N; ++i) {
+    if (value == names[i]) return static_cast<E>(i);
+    options += (i ? ", " : "") + std::string(names[i]);
+  }
   throw py::value_error(where + ": '" + value + "' is not one of " + options);
 }
 
-template <typename E>
-std::string enum_name(E value, const std::map<std::string, E>& names) {
-  for (const auto& [k, v] : names)
-    if (v == value) return k;
-  return "?";
+template <typename E, size_t N>
+std::string enum_name(E value, const char* const (&names)[N]) {
+  return names[static_cast<size_t>(value)];
 }
 
-// A table's names ordered by their enum values.
-template <typename E>
-py::tuple names_in_order(const std::map<std::string, E>& names) {
-  std::vector<std::pair<E, std::string>> by_value;
-  for (const auto& [k, v] : names) by_value.emplace_back(v, k);
-  std::sort(by_value.begin(), by_value.end());
+template <size_t N>
+py::tuple names_in_order(const char* const (&names)[N]) {
   py::list out;
-  for (const auto& [v, k] : by_value) out.append(k);
+  for (const char* name : names) out.append(name);
   return py::tuple(out);
 }
-
-const std::map<std::string, WrenchKind> kWrenchKind = {
-    {"none", WrenchKind::kNone},
-    {"constant", WrenchKind::kConstant},
-    {"sinusoid", WrenchKind::kSinusoid},
-    {"figure8", WrenchKind::kFigureEight},
-    {"pivot", WrenchKind::kPivot},
-    {"noise", WrenchKind::kNoise},
-    {"figure8_twist", WrenchKind::kFigureEightTwist},
-    {"circle", WrenchKind::kCircle}};
-const std::map<std::string, Intensity> kIntensity = {
-    {"low", Intensity::kLow}, {"medium", Intensity::kMedium}, {"high", Intensity::kHigh}};
 
 }  // namespace
 
@@ -154,37 +138,55 @@ void bind_controller(py::module_& m) {
       .def_readonly("V_cmd", &ControllerOutput::V_cmd)
       .def_readonly("status", &ControllerOutput::status);
 
+  const auto law = [](const ControllerConfig& c, const py::object& X_WT, const py::object& X_WD,
+                      const py::object& V_WD, const py::object& screws, const py::object& F_T) {
+    ControlTerms out;
+    dvf_law(c, cv::pose(X_WT, "dvf_law: X_WT"), cv::pose(X_WD, "dvf_law: X_WD"),
+            cv::vector<6>(V_WD, "dvf_law: V_WD"), screw_set_from(screws, "dvf_law: screws"),
+            cv::vector<6>(F_T, "dvf_law: F_T"), out);
+    return out;
+  };
+  m.def("dvf_law", law, py::arg("config"), py::arg("X_WT"), py::arg("X_WD"), py::arg("V_WD"),
+        py::arg("screws"), py::arg("F_T"),
+        "Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.");
   m.def(
       "dvf_law",
-      [](const ControllerConfig& c, const py::object& g, const py::object& g_d,
-         const py::object& V_d, const py::object& screws, const py::object& F_b) {
-        ControlTerms out;
-        dvf_law(c, cv::pose(g, "dvf_law: g"), cv::pose(g_d, "dvf_law: g_d"),
-                cv::vector<6>(V_d, "dvf_law: V_d"), screw_set_from(screws, "dvf_law: screws"),
-                cv::vector<6>(F_b, "dvf_law: F_b"), out);
-        return out;
+      [law](const ControllerConfig& c, const py::object& g, const py::object& g_d,
+            const py::object& V_d, const py::object& screws, const py::object& F_b) {
+        warn_renamed("dvf_law", "(g, g_d, V_d, F_b)", "(X_WT, X_WD, V_WD, F_T)");
+        return law(c, g, g_d, V_d, screws, F_b);
       },
       py::arg("config"), py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"),
-      py::arg("F_b"), "Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.");
+      py::arg("F_b"), "Deprecated keywords.");
 
+  const auto update = [](Controller& c, const py::object& X_WT, const py::object& X_WD,
+                         const py::object& V_WD, const py::object& screws, const py::object& F_T,
+                         double dt) {
+    ControllerOutput out;
+    c.update(cv::pose(X_WT, "Controller.update: X_WT"), cv::pose(X_WD, "Controller.update: X_WD"),
+             cv::vector<6>(V_WD, "Controller.update: V_WD"),
+             screw_set_from(screws, "Controller.update: screws"),
+             cv::vector<6>(F_T, "Controller.update: F_T"), dt, out);
+    return out;
+  };
   py::class_<Controller>(m, "Controller", "The law with limits and bumpless transfer.")
       .def(py::init<const ControllerConfig&, double>(), py::arg("config"), py::arg("period") = 0.0,
            "With the control period [s] the gains must satisfy k_p max(k_r, 1) period < 2.")
       .def("configure", &Controller::configure, py::arg("config"),
            "Run-time change of gains and modes; blends over blend_time. False if refused.")
+      .def("update", update, py::arg("X_WT"), py::arg("X_WD"), py::arg("V_WD"), py::arg("screws"),
+           py::arg("F_T"), py::arg("dt"),
+           "One control cycle of eq. 19 within the limits (tool pose, reference and its "
+           "spatial velocity, allowable screws (m, 6), tool-frame wrench, period [s]).")
       .def(
           "update",
-          [](Controller& c, const py::object& g, const py::object& g_d, const py::object& V_d,
-             const py::object& screws, const py::object& F_b, double dt) {
-            ControllerOutput out;
-            c.update(cv::pose(g, "Controller.update: g"), cv::pose(g_d, "Controller.update: g_d"),
-                     cv::vector<6>(V_d, "Controller.update: V_d"),
-                     screw_set_from(screws, "Controller.update: screws"),
-                     cv::vector<6>(F_b, "Controller.update: F_b"), dt, out);
-            return out;
+          [update](Controller& c, const py::object& g, const py::object& g_d, const py::object& V_d,
+                   const py::object& screws, const py::object& F_b, double dt) {
+            warn_renamed("Controller.update", "(g, g_d, V_d, F_b)", "(X_WT, X_WD, V_WD, F_T)");
+            return update(c, g, g_d, V_d, screws, F_b, dt);
           },
           py::arg("g"), py::arg("g_d"), py::arg("V_d"), py::arg("screws"), py::arg("F_b"),
-          py::arg("dt"))
+          py::arg("dt"), "Deprecated keywords.")
       .def(
           "stop",
           [](Controller& c, double dt) {
@@ -227,8 +229,9 @@ void bind_controller(py::module_& m) {
                        const py::object& axis, double frequency, double force, double moment,
                        double noise_cutoff, uint64_t seed) {
              WrenchProfileConfig c;
-             c.kind = parse_enum(kind, kWrenchKind, "WrenchProfile: kind");
-             c.intensity = parse_enum(intensity, kIntensity, "WrenchProfile: intensity");
+             c.kind = parse_enum<WrenchKind>(kind, kWrenchKindNames, "WrenchProfile: kind");
+             c.intensity =
+                 parse_enum<Intensity>(intensity, kIntensityNames, "WrenchProfile: intensity");
              c.axis = cv::vector<3>(axis, "WrenchProfile: axis");
              c.frequency = frequency;
              c.force = force;
@@ -238,24 +241,24 @@ void bind_controller(py::module_& m) {
              check_profile(c, "WrenchProfile");
              return c;
            }),
-           hand.arg("kind", enum_name(kHand.kind, kWrenchKind)),
-           hand.arg("intensity", enum_name(kHand.intensity, kIntensity)),
+           hand.arg("kind", enum_name(kHand.kind, kWrenchKindNames)),
+           hand.arg("intensity", enum_name(kHand.intensity, kIntensityNames)),
            hand.arg("axis", kHand.axis), hand.arg("frequency", kHand.frequency),
            hand.arg("force", kHand.force), hand.arg("moment", kHand.moment),
            hand.arg("noise_cutoff", kHand.noise_cutoff), hand.arg("seed", kHand.seed))
       .def_property_readonly_static("DEFAULTS", hand.getter(),
                                     "The constructor's defaults by name (WrenchProfileConfig's).")
       .def_property_readonly_static(
-          "KINDS", [](const py::object&) { return names_in_order(kWrenchKind); },
+          "KINDS", [](const py::object&) { return names_in_order(kWrenchKindNames); },
           "The kinds of hand, in the core's order.")
       .def_property_readonly_static(
-          "INTENSITIES", [](const py::object&) { return names_in_order(kIntensity); },
+          "INTENSITIES", [](const py::object&) { return names_in_order(kIntensityNames); },
           "low, medium, high: x 0.5, 1, 2 of the amplitudes.")
       .def_property_readonly(
-          "kind", [](const WrenchProfileConfig& c) { return enum_name(c.kind, kWrenchKind); })
+          "kind", [](const WrenchProfileConfig& c) { return enum_name(c.kind, kWrenchKindNames); })
       .def_property_readonly(
           "intensity",
-          [](const WrenchProfileConfig& c) { return enum_name(c.intensity, kIntensity); })
+          [](const WrenchProfileConfig& c) { return enum_name(c.intensity, kIntensityNames); })
       .def(
           "samples",
           [](const WrenchProfileConfig& c, double duration, double rate, const py::object& g_d) {
@@ -268,6 +271,34 @@ void bind_controller(py::module_& m) {
           },
           py::arg("duration"), py::arg("rate"), py::arg("g_d") = Mat4(Mat4::Identity()),
           "(n, 6) samples (m, f) at the tip in world axes, with a fixed reference frame g_d.");
+
+  Defaults arm;
+  py::class_<OperatorArm>(m, "OperatorArm",
+                          "The operator's arm on a device's stylus: a spring [N/m] back to where "
+                          "it started, which keeps a scripted hand in the device's reach.")
+      .def(py::init([](const py::object& start, double stiffness) {
+             return new OperatorArm(cv::vector<3>(start, "OperatorArm: start"), stiffness);
+           }),
+           py::arg("start"), arm.arg("stiffness", OperatorArm::kDefaultStiffness))
+      .def_property_readonly_static("DEFAULTS", arm.getter(), "The constructor's defaults.")
+      .def(
+          "world_wrench",
+          [](const OperatorArm& a, const py::object& F, const py::object& X_WS) {
+            return a.world_wrench(cv::vector<6>(F, "OperatorArm.world_wrench: F_W_script"),
+                                  cv::pose(X_WS, "OperatorArm.world_wrench: X_WS"));
+          },
+          py::arg("F_W_script"), py::arg("X_WS"),
+          "(m, f) at the tip, world axes: the script's less the spring at the stylus pose.")
+      .def(
+          "stylus_wrench",
+          [](const OperatorArm& a, const py::object& F, const py::object& X_WS) {
+            return a.stylus_wrench(cv::vector<6>(F, "OperatorArm.stylus_wrench: F_W_script"),
+                                   cv::pose(X_WS, "OperatorArm.stylus_wrench: X_WS"));
+          },
+          py::arg("F_W_script"), py::arg("X_WS"),
+          "The same in the stylus frame (the device's F_b).")
+      .def_property_readonly("stiffness", &OperatorArm::stiffness)
+      .def_property_readonly("start", &OperatorArm::start);
 
   m.def(
       "body_wrench",
@@ -318,8 +349,8 @@ void bind_controller(py::module_& m) {
         const int n = log.n;
         py::dict out;
         out["t"] = cv::table(log.t, n, {});
-        out["g"] = cv::table(log.g, n, {4, 4});
-        out["g_d"] = cv::table(log.g_d, n, {4, 4});
+        out["X_WT"] = cv::table(log.X_WT, n, {4, 4});
+        out["X_WD"] = cv::table(log.X_WD, n, {4, 4});
         out["log_e"] = cv::table(log.log_e, n, {6});
         out["e_p"] = cv::table(log.e_p, n, {});
         out["e_r"] = cv::table(log.e_r, n, {});
@@ -329,11 +360,13 @@ void bind_controller(py::module_& m) {
         out["V_fb"] = cv::table(log.V_fb, n, {6});
         out["V_ff"] = cv::table(log.V_ff, n, {6});
         out["V_cmd"] = cv::table(log.V_cmd, n, {6});
-        out["V_d"] = cv::table(log.V_d, n, {6});
+        out["V_WD"] = cv::table(log.V_WD, n, {6});
         py::array_t<uint32_t> status(n);
         std::copy(log.status.begin(), log.status.end(), status.mutable_data());
         out["status"] = status;
-        return out;
+        return py::module_::import("dvf_rt.renamed")
+            .attr("RenamedKeys")(out, py::dict("g"_a = "X_WT", "g_d"_a = "X_WD", "V_d"_a = "V_WD"),
+                                 "simulate");
       },
       py::arg("environment"), py::arg("duration") = SimConfig{}.duration,
       py::arg("haptic_rate") = CycleConfig{}.haptic_rate,

@@ -4,6 +4,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "defaults.hpp"
+#include "deprecated.hpp"
 #include "device_py.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "source_py.hpp"
@@ -25,8 +26,8 @@ struct PyCycle {
 }  // namespace
 
 void bind_cycle(py::module_& m) {
-  py::class_<CycleOutput>(m, "CycleOutput", "One tick of the real-time cycle.")
-      .def_readonly("tick", &CycleOutput::tick)
+  py::class_<CycleOutput> output(m, "CycleOutput", "One tick of the real-time cycle.");
+  output.def_readonly("tick", &CycleOutput::tick)
       .def_readonly("t", &CycleOutput::t, "[s] run-relative time of the tick")
       .def_property_readonly(
           "X_WT", [](const CycleOutput& o) { return o.X_WT.matrix(); },
@@ -35,15 +36,20 @@ void bind_cycle(py::module_& m) {
       .def_readonly("estimate", &CycleOutput::estimate)
       .def_readonly("control_ran", &CycleOutput::control_ran)
       .def_property_readonly("terms", [](const CycleOutput& o) { return o.step.law.terms; })
-      .def_property_readonly("g_d",
-                             [](const CycleOutput& o) { return o.step.reference.g_d.matrix(); })
-      .def_property_readonly("V_d", [](const CycleOutput& o) { return o.step.reference.V_d; })
+      .def_property_readonly(
+          "X_WD", [](const CycleOutput& o) { return o.step.reference.g_d.matrix(); },
+          "the latest control cycle's reference pose (at t_ref)")
+      .def_property_readonly(
+          "V_WD", [](const CycleOutput& o) { return o.step.reference.V_d; },
+          "[rad/s, m/s] its velocity, spatial (eq. 12)")
       .def_property_readonly("t_ref", [](const CycleOutput& o) { return o.step.t_ref; })
       .def_property_readonly(
           "V_law_T", [](const CycleOutput& o) { return o.step.law.V_cmd; },
           "the latest control cycle's command, before the delay line")
       .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T, "command the proxy executed this tick")
       .def_readonly("status", &CycleOutput::status);
+  def_renamed(output, "g_d", "X_WD");
+  def_renamed(output, "V_d", "V_WD");
 
   const CycleConfig kCycle{};
   Defaults cycle;

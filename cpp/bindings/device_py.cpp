@@ -118,6 +118,8 @@ void bind_device(py::module_& m) {
       .def_property_readonly("X_BS", [](const WrenchEstimate& e) { return e.X_BS.matrix(); })
       .def_readonly("status", &WrenchEstimate::status);
 
+  const EstimatorConfig kEstimator{};
+  Defaults estimator;
   py::class_<WrenchEstimator>(m, "WrenchEstimator", "The manual wrench from joints, eq. 29.")
       .def(py::init([](const PyDevice& d, double sample_rate, int downsample, int window, int order,
                        double length_scale, double damping, double singular_threshold,
@@ -146,21 +148,23 @@ void bind_device(py::module_& m) {
              c.max_speed_factor = max_speed_factor;
              return new WrenchEstimator(d.model, c);
            }),
-           py::arg("model"), py::arg("sample_rate") = EstimatorConfig{}.sample_rate,
-           py::arg("downsample") = EstimatorConfig{}.downsample,
-           py::arg("window") = EstimatorConfig{}.window, py::arg("order") = EstimatorConfig{}.order,
-           py::arg("length_scale") = EstimatorConfig{}.length_scale,
-           py::arg("damping") = EstimatorConfig{}.damping,
-           py::arg("singular_threshold") = EstimatorConfig{}.singular_threshold,
-           py::arg("compensate_friction") = EstimatorConfig{}.compensate_friction,
-           py::arg("max_gap") = EstimatorConfig{}.max_gap,
-           py::arg("decay_time") = EstimatorConfig{}.decay_time,
-           py::arg("max_speed_factor") = EstimatorConfig{}.max_speed_factor,
-           py::arg("mode") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
-           py::arg("observer_gain") = EstimatorConfig{}.observer_gain,
-           py::arg("velocity_window") = EstimatorConfig{}.velocity_window,
-           py::arg("friction_window") = EstimatorConfig{}.friction_window,
-           py::arg("encoder_step") = EstimatorConfig{}.encoder_step, py::keep_alive<1, 2>())
+           py::arg("model"), estimator.arg("sample_rate", kEstimator.sample_rate),
+           estimator.arg("downsample", kEstimator.downsample),
+           estimator.arg("window", kEstimator.window), estimator.arg("order", kEstimator.order),
+           estimator.arg("length_scale", kEstimator.length_scale),
+           estimator.arg("damping", kEstimator.damping),
+           estimator.arg("singular_threshold", kEstimator.singular_threshold),
+           estimator.arg("compensate_friction", kEstimator.compensate_friction),
+           estimator.arg("max_gap", kEstimator.max_gap),
+           estimator.arg("decay_time", kEstimator.decay_time),
+           estimator.arg("max_speed_factor", kEstimator.max_speed_factor),
+           estimator.arg("mode", std::string(estimator_mode_name(kEstimator.mode))),
+           estimator.arg("observer_gain", kEstimator.observer_gain),
+           estimator.arg("velocity_window", kEstimator.velocity_window),
+           estimator.arg("friction_window", kEstimator.friction_window),
+           estimator.arg("encoder_step", kEstimator.encoder_step), py::keep_alive<1, 2>())
+      .def_property_readonly_static("DEFAULTS", estimator.getter(),
+                                    "The constructor's defaults by name (EstimatorConfig's).")
       .def_property_readonly("mode",
                              [](const WrenchEstimator& e) {
                                return std::string(estimator_mode_name(e.config().mode));

@@ -48,4 +48,5 @@ PYBIND11_MODULE(core, m) {
   dvf_rt::bind_controller(m);
   dvf_rt::bind_device(m);
   dvf_rt::bind_cycle(m);
+  dvf_rt::bind_contract(m);
 }

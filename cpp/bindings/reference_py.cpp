@@ -7,6 +7,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "deprecated.hpp"
 #include "dvf_rt/reference/curve_search.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 #include "dvf_rt/reference/surface_tracker.hpp"
@@ -206,14 +207,19 @@ void bind_reference(py::module_& m) {
            py::arg("waypoints"), py::arg("closed") = false,
            py::arg("amplitude") = Vec3(Vec3::Zero()), py::arg("w") = 0.0);
 
-  py::class_<CurveReference>(m, "CurveReference")
-      .def_property_readonly("g_d", [](const CurveReference& r) { return r.g_d.matrix(); })
+  py::class_<CurveReference> curve_reference(m, "CurveReference");
+  curve_reference
+      .def_property_readonly(
+          "X_WD", [](const CurveReference& r) { return r.g_d.matrix(); },
+          "the reference pose on the curve")
       .def_readonly("V_t", &CurveReference::V_t)
-      .def_readonly("V_d", &CurveReference::V_d)
+      .def_readonly("V_WD", &CurveReference::V_d, "[rad/s, m/s] its velocity, spatial (eq. 12)")
       .def_readonly("lam", &CurveReference::lambda)
       .def_readonly("distance", &CurveReference::distance)
       .def_readonly("status", &CurveReference::status)
       .def_readonly("evaluations", &CurveReference::evaluations);
+  def_renamed(curve_reference, "g_d", "X_WD");
+  def_renamed(curve_reference, "V_d", "V_WD");
 
   py::class_<CurveSearch>(m, "CurveSearch", "Nearest reference on a curve, eq. 14.")
       .def(py::init([](const Curve& curve, int grid, int max_evaluations, double tolerance) {
@@ -420,15 +426,19 @@ void bind_reference(py::module_& m) {
         return std::string(environment_kind_name(e.kind()));
       });
 
-  py::class_<Reference>(m, "Reference", "g_d, V_d (eq. 12), allowable screws, status.")
-      .def_property_readonly("g_d", [](const Reference& r) { return r.g_d.matrix(); })
-      .def_readonly("V_d", &Reference::V_d)
+  py::class_<Reference> reference(m, "Reference", "X_WD, V_WD (eq. 12), allowable screws, status.");
+  reference
+      .def_property_readonly(
+          "X_WD", [](const Reference& r) { return r.g_d.matrix(); }, "the reference pose g_d")
+      .def_readonly("V_WD", &Reference::V_d, "[rad/s, m/s] its velocity, spatial (eq. 12)")
       .def_property_readonly("screws",
                              [](const Reference& r) {
                                return Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>(
                                    r.screws.S.leftCols(r.screws.size).transpose());
                              })
       .def_readonly("status", &Reference::status);
+  def_renamed(reference, "g_d", "X_WD");
+  def_renamed(reference, "V_d", "V_WD");
 
   py::class_<SurfaceTracker>(m, "SurfaceTracker",
                              "Reference on a surface, eq. 15: foot point, normal as z, nearest "

@@ -1,22 +1,18 @@
-"""The default LCM channel of each stream: dvf-rtd's [channels] defaults
-(`dvf-rtd --print-config`; tests/test_daemon.py checks the two agree), here once for the
-Python side."""
+"""The default LCM channel of each stream, from the core (common/channels.hpp: dvf-rtd's
+[channels] defaults, `dvf-rtd --print-config`), for the Python side."""
 
-JOINT_STATE_CHANNEL = "DVF_JOINT_STATE"  # joint_state_t: the device's joint samples
-ENVIRONMENT_CHANNEL = "DVF_ENVIRONMENT"  # environment_t: the constraint's states
-CONFIG_CHANNEL = "DVF_CONFIG"  # controller_config_t: run-time configurations
-COMMAND_CHANNEL = "DVF_COMMAND"  # command_t: arm, disarm, enable
-PROXY_STATE_CHANNEL = "DVF_PROXY_STATE"  # proxy_state_t: the daemon's record of each cycle
-STATUS_CHANNEL = "DVF_STATUS"  # status_t: the heartbeat
+from . import core
+
+JOINT_STATE_CHANNEL = core.CHANNELS["joint_state"][0]  # joint_state_t: the device's samples
+ENVIRONMENT_CHANNEL = core.CHANNELS["environment"][0]  # environment_t: the constraint's states
+CONFIG_CHANNEL = core.CHANNELS["config"][0]  # controller_config_t: run-time configurations
+COMMAND_CHANNEL = core.CHANNELS["command"][0]  # command_t: arm, disarm, enable
+PROXY_STATE_CHANNEL = core.CHANNELS["proxy_state"][0]  # proxy_state_t: each cycle's record
+STATUS_CHANNEL = core.CHANNELS["status"][0]  # status_t: the heartbeat
 # device_command_t: the device's motor torques (a calibration's excitation; not the daemon's)
-DEVICE_COMMAND_CHANNEL = "DVF_DEVICE_COMMAND"
+DEVICE_COMMAND_CHANNEL = core.CHANNELS["device_command"][0]
 
-# dvf-rtd's [channels] keys
-DEFAULTS = {
-    "joint_state": JOINT_STATE_CHANNEL,
-    "environment": ENVIRONMENT_CHANNEL,
-    "config": CONFIG_CHANNEL,
-    "command": COMMAND_CHANNEL,
-    "proxy_state": PROXY_STATE_CHANNEL,
-    "status": STATUS_CHANNEL,
-}
+# dvf-rtd's [channels] keys and their default channels
+DEFAULTS = {stream: core.CHANNELS[stream][0] for stream in core.DAEMON_STREAMS}
+# who publishes each default channel (the role whose key signs it)
+PUBLISHERS = {channel: role for channel, role in core.CHANNELS.values()}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'PolylineCurve', 'Proxy', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -218,11 +218,23 @@ class PolylineCurve(Curve):
         ...
 class CurveReference:
     @property
-    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
-        ...
+    def V_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [rad/s, m/s] its velocity, spatial (eq. 12)
+        """
+    @property
+    def V_d(self) -> ...:
+        """
+        Deprecated: V_WD.
+        """
     @property
     def V_t(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
+    @property
+    def X_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        the reference pose on the curve
+        """
     @property
     def distance(self) -> float:
         ...
@@ -230,8 +242,10 @@ class CurveReference:
     def evaluations(self) -> int:
         ...
     @property
-    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        ...
+    def g_d(self) -> ...:
+        """
+        Deprecated: X_WD.
+        """
     @property
     def lam(self) -> float:
         ...
@@ -334,14 +348,28 @@ class MeasuredEnvironment:
         ...
 class Reference:
     """
-    g_d, V_d (eq. 12), allowable screws, status.
+    X_WD, V_WD (eq. 12), allowable screws, status.
     """
     @property
-    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
-        ...
+    def V_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [rad/s, m/s] its velocity, spatial (eq. 12)
+        """
     @property
-    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        ...
+    def V_d(self) -> ...:
+        """
+        Deprecated: V_WD.
+        """
+    @property
+    def X_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        the reference pose g_d
+        """
+    @property
+    def g_d(self) -> ...:
+        """
+        Deprecated: X_WD.
+        """
     @property
     def screws(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
         ...
@@ -472,8 +500,16 @@ class Controller:
         """
         HOLD: the stop ramp from the last command.
         """
+    @typing.overload
+    def update(self, X_WT: typing.Any, X_WD: typing.Any, V_WD: typing.Any, screws: typing.Any, F_T: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> ControllerOutput:
+        """
+        One control cycle of eq. 19 within the limits (tool pose, reference and its spatial velocity, allowable screws (m, 6), tool-frame wrench, period [s]).
+        """
+    @typing.overload
     def update(self, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> ControllerOutput:
-        ...
+        """
+        Deprecated keywords.
+        """
     @property
     def config(self) -> ControllerConfig:
         ...
@@ -515,6 +551,27 @@ class WrenchProfile:
         ...
     @property
     def kind(self) -> str:
+        ...
+class OperatorArm:
+    """
+    The operator's arm on a device's stylus: a spring [N/m] back to where it started, which keeps a scripted hand in the device's reach.
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'stiffness': 2.0}
+    def __init__(self, start: typing.Any, stiffness: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> None:
+        ...
+    def stylus_wrench(self, F_W_script: typing.Any, X_WS: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        The same in the stylus frame (the device's F_b).
+        """
+    def world_wrench(self, F_W_script: typing.Any, X_WS: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        (m, f) at the tip, world axes: the script's less the spring at the stylus pose.
+        """
+    @property
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def stiffness(self) -> float:
         ...
 class DeviceModel:
     """
@@ -589,6 +646,7 @@ class WrenchEstimator:
     """
     The manual wrench from joints, eq. 29.
     """
+    DEFAULTS: typing.ClassVar[dict] = {'encoder_step': 0.0001, 'friction_window': 60, 'velocity_window': 21, 'observer_gain': 300.0, 'mode': 'sg', 'max_speed_factor': 5.0, 'decay_time': 0.02, 'max_gap': 0.02, 'compensate_friction': True, 'singular_threshold': 0.05, 'damping': 0.05, 'length_scale': 0.1, 'order': 4, 'window': 41, 'downsample': 5, 'sample_rate': 1000.0}
     def __init__(self, model: DeviceModel, sample_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, downsample: typing.SupportsInt | typing.SupportsIndex = 5, window: typing.SupportsInt | typing.SupportsIndex = 41, order: typing.SupportsInt | typing.SupportsIndex = 4, length_scale: typing.SupportsFloat | typing.SupportsIndex = 0.1, damping: typing.SupportsFloat | typing.SupportsIndex = 0.05, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.05, compensate_friction: bool = True, max_gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, decay_time: typing.SupportsFloat | typing.SupportsIndex = 0.02, max_speed_factor: typing.SupportsFloat | typing.SupportsIndex = 5.0, mode: str = 'sg', observer_gain: typing.SupportsFloat | typing.SupportsIndex = 300.0, velocity_window: typing.SupportsInt | typing.SupportsIndex = 21, friction_window: typing.SupportsInt | typing.SupportsIndex = 60, encoder_step: typing.SupportsFloat | typing.SupportsIndex = 0.0001) -> None:
         ...
     def estimate(self, t: typing.SupportsFloat | typing.SupportsIndex) -> WrenchEstimate:
@@ -652,17 +710,29 @@ class CycleOutput:
         [N m, N] manual wrench the law saw, tool frame
         """
     @property
+    def V_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [rad/s, m/s] its velocity, spatial (eq. 12)
+        """
+    @property
     def V_cmd_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
         command the proxy executed this tick
         """
     @property
-    def V_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
-        ...
+    def V_d(self) -> ...:
+        """
+        Deprecated: V_WD.
+        """
     @property
     def V_law_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
         the latest control cycle's command, before the delay line
+        """
+    @property
+    def X_WD(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        the latest control cycle's reference pose (at t_ref)
         """
     @property
     def X_WT(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
@@ -676,8 +746,10 @@ class CycleOutput:
     def estimate(self) -> WrenchEstimate:
         ...
     @property
-    def g_d(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        ...
+    def g_d(self) -> ...:
+        """
+        Deprecated: X_WD.
+        """
     @property
     def status(self) -> int:
         ...
@@ -770,9 +842,15 @@ def dual_adjoint(g: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.f
     """
     Ad*_g = Ad_g^T (eq. 5 corrected).
     """
-def dvf_law(config: ControllerConfig, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any) -> ControlTerms:
+@typing.overload
+def dvf_law(config: ControllerConfig, X_WT: typing.Any, X_WD: typing.Any, V_WD: typing.Any, screws: typing.Any, F_T: typing.Any) -> ControlTerms:
     """
     Eqs. 19 and 23 without limits; screws (m, 6) spatial, c_i = 1.
+    """
+@typing.overload
+def dvf_law(config: ControllerConfig, g: typing.Any, g_d: typing.Any, V_d: typing.Any, screws: typing.Any, F_b: typing.Any) -> ControlTerms:
+    """
+    Deprecated keywords.
     """
 def environment_kinds() -> dict:
     """
@@ -854,7 +932,7 @@ def se3_norm(x: typing.Any) -> float:
     """
     ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
     """
-def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg') -> dict:
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg') -> typing.Any:
     """
     Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does.
     """
@@ -894,4 +972,9 @@ def vee(M: typing.Any) -> typing.Any:
     """
     Inverse of hat: a 3x3 skew matrix to a 3-vector, a 4x4 se(3) matrix to 6.
     """
+AUTH_REFUSALS: tuple = ('unsigned', 'bad tag', 'wrong role', 'stale', 'replayed')
+AUTH_TRAILER: dict
+CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console')}
+DAEMON_STREAMS: tuple = ('joint_state', 'environment', 'config', 'command', 'proxy_state', 'status')
+ROLES: tuple = ('console', 'device', 'environment', 'daemon')
 __version__: str = '0.1.0'

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from .channels import ENVIRONMENT_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
+from .codes import safety_names
 from .runlog import TickEnvironment
 
 CHANNELS = (PROXY_STATE_CHANNEL, STATUS_CHANNEL, ENVIRONMENT_CHANNEL)
@@ -43,17 +44,6 @@ TARGET_RADIUS = 0.004  # [m] radius of the ring drawn about the reference in its
 CIRCLE_POINTS = 96  # [-] points of a circle drawn
 SERIES_WINDOW = 10.0  # [s] of run time the plots show, up to the time cursor
 ENVIRONMENTS_KEPT = 256  # [-] newest environment states kept by seq (a cycle names its own)
-
-
-def safety_names() -> dict[int, str]:
-    """status_t's SAFETY_* codes by value."""
-    from .lcmtypes import status_t
-
-    return {
-        getattr(status_t, name): name[len("SAFETY_") :]
-        for name in dir(status_t)
-        if name.startswith("SAFETY_")
-    }
 
 
 def blueprint(live: bool):

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .codes import ARMED, safety_names
+
 
 def length_label(x: float) -> str:
     """A length [m] in the unit that shows it, 3 significant digits: um below 1 mm, else mm
@@ -87,7 +89,7 @@ def plot_report(
     t = run["t"]
     ax.semilogy(t, run["e_p"] * 1e3, lw=0.7)
     ax.axhline(band * 1e3, color="k", ls=":", lw=0.8, label=f"band {length_label(band)}")
-    armed = np.flatnonzero(run["safety"] == 1)
+    armed = np.flatnonzero(run["safety"] == ARMED)
     if len(armed) and np.isfinite(settled):
         ax.axvline(t[armed[0]] + settled, color="C3", lw=0.8, label=f"settled {settled:.2f} s")
     ax.set_ylabel("e_p [mm]")
@@ -95,7 +97,7 @@ def plot_report(
     ax.grid(alpha=0.3, which="both")
     safety = fig.add_subplot(grid[1, 0], sharex=ax)
     safety.step(t, run["safety"], where="post")
-    safety.set_yticks([0, 1, 2], ["DISARMED", "ARMED", "HOLD"])
+    safety.set_yticks(list(safety_names()), list(safety_names().values()))
     safety.set_xlabel("run time [s]")
     heat = fig.add_subplot(grid[:, 1])
     names_v, names_f = ("wx", "wy", "wz", "vx", "vy", "vz"), ("mx", "my", "mz", "fx", "fy", "fz")

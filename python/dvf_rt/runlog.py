@@ -20,6 +20,8 @@ from .channels import (
     PROXY_STATE_CHANNEL,
     STATUS_CHANNEL,
 )
+from .codes import ARMED, safety_names
+from .renamed import RenamedKeys
 
 
 def quat_to_matrix(q) -> np.ndarray:
@@ -98,8 +100,8 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
     run = {
         "t": np.array([m.t for m in proxies]),
         "tick": np.array([m.tick for m in proxies]),
-        "g": np.array([pose(m.p_WT, m.quat_WT) for m in proxies]),
-        "g_d_forecast": np.array([pose(m.p_WD, m.quat_WD) for m in proxies]),
+        "X_WT": np.array([pose(m.p_WT, m.quat_WT) for m in proxies]),
+        "X_WD_forecast": np.array([pose(m.p_WD, m.quat_WD) for m in proxies]),
         "F_T": np.array([m.F_T for m in proxies]),
         "V_adm": np.array([m.V_adm_T for m in proxies]),
         "V_fb": np.array([m.V_fb_T for m in proxies]),
@@ -114,7 +116,8 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
         "environments": envs,
     }
     run.update(true_errors(run))
-    return run
+    renamed = {"g": "X_WT", "g_d": "X_WD", "g_d_forecast": "X_WD_forecast"}
+    return RenamedKeys(run, renamed, "load_run")
 
 
 class TickEnvironment:
@@ -169,22 +172,22 @@ def true_errors(run: dict) -> dict:
     state in effect, extrapolated to the tick as the daemon did: TickEnvironment), and that
     environment ("surface": its kind and parameters at the tick, or None)."""
     environment = TickEnvironment(run["environments"])
-    e_p, e_r, g_d, surface = [], [], [], []
+    e_p, e_r, X_WD, surface = [], [], [], []
     for k, m in enumerate(run["proxy_states"]):
         if environment.start(m):
-            g, t = run["g"][k], float(run["t"][k])
-            ref, _, _ = environment.measured.reference(g, t)
-            e_p.append(np.linalg.norm(g[:3, 3] - ref[:3, 3]))
-            e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ g)[:3]))
-            g_d.append(ref)
+            X_WT, t = run["X_WT"][k], float(run["t"][k])
+            ref, _, _ = environment.measured.reference(X_WT, t)
+            e_p.append(np.linalg.norm(X_WT[:3, 3] - ref[:3, 3]))
+            e_r.append(np.linalg.norm(core.se3_log(core.se3_inv(ref) @ X_WT)[:3]))
+            X_WD.append(ref)
             surface.append((environment.kind, environment.measured.params(t)))
         else:
             e_p.append(np.nan)
             e_r.append(np.nan)
-            g_d.append(np.full((4, 4), np.nan))
+            X_WD.append(np.full((4, 4), np.nan))
             surface.append(None)
         environment.finish(m)
-    return {"e_p": np.array(e_p), "e_r": np.array(e_r), "g_d": np.array(g_d), "surface": surface}
+    return {"e_p": np.array(e_p), "e_r": np.array(e_r), "X_WD": np.array(X_WD), "surface": surface}
 
 
 def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> dict:
@@ -196,7 +199,7 @@ def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> d
     ARMED cycles so marked are counted in `stalled_cycles`."""
     from .metrics import following_indices, rte, tte
 
-    armed = run["safety"] == 1
+    armed = run["safety"] == ARMED
     stalled = np.zeros(len(armed), bool) if stall is None else run["wake_max"] > stall
     since = np.full(len(armed), -np.inf)  # start of the current armed stretch
     start = None
@@ -245,7 +248,7 @@ def plot_daemon_run(run: dict, path: Path, title: str) -> Path:
     axes[1].set_ylabel("F_T force [N]")
     axes[1].legend(loc="upper right", fontsize=8)
     axes[2].step(t, run["safety"], where="post")
-    axes[2].set_yticks([0, 1, 2], ["DISARMED", "ARMED", "HOLD"])
+    axes[2].set_yticks(list(safety_names()), list(safety_names().values()))
     axes[2].set_xlabel("run time [s]")
     fig.suptitle(title, fontsize=10)
     return save_figure(fig, path)

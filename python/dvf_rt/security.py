@@ -18,18 +18,25 @@ import threading
 import time
 from pathlib import Path
 
-from .channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
+from . import core
 
-ROLES = ("console", "device", "environment", "daemon")
-MAGIC = b"DVFA"
-HEAD = struct.Struct(">4sbqqq")  # magic, role, epoch, counter, stamp_us
-TRAILER_BYTES = HEAD.size + 32
-REFUSALS = ("unsigned", "bad tag", "wrong role", "stale", "replayed")  # status_t's order
-CHANNEL_ROLES = {  # the daemon's input channels (their default names) and who may publish each
-    COMMAND_CHANNEL: "console",
-    CONFIG_CHANNEL: "console",
-    JOINT_STATE_CHANNEL: "device",
-    ENVIRONMENT_CHANNEL: "environment",
+ROLES = core.ROLES
+REFUSALS = core.AUTH_REFUSALS  # status_t.auth_refused's order
+# The trailer's layout from the core: its head (every field before the tag) as one struct.
+MAGIC = core.AUTH_TRAILER["magic"]
+_FIELDS = core.AUTH_TRAILER["fields"]
+_INTEGER = {1: "b", 2: "h", 4: "i", 8: "q"}
+HEAD_NAMES = tuple(name for name, _ in _FIELDS if name != "tag")
+HEAD = struct.Struct(
+    ">" + "".join(f"{n}s" if name == "magic" else _INTEGER[n] for name, n in _FIELDS[:-1])
+)
+TAG_BYTES = dict(_FIELDS)["tag"]
+TRAILER_BYTES = HEAD.size + TAG_BYTES
+# the daemon's signed input channels (their default names) and who may publish each
+CHANNEL_ROLES = {
+    channel: role
+    for channel, role in (core.CHANNELS[s] for s in core.DAEMON_STREAMS)
+    if role != "daemon"
 }
 
 
@@ -91,13 +98,16 @@ class Signer:
     def sign(self, channel: str, message: bytes, stamp_us: int | None = None) -> bytes:
         self.counter += 1
         stamp = time.time_ns() // 1000 if stamp_us is None else stamp_us
-        head = HEAD.pack(MAGIC, self.role, self.epoch, self.counter, stamp)
+        values = dict(
+            magic=MAGIC, role=self.role, epoch=self.epoch, counter=self.counter, stamp_us=stamp
+        )
+        head = HEAD.pack(*(values[name] for name in HEAD_NAMES))
         return message + head + _tag(self.key, channel, message, head)
 
 
 def without_trailer(data: bytes) -> bytes:
     """The message of `data`, its trailer (if it has one) cut off: what a relay re-signs."""
-    if len(data) >= TRAILER_BYTES and data[-TRAILER_BYTES:][:4] == MAGIC:
+    if len(data) >= TRAILER_BYTES and data[-TRAILER_BYTES:][: len(MAGIC)] == MAGIC:
         return data[:-TRAILER_BYTES]
     return data
 
@@ -133,14 +143,16 @@ class Verifier:
 
     def refusal(self, channel: str, data: bytes, now_us: int | None = None) -> str | None:
         """None for an authentic message, else why not (one of REFUSALS)."""
-        if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES:][:4] != MAGIC:
+        if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES:][: len(MAGIC)] != MAGIC:
             return "unsigned"
         message, head, tag = (
             data[:-TRAILER_BYTES],
-            data[-TRAILER_BYTES:-32],
-            data[-32:],
+            data[-TRAILER_BYTES:-TAG_BYTES],
+            data[-TAG_BYTES:],
         )
-        _, role, epoch, counter, stamp = HEAD.unpack(head)
+        fields = dict(zip(HEAD_NAMES, HEAD.unpack(head)))
+        role, epoch, counter = fields["role"], fields["epoch"], fields["counter"]
+        stamp = fields["stamp_us"]
         if not hmac.compare_digest(_tag(self.key, channel, message, head), tag):
             return "bad tag"
         if role != self.role:

@@ -26,7 +26,7 @@ def frames_from_log(run: dict) -> dict:
     for k, known in enumerate(run["surface"]):
         if known is not None and known[0] == "sphere":
             center[k], radius[k] = known[1][:3], known[1][3]
-    from .live_view import safety_names
+    from .codes import safety_names
 
     names = safety_names()
     return frames_of(run, center, radius, [names.get(s, "") for s in run["safety"]])
@@ -35,7 +35,7 @@ def frames_from_log(run: dict) -> dict:
 def frames_of(run: dict, center, radius, state) -> dict:
     """The arrays view() draws: the run's time, poses and errors (eq. 30), the sphere's
     centre and radius and the safety state's name at each of its rows."""
-    keys = ("t", "g", "g_d", "e_p", "e_r")
+    keys = ("t", "X_WT", "X_WD", "e_p", "e_r")
     return {**{k: run[k] for k in keys}, "center": center, "radius": radius, "state": state}
 
 
@@ -70,7 +70,7 @@ def view(
             "trail >= 0"
         )
     t = frames["t"]
-    ok = np.isfinite(frames["g_d"][:, 0, 0])
+    ok = np.isfinite(frames["X_WD"][:, 0, 0])
     if not ok.any():
         raise ValueError("view: no reference in the run (the environment never arrived)")
     shown = np.arange(t[ok][0], t[-1], speed / fps)
@@ -79,7 +79,7 @@ def view(
     fig = plt.figure(figsize=(6, 5.5))
     ax = fig.add_subplot(projection="3d")
     mm = 1e3
-    p, p_d = frames["g"][:, :3, 3] * mm, frames["g_d"][:, :3, 3] * mm
+    p, p_d = frames["X_WT"][:, :3, 3] * mm, frames["X_WD"][:, :3, 3] * mm
     span = np.nanmax(np.abs(np.r_[p, p_d[ok]]), axis=0).max() * 1.1
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 30), np.linspace(0, np.pi, 16))
     unit = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)])
@@ -99,10 +99,10 @@ def view(
             ax.plot_wireframe(*(c[:, None, None] + r * unit), color="0.8", lw=0.4)
         past = (t >= t[k] - trail) & (t <= t[k])
         ax.plot(*p[past].T, color="C0", lw=1.0)
-        R = frames["g"][k, :3, :3]
+        R = frames["X_WT"][k, :3, :3]
         ax.plot(*np.c_[p[k], p[k] + shaft * R[:, 2]], color="C0", lw=2.5, label="tool")
         if ok[k]:
-            z_d = frames["g_d"][k, :3, 2]
+            z_d = frames["X_WD"][k, :3, 2]
             ax.plot(*np.c_[p_d[k], p_d[k] + 0.6 * shaft * z_d], color="C1", lw=1.5)
             ax.scatter(*p_d[k], color="C1", s=12, label="reference")
         ax.set_title(readout(frames, k), fontsize=9)

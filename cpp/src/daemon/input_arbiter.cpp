@@ -47,10 +47,11 @@ std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config) {
   t[kConfigStream].superseded_refused = true;
   t[kCommandStream] = row("command", c.command, 64, O::kArrival, C::kArrival, never);
   t[kPeerStatusStream] = row("status", c.status, 64, O::kArrival, C::kArrival, kOtherDaemonWindow);
-  t[kJointStream].role = Role::kDevice;
-  t[kEnvironmentStream].role = Role::kEnvironment;
-  t[kConfigStream].role = t[kCommandStream].role = Role::kConsole;
-  t[kPeerStatusStream].role = Role::kDaemon;
+  t[kJointStream].role = kJointStateChannel.publisher;
+  t[kEnvironmentStream].role = kEnvironmentChannel.publisher;
+  t[kConfigStream].role = kConfigChannel.publisher;
+  t[kCommandStream].role = kCommandChannel.publisher;
+  t[kPeerStatusStream].role = kStatusChannel.publisher;
   // Another dvf-rtd's status holds this one even unsigned: two controllers must never drive
   // from the same inputs, and an open daemon can read signed ones (docs/security.md).
   t[kPeerStatusStream].signed_with_keys = false;

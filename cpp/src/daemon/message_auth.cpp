@@ -11,11 +11,8 @@
 namespace dvf_rt {
 namespace {
 
-constexpr char kMagic[4] = {'D', 'V', 'F', 'A'};
 constexpr int kHeadBytes = kTrailerBytes - crypto_auth_hmacsha256_BYTES;  // before the tag
-constexpr const char* kRoleNames[kRoles] = {"console", "device", "environment", "daemon"};
-constexpr const char* kRefusalNames[kAuthRefusals] = {"unsigned", "bad tag", "wrong role", "stale",
-                                                      "replayed"};
+static_assert(crypto_auth_hmacsha256_BYTES == kTrailerFields[5].bytes, "the tag is HMAC-SHA256");
 
 void put64(uint8_t* p, int64_t v) {
   const auto u = static_cast<uint64_t>(v);
@@ -60,7 +57,7 @@ bool parse_role(const std::string& name, Role* role) {
 }
 
 const char* auth_refusal_name(AuthRefusal reason) {
-  return kRefusalNames[static_cast<int>(reason)];
+  return kAuthRefusalNames[static_cast<int>(reason)];
 }
 
 Key read_key_file(const std::string& path) {
@@ -110,7 +107,7 @@ void Signer::sign(const std::string& channel, const void* data, int size, int64_
   out->resize(static_cast<size_t>(size + kTrailerBytes));
   std::memcpy(out->data(), message, static_cast<size_t>(size));
   uint8_t* head = out->data() + size;
-  std::memcpy(head, kMagic, 4);
+  std::memcpy(head, kTrailerMagic, 4);
   head[4] = static_cast<uint8_t>(role_);
   put64(head + 5, epoch_);
   put64(head + 13, ++counter_);
@@ -120,7 +117,8 @@ void Signer::sign(const std::string& channel, const void* data, int size, int64_
 
 bool has_trailer(const void* data, int size) noexcept {
   return size >= kTrailerBytes &&
-         std::memcmp(static_cast<const uint8_t*>(data) + size - kTrailerBytes, kMagic, 4) == 0;
+         std::memcmp(static_cast<const uint8_t*>(data) + size - kTrailerBytes, kTrailerMagic, 4) ==
+             0;
 }
 
 StreamAuthenticator::StreamAuthenticator(Role role, const std::array<Key, kRoles>& keys,

@@ -5,6 +5,7 @@
 
 #include "dvf_rt/common/check.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
+#include "dvf_rt/sim/operator_arm.hpp"
 
 namespace dvf_rt {
 namespace {
@@ -75,14 +76,14 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     device =
         std::make_unique<VirtualDevice>(*config.device, config.device_q0, config.virtual_device);
   }
-  const Vec3 stylus_start = device ? device->stylus_pose().p : Vec3::Zero();
+  const OperatorArm arm(device ? device->stylus_pose().p : Vec3::Zero(), config.hand_stiffness);
 
   SimLog log;
   log.n = n;
   log.t.resize(n);
-  for (auto* v : {&log.g, &log.g_d}) v->resize(static_cast<size_t>(n) * 16);
+  for (auto* v : {&log.X_WT, &log.X_WD}) v->resize(static_cast<size_t>(n) * 16);
   for (auto* v : {&log.log_e, &log.F_T, &log.F_hand_T, &log.V_adm, &log.V_fb, &log.V_ff, &log.V_cmd,
-                  &log.V_d}) {
+                  &log.V_WD}) {
     v->resize(static_cast<size_t>(n) * 6);
   }
   log.e_p.resize(n);
@@ -101,9 +102,9 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     Vec6 F_world = hand.sample(t, dt, truth.g_d);
     CycleInput in;
     if (device) {
-      const SE3 stylus = device->stylus_pose();
-      F_world.tail<3>() -= config.hand_stiffness * (stylus.p - stylus_start);
-      device->step(body_wrench(stylus, F_world));
+      const SE3 X_WS = device->stylus_pose();
+      F_world = arm.world_wrench(F_world, X_WS);
+      device->step(body_wrench(X_WS, F_world));
       q_measured = device->measured();
       in.q = q_measured.data();
       in.t_q = device->time();
@@ -114,8 +115,8 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
 
     const Vec6 log_e = se3_log(truth.g_d.inverse() * g);
     log.t[k] = t;
-    put(log.g, k, g.matrix());
-    put(log.g_d, k, truth.g_d.matrix());
+    put(log.X_WT, k, g.matrix());
+    put(log.X_WD, k, truth.g_d.matrix());
     put(log.log_e, k, log_e);
     log.e_p[k] = (g.p - truth.g_d.p).norm();
     log.e_r[k] = log_e.head<3>().norm();
@@ -125,7 +126,7 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     put(log.V_fb, k, out.step.law.terms.V_fb);
     put(log.V_ff, k, out.step.law.terms.V_ff);
     put(log.V_cmd, k, out.V_cmd_T);
-    put(log.V_d, k, truth.V_d);
+    put(log.V_WD, k, truth.V_d);
     log.status[k] = out.status | truth.status;
   }
   return log;

@@ -7,11 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import core
 from ..channels import DEVICE_COMMAND_CHANNEL, JOINT_STATE_CHANNEL
 from .identify import Refused
 
 
-def read_excitation(path: str | Path, rate: float = 1000.0, max_missing: float = 0.01,
+DEVICE_RATE = core.VirtualDevice.DEFAULTS["rate"]  # [Hz] a device samples at
+
+
+def read_excitation(path: str | Path, rate: float = DEVICE_RATE, max_missing: float = 0.01,
                     joint_channel: str = JOINT_STATE_CHANNEL,
                     command_channel: str = DEVICE_COMMAND_CHANNEL):  # fmt: skip
     """(t [s], q [rad], tau [N m]) on the device's own clock, t = seq / rate, from the first

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..calibration.excitation import PERIOD
 from ..calibration.identify import BANDWIDTH, SPREAD
+from ..calibration.log import DEVICE_RATE
 from ..channels import DEVICE_COMMAND_CHANNEL, JOINT_STATE_CHANNEL
 
 EXIT_REFUSED = 3  # the log cannot calibrate the device (the message says why)
@@ -24,7 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", required=True, help="the calibrated model, DEVICE.urdf")
     p.add_argument("--urdf", default=None, help="the nominal model (default: the shipped Omni)")
     p.add_argument("--period", type=float, default=PERIOD, help="of the excitation [s]")
-    p.add_argument("--rate", type=float, default=1000.0, help="the device's sample rate [Hz]")
+    p.add_argument("--rate", type=float, default=DEVICE_RATE, help="the device's sample rate [Hz]")
     p.add_argument(
         "--bandwidth",
         type=float,

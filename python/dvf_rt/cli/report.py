@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..codes import ARMED
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("report", help="metrics, Table 5 and a PNG of a daemon run's log")
@@ -20,13 +22,13 @@ def add_parser(sub) -> None:
 
 def settling_time(run: dict, band: float) -> float:
     """Seconds from the first arming until e_p enters `band` [m] and stays there while armed."""
-    armed = np.flatnonzero(run["safety"] == 1)
+    armed = np.flatnonzero(run["safety"] == ARMED)
     if len(armed) == 0:
         return float("nan")
     from ..metrics import last_outside_band
 
     k0 = armed[0]
-    k = k0 + 1 + last_outside_band(run["e_p"][k0:], band, run["safety"][k0:] == 1)
+    k = k0 + 1 + last_outside_band(run["e_p"][k0:], band, run["safety"][k0:] == ARMED)
     return float(run["t"][min(k, len(run["t"]) - 1)] - run["t"][k0])
 
 
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
             f"  HOLD episodes {s['hold_episodes']}   overruns {s['overruns']}   wake-up p50 "
             f"{s['wake_p50'] * 1e6:.0f} us, p99 {s['wake_p99'] * 1e6:.0f} us"
         )
-    keep = run["safety"] == 1
+    keep = run["safety"] == ARMED
     table = None
     if keep.sum() > 10:
         table = correlation_table(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])

@@ -14,6 +14,7 @@ import sys
 import time
 
 from ..channels import STATUS_CHANNEL
+from ..codes import safety_names
 from .arm import NO_DAEMON
 from .common import add_key_options, add_lcm_option, handled, open_lcm, stop_on_signals
 
@@ -73,15 +74,8 @@ class Heard:
 
     def record(self, run_id: int) -> dict:
         """The run's newest status as plain values, SI units in the names."""
-        from ..lcmtypes import status_t
-
         s = self.newest[run_id]
-        safety = {
-            status_t.SAFETY_DISARMED: "DISARMED",
-            status_t.SAFETY_ARMED: "ARMED",
-            status_t.SAFETY_HOLD: "HOLD",
-            status_t.SAFETY_STOPPED: "STOPPED",
-        }.get(s.safety, str(s.safety))
+        safety = safety_names().get(s.safety, str(s.safety))
         rates = self.rates(run_id)
         return {
             "run_id": s.run_id,

@@ -35,7 +35,7 @@ def case(args):
     run = s.run()
     m = summary(run, settle=s.settle)
     k = run["t"] >= s.settle
-    p = run["g"][k, :3, 3]
+    p = run["X_WT"][k, :3, 3]
     # The path on the sphere, free of the beat: the direction from the centre, at r0.
     n = p / np.linalg.norm(p, axis=1)[:, None]
     if path == "line":  # the hand pushes along world x: travel along the arc, spread across
@@ -47,7 +47,7 @@ def case(args):
         rho = s.r0 * np.arccos(np.clip(n @ axis, -1.0, 1.0))
         size, spread = float(np.mean(rho)), float(np.std(rho))
     row = [path, m["TTE"] * 1e3, m["RTE"], size * 1e3, spread * 1e3]
-    return row, (p, run["g_d"][k, :3, 3])
+    return row, (p, run["X_WD"][k, :3, 3])
 
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:

@@ -46,10 +46,10 @@ def case(args):
         np.eye(4), duration=duration, g0=start(), controller=cfg, wrench=core.WrenchProfile("none")
     )
     tail = run["t"] >= duration - 0.5
-    path = np.sum(np.linalg.norm(np.diff(run["g"][:, :3, 3], axis=0), axis=1))
+    path = np.sum(np.linalg.norm(np.diff(run["X_WT"][:, :3, 3], axis=0), axis=1))
     tte = float(np.sqrt(np.mean(run["e_p"][tail] ** 2)))
     rte = float(np.sqrt(np.mean(run["e_r"][tail] ** 2)))
-    return [law, tte * 1e3, rte, path * 1e3], run["g"][:, :2, 3]
+    return [law, tte * 1e3, rte, path * 1e3], run["X_WT"][:, :2, 3]
 
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:

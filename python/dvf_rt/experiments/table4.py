@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import core
 from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 PAPER = {  # (intensity, R-T ratio): (RFI, TFI, RTE [rad], TTE [mm])
@@ -48,7 +49,7 @@ def case(args):
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     cases = [
         (i, k, 6.0 if short else 10.0)
-        for i in ("low", "medium", "high")
+        for i in core.WrenchProfile.INTENSITIES
         for k in (4.0, 2.0, 1.0, 0.5)
     ]
     rows = run_cases(case, cases, jobs, "table4")
@@ -92,7 +93,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for intensity in ("low", "medium", "high"):
+    for intensity in core.WrenchProfile.INTENSITIES:
         sel = [r for r in rows if r[0] == intensity]
         ax.plot([r[1] for r in sel], [r[2] for r in sel], "o-", label=f"RFI, {intensity}")
     ax.set_xscale("log", base=2)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import netns
+from ..codes import ARMED
 
 
 def daemon_config(s) -> str:
@@ -93,7 +94,7 @@ def run(s) -> tuple[dict, dict]:
             raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
         r = load_run(log)
         summary = run_summary(r, settle=s.settle)
-    armed = r["safety"] == 1
+    armed = r["safety"] == ARMED
     t0 = r["t"][armed][0] if armed.any() else 0.0
     run = {key: r[key][armed] for key in ("e_p", "e_r", "F_T", "V_adm", "V_fb")}
     run["t"] = r["t"][armed] - t0

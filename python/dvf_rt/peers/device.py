@@ -17,8 +17,6 @@ from ..channels import DEVICE_COMMAND_CHANNEL
 from ..config import DEVICE_START
 from ..device import DEFAULT_URDF, load_model
 
-HAND_STIFFNESS = 2.0  # [N/m] the operator's arm, as in simulate: keeps a scripted hand in reach
-
 
 def joint_message(q: np.ndarray, seq: int, utime: int):
     from ..lcmtypes import joint_state_t
@@ -115,7 +113,7 @@ def run_device(
     if excite is not None:
         start_q = excite.start()
     device = core.VirtualDevice(model, start_q, rate=rate, seed=seed, **unit)
-    start = device.stylus_pose()[:3, 3]
+    arm = core.OperatorArm(device.stylus_pose()[:3, 3])  # as simulate's
     # The hand's wrench for one minute, repeated (every profile but noise is periodic in it).
     hand = profile.samples(60.0, rate)
     commands = Commands(lc, command_channel, model.dof, joint_limits(urdf or DEFAULT_URDF).effort)
@@ -139,11 +137,8 @@ def run_device(
             device.step(np.zeros(6), tau)
             q = device.measured()
         else:
-            stylus = device.stylus_pose()
-            F = hand[seq % len(hand)].copy()
-            F[3:] -= HAND_STIFFNESS * (stylus[:3, 3] - start)
+            F_b = arm.stylus_wrench(hand[seq % len(hand)], device.stylus_pose())
             tau = commands.fresh(time.monotonic())  # stop() took what has arrived
-            F_b = core.body_wrench(stylus, F)
             device.step(F_b) if tau is None else device.step(F_b, tau)
             q, utime = device.measured(), wall_utime()
             if published:

@@ -33,6 +33,7 @@ came with cut off): the faults then reach the daemon's validators behind its aut
 
 from __future__ import annotations
 
+import functools
 import json
 import sys
 import time
@@ -41,49 +42,70 @@ import numpy as np
 
 from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..lcm_io import subscribe
+from ..wire import field_span, first_length_at
 
 CHANNELS = (JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL, CONFIG_CHANNEL, COMMAND_CHANNEL)
-# Where the first length field of each message is (bytes, after the 8-byte hash): the array
-# counts of joint_state_t and environment_t, the first string's of the others.
-LENGTH_AT = {
-    JOINT_STATE_CHANNEL: 24,
-    ENVIRONMENT_CHANNEL: 33,
-    CONFIG_CHANNEL: 24,
-    COMMAND_CHANNEL: 24,
-}
 
 
-def _valid_messages():
-    """One valid encoded message per channel, the templates the junk is cut from."""
+def _templates() -> dict:
+    """Per channel, a maker of one valid message (the template the junk is cut from) and how
+    to add one element to its first variable-size field (None: it has none)."""
     from ..lcmtypes import command_t, controller_config_t
     from .device import joint_message
     from .environment import environment_message
 
-    joint = joint_message(np.zeros(6), 1, int(time.time() * 1e6)).encode()
-    env = environment_message(
-        dict(kind="sphere", t_env=0.0, params=[0, 0, 0, 0.015], dparams=[0] * 4, ddparams=[0] * 4),
-        1,
-        int(time.time() * 1e6),
-    ).encode()
-    config = controller_config_t()
-    config.k_p, config.k_r, config.feedforward, config.law = 10.0, 1.0, 2, 3
-    command = command_t()
-    command.command = 99  # no such command
-    return dict(zip(CHANNELS, (joint, env, config.encode(), command.encode())))
+    def joint():
+        return joint_message(np.zeros(6), 1, int(time.time() * 1e6))
+
+    def grow_joint(m):
+        m.num_joints += 1
+        m.position.append(0.0)
+        m.velocity.append(0.0)
+
+    def env():
+        sphere = dict(
+            kind="sphere", t_env=0.0, params=[0, 0, 0, 0.015], dparams=[0] * 4, ddparams=[0] * 4
+        )
+        return environment_message(sphere, 1, int(time.time() * 1e6))
+
+    def grow_env(m):
+        m.num_params += 1
+        for field in (m.params, m.dparams, m.ddparams):
+            field.append(0.0)
+
+    def config():
+        c = controller_config_t()
+        c.k_p, c.k_r, c.feedforward, c.law = 10.0, 1.0, 2, 3
+        return c
+
+    def command():
+        c = command_t()
+        c.command = 99  # no such command
+        return c
+
+    def grow_command(m):
+        m.requester += "x"
+
+    makers = (joint, env, config, command)
+    grows = (grow_joint, grow_env, None, grow_command)
+    return dict(zip(CHANNELS, zip(makers, grows)))
 
 
 def junk(lc, count: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
-    templates = _valid_messages()
+    templates = {c: make().encode() for c, (make, _) in _templates().items()}
+    # where each message's first length is (None: it has no array or string)
+    length_at = {c: first_length_at(make, grow) for c, (make, grow) in _templates().items()}
     sent = {c: 0 for c in CHANNELS}
     for k in range(count):
         for channel, valid in templates.items():
+            at = length_at[channel]
             kind = k % 5
             if kind == 0:  # random bytes, random length
                 data = rng.bytes(int(rng.integers(0, 300)))
             elif kind == 1:  # cut short
                 data = valid[: int(rng.integers(0, len(valid)))]
-            elif kind == 2:  # bytes flipped (the type hash among them, now and then)
+            elif kind == 2 or at is None:  # bytes flipped (the hash among them, now and then)
                 raw = bytearray(valid)
                 for i in rng.integers(0, len(raw), size=3):
                     raw[i] ^= int(rng.integers(1, 256))
@@ -92,7 +114,6 @@ def junk(lc, count: int, seed: int) -> dict:
                 data = valid + rng.bytes(4096)
             else:  # a huge or negative length with the hash intact
                 raw = bytearray(valid)
-                at = LENGTH_AT[channel]
                 raw[at : at + 4] = int(rng.choice([0x40000000, 0x7FFFFFFF, -1, -(2**31)])).to_bytes(
                     4, "big", signed=True
                 )
@@ -165,16 +186,34 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
+@functools.cache
+def _stamp_spans() -> tuple[slice, slice]:
+    """Where utime and seq lie in a joint_state_t, the same in an environment_t."""
+    from ..lcmtypes import environment_t, joint_state_t
+
+    spans = [
+        tuple(slice(*field_span(t, f)) for f in ("utime", "seq"))
+        for t in (joint_state_t, environment_t)
+    ]
+    if spans[0] != spans[1]:
+        raise ValueError(f"joint_state_t and environment_t stamp in different places: {spans}")
+    return spans[0]
+
+
 def restamp(data: bytes, seq: int, utime_shift_us: int = 0) -> bytes:
-    """A joint_state_t or environment_t (both start with utime and seq, big-endian, after the
-    8-byte hash) with a new seq and its utime moved by `utime_shift_us`."""
-    utime = int.from_bytes(data[8:16], "big", signed=True) + utime_shift_us
-    return (
-        data[:8]
-        + utime.to_bytes(8, "big", signed=True)
-        + seq.to_bytes(8, "big", signed=True)
-        + data[24:]
-    )
+    """A joint_state_t or environment_t with a new seq and its utime moved by
+    `utime_shift_us` (both big-endian integers where _stamp_spans says)."""
+    utime_at, seq_at = _stamp_spans()
+    raw = bytearray(data)
+    utime = int.from_bytes(raw[utime_at], "big", signed=True) + utime_shift_us
+    raw[utime_at] = utime.to_bytes(utime_at.stop - utime_at.start, "big", signed=True)
+    raw[seq_at] = seq.to_bytes(seq_at.stop - seq_at.start, "big", signed=True)
+    return bytes(raw)
+
+
+def stamp_seq(data: bytes) -> int:
+    """The seq of a joint_state_t or environment_t."""
+    return int.from_bytes(data[_stamp_spans()[1]], "big", signed=True)
 
 
 RAW = {"DVF_JOINT_RAW": JOINT_STATE_CHANNEL, "DVF_ENVIRONMENT_RAW": ENVIRONMENT_CHANNEL}
@@ -203,7 +242,7 @@ def disorder(lc, seconds: float, seed: int) -> dict:
         if out != JOINT_STATE_CHANNEL:
             lc.publish(out, data)
             return
-        seq = 2 * int.from_bytes(data[16:24], "big", signed=True)
+        seq = 2 * stamp_seq(data)
         msg = restamp(data, seq)
         if GAP[0] <= t < GAP[0] + GAP[1]:
             sent["withheld"] += 1
@@ -238,7 +277,7 @@ def flood(lc, seconds: float, seed: int, factor: int = 10, idle: float = 3.0) ->
 
     def forward(channel, data, t):
         out = RAW[channel]
-        seq = int.from_bytes(data[16:24], "big", signed=True)
+        seq = stamp_seq(data)
         n = factor if t >= idle else 1
         # seq * factor + factor - 1 and the real stamp: the real one, in both phases; each copy
         # before it 1 us earlier, so that each is newer than the one before by seq and time

@@ -3,6 +3,7 @@ lcm.EventLog), with a JSON manifest beside it."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import platform
@@ -11,13 +12,22 @@ from pathlib import Path
 
 from ..channels import DEFAULTS, STATUS_CHANNEL
 from ..lcm_io import subscribe
+from ..wire import field_span
 
 DVF_CHANNELS = tuple(DEFAULTS.values())  # every stream, by its default name
 
 
+@functools.cache
+def _utime_span() -> slice:
+    from ..lcmtypes import status_t
+
+    return slice(*field_span(status_t, "utime"))
+
+
 def message_utime(data: bytes) -> int | None:
-    """utime of a dvf_lcm message: every type has it first, after the 8-byte fingerprint."""
-    return int.from_bytes(data[8:16], "big", signed=True) if len(data) >= 16 else None
+    """utime of a dvf_lcm message: every type has it first, where status_t has it."""
+    at = _utime_span()
+    return int.from_bytes(data[at], "big", signed=True) if len(data) >= at.stop else None
 
 
 def manifest_path(log: Path) -> Path:

@@ -8,8 +8,7 @@ import time
 from typing import NamedTuple
 
 from ..channels import COMMAND_CHANNEL, STATUS_CHANNEL
-
-SAFETY_NAMES = {0: "DISARMED", 1: "ARMED", 2: "HOLD", 3: "STOPPED"}
+from ..codes import safety_names
 
 
 class Answer(NamedTuple):
@@ -52,7 +51,7 @@ def request(
                 for st in answers:
                     if st.component != "dvf-rtd" or (run_id and st.run_id != run_id):
                         continue
-                    last = f"{SAFETY_NAMES.get(st.safety, st.safety)}: {st.reason}"
+                    last = f"{safety_names().get(st.safety, st.safety)}: {st.reason}"
                     if st.safety == want:
                         return Answer(True, last, True)
                 answers.clear()

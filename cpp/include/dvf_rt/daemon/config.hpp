@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dvf_rt/common/channels.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/daemon/clock_policy.hpp"
 #include "dvf_rt/daemon/safety.hpp"
@@ -14,12 +15,12 @@
 namespace dvf_rt {
 
 struct ChannelNames {
-  std::string joint_state = "DVF_JOINT_STATE";
-  std::string environment = "DVF_ENVIRONMENT";
-  std::string config = "DVF_CONFIG";
-  std::string command = "DVF_COMMAND";
-  std::string proxy_state = "DVF_PROXY_STATE";
-  std::string status = "DVF_STATUS";
+  std::string joint_state = kJointStateChannel.channel;
+  std::string environment = kEnvironmentChannel.channel;
+  std::string config = kConfigChannel.channel;
+  std::string command = kCommandChannel.channel;
+  std::string proxy_state = kProxyStateChannel.channel;
+  std::string status = kStatusChannel.channel;
 };
 
 // The clock policy of the streams whose stamps a configuration may choose (the others' are

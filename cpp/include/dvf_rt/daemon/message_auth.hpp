@@ -14,15 +14,28 @@
 #include <string>
 #include <vector>
 
+#include "dvf_rt/common/channels.hpp"
+
 namespace dvf_rt {
 
-enum class Role : int8_t { kConsole = 0, kDevice = 1, kEnvironment = 2, kDaemon = 3 };
-constexpr int kRoles = 4;
-const char* role_name(Role role);  // "console", "device", "environment", "daemon"
+const char* role_name(Role role);  // kRoleNames (common/channels.hpp)
 bool parse_role(const std::string& name, Role* role);
 
 constexpr int kKeyBytes = 32;
-constexpr int kTrailerBytes = 4 + 1 + 8 + 8 + 8 + 32;
+// The trailer's fields and their widths [bytes], in order (the Python signer reads them).
+struct TrailerField {
+  const char* name;
+  int bytes;
+};
+constexpr char kTrailerMagic[] = "DVFA";  // its 4 characters, without the terminating zero
+constexpr TrailerField kTrailerFields[] = {{"magic", 4},   {"role", 1},     {"epoch", 8},
+                                           {"counter", 8}, {"stamp_us", 8}, {"tag", 32}};
+constexpr int trailer_bytes() {
+  int n = 0;
+  for (const TrailerField& f : kTrailerFields) n += f.bytes;
+  return n;
+}
+constexpr int kTrailerBytes = trailer_bytes();
 using Key = std::array<uint8_t, kKeyBytes>;
 
 // A key file: 64 hex digits and an optional newline, readable by its owner only. Throws
@@ -41,6 +54,8 @@ enum class AuthRefusal : int8_t {
   kReplayed = 4,   // its sender's counter did not advance: a copy of a message already taken
 };
 constexpr int kAuthRefusals = 5;
+constexpr const char* kAuthRefusalNames[kAuthRefusals] = {"unsigned", "bad tag", "wrong role",
+                                                          "stale", "replayed"};
 const char* auth_refusal_name(AuthRefusal reason);
 
 class Signer {

@@ -15,6 +15,7 @@
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
 #include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/sim/operator_arm.hpp"
 #include "dvf_rt/sim/wrench_profile.hpp"
 
 namespace dvf_rt {
@@ -35,26 +36,25 @@ struct SimConfig {
   const DeviceModel* device = nullptr;
   VecX device_q0;  // [rad] initial joints of the device
   VirtualDeviceConfig virtual_device;
-  // [N/m] the operator's arm: a spring pulling the stylus back to where it started, which a
-  // scripted hand needs to stay in the device's workspace (F_hand includes it).
-  double hand_stiffness = 2.0;
+  // [N/m] the operator's arm (sim/operator_arm.hpp; F_hand includes its spring).
+  double hand_stiffness = OperatorArm::kDefaultStiffness;
 };
 
 // Throws std::invalid_argument naming the bad field.
 void check_sim_config(const SimConfig& config);
 
-// One row per haptic step; matrices row-major (g: 16 values, twists and wrenches: 6).
+// One row per haptic step; matrices row-major (poses: 16 values, twists and wrenches: 6).
 struct SimLog {
   int n = 0;
   std::vector<double> t;                  // [s]
-  std::vector<double> g, g_d;             // tool pose and true reference, 4x4
+  std::vector<double> X_WT, X_WD;         // tool pose and true reference, 4x4
   std::vector<double> log_e;              // (psi, q) of g_d^-1 g [rad, m]
   std::vector<double> e_p, e_r;           // [m], [rad] eq. 30
   std::vector<double> F_T;                // [N m, N] manual wrench the controller sees, tool frame
   std::vector<double> F_hand_T;           // [N m, N] the hand's true wrench, tool frame
   std::vector<double> V_adm, V_fb, V_ff;  // [rad/s, m/s] terms of the latest control cycle
   std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
-  std::vector<double> V_d;       // [rad/s, m/s] true reference velocity, spatial
+  std::vector<double> V_WD;      // [rad/s, m/s] true reference velocity, spatial
   std::vector<uint32_t> status;  // controller status | true reference status
 };
 

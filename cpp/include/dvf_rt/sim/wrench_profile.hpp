@@ -4,7 +4,9 @@
 // F^b = (R^T m, R^T f), the wrench in the tool frame of eq. 19.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -29,6 +31,13 @@ enum class WrenchKind {
   kCircle
 };
 enum class Intensity { kLow, kMedium, kHigh };  // amplitude x 0.5, 1, 2
+
+// Their names, indexed by the enum's value (the command line's and Python's spelling).
+constexpr const char* kWrenchKindNames[] = {"none",  "constant", "sinusoid",      "figure8",
+                                            "pivot", "noise",    "figure8_twist", "circle"};
+constexpr const char* kIntensityNames[] = {"low", "medium", "high"};
+static_assert(std::size(kWrenchKindNames) == static_cast<size_t>(WrenchKind::kCircle) + 1);
+static_assert(std::size(kIntensityNames) == static_cast<size_t>(Intensity::kHigh) + 1);
 
 struct WrenchProfileConfig {
   WrenchKind kind = WrenchKind::kSinusoid;
