@@ -56,7 +56,7 @@ endif()
 
 # ---- Core math: Eigen and KDL (urdfdom to read device files) ----------------
 # One folder per layer (cpp/include/dvf_rt/<layer>/ mirrors cpp/src/<layer>/):
-# common <- math <- reference <- control <- sim; device beside control.
+# common <- math <- reference <- control <- sim; device beside control; arm on device.
 set(DVF_CORE_SOURCES
   cpp/src/common/check.cpp
   cpp/src/common/status.cpp
@@ -82,6 +82,8 @@ set(DVF_CORE_SOURCES
   cpp/src/device/model.cpp
   cpp/src/device/virtual_device.cpp
   cpp/src/device/wrench_map.cpp
+  cpp/src/arm/arm_model.cpp
+  cpp/src/arm/twist_to_joints.cpp
   cpp/src/sim/device_run.cpp
   cpp/src/sim/operator_arm.cpp
   cpp/src/sim/simulator.cpp
@@ -205,6 +207,7 @@ if(DVF_BUILD_TESTS)
   enable_testing()
   add_executable(dvf_rt_cpp_tests
     tests/cpp/test_adaptive_window.cpp
+    tests/cpp/test_arm.cpp
     tests/cpp/test_cycle_clock.cpp
     tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp
@@ -223,7 +226,8 @@ if(DVF_BUILD_TESTS)
   target_include_directories(dvf_rt_cpp_tests PRIVATE cpp/src/daemon)
   target_link_libraries(dvf_rt_cpp_tests PRIVATE dvf_rt_daemon dvf_lcm_types GTest::gtest_main)
   target_compile_definitions(dvf_rt_cpp_tests PRIVATE
-    DVF_TEST_URDF="${CMAKE_CURRENT_SOURCE_DIR}/python/dvf_rt/data/phantom_omni.urdf")
+    DVF_TEST_URDF="${CMAKE_CURRENT_SOURCE_DIR}/python/dvf_rt/data/phantom_omni.urdf"
+    DVF_TEST_PANDA_URDF="${CMAKE_CURRENT_SOURCE_DIR}/python/dvf_rt/data/panda.urdf")
   gtest_discover_tests(dvf_rt_cpp_tests)
 endif()
 
@@ -240,7 +244,8 @@ if(DVF_BUILD_PYTHON)
     cpp/bindings/device_py.cpp
     cpp/bindings/cycle_py.cpp
     cpp/bindings/source_py.cpp
-    cpp/bindings/contract_py.cpp)
+    cpp/bindings/contract_py.cpp
+    cpp/bindings/arm_py.cpp)
   target_link_libraries(core PRIVATE dvf_rt_core)
   target_compile_definitions(core PRIVATE PYBIND11_VERSION_STR="${pybind11_VERSION}")
   install(TARGETS core LIBRARY DESTINATION dvf_rt)

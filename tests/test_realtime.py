@@ -8,6 +8,7 @@ import subprocess
 
 import pytest
 
+from dvf_rt.arm import PANDA_URDF
 from dvf_rt.device import DEFAULT_URDF
 from dvf_rt.lcm_io import tool_path
 
@@ -22,13 +23,14 @@ REAL_TIME_PATHS = {
     "proxy step",
     "estimator push and estimate",
     "estimator observer push and estimate",
+    "arm tool jacobian and twist to joints",
     DAEMON_TICK,
 }
 
 
 def rtcheck(tool):
     out = subprocess.run(
-        [str(tool_path(tool)), str(DEFAULT_URDF)],
+        [str(tool_path(tool)), str(DEFAULT_URDF), str(PANDA_URDF)],
         capture_output=True,
         text=True,
         check=True,

@@ -24,9 +24,9 @@ def test_new_names_do_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ref = core.SurfaceTracker(SPHERE).update(tool_pose(), 0.0)
-        ref.X_WD, ref.V_WD
+        assert ref.X_WD.shape == (4, 4) and ref.V_WD.shape == (6,)
         run = core.simulate(SPHERE, duration=0.01)
-        run["X_WT"], run["X_WD"], run["V_WD"]
+        assert all(k in run for k in ("X_WT", "X_WD", "V_WD"))
         ctrl = core.Controller(core.ControllerConfig())
         ctrl.update(tool_pose(), ref.X_WD, ref.V_WD, ref.screws, np.zeros(6), 0.005)
         ctrl.update(X_WT=tool_pose(), X_WD=ref.X_WD, V_WD=ref.V_WD, screws=ref.screws,

@@ -54,7 +54,10 @@ def stub_functions():
 
 def test_stub_names_match_the_module():
     names = {n.name for n in STUB.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
-    names |= {n.target.id for n in STUB.body if isinstance(n, ast.AnnAssign)} - {"__all__", "__version__"}
+    names |= {n.target.id for n in STUB.body if isinstance(n, ast.AnnAssign)} - {
+        "__all__",
+        "__version__",
+    }
     public = {n for n in dir(core) if not n.startswith("_")}
     assert names == public
 

@@ -23,6 +23,8 @@
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
+#include "dvf_rt/arm/arm_model.hpp"
+#include "dvf_rt/arm/twist_to_joints.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/daemon/daemon_core.hpp"
 #include "dvf_rt/daemon/fake_bus.hpp"
@@ -151,8 +153,8 @@ void self_checks() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: dvf-rt-rtcheck DEVICE_URDF\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: dvf-rt-rtcheck DEVICE_URDF [ARM_URDF]\n");
     return 2;
   }
   self_checks();
@@ -205,6 +207,26 @@ int main(int argc, char** argv) {
           estimator.estimate(1e-3 * k);
         },
         5000);
+  }
+  if (argc == 3) {
+    // The arm's kinematics and the joint-command solve of one tick, the joints swept so that
+    // the solve saturates joints and scales (any positive limits: this counts allocations).
+    const ArmModel arm(DeviceModel::from_urdf_file(argv[2], "panda_link0", "panda_hand_tcp"),
+                       SE3::identity(), VecX::Constant(7, 10.0), VecX::Constant(7, 5000.0));
+    DeviceDataPtr data = make_device_data(arm.chain());
+    TwistToJoints solver(arm, TwistToJointsConfig{});
+    VecX q(7), qd = VecX::Zero(7), qdd = VecX::Zero(7), qd_next(7);
+    q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+    Mat6X J(6, 7);
+    report("arm tool jacobian and twist to joints", [&](int k) {
+      arm_tool_jacobian(arm, *data, q, &J);
+      Vec6 V;
+      V << 0.5 * std::sin(1e-3 * k), 0.2, -0.3, 0.4 * std::cos(2e-3 * k), 0.3, 0.1;
+      qd_next = solver.solve(J, q, qd, qdd, (k % 3 == 0 ? 20.0 : 0.2) * V).qd;
+      qdd = (qd_next - qd) / 1e-3;
+      qd = qd_next;
+      q += qd * 1e-3;
+    });
   }
   {
     // The daemon's whole tick (DaemonCore on a fake bus in simulated time): the input arbiter's

@@ -35,5 +35,6 @@ void bind_controller(pybind11::module_& m);
 void bind_device(pybind11::module_& m);
 void bind_cycle(pybind11::module_& m);
 void bind_contract(pybind11::module_& m);
+void bind_arm(pybind11::module_& m);
 
 }  // namespace dvf_rt

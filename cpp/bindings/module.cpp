@@ -49,4 +49,5 @@ PYBIND11_MODULE(core, m) {
   dvf_rt::bind_device(m);
   dvf_rt::bind_cycle(m);
   dvf_rt::bind_contract(m);
+  dvf_rt::bind_arm(m);
 }

@@ -154,7 +154,11 @@ void bind_reference(py::module_& m) {
       .value("UNSAFE_COMMAND", kUnsafeCommand)
       .value("BAD_TIMING", kBadTiming)
       .value("PROXY_HELD", kProxyHeld)
-      .value("HOLD", kHold);
+      .value("HOLD", kHold)
+      .value("JOINT_LIMITED", kJointLimited)
+      .value("ARM_SINGULAR", kArmSingular)
+      .value("LIMITS_INFEASIBLE", kLimitsInfeasible)
+      .value("TWIST_BENT", kTwistBent);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -51,8 +51,17 @@ class Status:
       PROXY_HELD
     
       HOLD
+    
+      JOINT_LIMITED
+    
+      ARM_SINGULAR
+    
+      LIMITS_INFEASIBLE
+    
+      TWIST_BENT
     """
     ACCEL_LIMITED: typing.ClassVar[Status]
+    ARM_SINGULAR: typing.ClassVar[Status]
     AT_BOUNDARY: typing.ClassVar[Status]
     BAD_INPUT: typing.ClassVar[Status]
     BAD_TIMING: typing.ClassVar[Status]
@@ -62,6 +71,8 @@ class Status:
     GAP: typing.ClassVar[Status]
     HOLD: typing.ClassVar[Status]
     ILL_CONDITIONED_NORMAL: typing.ClassVar[Status]
+    JOINT_LIMITED: typing.ClassVar[Status]
+    LIMITS_INFEASIBLE: typing.ClassVar[Status]
     NON_UNIQUE: typing.ClassVar[Status]
     NOT_CONVERGED: typing.ClassVar[Status]
     OK: typing.ClassVar[Status]
@@ -71,6 +82,7 @@ class Status:
     SINGULAR: typing.ClassVar[Status]
     SPEED_LIMITED: typing.ClassVar[Status]
     STALE: typing.ClassVar[Status]
+    TWIST_BENT: typing.ClassVar[Status]
     UNSAFE_COMMAND: typing.ClassVar[Status]
     __members__: typing.ClassVar[dict[str, Status]]
     @typing.overload
@@ -801,6 +813,95 @@ class RtCycle:
         ...
     @property
     def tick(self) -> int:
+        ...
+class ArmModel:
+    """
+    An arm from a URDF (KDL): the chain from `base` to `tool_link`, the tool X_ET on it, and the acceleration [rad/s^2] and jerk [rad/s^3] limits a URDF lacks.
+    """
+    def __init__(self, urdf_path: str, base: str, tool_link: str, acceleration: typing.Any, jerk: typing.Any, X_ET: typing.Any = ...) -> None:
+        ...
+    def tool_jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
+        """
+        The tool's body Jacobian J_T (V^b_T = J_T qd, rotation first).
+        """
+    def tool_pose(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        X_WT = FK(q) X_ET, 4 x 4.
+        """
+    @property
+    def X_ET(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def acceleration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def jerk(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def joint_names(self) -> list[str]:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class JointCommand:
+    """
+    One tick's joint velocities.
+    """
+    @property
+    def bend(self) -> float:
+        """
+        |J qd off the line of V| / |V|
+        """
+    @property
+    def qd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s]
+        """
+    @property
+    def saturated(self) -> int:
+        """
+        joints at a bound
+        """
+    @property
+    def scale(self) -> float:
+        """
+        s: J_T qd = s V_T
+        """
+    @property
+    def scale_cap(self) -> float:
+        """
+        the largest s that can still level off at 1 (the jerk limits)
+        """
+    @property
+    def status(self) -> int:
+        ...
+class TwistToJoints:
+    """
+    The tool's twist to joint velocities by saturation in the null space: the twist's direction kept, its magnitude scaled to the joints' limits this tick.
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'direction_tolerance': 1e-06, 'singular_threshold': 0.001, 'centering_accel': 0.5, 'centering_gain': 0.5, 'dt': 0.001}
+    def __init__(self, arm: ArmModel, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, centering_gain: typing.SupportsFloat | typing.SupportsIndex = 0.5, centering_accel: typing.SupportsFloat | typing.SupportsIndex = 0.5, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.001, direction_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
+        ...
+    def solve(self, J_T: typing.Any, q: typing.Any, qd_prev: typing.Any, qdd_prev: typing.Any, V_T: typing.Any) -> JointCommand:
+        """
+        This tick's command (a copy).
+        """
+    @property
+    def lower_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        this tick's velocity bounds [rad/s]
+        """
+    @property
+    def upper_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 def ad(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
     """

@@ -44,6 +44,14 @@ const char* status_flag_name(StatusFlag flag) {
       return "proxy_held";
     case kHold:
       return "hold";
+    case kJointLimited:
+      return "joint_limited";
+    case kArmSingular:
+      return "arm_singular";
+    case kLimitsInfeasible:
+      return "limits_infeasible";
+    case kTwistBent:
+      return "twist_bent";
   }
   return "unknown";
 }

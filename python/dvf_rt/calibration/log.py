@@ -11,7 +11,6 @@ from .. import core
 from ..channels import DEVICE_COMMAND_CHANNEL, JOINT_STATE_CHANNEL
 from .identify import Refused
 
-
 DEVICE_RATE = core.VirtualDevice.DEFAULTS["rate"]  # [Hz] a device samples at
 
 

@@ -33,7 +33,13 @@ enum StatusFlag : uint32_t {
   kBadTiming = 1u << 17,      // non-finite or non-positive time step: the step is skipped
   kProxyHeld = 1u << 18,      // proxy step would leave SE(3) or be non-finite: pose held
   kHold = 1u << 19,           // the cycle is holding: command ramps to zero, proxy holds
-  kLastFlag = kHold,
+  // Twist to joints (arm/twist_to_joints.hpp).
+  kJointLimited = 1u << 20,      // twist scaled along its screw to what the joints' limits allow
+  kArmSingular = 1u << 21,       // the twist leaves the directions the arm can move in: scaled to 0
+  kLimitsInfeasible = 1u << 22,  // no acceleration keeps a joint's every limit: it brakes at
+                                 // its acceleration limit, the jerk limit given up
+  kTwistBent = 1u << 23,         // no multiple of the twist fits this tick: moving toward it, bent
+  kLastFlag = kTwistBent,
 };
 
 // Name of one flag ("ok" for kOk).
