@@ -114,8 +114,7 @@ uint32_t joint_velocity_bounds(const ArmLimits& L, double dt, const VecX& q, con
 TwistToJoints::TwistToJoints(const ArmModel& arm, const TwistToJointsConfig& config)
     : arm_(arm), config_(config), n_(arm.dof()) {
   check_twist_to_joints_config(config);
-  for (VecX* v : {&lo_, &hi_, &lo_rel_, &hi_rel_, &u_, &qd0_, &w_, &w_best_, &qdN_, &qdN_best_, &a_,
-                  &b_, &x_}) {
+  for (VecX* v : {&lo_, &hi_, &u_, &qd0_, &w_, &w_best_, &qdN_, &qdN_best_, &a_, &b_, &x_}) {
     v->setZero(n_);
   }
   JW_.setZero(6, n_);
@@ -152,10 +151,10 @@ double TwistToJoints::scaling_factor(const VecX& a, const VecX& b, int* critical
   for (int i = 0; i < n_; ++i) {
     if (w_[i] == 0.0) continue;
     if (std::abs(a[i]) < 1e-15) {
-      if (b[i] < lo_rel_[i] - kSlack || b[i] > hi_rel_[i] + kSlack) return -1.0;
+      if (b[i] < lo_[i] - kSlack || b[i] > hi_[i] + kSlack) return -1.0;
       continue;
     }
-    double up = (hi_rel_[i] - b[i]) / a[i], down = (lo_rel_[i] - b[i]) / a[i];
+    double up = (hi_[i] - b[i]) / a[i], down = (lo_[i] - b[i]) / a[i];
     if (a[i] < 0.0) std::swap(up, down);
     if (up < s_max) {
       s_max = up;
@@ -168,7 +167,7 @@ double TwistToJoints::scaling_factor(const VecX& a, const VecX& b, int* critical
 }
 
 bool TwistToJoints::within(const VecX& x) const noexcept {
-  return ((x.array() >= lo_rel_.array() - kSlack) && (x.array() <= hi_rel_.array() + kSlack)).all();
+  return ((x.array() >= lo_.array() - kSlack) && (x.array() <= hi_.array() + kSlack)).all();
 }
 
 void TwistToJoints::split(const Mat6X& J_T, const Vec6& task, double centering) noexcept {
@@ -204,7 +203,7 @@ double TwistToJoints::sns(const Mat6X& J_T, const Vec6& task, double centering) 
     if (j < 0) {
       double worst = 0.0;
       for (int i = 0; i < n_; ++i) {
-        const double past = std::max(x_[i] - hi_rel_[i], lo_rel_[i] - x_[i]);
+        const double past = std::max(x_[i] - hi_[i], lo_[i] - x_[i]);
         if (w_[i] != 0.0 && past > worst) {
           worst = past;
           j = i;
@@ -213,10 +212,7 @@ double TwistToJoints::sns(const Mat6X& J_T, const Vec6& task, double centering) 
     }
     if (j < 0) break;
     w_[j] = 0.0;
-    qdN_[j] = x_[j] > hi_rel_[j]   ? hi_rel_[j]
-              : x_[j] < lo_rel_[j] ? lo_rel_[j]
-              : a_[j] > 0.0        ? hi_rel_[j]
-                                   : lo_rel_[j];
+    qdN_[j] = x_[j] > hi_[j] ? hi_[j] : x_[j] < lo_[j] ? lo_[j] : a_[j] > 0.0 ? hi_[j] : lo_[j];
     JW_.noalias() = J_T * w_.asDiagonal();
     if (pseudo_inverse(JW_) < 6) break;  // no joints left to make up for it
   }
@@ -331,8 +327,6 @@ const JointCommand& TwistToJoints::solve(const Mat6X& J_T, const VecX& q, const 
   // The twist scaled, J qd = s V, s as large as this tick's bounds allow and no larger than a
   // scale that can still level off at 1 within the joints' acceleration and jerk limits
   // (s moves them by s' u and s'' u): greedy scaling would overshoot, then bend.
-  lo_rel_ = lo_;
-  hi_rel_ = hi_;
   double s = best_sns(J_T, V, &out_.qd, &out_.saturated);
   if (s >= 0.0) {
     const double cap = scale_cap(L, J_T, V, qd_prev, qdd_prev);

@@ -1,15 +1,15 @@
 // The fixture's twist to joint velocities without distortion: saturation in the null space
 // (SNS; Flacco, De Luca, Khatib, IEEE T-RO 31(3), 2015, Algorithm 1). Damped least squares
 // turns the twist near singularities and limits; this keeps the task's direction and scales
-// its magnitude: J qd = s V with 0 <= s <= 1 whenever the bounds allow any s, s as large as the
-// joints' bounds of this tick allow, one saturated joint at a time moved out of the
-// least-squares solve and the others making up for it through the null space. The redundancy
-// left moves the joints toward the middle of their ranges. A command the joints cannot
-// realise is scaled (kJointLimited), never bent, as long as some multiple of it fits this
-// tick's bounds; when none does (the joints cannot turn the tool's twist that fast), the
-// command moves from what the joints can keep doing toward it, flagged kTwistBent with its
-// bend. A direction the arm cannot move in (kArmSingular) scales the twist to zero.
-// Allocation-free, noexcept (the real-time tick).
+// its magnitude: J qd = s V with 0 <= s <= 1, s as large as this tick's joint bounds allow and
+// ramped so that it can level off at 1 within the jerk limits, one saturated joint at a time
+// moved out of the least-squares solve and the others making up for it through the null
+// space. The redundancy left moves the joints toward the middle of their ranges. A command
+// the joints cannot realise is scaled (kJointLimited), never bent, as long as some multiple
+// of it fits this tick's bounds; when none does (the joints cannot turn the tool's twist that
+// fast), each joint makes for its share of it, flagged kTwistBent with the bend. A direction
+// the arm cannot move in (kArmSingular) scales the twist to zero. Allocation-free, noexcept
+// (the real-time tick).
 #pragma once
 
 #include <Eigen/Core>
@@ -36,10 +36,10 @@ struct TwistToJointsConfig {
 // Throws std::invalid_argument for a bad configuration.
 void check_twist_to_joints_config(const TwistToJointsConfig& config);
 
-// Per joint, the velocity bounds this tick [rad/s] keeping every limit: position (and room to
-// brake before it at the acceleration limit), velocity, acceleration and jerk about the
-// previous command qd_prev and its rate qdd_prev. Empty bounds (lo > hi) are widened toward
-// braking (the jerk limit given up first) and flagged.
+// Per joint, the velocity bounds this tick [rad/s] keeping every limit: position (with room for
+// a jerk-limited stop before it), velocity, acceleration and jerk about the
+// previous command qd_prev and its rate qdd_prev. Where no acceleration keeps them all, the
+// joint brakes at its acceleration limit (the jerk limit given up), flagged.
 uint32_t joint_velocity_bounds(const ArmLimits& limits, double dt, const VecX& q,
                                const VecX& qd_prev, const VecX& qdd_prev, VecX* lo,
                                VecX* hi) noexcept;
@@ -73,7 +73,7 @@ class TwistToJoints {
  private:
   // pinv_ = (J W)^+ with singular values below the threshold dropped; returns the rank.
   int pseudo_inverse(const Mat6X& J) noexcept;
-  // The SNS solve of J x = s task within [lo_rel_, hi_rel_] (x_), the joints saturated so far
+  // The SNS solve of J x = s task within [lo_, hi_] (x_), the joints saturated so far
   // in w_ and qdN_: its largest s, < 0 when none in [0, 1] fits. best_sns: with and without
   // the centering, the better.
   double sns(const Mat6X& J_T, const Vec6& task, double centering) noexcept;
@@ -98,7 +98,7 @@ class TwistToJoints {
   const ArmModel& arm_;
   TwistToJointsConfig config_;
   int n_;
-  VecX lo_, hi_, lo_rel_, hi_rel_, u_, qd0_, w_, w_best_, qdN_, qdN_best_, a_, b_, x_;
+  VecX lo_, hi_, u_, qd0_, w_, w_best_, qdN_, qdN_best_, a_, b_, x_;
   Mat6X JW_;
   Eigen::MatrixXd pinv_, projector_;
   Eigen::Matrix<double, 6, 6> lost_;  // projector onto the lost task directions
