@@ -26,9 +26,10 @@ REFUSALS = core.AUTH_REFUSALS  # status_t.auth_refused's order
 MAGIC = core.AUTH_TRAILER["magic"]
 _FIELDS = core.AUTH_TRAILER["fields"]
 _INTEGER = {1: "b", 2: "h", 4: "i", 8: "q"}
-HEAD_NAMES = tuple(name for name, _ in _FIELDS if name != "tag")
+_HEAD_FIELDS = [(name, n) for name, n in _FIELDS if name != "tag"]
+HEAD_NAMES = tuple(name for name, _ in _HEAD_FIELDS)
 HEAD = struct.Struct(
-    ">" + "".join(f"{n}s" if name == "magic" else _INTEGER[n] for name, n in _FIELDS[:-1])
+    ">" + "".join(f"{n}s" if name == "magic" else _INTEGER[n] for name, n in _HEAD_FIELDS)
 )
 TAG_BYTES = dict(_FIELDS)["tag"]
 TRAILER_BYTES = HEAD.size + TAG_BYTES

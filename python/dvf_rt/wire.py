@@ -5,6 +5,7 @@ the .lcm files. Offsets count from the start of the encoding: the 8-byte type ha
 from __future__ import annotations
 
 import copy
+import functools
 
 
 def _first_last_difference(a: bytes, b: bytes, what: str) -> tuple[int, int]:
@@ -27,6 +28,12 @@ def field_span(make, name: str) -> tuple[int, int]:
         raise ValueError(f"{type(zero).__name__}.{name}: not a fixed-size integer field")
     first, last = _first_last_difference(a, b, f"{type(zero).__name__}.{name}")
     return first, last + 1
+
+
+@functools.cache
+def field_slice(message_type, name: str) -> slice:
+    """field_span of a generated type's new message, as a slice, found once per field."""
+    return slice(*field_span(message_type, name))
 
 
 def first_length_at(make, grow) -> int | None:

@@ -28,10 +28,10 @@ FIELDS = (
 def codes(prefix: str) -> dict[str, int]:
     """controller_config_t's PREFIX_* constants by their names in lower case ("FF_": none, dc,
     dft; "LAW_": separate, double_geodesic, logarithmic): the core's names of the modes."""
+    from ..codes import constants
     from ..lcmtypes import controller_config_t
 
-    constants = vars(controller_config_t).items()
-    return {k[len(prefix) :].lower(): v for k, v in constants if k.startswith(prefix)}
+    return {name.lower(): v for name, v in constants(controller_config_t, prefix).items()}
 
 
 def add_parser(sub) -> None:

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..lcm_io import subscribe
-from ..wire import field_span, first_length_at
+from ..wire import field_slice, first_length_at
 
 CHANNELS = (JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL, CONFIG_CHANNEL, COMMAND_CHANNEL)
 
@@ -93,9 +93,10 @@ def _templates() -> dict:
 
 def junk(lc, count: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
-    templates = {c: make().encode() for c, (make, _) in _templates().items()}
+    made = _templates()
+    templates = {c: make().encode() for c, (make, _) in made.items()}
     # where each message's first length is (None: it has no array or string)
-    length_at = {c: first_length_at(make, grow) for c, (make, grow) in _templates().items()}
+    length_at = {c: first_length_at(make, grow) for c, (make, grow) in made.items()}
     sent = {c: 0 for c in CHANNELS}
     for k in range(count):
         for channel, valid in templates.items():
@@ -186,14 +187,13 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
-@functools.cache
+@functools.cache  # restamp runs on the flood's every message
 def _stamp_spans() -> tuple[slice, slice]:
     """Where utime and seq lie in a joint_state_t, the same in an environment_t."""
     from ..lcmtypes import environment_t, joint_state_t
 
     spans = [
-        tuple(slice(*field_span(t, f)) for f in ("utime", "seq"))
-        for t in (joint_state_t, environment_t)
+        tuple(field_slice(t, f) for f in ("utime", "seq")) for t in (joint_state_t, environment_t)
     ]
     if spans[0] != spans[1]:
         raise ValueError(f"joint_state_t and environment_t stamp in different places: {spans}")

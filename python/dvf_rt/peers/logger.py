@@ -3,7 +3,6 @@ lcm.EventLog), with a JSON manifest beside it."""
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import platform
@@ -12,21 +11,16 @@ from pathlib import Path
 
 from ..channels import DEFAULTS, STATUS_CHANNEL
 from ..lcm_io import subscribe
-from ..wire import field_span
+from ..wire import field_slice
 
 DVF_CHANNELS = tuple(DEFAULTS.values())  # every stream, by its default name
 
 
-@functools.cache
-def _utime_span() -> slice:
-    from ..lcmtypes import status_t
-
-    return slice(*field_span(status_t, "utime"))
-
-
 def message_utime(data: bytes) -> int | None:
     """utime of a dvf_lcm message: every type has it first, where status_t has it."""
-    at = _utime_span()
+    from ..lcmtypes import status_t
+
+    at = field_slice(status_t, "utime")
     return int.from_bytes(data[at], "big", signed=True) if len(data) >= at.stop else None
 
 
