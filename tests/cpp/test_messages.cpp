@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "dvf_lcm/command_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
@@ -74,6 +75,22 @@ TEST(Messages, AJunkArrayLengthIsRefusedBeforeDecoding) {
   EXPECT_FALSE(length_within(b.data(), size, kJointCountOffset, 16));
   b[kJointCountOffset] = 0xFF;  // negative
   EXPECT_FALSE(length_within(b.data(), size, kJointCountOffset, 16));
+}
+
+TEST(Messages, ACommandsRequesterIsCheckedBeforeDecoding) {
+  dvf_lcm::command_t c{};
+  c.command = c.ARM;
+  c.requester = "dvf-rt arm";
+  auto b = encode(c);
+  const int size = static_cast<int>(b.size());
+  // where the encoder puts the requester's length (with its NUL)
+  EXPECT_EQ(lcm_int32_at(b.data(), size, kCommandRequesterOffset), 11);
+  EXPECT_TRUE(string_fits(b.data(), size, kCommandRequesterOffset));
+  EXPECT_FALSE(string_fits(b.data(), size - 1, kCommandRequesterOffset));  // cut short
+  for (const uint32_t junk : {0u, 0xFFFFFFFFu, 0x80000000u, 0x7FFFFFFFu, 12u}) {
+    for (int i = 0; i < 4; ++i) b[kCommandRequesterOffset + i] = uint8_t(junk >> (24 - 8 * i));
+    EXPECT_FALSE(string_fits(b.data(), size, kCommandRequesterOffset)) << junk;
+  }
 }
 
 TEST(Messages, TheSenderOfAStatusIsReadFromItsLeadingFields) {

@@ -238,9 +238,12 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
     }
     case kCommandStream: {
       dvf_lcm::command_t m{};
-      if (!d.verified(d.commands, data, size, wall_us, &new_sender) ||
-          !d.decoded(d.commands, data, size, &m))
+      if (!d.verified(d.commands, data, size, wall_us, &new_sender)) return;
+      if (!string_fits(data, size, kCommandRequesterOffset)) {  // before lcm-gen reads it
+        ++d.commands.dropped;
         return;
+      }
+      if (!d.decoded(d.commands, data, size, &m)) return;
       d.commands.queue_one({{m.seq, m.utime, t_recv, 0.0, new_sender}, m.command, m.run_id});
       return;
     }

@@ -89,6 +89,16 @@ inline bool length_within(const void* data, int size, int offset, int max) {
 // the fields in order: tests/cpp/test_messages.cpp checks them against encoded messages).
 constexpr int kJointCountOffset = 8 + 8 + 8;        // joint_state_t: utime, seq; num_joints
 constexpr int kEnvCountOffset = 8 + 8 + 8 + 8 + 1;  // environment_t: utime, seq, t_env, kind
+// command_t: utime, seq, command, run_id; then requester's length (a string's, with its NUL)
+constexpr int kCommandRequesterOffset = 8 + 8 + 8 + 1 + 8;
+
+// Whether the string whose length field is at `offset` fits the message: that length (its NUL
+// counted) in [1, the bytes after it]. lcm-gen's string decoder trusts a negative length: at
+// -2^31 its length - 1 overflows and it copies 2 GiB from past the message.
+inline bool string_fits(const void* data, int size, int offset) {
+  const int64_t n = lcm_int32_at(data, size, offset);
+  return n >= 1 && n <= static_cast<int64_t>(size) - offset - 4;
+}
 // proxy_state_t: utime, seq, run_id, schema, tick, t, safety; four poses' parts; log_e, e_p, e_r;
 // six twists and wrenches; status; then num_ticks.
 constexpr int kProxyTicksOffset =
