@@ -31,6 +31,8 @@ HEAD_NAMES = tuple(name for name, _ in _HEAD_FIELDS)
 HEAD = struct.Struct(
     ">" + "".join(f"{n}s" if name == "magic" else _INTEGER[n] for name, n in _HEAD_FIELDS)
 )
+if HEAD_NAMES != ("magic", "role", "epoch", "counter", "stamp_us"):  # what sign() packs
+    raise ImportError(f"dvf_rt.security: the core's trailer head is {HEAD_NAMES}")
 TAG_BYTES = dict(_FIELDS)["tag"]
 TRAILER_BYTES = HEAD.size + TAG_BYTES
 # the daemon's signed input channels (their default names) and who may publish each
@@ -99,10 +101,7 @@ class Signer:
     def sign(self, channel: str, message: bytes, stamp_us: int | None = None) -> bytes:
         self.counter += 1
         stamp = time.time_ns() // 1000 if stamp_us is None else stamp_us
-        values = dict(
-            magic=MAGIC, role=self.role, epoch=self.epoch, counter=self.counter, stamp_us=stamp
-        )
-        head = HEAD.pack(*(values[name] for name in HEAD_NAMES))
+        head = HEAD.pack(MAGIC, self.role, self.epoch, self.counter, stamp)  # HEAD_NAMES' order
         return message + head + _tag(self.key, channel, message, head)
 
 

@@ -33,7 +33,6 @@ came with cut off): the faults then reach the daemon's validators behind its aut
 
 from __future__ import annotations
 
-import functools
 import json
 import sys
 import time
@@ -42,6 +41,7 @@ import numpy as np
 
 from ..channels import COMMAND_CHANNEL, CONFIG_CHANNEL, ENVIRONMENT_CHANNEL, JOINT_STATE_CHANNEL
 from ..lcm_io import subscribe
+from ..lcmtypes import environment_t, joint_state_t
 from ..wire import field_slice, first_length_at
 
 CHANNELS = (JOINT_STATE_CHANNEL, ENVIRONMENT_CHANNEL, CONFIG_CHANNEL, COMMAND_CHANNEL)
@@ -187,11 +187,8 @@ def nonfinite(lc, count: int, seed: int, timeout: float = 120.0) -> dict:
     return {"sent": sent, "complete": done[0] >= count}
 
 
-@functools.cache  # restamp runs on the flood's every message
 def _stamp_spans() -> tuple[slice, slice]:
     """Where utime and seq lie in a joint_state_t, the same in an environment_t."""
-    from ..lcmtypes import environment_t, joint_state_t
-
     spans = [
         tuple(field_slice(t, f) for f in ("utime", "seq")) for t in (joint_state_t, environment_t)
     ]
@@ -200,20 +197,26 @@ def _stamp_spans() -> tuple[slice, slice]:
     return spans[0]
 
 
+UTIME_AT, SEQ_AT = _stamp_spans()  # once: restamp runs on the flood's every message
+
+
 def restamp(data: bytes, seq: int, utime_shift_us: int = 0) -> bytes:
     """A joint_state_t or environment_t with a new seq and its utime moved by
-    `utime_shift_us` (both big-endian integers where _stamp_spans says)."""
-    utime_at, seq_at = _stamp_spans()
-    raw = bytearray(data)
-    utime = int.from_bytes(raw[utime_at], "big", signed=True) + utime_shift_us
-    raw[utime_at] = utime.to_bytes(utime_at.stop - utime_at.start, "big", signed=True)
-    raw[seq_at] = seq.to_bytes(seq_at.stop - seq_at.start, "big", signed=True)
-    return bytes(raw)
+    `utime_shift_us` (both big-endian integers, at UTIME_AT and SEQ_AT)."""
+    u, s = UTIME_AT, SEQ_AT
+    utime = int.from_bytes(data[u], "big", signed=True) + utime_shift_us
+    return (
+        data[: u.start]
+        + utime.to_bytes(u.stop - u.start, "big", signed=True)
+        + data[u.stop : s.start]
+        + seq.to_bytes(s.stop - s.start, "big", signed=True)
+        + data[s.stop :]
+    )
 
 
 def stamp_seq(data: bytes) -> int:
     """The seq of a joint_state_t or environment_t."""
-    return int.from_bytes(data[_stamp_spans()[1]], "big", signed=True)
+    return int.from_bytes(data[SEQ_AT], "big", signed=True)
 
 
 RAW = {"DVF_JOINT_RAW": JOINT_STATE_CHANNEL, "DVF_ENVIRONMENT_RAW": ENVIRONMENT_CHANNEL}

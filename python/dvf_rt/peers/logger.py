@@ -11,16 +11,18 @@ from pathlib import Path
 
 from ..channels import DEFAULTS, STATUS_CHANNEL
 from ..lcm_io import subscribe
+from ..lcmtypes import status_t
 from ..wire import field_slice
 
 DVF_CHANNELS = tuple(DEFAULTS.values())  # every stream, by its default name
 
 
-def message_utime(data: bytes) -> int | None:
-    """utime of a dvf_lcm message: every type has it first, where status_t has it."""
-    from ..lcmtypes import status_t
+UTIME_AT = field_slice(status_t, "utime")  # every dvf_lcm type has its utime where status_t has
 
-    at = field_slice(status_t, "utime")
+
+def message_utime(data: bytes) -> int | None:
+    """utime of a dvf_lcm message (the logger's every message: kept cheap)."""
+    at = UTIME_AT
     return int.from_bytes(data[at], "big", signed=True) if len(data) >= at.stop else None
 
 
