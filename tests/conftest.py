@@ -121,6 +121,7 @@ def two_hosts():
         yield prefixes
     finally:
         for n in names:
+            netns_module.end_processes(n)
             subprocess.run(["ip", "netns", "del", n], check=False)
 
 

@@ -6,7 +6,9 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import subprocess
+import time
 import uuid
 
 
@@ -25,7 +27,31 @@ def network_namespace(tag: str = "dvf"):
         subprocess.run(prefix + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
         yield prefix
     finally:
+        end_processes(name)
         subprocess.run(["ip", "netns", "del", name], check=False)
+
+
+def end_processes(name: str, grace: float = 2.0) -> None:
+    """Ends whatever still runs in namespace `name` (what a run that failed before stopping
+    its peers left behind): SIGTERM, then SIGKILL for what is left after `grace` [s], so that
+    nothing outlives the namespace and loads the host for the runs after it."""
+
+    def pids() -> list[int]:
+        out = subprocess.run(["ip", "netns", "pids", name], capture_output=True, text=True)
+        return [int(p) for p in out.stdout.split()]
+
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        left = pids()
+        if not left:
+            return
+        for pid in left:
+            try:
+                os.kill(pid, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + grace
+        while pids() and time.monotonic() < deadline:
+            time.sleep(0.05)
 
 
 @contextlib.contextmanager
