@@ -84,6 +84,7 @@ set(DVF_CORE_SOURCES
   cpp/src/device/wrench_map.cpp
   cpp/src/arm/arm_model.cpp
   cpp/src/arm/twist_to_joints.cpp
+  cpp/src/sim/arm_sim.cpp
   cpp/src/sim/device_run.cpp
   cpp/src/sim/operator_arm.cpp
   cpp/src/sim/simulator.cpp
@@ -103,6 +104,8 @@ set(DVF_LCM_TYPES
   device_command_t
   environment_t
   joint_state_t
+  lcmt_panda_command
+  lcmt_panda_status
   proxy_state_t
   status_t
 )
@@ -208,6 +211,7 @@ if(DVF_BUILD_TESTS)
   add_executable(dvf_rt_cpp_tests
     tests/cpp/test_adaptive_window.cpp
     tests/cpp/test_arm.cpp
+    tests/cpp/test_arm_sim.cpp
     tests/cpp/test_cycle_clock.cpp
     tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp

@@ -18,6 +18,8 @@ TYPES = [
     "device_command_t",
     "environment_t",
     "joint_state_t",
+    "lcmt_panda_command",
+    "lcmt_panda_status",
     "proxy_state_t",
     "status_t",
 ]
@@ -51,11 +53,16 @@ def field_lines(path):
     ]
 
 
+# The arm's contract is Drake's, field for field: it has utime first but no seq.
+DRAKE_TYPES = ["lcmt_panda_command", "lcmt_panda_status"]
+
+
 @pytest.mark.parametrize("name", TYPES)
 def test_utime_first_seq_second_and_units_on_every_field(name):
     lines = field_lines(LCM_DIR / f"{name}.lcm")
     assert lines[0].startswith("int64_t utime;"), lines[0]
-    assert lines[1].startswith("int64_t seq;"), lines[1]
+    if name not in DRAKE_TYPES:
+        assert lines[1].startswith("int64_t seq;"), lines[1]
     for line in lines:
         if line.startswith("const "):
             continue
@@ -187,6 +194,51 @@ def test_cpp_command_decodes_in_python(samples):
     m = lcmtypes.command_t.decode(samples["command_t"])
     assert (m.utime, m.seq, m.command, m.run_id) == (1700000000600000, 2, m.ARM, 77)
     assert m.requester == "dvf-rt arm"
+
+
+@pytest.mark.parametrize("name", DRAKE_TYPES)
+def test_the_arm_contract_is_drakes_own(name):
+    """Drake 1.51.1's wheel holds the types drake-franka-driver speaks: the same fingerprint
+    (LCM's hash covers every field's name, type and dimensions), fields in the same order and
+    the same constants."""
+    import drake
+
+    ours, theirs = getattr(lcmtypes, name), getattr(drake, name)
+    assert ours._get_packed_fingerprint() == theirs._get_packed_fingerprint()
+    assert list(ours.__slots__) == list(theirs.__slots__)
+    constants = {k: v for k, v in vars(theirs).items() if isinstance(v, int) and k[0] != "_"}
+    assert constants == {k: v for k, v in vars(ours).items() if isinstance(v, int) and k[0] != "_"}
+
+
+def test_cpp_arm_messages_decode_with_drakes_types(samples):
+    import drake
+
+    s = drake.lcmt_panda_status.decode(samples["lcmt_panda_status"])
+    assert (s.utime, s.num_joints, s.robot_utime) == (1700000000700000, 7, 123456789)
+    arrays = [
+        "joint_position",
+        "joint_position_desired",
+        "joint_velocity",
+        "joint_velocity_desired",
+        "joint_acceleration_desired",
+        "joint_torque",
+        "joint_torque_desired",
+        "joint_torque_external",
+    ]
+    for f, field in enumerate(arrays, start=2):
+        assert list(getattr(s, field)) == [sample(f, i) for i in range(7)], field
+    assert (s.control_command_success_rate, s.robot_mode) == (0.98, s.kMove)
+    assert s.control_mode == s.CONTROL_MODE_VELOCITY
+    c = drake.lcmt_panda_command.decode(samples["lcmt_panda_command"])
+    assert (c.utime, c.num_joint_position, c.num_joint_velocity, c.num_joint_torque) == (
+        1700000000800000,
+        0,
+        7,
+        0,
+    )
+    assert list(c.joint_velocity) == [-sample(4, i) for i in range(7)]
+    assert c.control_mode_expected == drake.lcmt_panda_status.CONTROL_MODE_VELOCITY
+    assert c.encode() == samples["lcmt_panda_command"]
 
 
 def test_python_reencodes_cpp_bytes_identically(samples):

@@ -24,6 +24,7 @@ REAL_TIME_PATHS = {
     "estimator push and estimate",
     "estimator observer push and estimate",
     "arm tool jacobian and twist to joints",
+    "cycle with an arm",
     DAEMON_TICK,
 }
 

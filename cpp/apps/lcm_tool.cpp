@@ -21,6 +21,8 @@
 #include "dvf_lcm/device_command_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/lcmt_panda_command.hpp"
+#include "dvf_lcm/lcmt_panda_status.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/common/channels.hpp"
@@ -167,11 +169,36 @@ int encode_samples(const std::string& dir) {
   cmd.run_id = 77;
   cmd.requester = "dvf-rt arm";
 
+  // The arm's contract (Drake's types): 7 joints, array field f holding sample(f, i).
+  dvf_lcm::lcmt_panda_status as;
+  as.utime = 1700000000700000;
+  as.num_joints = 7;
+  int f = 2;
+  for (auto* a : {&as.joint_position, &as.joint_position_desired, &as.joint_velocity,
+                  &as.joint_velocity_desired, &as.joint_acceleration_desired, &as.joint_torque,
+                  &as.joint_torque_desired, &as.joint_torque_external}) {
+    for (int i = 0; i < 7; ++i) a->push_back(sample(f, i));
+    ++f;
+  }
+  as.control_command_success_rate = 0.98;
+  as.robot_mode = dvf_lcm::lcmt_panda_status::kMove;
+  as.robot_utime = 123456789;
+  as.control_mode = dvf_lcm::lcmt_panda_status::CONTROL_MODE_VELOCITY;
+
+  dvf_lcm::lcmt_panda_command ac;
+  ac.utime = 1700000000800000;
+  ac.num_joint_position = 0;
+  ac.num_joint_velocity = 7;
+  for (int i = 0; i < 7; ++i) ac.joint_velocity.push_back(-sample(4, i));
+  ac.num_joint_torque = 0;
+  ac.control_mode_expected = dvf_lcm::lcmt_panda_status::CONTROL_MODE_VELOCITY;
+
   const bool ok =
       write_encoded(dir, "joint_state_t", js) && write_encoded(dir, "environment_t", env) &&
       write_encoded(dir, "proxy_state_t", ps) && write_encoded(dir, "controller_config_t", cc) &&
       write_encoded(dir, "status_t", st) && write_encoded(dir, "command_t", cmd) &&
-      write_encoded(dir, "device_command_t", dc);
+      write_encoded(dir, "device_command_t", dc) && write_encoded(dir, "lcmt_panda_status", as) &&
+      write_encoded(dir, "lcmt_panda_command", ac);
   if (!ok) std::fprintf(stderr, "dvf-rt-lcm: cannot write samples to %s\n", dir.c_str());
   return ok ? 0 : 1;
 }
@@ -271,6 +298,8 @@ int main(int argc, char** argv) {
     print_fingerprint<dvf_lcm::device_command_t>("device_command_t");
     print_fingerprint<dvf_lcm::environment_t>("environment_t");
     print_fingerprint<dvf_lcm::joint_state_t>("joint_state_t");
+    print_fingerprint<dvf_lcm::lcmt_panda_command>("lcmt_panda_command");
+    print_fingerprint<dvf_lcm::lcmt_panda_status>("lcmt_panda_status");
     print_fingerprint<dvf_lcm::proxy_state_t>("proxy_state_t");
     print_fingerprint<dvf_lcm::status_t>("status_t");
     return 0;

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <new>
 #include <string>
 #include <vector>
@@ -226,6 +227,22 @@ int main(int argc, char** argv) {
       qdd = (qd_next - qd) / 1e-3;
       qd = qd_next;
       q += qd * 1e-3;
+    });
+    // The cycle with the arm: the law on the measured tool at 1 kHz, the joint command, the
+    // arm's state missing every 7th tick (the last one used) and non-finite every 11th.
+    SurfaceSource source(sphere);
+    CycleConfig config;
+    config.control_rate = 1000.0;
+    VecX q_arm(7);
+    q_arm << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+    RtCycle cycle(source, config, arm, q_arm);
+    VecX bad = q_arm;
+    bad(2) = std::numeric_limits<double>::quiet_NaN();
+    report("cycle with an arm", [&](int k) {
+      CycleInput in;
+      in.F_T = F;
+      in.q_arm = k % 11 == 5 ? bad.data() : k % 7 == 3 ? nullptr : q_arm.data();
+      q_arm += cycle.update(in).qd_arm * 1e-3;
     });
   }
   {

@@ -1,4 +1,6 @@
 // Python bindings of arm/arm_model.hpp and arm/twist_to_joints.hpp.
+#include "arm_py.hpp"
+
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -9,22 +11,14 @@
 #include "defaults.hpp"
 #include "dvf_rt/arm/arm_model.hpp"
 #include "dvf_rt/arm/twist_to_joints.hpp"
+#include "dvf_rt/sim/arm_sim.hpp"
 
 namespace dvf_rt {
 
 namespace py = pybind11;
 namespace cv = py_convert;
 
-namespace {
-
-struct PyArm {
-  ArmModel arm;
-  DeviceDataPtr data;
-  explicit PyArm(ArmModel a) : arm(std::move(a)), data(make_device_data(arm.chain())) {}
-};
-
-// n finite values, as a joint vector.
-VecX joints(const py::handle& obj, int n, const std::string& where) {
+VecX py_joints(const py::handle& obj, int n, const std::string& where) {
   const cv::Array a = cv::as_array(obj, where);
   if (a.ndim() != 1 || a.shape(0) != n) {
     throw py::value_error(where + ": expected shape (" + std::to_string(n) + ",), got " +
@@ -33,6 +27,12 @@ VecX joints(const py::handle& obj, int n, const std::string& where) {
   const VecX v = Eigen::Map<const VecX>(a.data(), n);
   check_finite(v, where);
   return v;
+}
+
+namespace {
+
+VecX joints(const py::handle& obj, int n, const std::string& where) {
+  return py_joints(obj, n, where);
 }
 
 Mat6X jacobian(const py::handle& obj, int n, const std::string& where) {
@@ -138,6 +138,90 @@ void bind_arm(py::module_& m) {
       .def_property_readonly("lower_bound", &TwistToJoints::lower_bound,
                              "this tick's velocity bounds [rad/s]")
       .def_property_readonly("upper_bound", &TwistToJoints::upper_bound);
+
+  const ArmServoConfig kServo{};
+  Defaults servo;
+  py::class_<ArmServoConfig>(
+      m, "ArmServo",
+      "A simulated arm's joint servo and interface (sim/arm_sim.hpp): "
+      "rate [Hz], integration substeps, bandwidth [Hz] and damping ratio, command "
+      "delay [s], command low-pass cutoff [Hz] (0: none), encoder step "
+      "[rad] (0: exact).")
+      .def(py::init([](double rate, int substeps, double bandwidth, double damping_ratio,
+                       double delay, double filter_cutoff, double quantization) {
+             ArmServoConfig c;
+             c.rate = rate;
+             c.substeps = substeps;
+             c.bandwidth = bandwidth;
+             c.damping_ratio = damping_ratio;
+             c.delay = delay;
+             c.filter_cutoff = filter_cutoff;
+             c.quantization = quantization;
+             check_arm_servo_config(c);
+             return c;
+           }),
+           servo.arg("rate", kServo.rate), servo.arg("substeps", kServo.substeps),
+           servo.arg("bandwidth", kServo.bandwidth),
+           servo.arg("damping_ratio", kServo.damping_ratio), servo.arg("delay", kServo.delay),
+           servo.arg("filter_cutoff", kServo.filter_cutoff),
+           servo.arg("quantization", kServo.quantization))
+      .def_property_readonly_static("DEFAULTS", servo.getter(), "The constructor's defaults.")
+      .def_readonly("rate", &ArmServoConfig::rate)
+      .def_readonly("substeps", &ArmServoConfig::substeps)
+      .def_readonly("bandwidth", &ArmServoConfig::bandwidth)
+      .def_readonly("damping_ratio", &ArmServoConfig::damping_ratio)
+      .def_readonly("delay", &ArmServoConfig::delay)
+      .def_readonly("filter_cutoff", &ArmServoConfig::filter_cutoff)
+      .def_readonly("quantization", &ArmServoConfig::quantization);
+
+  py::class_<ArmSim>(m, "ArmSim",
+                     "A simulated arm behind a joint velocity interface: the model's forward "
+                     "dynamics under a decentralised joint servo (sim/arm_sim.hpp), the "
+                     "command stream checked against the limits as a maker's driver does.")
+      .def(py::init([](const PyArm& arm, const py::object& q0, const ArmServoConfig& servo) {
+             return new ArmSim(arm.arm, servo, joints(q0, arm.arm.dof(), "ArmSim: q0"));
+           }),
+           py::arg("arm"), py::arg("q0"), py::arg_v("servo", ArmServoConfig(), "ArmServo()"),
+           py::keep_alive<1, 2>())
+      .def_property_readonly_static(
+          "REFLEXES",
+          [](const py::object&) {
+            py::dict d;
+            d["position"] = static_cast<uint32_t>(kReflexPosition);
+            d["velocity"] = static_cast<uint32_t>(kReflexVelocity);
+            d["acceleration"] = static_cast<uint32_t>(kReflexAcceleration);
+            d["jerk"] = static_cast<uint32_t>(kReflexJerk);
+            d["bad_command"] = static_cast<uint32_t>(kReflexBadCommand);
+            return d;
+          },
+          "The reflex bits by name.")
+      .def(
+          "step",
+          [](ArmSim& a, const py::object& qd_c) {
+            if (qd_c.is_none()) return a.step(nullptr);
+            // A non-finite command is the arm's to refuse (a reflex), not the binding's.
+            const cv::Array v = cv::as_array(qd_c, "ArmSim.step: qd_c");
+            const int n = a.arm().dof();
+            if (v.ndim() != 1 || v.shape(0) != n) {
+              throw py::value_error("ArmSim.step: qd_c: expected shape (" + std::to_string(n) +
+                                    ",), got " + cv::shape_str(v));
+            }
+            const VecX c = Eigen::Map<const VecX>(v.data(), n);
+            a.step(&c);
+          },
+          py::arg("qd_c") = py::none(),
+          "One period: the velocity command [rad/s] that arrived (None: the last one held).")
+      .def_property_readonly("time", &ArmSim::time, "[s]")
+      .def_property_readonly("q", &ArmSim::q, "[rad] true joints")
+      .def_property_readonly("qd", &ArmSim::qd, "[rad/s]")
+      .def_property_readonly("measured_position", &ArmSim::measured_position,
+                             "[rad] the encoders' reading")
+      .def_property_readonly("q_desired", &ArmSim::q_desired, "[rad] the servo's reference")
+      .def_property_readonly("qd_desired", &ArmSim::qd_desired, "[rad/s]")
+      .def_property_readonly("qdd_desired", &ArmSim::qdd_desired, "[rad/s^2]")
+      .def_property_readonly("torque", &ArmSim::torque, "[N m] the servo's, gravity excluded")
+      .def_property_readonly("reflex", &ArmSim::reflex, "REFLEXES bits; 0 while moving")
+      .def("recover", &ArmSim::recover, "Error recovery: the reflex cleared, at rest.");
 }
 
 }  // namespace dvf_rt

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "arm_py.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "defaults.hpp"
@@ -314,7 +315,8 @@ void bind_controller(py::module_& m) {
          const WrenchProfileConfig& wrench, const py::object& screws, const py::object& device,
          const py::object& device_q0, double quantization, double noise, uint64_t seed,
          const py::object& device_to_proxy, double force_scale, double environment_rate,
-         const std::string& estimator) {
+         const std::string& estimator, const py::object& arm, const py::object& arm_q0,
+         const ArmServoConfig& servo) {
         SimConfig config;
         CycleConfig& cycle = config.cycle;
         if (!parse_estimator_mode(estimator, &cycle.estimator.mode)) {
@@ -344,6 +346,13 @@ void bind_controller(py::module_& m) {
           cycle.device_to_proxy = cv::rotation(device_to_proxy, "simulate: device_to_proxy");
           cycle.force_scale = force_scale;
         }
+        if (!arm.is_none()) {
+          const PyArm& a = arm.cast<const PyArm&>();
+          config.arm = &a.arm;
+          config.arm_q0 = py_joints(arm_q0, a.arm.dof(), "simulate: arm_q0");
+          config.arm_servo = servo;
+          cycle.joints.dt = 1.0 / haptic_rate;
+        }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         raise_kept_python_error();
         const int n = log.n;
@@ -364,6 +373,13 @@ void bind_controller(py::module_& m) {
         py::array_t<uint32_t> status(n);
         std::copy(log.status.begin(), log.status.end(), status.mutable_data());
         out["status"] = status;
+        if (log.arm_dof > 0) {
+          out["q_arm"] = cv::table(log.q_arm, n, {log.arm_dof});
+          out["qd_cmd"] = cv::table(log.qd_cmd, n, {log.arm_dof});
+          py::array_t<uint32_t> reflex(n);
+          std::copy(log.reflex.begin(), log.reflex.end(), reflex.mutable_data());
+          out["reflex"] = reflex;
+        }
         return py::module_::import("dvf_rt.renamed")
             .attr("RenamedKeys")(out, py::dict("g"_a = "X_WT", "g_d"_a = "X_WD", "V_d"_a = "V_WD"),
                                  "simulate");
@@ -382,13 +398,17 @@ void bind_controller(py::module_& m) {
       py::arg("force_scale") = CycleConfig{}.force_scale,
       py::arg("environment_rate") = SimConfig{}.environment_rate,
       py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
+      py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(),
+      py::arg_v("servo", ArmServoConfig(), "ArmServo()"),
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
       "(F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: "
       "parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the "
       "controller sees a closed-form surface only as states sampled at that rate and "
-      "extrapolated between them, as the daemon does.");
+      "extrapolated between them, as the daemon does. With `arm` (an ArmModel) started at `arm_q0` "
+      "the fixture acts on the arm's measured tool (g0 unused) and a simulated arm under "
+      "`servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added.");
 }
 
 }  // namespace dvf_rt

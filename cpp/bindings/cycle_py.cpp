@@ -1,6 +1,7 @@
 // Python bindings of cycle/rt_cycle.hpp: the real-time cycle, tick by tick (replay, fuzzing).
 #include <memory>
 
+#include "arm_py.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "defaults.hpp"
@@ -21,6 +22,7 @@ struct PyCycle {
   std::unique_ptr<ReferenceSource> source;
   std::unique_ptr<RtCycle> cycle;
   int dof = 0;
+  int arm_dof = 0;
 };
 
 }  // namespace
@@ -46,7 +48,11 @@ void bind_cycle(py::module_& m) {
       .def_property_readonly(
           "V_law_T", [](const CycleOutput& o) { return o.step.law.V_cmd; },
           "the latest control cycle's command, before the delay line")
-      .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T, "command the proxy executed this tick")
+      .def_readonly("V_cmd_T", &CycleOutput::V_cmd_T,
+                    "command the proxy (the arm's joints) executes this tick")
+      .def_readonly("qd_arm", &CycleOutput::qd_arm, "[rad/s] with an arm: the joint command")
+      .def_readonly("arm_scale", &CycleOutput::arm_scale, "J_T qd_arm = arm_scale V (with an arm)")
+      .def_readonly("arm_bend", &CycleOutput::arm_bend, "the bend when TWIST_BENT")
       .def_readonly("status", &CycleOutput::status);
   def_renamed(output, "g_d", "X_WD");
   def_renamed(output, "V_d", "V_WD");
@@ -55,12 +61,14 @@ void bind_cycle(py::module_& m) {
   Defaults cycle;
   py::class_<PyCycle>(m, "RtCycle",
                       "The real-time cycle shared by simulate, the daemon and replay: estimator, "
-                      "DVF step at the control rate, transport delay, proxy.")
+                      "DVF step at the control rate, transport delay, proxy; or, given an arm, "
+                      "the fixture on its measured tool, commanding its joints.")
       .def(py::init([](const py::object& environment, const py::object& X_WT0,
                        const ControllerConfig& controller, double haptic_rate, double control_rate,
                        double transport_delay, const py::object& screws, const py::object& device,
                        const py::object& device_to_proxy, double force_scale,
-                       const std::string& estimator) {
+                       const std::string& estimator, const py::object& arm,
+                       const py::object& arm_q0) {
              CycleConfig c;
              if (!parse_estimator_mode(estimator, &c.estimator.mode)) {
                throw py::value_error("RtCycle: estimator: '" + estimator +
@@ -80,11 +88,25 @@ void bind_cycle(py::module_& m) {
                model = &device.cast<const PyDevice&>().model;
                out->dof = model->dof();
              }
-             out->cycle = std::make_unique<RtCycle>(*out->source, c,
-                                                    cv::pose(X_WT0, "RtCycle: X_WT0"), model);
-             return out.release();
+             if (arm.is_none() != X_WT0.is_none() && arm.is_none() == arm_q0.is_none()) {
+               if (arm.is_none()) {
+                 out->cycle = std::make_unique<RtCycle>(*out->source, c,
+                                                        cv::pose(X_WT0, "RtCycle: X_WT0"), model);
+               } else {
+                 const PyArm& a = arm.cast<const PyArm&>();
+                 c.joints.dt = 1.0 / haptic_rate;
+                 out->arm_dof = a.arm.dof();
+                 out->cycle = std::make_unique<RtCycle>(
+                     *out->source, c, a.arm, py_joints(arm_q0, a.arm.dof(), "RtCycle: arm_q0"),
+                     model);
+               }
+               return out.release();
+             }
+             throw py::value_error(
+                 "RtCycle: give X_WT0 (the proxy's start pose), or arm and arm_q0 (the arm's "
+                 "start joints), not both");
            }),
-           py::arg("environment"), py::arg("X_WT0"),
+           py::arg("environment"), py::arg("X_WT0") = py::none(),
            py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
            cycle.arg("haptic_rate", kCycle.haptic_rate),
            cycle.arg("control_rate", kCycle.control_rate),
@@ -92,10 +114,12 @@ void bind_cycle(py::module_& m) {
            py::arg("device") = py::none(), py::arg("device_to_proxy") = kCycle.device_to_proxy,
            cycle.arg("force_scale", kCycle.force_scale),
            py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
-           py::keep_alive<1, 2>(), py::keep_alive<1, 9>())
+           py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(), py::keep_alive<1, 2>(),
+           py::keep_alive<1, 9>(), py::keep_alive<1, 13>())
       .def(
           "update",
-          [](PyCycle& c, const py::object& q, double t_q, const py::object& F_T) {
+          [](PyCycle& c, const py::object& q, double t_q, const py::object& F_T,
+             const py::object& q_arm) {
             CycleInput in;
             Eigen::VectorXd qv;
             if (!q.is_none()) {
@@ -118,12 +142,26 @@ void bind_cycle(py::module_& m) {
               }
               in.F_T = Eigen::Map<const Vec6>(a.data());
             }
+            Eigen::VectorXd qa;
+            if (!q_arm.is_none()) {
+              // Non-finite values are the cycle's to reject (ARM_STALE).
+              const cv::Array a = cv::as_array(q_arm, "RtCycle.update: q_arm");
+              if (c.arm_dof == 0 || a.ndim() != 1 || a.shape(0) != c.arm_dof) {
+                throw py::value_error("RtCycle.update: q_arm: expected shape (" +
+                                      std::to_string(c.arm_dof) +
+                                      ",) of a cycle with an arm, got " + cv::shape_str(a));
+              }
+              qa = Eigen::Map<const Eigen::VectorXd>(a.data(), c.arm_dof);
+              in.q_arm = qa.data();
+            }
             const CycleOutput out = c.cycle->update(in);
             raise_kept_python_error();
             return out;
           },
           py::arg("q") = py::none(), py::arg("t_q") = 0.0, py::arg("F_T") = py::none(),
-          "One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.")
+          py::arg("q_arm") = py::none(),
+          "One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T; "
+          "with an arm, its measured joints q_arm [rad].")
       .def_property_readonly_static("DEFAULTS", cycle.getter(),
                                     "The constructor's defaults by name (CycleConfig's).")
       .def(

@@ -45,9 +45,9 @@ PYBIND11_MODULE(core, m) {
   dvf_rt::bind_se3(m);
   dvf_rt::bind_compliance(m);
   dvf_rt::bind_reference(m);
+  dvf_rt::bind_arm(m);  // before simulate, whose defaults include an ArmServo
   dvf_rt::bind_controller(m);
   dvf_rt::bind_device(m);
   dvf_rt::bind_cycle(m);
   dvf_rt::bind_contract(m);
-  dvf_rt::bind_arm(m);
 }

@@ -158,7 +158,8 @@ void bind_reference(py::module_& m) {
       .value("JOINT_LIMITED", kJointLimited)
       .value("ARM_SINGULAR", kArmSingular)
       .value("LIMITS_INFEASIBLE", kLimitsInfeasible)
-      .value("TWIST_BENT", kTwistBent);
+      .value("TWIST_BENT", kTwistBent)
+      .value("ARM_STALE", kArmStale);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",

@@ -23,6 +23,8 @@ def rpy_of(R) -> list[float]:
 _CONTROLLER = core.ControllerConfig()
 _CYCLE = core.RtCycle.DEFAULTS
 _HAND = core.WrenchProfile.DEFAULTS
+_SERVO = core.ArmServo.DEFAULTS
+ROBOTS = ("none", "panda")
 # [N m] the medium moment through the Omni: its passive gimbal transmits little before it turns
 # into its stops (the core's default is for a hand on the proxy directly)
 DEVICE_MOMENT = 0.002
@@ -42,7 +44,12 @@ class Scenario:
     r0: float = _p(0.015, "m", "mean sphere radius")
     dr: float = _p(0.005, "m", "radius amplitude")
     w: float = _p(5.0, "rad/s", "deforming frequency")
-    center: tuple = _p((0.0, 0.0, 0.0), "m", "sphere centre")
+    center: tuple = _p(
+        (0.0, 0.0, 0.0),
+        "m",
+        "sphere centre (with a robot: from where the sphere is placed so that the tool starts "
+        "as without one, 2 mm above the surface along `start`)",
+    )
     k_p: float = _p(_CONTROLLER.k_p, "1/s", "log-feedback gain")
     k_r: float = _p(_CONTROLLER.k_r, "-", "rotation-translation (R-T) ratio")
     c_r: float = _p(_CONTROLLER.c_r, "rad/(s N m)", "rotational admittance gain")
@@ -88,6 +95,14 @@ class Scenario:
     )
     settle: float = _p(1.0, "s", "left out of the metrics (the initial approach)")
     start: tuple = _p((0.3, 0.0, 1.0), "-", "direction of the start from the centre")
+    robot: str = _p(
+        "none",
+        "",
+        "none: the paper's virtual proxy | panda: the fixture on a simulated Panda's measured "
+        "tool, its joints commanded in lockstep (docs/robot.md)",
+    )
+    servo_bandwidth: float = _p(_SERVO["bandwidth"], "Hz", "with a robot: its joint servo's")
+    servo_delay: float = _p(_SERVO["delay"], "s", "with a robot: command to its servo")
 
     @property
     def moment_amplitude(self) -> float:
@@ -97,7 +112,27 @@ class Scenario:
         return DEVICE_MOMENT if self.hand == "device" else _HAND["moment"]
 
     def sphere(self) -> core.Sphere:
-        return core.Sphere(np.asarray(self.center, float), self.r0, self.dr, self.w)
+        return core.Sphere(self.sphere_center(), self.r0, self.dr, self.w)
+
+    def arm(self):
+        """(arm model, start joints), or None without a robot. ValueError for an unknown one."""
+        if self.robot not in ROBOTS:
+            raise ValueError(f"Scenario: robot '{self.robot}' is not one of {', '.join(ROBOTS)}")
+        if self.robot == "none":
+            return None
+        from . import arm
+
+        return arm.load_panda(arm.INSTRUMENT_X_ET), arm.panda_ready()
+
+    def sphere_center(self) -> np.ndarray:
+        """The centre [m]: `center`, or with a robot `center` plus where the arm's tool starts
+        less (r0 + 2 mm) along `start`."""
+        center = np.asarray(self.center, float)
+        arm = self.arm()
+        if arm is None:
+            return center
+        n = np.asarray(self.start, float)
+        return center + arm[0].tool_pose(arm[1])[:3, 3] - (self.r0 + 0.002) * n / np.linalg.norm(n)
 
     def controller(self) -> core.ControllerConfig:
         return core.ControllerConfig(
@@ -135,7 +170,7 @@ class Scenario:
         R = np.column_stack([x, np.cross(n, x), n]) @ core.so3_exp([0.05, 0.05, 0.0])
         g = np.eye(4)
         g[:3, :3] = R
-        g[:3, 3] = np.asarray(self.center, float) + (self.r0 + 0.002) * n
+        g[:3, 3] = self.sphere_center() + (self.r0 + 0.002) * n
         return g
 
     def run(self) -> dict:
@@ -151,6 +186,17 @@ class Scenario:
                 seed=self.seed,
                 estimator=self.estimator,
             )
+        arm = self.arm()
+        if arm is not None:
+            robot = dict(
+                arm=arm[0],
+                arm_q0=arm[1],
+                servo=core.ArmServo(
+                    rate=self.haptic_rate, bandwidth=self.servo_bandwidth, delay=self.servo_delay
+                ),
+            )
+        else:
+            robot = {}
         return core.simulate(
             self.sphere(),
             duration=self.duration,
@@ -162,6 +208,7 @@ class Scenario:
             controller=self.controller(),
             wrench=self.profile(),
             **device,
+            **robot,
         )
 
     def describe(self) -> list[tuple[str, object, str]]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -59,9 +59,12 @@ class Status:
       LIMITS_INFEASIBLE
     
       TWIST_BENT
+    
+      ARM_STALE
     """
     ACCEL_LIMITED: typing.ClassVar[Status]
     ARM_SINGULAR: typing.ClassVar[Status]
+    ARM_STALE: typing.ClassVar[Status]
     AT_BOUNDARY: typing.ClassVar[Status]
     BAD_INPUT: typing.ClassVar[Status]
     BAD_TIMING: typing.ClassVar[Status]
@@ -396,6 +399,183 @@ class SurfaceTracker:
         ...
     def update(self, g: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex) -> Reference:
         ...
+class ArmModel:
+    """
+    An arm from a URDF (KDL): the chain from `base` to `tool_link`, the tool X_ET on it, and the acceleration [rad/s^2] and jerk [rad/s^3] limits a URDF lacks.
+    """
+    def __init__(self, urdf_path: str, base: str, tool_link: str, acceleration: typing.Any, jerk: typing.Any, X_ET: typing.Any = ...) -> None:
+        ...
+    def tool_jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
+        """
+        The tool's body Jacobian J_T (V^b_T = J_T qd, rotation first).
+        """
+    def tool_pose(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        X_WT = FK(q) X_ET, 4 x 4.
+        """
+    @property
+    def X_ET(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def acceleration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def jerk(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def joint_names(self) -> list[str]:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class JointCommand:
+    """
+    One tick's joint velocities.
+    """
+    @property
+    def bend(self) -> float:
+        """
+        |J qd off the line of V| / |V|
+        """
+    @property
+    def qd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s]
+        """
+    @property
+    def saturated(self) -> int:
+        """
+        joints at a bound
+        """
+    @property
+    def scale(self) -> float:
+        """
+        s: J_T qd = s V_T
+        """
+    @property
+    def scale_cap(self) -> float:
+        """
+        the largest s that can still level off at 1 (the jerk limits)
+        """
+    @property
+    def status(self) -> int:
+        ...
+class TwistToJoints:
+    """
+    The tool's twist to joint velocities by saturation in the null space: the twist's direction kept, its magnitude scaled to the joints' limits this tick.
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'direction_tolerance': 1e-06, 'singular_threshold': 0.001, 'centering_accel': 0.5, 'centering_gain': 0.5, 'dt': 0.001}
+    def __init__(self, arm: ArmModel, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, centering_gain: typing.SupportsFloat | typing.SupportsIndex = 0.5, centering_accel: typing.SupportsFloat | typing.SupportsIndex = 0.5, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.001, direction_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
+        ...
+    def solve(self, J_T: typing.Any, q: typing.Any, qd_prev: typing.Any, qdd_prev: typing.Any, V_T: typing.Any) -> JointCommand:
+        """
+        This tick's command (a copy).
+        """
+    @property
+    def lower_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        this tick's velocity bounds [rad/s]
+        """
+    @property
+    def upper_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class ArmServo:
+    """
+    A simulated arm's joint servo and interface (sim/arm_sim.hpp): rate [Hz], integration substeps, bandwidth [Hz] and damping ratio, command delay [s], command low-pass cutoff [Hz] (0: none), encoder step [rad] (0: exact).
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'quantization': 0.0, 'filter_cutoff': 0.0, 'delay': 0.001, 'damping_ratio': 1.0, 'bandwidth': 20.0, 'substeps': 4, 'rate': 1000.0}
+    def __init__(self, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, substeps: typing.SupportsInt | typing.SupportsIndex = 4, bandwidth: typing.SupportsFloat | typing.SupportsIndex = 20.0, damping_ratio: typing.SupportsFloat | typing.SupportsIndex = 1.0, delay: typing.SupportsFloat | typing.SupportsIndex = 0.001, filter_cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.0, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def bandwidth(self) -> float:
+        ...
+    @property
+    def damping_ratio(self) -> float:
+        ...
+    @property
+    def delay(self) -> float:
+        ...
+    @property
+    def filter_cutoff(self) -> float:
+        ...
+    @property
+    def quantization(self) -> float:
+        ...
+    @property
+    def rate(self) -> float:
+        ...
+    @property
+    def substeps(self) -> int:
+        ...
+class ArmSim:
+    """
+    A simulated arm behind a joint velocity interface: the model's forward dynamics under a decentralised joint servo (sim/arm_sim.hpp), the command stream checked against the limits as a maker's driver does.
+    """
+    REFLEXES: typing.ClassVar[dict] = {'position': 1, 'velocity': 2, 'acceleration': 4, 'jerk': 8, 'bad_command': 16}
+    def __init__(self, arm: ArmModel, q0: typing.Any, servo: ArmServo = ...) -> None:
+        ...
+    def recover(self) -> None:
+        """
+        Error recovery: the reflex cleared, at rest.
+        """
+    def step(self, qd_c: typing.Any = None) -> None:
+        """
+        One period: the velocity command [rad/s] that arrived (None: the last one held).
+        """
+    @property
+    def measured_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad] the encoders' reading
+        """
+    @property
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad] true joints
+        """
+    @property
+    def q_desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad] the servo's reference
+        """
+    @property
+    def qd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s]
+        """
+    @property
+    def qd_desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s]
+        """
+    @property
+    def qdd_desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s^2]
+        """
+    @property
+    def reflex(self) -> int:
+        """
+        REFLEXES bits; 0 while moving
+        """
+    @property
+    def time(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [N m] the servo's, gravity excluded
+        """
 class ControllerConfig:
     """
     Gains, modes and limits of the DVF controller (eqs. 19, 23).
@@ -729,7 +909,7 @@ class CycleOutput:
     @property
     def V_cmd_T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
-        command the proxy executed this tick
+        command the proxy (the arm's joints) executes this tick
         """
     @property
     def V_d(self) -> ...:
@@ -752,6 +932,16 @@ class CycleOutput:
         proxy pose at the start of the tick (what the law saw)
         """
     @property
+    def arm_bend(self) -> float:
+        """
+        the bend when TWIST_BENT
+        """
+    @property
+    def arm_scale(self) -> float:
+        """
+        J_T qd_arm = arm_scale V (with an arm)
+        """
+    @property
     def control_ran(self) -> bool:
         ...
     @property
@@ -761,6 +951,11 @@ class CycleOutput:
     def g_d(self) -> ...:
         """
         Deprecated: X_WD.
+        """
+    @property
+    def qd_arm(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s] with an arm: the joint command
         """
     @property
     def status(self) -> int:
@@ -781,18 +976,18 @@ class CycleOutput:
         ...
 class RtCycle:
     """
-    The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy.
+    The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy; or, given an arm, the fixture on its measured tool, commanding its joints.
     """
     DEFAULTS: typing.ClassVar[dict] = {'force_scale': 1.0, 'transport_delay': 0.0, 'control_rate': 200.0, 'haptic_rate': 1000.0}
-    def __init__(self, environment: typing.Any, X_WT0: typing.Any, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg') -> None:
+    def __init__(self, environment: typing.Any, X_WT0: typing.Any = None, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None) -> None:
         ...
     def configure(self, config: ControllerConfig) -> bool:
         """
         Run-time change; False (the old one kept) when refused.
         """
-    def update(self, q: typing.Any = None, t_q: typing.SupportsFloat | typing.SupportsIndex = 0.0, F_T: typing.Any = None) -> CycleOutput:
+    def update(self, q: typing.Any = None, t_q: typing.SupportsFloat | typing.SupportsIndex = 0.0, F_T: typing.Any = None, q_arm: typing.Any = None) -> CycleOutput:
         """
-        One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T.
+        One tick: a joint sample q at t_q [s] (with a device), or the tool-frame wrench F_T; with an arm, its measured joints q_arm [rad].
         """
     @property
     def controller(self) -> ControllerConfig:
@@ -813,95 +1008,6 @@ class RtCycle:
         ...
     @property
     def tick(self) -> int:
-        ...
-class ArmModel:
-    """
-    An arm from a URDF (KDL): the chain from `base` to `tool_link`, the tool X_ET on it, and the acceleration [rad/s^2] and jerk [rad/s^3] limits a URDF lacks.
-    """
-    def __init__(self, urdf_path: str, base: str, tool_link: str, acceleration: typing.Any, jerk: typing.Any, X_ET: typing.Any = ...) -> None:
-        ...
-    def tool_jacobian(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, n]"]:
-        """
-        The tool's body Jacobian J_T (V^b_T = J_T qd, rotation first).
-        """
-    def tool_pose(self, q: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        """
-        X_WT = FK(q) X_ET, 4 x 4.
-        """
-    @property
-    def X_ET(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        ...
-    @property
-    def acceleration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def dof(self) -> int:
-        ...
-    @property
-    def jerk(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def joint_names(self) -> list[str]:
-        ...
-    @property
-    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-class JointCommand:
-    """
-    One tick's joint velocities.
-    """
-    @property
-    def bend(self) -> float:
-        """
-        |J qd off the line of V| / |V|
-        """
-    @property
-    def qd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        [rad/s]
-        """
-    @property
-    def saturated(self) -> int:
-        """
-        joints at a bound
-        """
-    @property
-    def scale(self) -> float:
-        """
-        s: J_T qd = s V_T
-        """
-    @property
-    def scale_cap(self) -> float:
-        """
-        the largest s that can still level off at 1 (the jerk limits)
-        """
-    @property
-    def status(self) -> int:
-        ...
-class TwistToJoints:
-    """
-    The tool's twist to joint velocities by saturation in the null space: the twist's direction kept, its magnitude scaled to the joints' limits this tick.
-    """
-    DEFAULTS: typing.ClassVar[dict] = {'direction_tolerance': 1e-06, 'singular_threshold': 0.001, 'centering_accel': 0.5, 'centering_gain': 0.5, 'dt': 0.001}
-    def __init__(self, arm: ArmModel, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, centering_gain: typing.SupportsFloat | typing.SupportsIndex = 0.5, centering_accel: typing.SupportsFloat | typing.SupportsIndex = 0.5, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.001, direction_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
-        ...
-    def solve(self, J_T: typing.Any, q: typing.Any, qd_prev: typing.Any, qdd_prev: typing.Any, V_T: typing.Any) -> JointCommand:
-        """
-        This tick's command (a copy).
-        """
-    @property
-    def lower_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        this tick's velocity bounds [rad/s]
-        """
-    @property
-    def upper_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 def ad(X: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
     """
@@ -1033,9 +1139,9 @@ def se3_norm(x: typing.Any) -> float:
     """
     ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
     """
-def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg') -> typing.Any:
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo: ArmServo = ...) -> typing.Any:
     """
-    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does.
+    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does. With `arm` (an ArmModel) started at `arm_q0` the fixture acts on the arm's measured tool (g0 unused) and a simulated arm under `servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added.
     """
 def so3_exp(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """

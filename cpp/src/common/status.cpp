@@ -52,6 +52,8 @@ const char* status_flag_name(StatusFlag flag) {
       return "limits_infeasible";
     case kTwistBent:
       return "twist_bent";
+    case kArmStale:
+      return "arm_stale";
   }
   return "unknown";
 }

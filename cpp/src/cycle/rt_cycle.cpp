@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
+#include "dvf_rt/device/model.hpp"
 #include "dvf_rt/device/wrench_map.hpp"
 
 namespace dvf_rt {
@@ -16,7 +17,8 @@ long whole_ticks(double seconds, double rate) {
   return std::abs(ticks - rounded) <= 1e-9 * std::max(1.0, ticks) ? static_cast<long>(rounded) : -1;
 }
 
-void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const std::string& where) {
+void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const std::string& where,
+                        const ArmModel* arm) {
   const auto need = [&](bool ok, const std::string& what) { require(ok, where + ": " + what); };
   need(std::isfinite(c.haptic_rate) && c.haptic_rate > 0.0, "haptic_rate must be > 0 [Hz]");
   need(std::isfinite(c.control_rate) && c.control_rate > 0.0 && c.control_rate <= c.haptic_rate,
@@ -41,12 +43,27 @@ void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const s
              c.device_to_proxy.determinant() > 0.0,
          "device_to_proxy must be a rotation");
   }
+  if (arm != nullptr) {
+    need(std::abs(c.joints.dt * c.haptic_rate - 1.0) < 1e-12,
+         "joints.dt must be 1 / haptic_rate [s] (the joints are commanded every tick)");
+    check_twist_to_joints_config(c.joints);
+  }
 }
 
 namespace {
 const CycleConfig& checked(const CycleConfig& c, const DeviceModel* device) {
   check_cycle_config(c, device, "CycleConfig");
   return c;
+}
+
+// The tool's pose at the arm's start joints, once they are checked.
+SE3 start_pose(const ArmModel& arm, const CycleConfig& c, const VecX& q0) {
+  check_cycle_config(c, nullptr, "CycleConfig", &arm);
+  require(q0.size() == arm.dof() && q0.allFinite(),
+          "RtCycle: q0 must hold the arm's " + std::to_string(arm.dof()) + " finite joint angles");
+  require(arm.chain().within_limits(q0.data()), "RtCycle: q0 is outside the arm's joint limits");
+  const DeviceDataPtr data = make_device_data(arm.chain());
+  return arm_tool_pose(arm, *data, q0);
 }
 }  // namespace
 
@@ -65,6 +82,21 @@ RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& 
   if (device != nullptr) estimator_ = std::make_unique<WrenchEstimator>(*device, config.estimator);
 }
 
+RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmModel& arm,
+                 const VecX& q0, const DeviceModel* device)
+    : RtCycle(source, config, start_pose(arm, config, q0), device) {
+  arm_ = &arm;
+  arm_data_ = make_device_data(arm.chain());
+  joints_ = std::make_unique<TwistToJoints>(arm, config.joints);
+  q_arm_ = q0;
+  q_cmd_ = q0;
+  qd_cmd_.setZero(arm.dof());
+  qdd_cmd_.setZero(arm.dof());
+  out_.qd_arm.setZero(arm.dof());
+  J_T_.setZero(6, arm.dof());
+  X_WT_arm_ = arm_tool_jacobian(arm, *arm_data_, q_arm_, &J_T_);
+}
+
 RtCycle::~RtCycle() = default;
 
 bool RtCycle::configure(const ControllerConfig& config) noexcept {
@@ -78,9 +110,19 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   CycleOutput& out = out_;
   out.tick = k;
   out.t = k * dt_;
-  out.X_WT = proxy_.pose();
   out.control_ran = false;
   uint32_t status = kOk;
+  if (arm_ != nullptr) {  // the measured tool: g of eq. 19
+    bool fresh = in.q_arm != nullptr;
+    for (int i = 0; fresh && i < arm_->dof(); ++i) fresh = std::isfinite(in.q_arm[i]);
+    if (fresh) {
+      q_arm_ = Eigen::Map<const VecX>(in.q_arm, arm_->dof());
+      X_WT_arm_ = arm_tool_jacobian(*arm_, *arm_data_, q_arm_, &J_T_);
+    } else {
+      status |= kArmStale;
+    }
+  }
+  out.X_WT = pose();
 
   // 1. The manual wrench in the tool frame.
   if (estimator_) {
@@ -119,8 +161,22 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   out.V_cmd_T = delay_.release(k);
   status |= out.step.law.status;
 
-  // 3. The proxy over the tick.
-  status |= proxy_.step(out.V_cmd_T, dt_);
+  // 3. The proxy over the tick, or the arm's joint command: the twist the joints realise.
+  if (arm_ != nullptr) {
+    // The position bounds are about the commands' own integral, what the arm's servo tracks
+    // and its driver checks (the measured joints lag it).
+    const JointCommand& c = joints_->solve(J_T_, q_cmd_, qd_cmd_, qdd_cmd_, out.V_cmd_T);
+    qdd_cmd_ = (c.qd - qd_cmd_) / dt_;
+    qd_cmd_ = c.qd;
+    q_cmd_ += c.qd * dt_;
+    out.qd_arm = c.qd;
+    out.arm_scale = c.scale;
+    out.arm_bend = c.bend;
+    out.V_cmd_T.noalias() = J_T_ * c.qd;
+    status |= c.status;
+  } else {
+    status |= proxy_.step(out.V_cmd_T, dt_);
+  }
   out.status = status;
   return out;
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "dvf_rt/arm/arm_model.hpp"
 #include "dvf_rt/common/check.hpp"
 #include "dvf_rt/reference/measured_environment.hpp"
 #include "dvf_rt/sim/operator_arm.hpp"
@@ -23,7 +24,7 @@ void check_sim_config(const SimConfig& c) {
   const auto need = [](bool ok, const std::string& what) { require(ok, "SimConfig: " + what); };
   need(std::isfinite(c.duration) && c.duration > 0.0 && c.duration * c.cycle.haptic_rate < 1e9,
        "duration must be > 0 [s] and at most 1e9 haptic steps");
-  check_cycle_config(c.cycle, c.device, "SimConfig");
+  check_cycle_config(c.cycle, c.device, "SimConfig", c.arm);
   need(is_finite(c.g0), "g0 must be finite");
   check_pose(c.g0.matrix(), "SimConfig: g0");
   if (c.environment_rate != 0.0) {
@@ -43,6 +44,13 @@ void check_sim_config(const SimConfig& c) {
          "the virtual device must run at haptic_rate");
     need(std::isfinite(c.hand_stiffness) && c.hand_stiffness >= 0.0,
          "hand_stiffness must be >= 0 [N/m]");
+  }
+  if (c.arm != nullptr) {
+    need(c.arm_q0.size() == c.arm->dof() && c.arm_q0.allFinite(),
+         "arm_q0 must hold the arm's " + std::to_string(c.arm->dof()) + " finite joint angles");
+    need(c.arm->chain().within_limits(c.arm_q0.data()), "arm_q0 is outside the joint limits");
+    check_arm_servo_config(c.arm_servo);
+    need(c.arm_servo.rate == c.cycle.haptic_rate, "the arm must run at haptic_rate (lockstep)");
   }
 }
 
@@ -66,7 +74,18 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
   } else {
     control_source = make_source();
   }
-  RtCycle cycle(*control_source, config.cycle, config.g0, config.device);
+  std::unique_ptr<RtCycle> cycle_ptr;
+  std::unique_ptr<ArmSim> arm_sim;
+  DeviceDataPtr arm_data;
+  if (config.arm != nullptr) {
+    cycle_ptr = std::make_unique<RtCycle>(*control_source, config.cycle, *config.arm, config.arm_q0,
+                                          config.device);
+    arm_sim = std::make_unique<ArmSim>(*config.arm, config.arm_servo, config.arm_q0);
+    arm_data = make_device_data(config.arm->chain());
+  } else {
+    cycle_ptr = std::make_unique<RtCycle>(*control_source, config.cycle, config.g0, config.device);
+  }
+  RtCycle& cycle = *cycle_ptr;
   const double dt = cycle.dt();
   const int n = static_cast<int>(std::round(config.duration * config.cycle.haptic_rate));
   WrenchProfile hand(profile);
@@ -86,6 +105,12 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
                   &log.V_WD}) {
     v->resize(static_cast<size_t>(n) * 6);
   }
+  if (arm_sim) {
+    log.arm_dof = config.arm->dof();
+    log.q_arm.resize(static_cast<size_t>(n) * log.arm_dof);
+    log.qd_cmd.resize(static_cast<size_t>(n) * log.arm_dof);
+    log.reflex.resize(n);
+  }
   log.e_p.resize(n);
   log.e_r.resize(n);
   log.status.resize(n);
@@ -93,7 +118,9 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
   VecX q_measured;
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
-    const SE3 g = cycle.pose();
+    // The tool: the proxy's pose, or the arm's measured (what the cycle will see this tick).
+    const SE3 g = arm_sim ? arm_tool_pose(*config.arm, *arm_data, arm_sim->measured_position())
+                          : cycle.pose();
     if (measured && k % env_ticks == 0) {
       config.environment->state(t, &state);
       measured->set_state(state);
@@ -111,7 +138,15 @@ SimLog simulate(const SourceFactory& make_source, const SimConfig& config,
     }
     const Vec6 F_hand_T = body_wrench(g, F_world);  // the hand's wrench, the arm's spring in
     if (!device) in.F_T = F_hand_T;
+    if (arm_sim) in.q_arm = arm_sim->measured_position().data();
     const CycleOutput& out = cycle.update(in);
+    if (arm_sim) {
+      const int m = log.arm_dof;
+      std::copy_n(in.q_arm, m, log.q_arm.data() + static_cast<size_t>(k) * m);
+      std::copy_n(out.qd_arm.data(), m, log.qd_cmd.data() + static_cast<size_t>(k) * m);
+      arm_sim->step(&out.qd_arm);
+      log.reflex[k] = arm_sim->reflex();
+    }
 
     const Vec6 log_e = se3_log(truth.g_d.inverse() * g);
     log.t[k] = t;

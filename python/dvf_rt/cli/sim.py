@@ -46,10 +46,26 @@ def run(args: argparse.Namespace) -> int:
         f"w = {scenario.w:g} rad/s; {scenario.wrench} wrench ({scenario.intensity}); "
         f"feed-forward {scenario.feedforward}, k_p = {scenario.k_p:g}, k_r = {scenario.k_r:g}"
     )
-    if scenario.hand == "device":
-        print("  hand -> virtual PHANToM Omni -> wrench estimator (eq. 29) -> proxy")
+    if scenario.robot == "none":
+        tool = "proxy"
     else:
-        print("  hand -> proxy (scripted wrench applied directly)")
+        tool = (
+            f"{scenario.robot}'s measured tool (simulated, lockstep; servo "
+            f"{scenario.servo_bandwidth:g} Hz, {scenario.servo_delay * 1e3:g} ms)"
+        )
+    if scenario.hand == "device":
+        estimator = "eq. 29" if scenario.estimator == "sg" else "momentum observer"
+        print(f"  hand -> virtual PHANToM Omni -> wrench estimator ({estimator}) -> {tool}")
+    else:
+        print(f"  hand -> {tool} (scripted wrench applied directly)")
+    if "reflex" in run:
+        reflex = int(np.bitwise_or.reduce(run["reflex"]))
+        names = [n for n, bit in core.ArmSim.REFLEXES.items() if reflex & bit]
+        limited = np.mean((run["status"] & int(core.Status.JOINT_LIMITED)) != 0)
+        print(
+            f"  arm: reflexes {', '.join(names) or 'none'}; twist scaled to the joints' limits "
+            f"on {100 * limited:.1f} % of ticks"
+        )
 
     def index(x, why):
         return f"{x:.4f}" if np.isfinite(x) else f"n/a ({why})"

@@ -1,10 +1,11 @@
-"""The paper's experiments on the in-process simulator (accuracy also through dvf-rt up): each
+"""The paper's experiments on the in-process simulator (accuracy also through dvf-rt up), and
+the fixture on a simulated arm (robot, not in the paper): each
 writes DIR/NAME.csv, DIR/NAME.md (our numbers beside the paper's, and why they differ) and
 DIR/NAME.png."""
 
 from __future__ import annotations
 
-from . import accuracy, delay, fig4, fig5, fig6, fig7, table2, table3, table4, table5
+from . import accuracy, delay, fig4, fig5, fig6, fig7, robot, table2, table3, table4, table5
 
 EXPERIMENTS = {
     "table2": table2,
@@ -17,4 +18,5 @@ EXPERIMENTS = {
     "fig7": fig7,
     "delay": delay,
     "accuracy": accuracy,
+    "robot": robot,
 }

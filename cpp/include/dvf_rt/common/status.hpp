@@ -39,7 +39,9 @@ enum StatusFlag : uint32_t {
   kLimitsInfeasible = 1u << 22,  // no acceleration keeps a joint's every limit: it brakes at
                                  // its acceleration limit, the jerk limit given up
   kTwistBent = 1u << 23,         // no multiple of the twist fits this tick: moving toward it, bent
-  kLastFlag = kTwistBent,
+  // The cycle with an arm (cycle/rt_cycle.hpp).
+  kArmStale = 1u << 24,  // no (finite) arm state this tick: the last one is used
+  kLastFlag = kArmStale,
 };
 
 // Name of one flag ("ok" for kOk).

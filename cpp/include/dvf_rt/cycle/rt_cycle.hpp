@@ -8,15 +8,23 @@
 //   2. every haptic_rate / control_rate ticks the DVF step (eqs. 19-23) runs on the proxy pose
 //      and that wrench, and its command enters the transport-delay line;
 //   3. the proxy (eq. 28) integrates the command in effect over the tick.
-// update() is allocation-free and noexcept. Its invariant: the command handed to the proxy is
-// finite and within the speed and acceleration limits (or the stop ramp, flagged), and the
-// proxy pose stays finite and on SE(3), whatever the inputs.
+// With an arm (the second constructor) the fixture acts on the arm's measured tool instead
+// (docs/robot.md): the law's robot state g of eq. 19 is X_WT = FK(q_measured) X_ET, read from
+// each tick's arm state, and in step 3 the command in effect becomes joint velocities within
+// the joints' four limits (arm/twist_to_joints.hpp: scaled along its screw, never bent
+// silently) for the arm to execute; the forecast carries the pose by the twists the joints
+// realise, the servo taken as perfect. The proxy is not used.
+// update() is allocation-free and noexcept. Its invariant: the command handed to the proxy (or
+// the arm) is finite and within the speed and acceleration limits (or the stop ramp, flagged),
+// the joint command within the joints' limits, and the pose stays finite and on SE(3),
+// whatever the inputs.
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
+#include "dvf_rt/arm/twist_to_joints.hpp"
 #include "dvf_rt/control/delay_line.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
@@ -32,11 +40,12 @@ struct CycleConfig {
   EstimatorConfig estimator;                // with a device; its sample_rate must be haptic_rate
   Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
   double force_scale = 1.0;                 // [-] device wrench to proxy wrench
+  TwistToJointsConfig joints;               // with an arm; its dt must be 1 / haptic_rate
 };
 
 // Throws std::invalid_argument "<where>: <field> ..." for a configuration the cycle cannot run.
 void check_cycle_config(const CycleConfig& config, const DeviceModel* device,
-                        const std::string& where);
+                        const std::string& where, const ArmModel* arm = nullptr);
 
 // Whole number of ticks in `seconds` at `rate`, or -1 when it is not one (within 1e-9).
 long whole_ticks(double seconds, double rate);
@@ -45,24 +54,36 @@ struct CycleInput {
   const double* q = nullptr;  // [rad] a new joint sample (dof values), or nullptr: none
   double t_q = 0.0;           // [s] its time on the cycle's run-relative clock
   Vec6 F_T = Vec6::Zero();    // [N m, N] manual wrench, tool frame (used without a device)
+  // [rad] with an arm: its measured joints this tick (dof values), or nullptr: none came, the
+  // last one is used (kArmStale)
+  const double* q_arm = nullptr;
 };
 
 struct CycleOutput {
   long tick = 0;
-  double t = 0.0;               // [s] run-relative time of the tick, tick / haptic_rate
-  SE3 X_WT;                     // proxy pose at the start of the tick: what the law saw
+  double t = 0.0;  // [s] run-relative time of the tick, tick / haptic_rate
+  SE3 X_WT;  // the tool's pose at the start of the tick (proxy, or arm measured): what the law saw
   Vec6 F_T = Vec6::Zero();      // [N m, N] manual wrench the law saw, tool frame
   WrenchEstimate estimate;      // the estimator's latest (with a device)
   bool control_ran = false;     // the DVF law ran (or the stop ramp was taken) this tick
   StepOutput step;              // the latest control cycle (its law's output: step.law)
-  Vec6 V_cmd_T = Vec6::Zero();  // [rad/s, m/s] body velocity the proxy executed this tick
-  uint32_t status = kOk;        // control | estimator | cycle flags of this tick
+  Vec6 V_cmd_T = Vec6::Zero();  // [rad/s, m/s] body velocity the proxy (arm) executes this tick
+  // With an arm: the joint command for this tick and its scale along the law's twist
+  // (JointCommand: J qd = arm_scale V, or bent by arm_bend).
+  VecX qd_arm;             // [rad/s]
+  double arm_scale = 1.0;  // [-]
+  double arm_bend = 0.0;   // [-]
+  uint32_t status = kOk;   // control | estimator | cycle flags of this tick
 };
 
 class RtCycle {
  public:
   // Throws for a bad configuration. `source` and `device` must outlive the cycle.
   RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
+          const DeviceModel* device = nullptr);
+  // With an arm, at joints q0 (within its limits; the tool at FK(q0) X_ET). `arm` must
+  // outlive the cycle.
+  RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmModel& arm, const VecX& q0,
           const DeviceModel* device = nullptr);
   ~RtCycle();
 
@@ -75,7 +96,9 @@ class RtCycle {
   void set_hold(bool hold) noexcept { hold_ = hold; }
   bool holding() const { return hold_; }
 
-  const SE3& pose() const { return proxy_.pose(); }
+  // The tool's pose: the proxy's, or with an arm the latest measured.
+  const SE3& pose() const { return arm_ != nullptr ? X_WT_arm_ : proxy_.pose(); }
+  const ArmModel* arm() const { return arm_; }
   long tick() const { return tick_; }
   double dt() const { return dt_; }
   long ticks_per_control() const { return ratio_; }
@@ -92,6 +115,15 @@ class RtCycle {
   DelayLine delay_;
   Proxy proxy_;
   std::unique_ptr<WrenchEstimator> estimator_;
+  // With an arm: its model, the latest measured joints, pose and Jacobian, the commands'
+  // integral from q0, and the previous joint command and its rate (the bounds of twist to
+  // joints are about these three).
+  const ArmModel* arm_ = nullptr;
+  DeviceDataPtr arm_data_;
+  std::unique_ptr<TwistToJoints> joints_;
+  VecX q_arm_, q_cmd_, qd_cmd_, qdd_cmd_;
+  Mat6X J_T_;
+  SE3 X_WT_arm_;
   bool hold_ = false;
   long tick_ = 0;
   CycleOutput out_;

@@ -15,6 +15,7 @@
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/device/virtual_device.hpp"
 #include "dvf_rt/reference/measured_surface.hpp"
+#include "dvf_rt/sim/arm_sim.hpp"
 #include "dvf_rt/sim/operator_arm.hpp"
 #include "dvf_rt/sim/wrench_profile.hpp"
 
@@ -38,6 +39,12 @@ struct SimConfig {
   VirtualDeviceConfig virtual_device;
   // [N/m] the operator's arm (sim/operator_arm.hpp; F_hand includes its spring).
   double hand_stiffness = OperatorArm::kDefaultStiffness;
+  // Optional arm (docs/robot.md): the fixture acts on its measured tool and commands its
+  // joints, and a simulated arm (sim/arm_sim.hpp, lockstep: one period per tick) executes the
+  // commands; g0 is then unused, the tool starting at FK(arm_q0). Must outlive the run.
+  const ArmModel* arm = nullptr;
+  VecX arm_q0;               // [rad]
+  ArmServoConfig arm_servo;  // its rate must be cycle.haptic_rate
 };
 
 // Throws std::invalid_argument naming the bad field.
@@ -56,6 +63,11 @@ struct SimLog {
   std::vector<double> V_cmd;     // [rad/s, m/s] command the proxy executes (released, held)
   std::vector<double> V_WD;      // [rad/s, m/s] true reference velocity, spatial
   std::vector<uint32_t> status;  // controller status | true reference status
+  // With an arm (dof columns): its measured joints at the tick, the joint command, and the
+  // arm's reflex bits (sim/arm_sim.hpp) after the tick.
+  int arm_dof = 0;
+  std::vector<double> q_arm, qd_cmd;  // [rad], [rad/s]
+  std::vector<uint32_t> reflex;
 };
 
 using SourceFactory = std::function<std::unique_ptr<ReferenceSource>()>;

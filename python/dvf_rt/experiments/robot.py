@@ -1,0 +1,202 @@
+"""The fixture on a simulated Franka Panda's measured tool (not in the paper): TTE and RTE on
+the arm's tool against the true reference on the paper's sphere at 5, 20 and 40 rad/s, k_p 20,
+none / dc / dft, the law at 200 and 1000 Hz, the hand dragging through the virtual Omni, the
+arm in lockstep under its joint servo (20 Hz, 1 ms: the default, an assumption of the order of
+a real one's) and under a near-perfect one (200 Hz, no delay), with the paper's virtual proxy
+beside each; and what the arm can do at the start pose against what the sphere asks of it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
+
+# Issue 26's goals on the measured tool [mm] by frequency [rad/s] (lockstep, dft, k_p 20),
+# judged with the law at the joints' command rate, as it is to be run on an arm.
+GOALS = {5.0: 0.02, 40.0: 0.1}
+GOAL_LAW_RATE = 1000.0
+SERVOS = {"20 Hz, 1 ms": (20.0, 0.001), "200 Hz, 0 ms": (200.0, 0.0)}
+DEFAULT_SERVO = "20 Hz, 1 ms"
+
+
+def scenario(w, mode, law_rate, robot, servo, duration):
+    bandwidth, delay = SERVOS[servo]
+    return paper_scenario(
+        w=w,
+        k_p=20.0,
+        feedforward=mode,
+        control_rate=law_rate,
+        duration=duration,
+        robot=robot,
+        servo_bandwidth=bandwidth,
+        servo_delay=delay,
+    )
+
+
+def case(args):
+    from .. import core
+    from ..metrics import summary
+
+    w, mode, law_rate, robot, servo, duration = args
+    s = scenario(w, mode, law_rate, robot, servo, duration)
+    run = s.run()
+    m = summary(run, settle=s.settle)
+    after = run["t"] >= s.settle
+    limited = float(np.mean((run["status"][after] & int(core.Status.JOINT_LIMITED)) != 0))
+    bent = float(np.mean((run["status"][after] & int(core.Status.TWIST_BENT)) != 0))
+    reflex = int(np.bitwise_or.reduce(run["reflex"])) if "reflex" in run else 0
+    hold = bool((run["status"] & int(core.Status.HOLD)).any())
+    e_max = float(np.max(run["e_p"][after]))
+    return [
+        w,
+        mode,
+        law_rate,
+        robot,
+        servo,
+        m["TTE"] * 1e3,
+        m["RTE"],
+        e_max * 1e3,
+        limited,
+        bent,
+        reflex,
+        hold,
+    ]
+
+
+def capacity_rows(ws) -> list[list]:
+    """(w, demand [m/s^2], capacity [m/s^2]): the sphere's radial acceleration dr w^2 along the
+    start's normal against the joints' acceleration capacity at the start pose along it."""
+    from ..arm import acceleration_capacity
+
+    s = scenario(5.0, "dft", 200.0, "panda", DEFAULT_SERVO, 1.0)
+    arm, q0 = s.arm()
+    n = np.asarray(s.start, float)
+    capacity = acceleration_capacity(arm, q0, n)
+    return [[w, s.dr * w * w, capacity] for w in ws]
+
+
+def goal(row) -> str:
+    w, mode, law_rate, robot, servo = row[:5]
+    limit = GOALS.get(w)
+    judged = robot != "none" and mode == "dft" and servo == DEFAULT_SERVO
+    if limit is None or not judged or law_rate != GOAL_LAW_RATE:
+        return ""
+    return f"{limit:g}: " + ("met" if row[5] <= limit else "NOT met")
+
+
+def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+    duration = 3.0 if short else 6.0
+    ws = (5.0, 20.0, 40.0)
+    modes = ("dft",) if short else ("none", "dc", "dft")
+    cases = [
+        (w, mode, law_rate, robot, DEFAULT_SERVO, duration)
+        for w in ws
+        for mode in modes
+        for law_rate in (200.0, 1000.0)
+        for robot in ("panda", "none")
+    ]
+    cases += [(w, "dft", 1000.0, "panda", "200 Hz, 0 ms", duration) for w in ws]
+    rows = run_cases(case, cases, jobs, "robot")
+    header = [
+        "omega_rad_s",
+        "mode",
+        "law_hz",
+        "robot",
+        "servo",
+        "tte_mm",
+        "rte_rad",
+        "e_p_max_mm",
+        "joint_limited",
+        "twist_bent",
+        "reflex",
+        "hold",
+    ]
+    write_csv(out / "robot.csv", header, rows)
+    caps = capacity_rows(ws)
+    write_csv(out / "robot_capacity.csv", ["omega_rad_s", "demand_m_s2", "capacity_m_s2"], caps)
+
+    def tool(r):
+        return "proxy" if r[3] == "none" else f"Panda, servo {r[4]}"
+
+    fmt = [
+        [
+            f"{r[0]:g}",
+            r[1],
+            f"{r[2]:g}",
+            tool(r),
+            f"{r[5]:.4f}",
+            f"{r[6]:.4f}",
+            f"{r[7]:.3f}",
+            "" if r[3] == "none" else f"{100 * r[8]:.1f} %",
+            "" if r[3] == "none" else ("none" if r[10] == 0 else f"0x{r[10]:x}"),
+            "yes" if r[11] else "no",
+            goal(r),
+        ]
+        for r in rows
+    ]
+    table_header = [
+        "w [rad/s]",
+        "ff",
+        "law [Hz]",
+        "tool",
+        "TTE [mm]",
+        "RTE [rad]",
+        "max e_p [mm]",
+        "ticks joint-limited",
+        "reflex",
+        "HOLD",
+        "goal [mm]",
+    ]
+    cap_fmt = [
+        [f"{w:g}", f"{d:.2f}", f"{c:.2f}", "within" if d <= c else f"{d / c:.1f}x past it"]
+        for w, d, c in caps
+    ]
+    (out / "robot.md").write_text(
+        "# The fixture on an arm\n\n" + describe(__doc__) + "\n"
+        "The tool is the arm's measured one, `FK(q_measured) X_ET`, and the errors are taken "
+        "against the true reference. Each joint command keeps the arm's four limits (position, "
+        "velocity, acceleration, jerk; docs/robot.md): where the law's twist asks for more, it "
+        "is scaled along its screw (`ticks joint-limited`, after the first second) or, when no "
+        "multiple of it fits, bent and said. `reflex` is the simulated driver's limit reflex "
+        "(none: the command stream kept every limit). The goals are issue 26's, on the default "
+        "servo with dft and the law at 1 kHz, the rate the joints are commanded at: at 200 Hz "
+        "the law's twist is held for 5 ms and then steps, and the jerk limits make the joints "
+        "scale or bend it (compare the rows).\n\n"
+        + markdown_table(table_header, fmt)
+        + "\n\nWhat the sphere asks of the tool at the start (its radial acceleration "
+        "dr w^2 along the start's normal) against what the Panda's joint acceleration limits "
+        "allow there along that direction (`dvf_rt.arm.acceleration_capacity`, from rest):\n\n"
+        + markdown_table(["w [rad/s]", "demand [m/s^2]", "capacity [m/s^2]", ""], cap_fmt)
+        + "\n\nA demand past the capacity cannot be met by any command within the limits; "
+        "the servo's lag and the jerk limits cost more before that (the 200 Hz servo's rows "
+        "separate the two).\n\n![robot](robot.png)\n"
+    )
+    from ..plot import pyplot, save_figure
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 3.5))
+    for robot, servo, law_rate, style in (
+        ("none", DEFAULT_SERVO, 1000.0, "s--"),
+        ("panda", DEFAULT_SERVO, 200.0, "o-"),
+        ("panda", DEFAULT_SERVO, 1000.0, "o-"),
+        ("panda", "200 Hz, 0 ms", 1000.0, "^-"),
+    ):
+        sel = [
+            r
+            for r in rows
+            if r[1] == "dft"
+            and r[2] == law_rate
+            and r[3] == robot
+            and (robot == "none" or r[4] == servo)
+        ]
+        label = "proxy" if robot == "none" else f"Panda, servo {servo}"
+        ax.semilogy(
+            [r[0] for r in sel], [r[5] for r in sel], style, label=f"{label}, {law_rate:g} Hz"
+        )
+    ax.set_xlabel("w [rad/s]")
+    ax.set_ylabel("TTE [mm], dft")
+    ax.legend(fontsize=7)
+    save_figure(fig, out / "robot.png")
+    return rows

@@ -1,0 +1,118 @@
+"""The fixture on a simulated arm through the bindings: the Panda's acceleration capacity
+against a linear program (scipy), the fixture's goal on the arm's measured tool at 5 rad/s in
+lockstep with all four joint limits checked on the logged commands by finite differences, and
+the simulated arm's and the arm cycle's refusals and reflexes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from dvf_rt import core
+from dvf_rt.arm import INSTRUMENT_X_ET, acceleration_capacity, load_panda, panda_ready
+from dvf_rt.config import Scenario
+from dvf_rt.metrics import summary
+
+ARM = load_panda(INSTRUMENT_X_ET)
+
+
+def capacity_by_lp(arm, q, d):
+    J, X = arm.tool_jacobian(q), arm.tool_pose(q)
+    target = np.concatenate([np.zeros(3), X[:3, :3].T @ (d / np.linalg.norm(d))])
+    a = arm.acceleration
+    res = linprog(
+        np.r_[-1.0, np.zeros(arm.dof)],
+        A_eq=np.column_stack([-target, J]),
+        b_eq=np.zeros(6),
+        bounds=[(0, None)] + [(-x, x) for x in a],
+    )
+    assert res.success
+    return -res.fun
+
+
+def test_the_acceleration_capacity_is_the_linear_programs_optimum():
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        q = panda_ready() + rng.uniform(-0.4, 0.4, 7)
+        d = rng.normal(size=3)
+        assert acceleration_capacity(ARM, q, d) == pytest.approx(capacity_by_lp(ARM, q, d), 1e-7)
+    with pytest.raises(ValueError, match="direction"):
+        acceleration_capacity(ARM, panda_ready(), [0, 0, 0])
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    s = Scenario(robot="panda", w=5.0, k_p=20.0, feedforward="dft", duration=6.0)
+    return s, s.run()
+
+
+def test_the_fixture_on_the_arms_measured_tool_meets_its_goal_at_5_rad_s(nominal):
+    """Issue 26's goal: TTE <= 0.02 mm at 5 rad/s (lockstep, the default 20 Hz servo), no
+    reflex and no HOLD; the run is deterministic, so the bound is the goal itself."""
+    s, run = nominal
+    assert summary(run, settle=s.settle)["TTE"] <= 0.02e-3
+    assert not run["reflex"].any()
+    assert not (run["status"] & int(core.Status.HOLD)).any()
+
+
+def test_every_joint_command_keeps_the_four_limits(nominal):
+    """Positions from the measured joints; velocity, acceleration and jerk from the logged
+    commands by differences at the haptic period (from rest): the limits the maker's driver
+    enforces, checked apart from the solve's own bounds."""
+    _, run = nominal
+    dt = 1e-3
+    qd = np.vstack([np.zeros((2, 7)), run["qd_cmd"]])
+    qdd = np.diff(qd, axis=0) / dt
+    jerk = np.diff(qdd, axis=0) / dt
+    slack = 1 + 1e-9
+    assert (run["q_arm"] >= ARM.lower).all() and (run["q_arm"] <= ARM.upper).all()
+    assert (np.abs(qd) <= ARM.velocity * slack).all()
+    assert (np.abs(qdd) <= ARM.acceleration * slack).all()
+    assert (np.abs(jerk) <= ARM.jerk * slack).all()
+    # the check can fail: the limits are reached in this run (the start's approach)
+    assert np.abs(jerk).max(axis=0).max() > 0.5 * ARM.jerk.min()
+
+
+def test_the_tool_is_the_arms_measured_one(nominal):
+    _, run = nominal
+    for k in (0, 1234, 5999):
+        np.testing.assert_allclose(run["X_WT"][k], ARM.tool_pose(run["q_arm"][k]), atol=1e-12)
+
+
+def test_the_simulated_arm_stops_on_a_command_past_its_limits():
+    sim = core.ArmSim(ARM, panda_ready())
+    sim.step(np.full(7, 0.2))  # 200 rad/s^2 in one period
+    assert sim.reflex & core.ArmSim.REFLEXES["acceleration"]
+    assert sim.reflex & core.ArmSim.REFLEXES["jerk"]
+    for _ in range(300):
+        sim.step(None)
+    assert np.abs(sim.qd).max() < 1e-3
+    sim.recover()
+    assert sim.reflex == 0
+
+
+def test_bad_arm_configurations_are_refused():
+    with pytest.raises(ValueError, match="bandwidth"):
+        core.ArmServo(bandwidth=400.0)
+    with pytest.raises(ValueError, match="delay"):
+        core.ArmServo(delay=0.0005)
+    with pytest.raises(ValueError, match="q0"):
+        core.ArmSim(ARM, np.zeros(6))
+    with pytest.raises(ValueError, match="not both"):
+        core.RtCycle(core.Sphere([0, 0, 0], 0.015), np.eye(4), arm=ARM, arm_q0=panda_ready())
+    cycle = core.RtCycle(core.Sphere([0, 0, 0], 0.015), arm=ARM, arm_q0=panda_ready())
+    with pytest.raises(ValueError, match="q_arm"):
+        cycle.update(q_arm=np.zeros(6))
+    assert cycle.update().status & int(core.Status.ARM_STALE)
+    with pytest.raises(ValueError, match="robot"):
+        Scenario(robot="kuka").run()
+    with pytest.raises(ValueError, match="arm must run at haptic_rate"):
+        core.simulate(
+            core.Sphere([0, 0, 0], 0.015),
+            duration=0.1,
+            haptic_rate=500.0,
+            control_rate=100.0,
+            arm=ARM,
+            arm_q0=panda_ready(),
+        )
