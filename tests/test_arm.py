@@ -1,6 +1,7 @@
 """The arm through the bindings: the Panda's tool pose and body Jacobian against the URDF
 composed by hand in numpy, and the twist-to-joints solve's scale against a linear program's
-optimum (scipy) over the same bounds: the largest s with J qd = s V inside them."""
+optimum (scipy) over the same bounds: the largest s with J qd = s V inside them, and a second
+oracle, Drake's differential inverse kinematics, on the same problem."""
 
 from __future__ import annotations
 
@@ -129,3 +130,51 @@ def test_bad_arm_inputs_are_refused():
     solver = core.TwistToJoints(load_panda())
     with pytest.raises(ValueError, match="TwistToJoints.solve: J_T: expected shape \\(6, 7\\)"):
         solver.solve(np.zeros((6, 6)), panda_ready(), np.zeros(7), np.zeros(7), np.zeros(6))
+
+
+def test_drakes_differential_ik_finds_the_same_largest_scale():
+    """A second oracle: Drake's DoDifferentialInverseKinematics (PyPI drake 1.51.1) solves
+    the same problem as a QP (J v = alpha V, 0 <= alpha <= 1, within velocity bounds, alpha
+    weighted 100 against the null-space motion): given our solve's bounds of the tick, its
+    alpha is the linear program's optimum, and our scale reaches it where the scale's ramp
+    does not bind."""
+    from pydrake.multibody.inverse_kinematics import (
+        DifferentialInverseKinematicsParameters,
+        DifferentialInverseKinematicsStatus,
+        DoDifferentialInverseKinematics,
+    )
+
+    arm = load_panda()
+    solver = core.TwistToJoints(arm, dt=0.01, centering_gain=0.0)
+    rng = np.random.default_rng(11)
+    compared = reached = 0
+    for q in random_poses(arm, 80, 13):
+        J = arm.tool_jacobian(q)
+        V = rng.normal(size=6)
+        V *= 10 ** rng.uniform(-1, 0.5) / np.linalg.norm(V)
+        qd_prev = np.clip(0.5 * np.linalg.pinv(J) @ V, -0.8 * arm.velocity, 0.8 * arm.velocity)
+        out = solver.solve(J, q, qd_prev, np.zeros(7), V)
+        if out.status & int(core.Status.LIMITS_INFEASIBLE | core.Status.TWIST_BENT):
+            continue
+        lo, hi = solver.lower_bound, solver.upper_bound
+        p = DifferentialInverseKinematicsParameters(7, 7)
+        p.set_time_step(0.01)
+        p.set_joint_velocity_limits((lo, hi))
+        p.set_joint_centering_gain(np.zeros((7, 7)))
+        res = DoDifferentialInverseKinematics(q, qd_prev, V, J, p)
+        if res.status != DifferentialInverseKinematicsStatus.kSolutionFound:
+            continue
+        # Drake's QP is solved by OSQP to about 1e-3, and it gives up a little alpha for less
+        # null-space motion (its -100 alpha against |P v|^2): its answers hold to TOL
+        TOL = 2e-3
+        v = res.joint_velocities
+        assert (v >= lo - TOL * (1 + abs(lo))).all() and (v <= hi + TOL * (1 + abs(hi))).all()
+        alpha = float(V @ (J @ v) / (V @ V))
+        np.testing.assert_allclose(J @ v, alpha * V, atol=TOL * np.linalg.norm(V))
+        optimum = best_scale(J, V, lo, hi, 1.0)
+        assert alpha == pytest.approx(optimum, abs=TOL)
+        assert out.scale <= optimum + 1e-7
+        compared += 1
+        reached += out.scale >= min(alpha, out.scale_cap) - TOL
+    assert compared > 50
+    assert reached >= 0.95 * compared
