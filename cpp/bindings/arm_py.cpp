@@ -221,7 +221,10 @@ void bind_arm(py::module_& m) {
       .def_property_readonly("qdd_desired", &ArmSim::qdd_desired, "[rad/s^2]")
       .def_property_readonly("torque", &ArmSim::torque, "[N m] the servo's, gravity excluded")
       .def_property_readonly("reflex", &ArmSim::reflex, "REFLEXES bits; 0 while moving")
-      .def("recover", &ArmSim::recover, "Error recovery: the reflex cleared, at rest.");
+      .def("recover", &ArmSim::recover, "Error recovery: the reflex cleared, at rest.")
+      .def_property("blocked", &ArmSim::blocked, &ArmSim::set_blocked,
+                    "A fault: blocked, the joints stay where they are while the servo's "
+                    "reference goes on.");
 }
 
 }  // namespace dvf_rt

@@ -9,6 +9,8 @@ CONFIG_CHANNEL = core.CHANNELS["config"][0]  # controller_config_t: run-time con
 COMMAND_CHANNEL = core.CHANNELS["command"][0]  # command_t: arm, disarm, enable
 PROXY_STATE_CHANNEL = core.CHANNELS["proxy_state"][0]  # proxy_state_t: each cycle's record
 STATUS_CHANNEL = core.CHANNELS["status"][0]  # status_t: the heartbeat
+ARM_STATUS_CHANNEL = core.CHANNELS["arm_status"][0]  # lcmt_panda_status: the arm's state
+ARM_COMMAND_CHANNEL = core.CHANNELS["arm_command"][0]  # lcmt_panda_command: its joint command
 # device_command_t: the device's motor torques (a calibration's excitation; not the daemon's)
 DEVICE_COMMAND_CHANNEL = core.CHANNELS["device_command"][0]
 

@@ -532,6 +532,14 @@ class ArmSim:
         One period: the velocity command [rad/s] that arrived (None: the last one held).
         """
     @property
+    def blocked(self) -> bool:
+        """
+        A fault: blocked, the joints stay where they are while the servo's reference goes on.
+        """
+    @blocked.setter
+    def blocked(self, arg1: bool) -> None:
+        ...
+    @property
     def measured_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         [rad] the encoders' reading
@@ -1181,7 +1189,7 @@ def vee(M: typing.Any) -> typing.Any:
     """
 AUTH_REFUSALS: tuple = ('unsigned', 'bad tag', 'wrong role', 'stale', 'replayed')
 AUTH_TRAILER: dict
-CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console')}
-DAEMON_STREAMS: tuple = ('joint_state', 'environment', 'config', 'command', 'proxy_state', 'status')
+CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'arm_status': ('PANDA_STATUS', 'device'), 'arm_command': ('PANDA_COMMAND', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console')}
+DAEMON_STREAMS: tuple = ('joint_state', 'environment', 'config', 'command', 'proxy_state', 'status', 'arm_status', 'arm_command')
 ROLES: tuple = ('console', 'device', 'environment', 'daemon')
 __version__: str = '0.1.0'

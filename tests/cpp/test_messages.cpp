@@ -7,6 +7,7 @@
 #include "dvf_lcm/command_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/lcmt_panda_status.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "messages.hpp"
@@ -38,6 +39,15 @@ TEST(Messages, LengthFieldsAreWhereTheEncoderPutsThem) {
   const auto eb = encode(e);
   EXPECT_EQ(lcm_int32_at(eb.data(), static_cast<int>(eb.size()), kEnvCountOffset), 4);
   EXPECT_EQ(lcm_int32_at(eb.data(), 10, kEnvCountOffset), -1);  // too short to hold it
+  dvf_lcm::lcmt_panda_status a{};
+  a.num_joints = 7;
+  for (auto* v : {&a.joint_position, &a.joint_position_desired, &a.joint_velocity,
+                  &a.joint_velocity_desired, &a.joint_acceleration_desired, &a.joint_torque,
+                  &a.joint_torque_desired, &a.joint_torque_external}) {
+    v->assign(7, 0.25);
+  }
+  const auto ab = encode(a);
+  EXPECT_EQ(lcm_int32_at(ab.data(), static_cast<int>(ab.size()), kArmCountOffset), 7);
   dvf_lcm::proxy_state_t ps{};
   ps.num_ticks = 5;
   ps.joint_seq.assign(5, 0);

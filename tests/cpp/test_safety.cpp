@@ -181,3 +181,45 @@ TEST(Safety, TheEnablingDeviceMustBeHeldToArmAndItsReleaseHolds) {
   none.update(in);
   EXPECT_EQ(none.state(), SafetyState::kArmed);
 }
+
+TEST(Safety, WithAnArmItsStaleStateOrItsFaultGivesHoldAndItsFirstStateIsNeededToArm) {
+  SafetyConfig config;
+  SafetyMachine m(config);
+  SafetyInputs in = fresh_at(0.0, 0.0);
+  in.with_arm = true;
+  in.arm = true;
+  m.update(in);
+  EXPECT_EQ(m.state(), SafetyState::kDisarmed);
+  EXPECT_STREQ(m.reason(), "no arm state yet");
+  in.has_arm = true;
+  m.update(in);
+  ASSERT_EQ(m.state(), SafetyState::kArmed);
+  // the arm's states stop at 0.5 s: HOLD within arm_stale and one tick
+  const double dt = 1e-3, stop = 0.5;
+  double entered = -1.0;
+  for (int k = 1; k < 2000 && entered < 0.0; ++k) {
+    SafetyInputs tick = fresh_at(k * dt, k * dt);
+    tick.with_arm = tick.has_arm = true;
+    tick.t_arm = std::min(k * dt, stop);
+    m.update(tick);
+    if (m.state() == SafetyState::kHold) entered = k * dt;
+  }
+  EXPECT_STREQ(m.reason(), "arm state stale");
+  ASSERT_GT(entered, stop);
+  EXPECT_LE(entered - stop, config.arm_stale + dt + 1e-12);
+  // fresh, then the arm's own fault: HOLD at once, with its reason
+  for (int k = 0; k < 200; ++k) {
+    SafetyInputs tick = fresh_at(1.0 + k * dt, 1.0 + k * dt);
+    tick.with_arm = tick.has_arm = true;
+    tick.t_arm = tick.now;
+    m.update(tick);
+  }
+  ASSERT_EQ(m.state(), SafetyState::kArmed);
+  SafetyInputs fault = fresh_at(1.2, 1.2);
+  fault.with_arm = fault.has_arm = true;
+  fault.t_arm = 1.2;
+  fault.arm_fault = "arm parted";
+  EXPECT_TRUE(m.update(fault));
+  EXPECT_EQ(m.state(), SafetyState::kHold);
+  EXPECT_STREQ(m.reason(), "arm parted");
+}

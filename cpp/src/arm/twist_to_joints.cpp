@@ -311,7 +311,8 @@ const JointCommand& TwistToJoints::solve(const Mat6X& J_T, const VecX& q, const 
   // velocity changed at most centering_accel a tick (the task's own changes keep the jerk)
   const double step = config_.centering_accel * config_.dt;
   for (int i = 0; i < n_; ++i) {
-    const double target = -config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i]));
+    const double target =
+        centering_ ? -config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i])) : 0.0;
     qd0_[i] += std::clamp(target - qd0_[i], -step, step);
   }
   // the twist's share along directions the arm has lost cannot be realised: scale it to zero
@@ -323,6 +324,14 @@ const JointCommand& TwistToJoints::solve(const Mat6X& J_T, const VecX& q, const 
   }
   // u: the joint velocities of the whole twist (s = 1), least squares
   u_.noalias() = pinv_ * V;
+  if (V.squaredNorm() == 0.0 && qd0_.squaredNorm() == 0.0) {
+    // nothing asked but rest (a hold): each joint to zero as fast as its jerk limit allows
+    // without overshooting it (a greedy zero would leave its acceleration to the next tick)
+    approach(L, 0.0, qd_prev, qdd_prev);
+    out_.qd = x_;
+    out_.scale = (out_.status & kArmSingular) ? 0.0 : 1.0;
+    return out_;
+  }
 
   // The twist scaled, J qd = s V, s as large as this tick's bounds allow and no larger than a
   // scale that can still level off at 1 within the joints' acceleration and jerk limits

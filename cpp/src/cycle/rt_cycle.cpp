@@ -99,6 +99,15 @@ RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmMo
 
 RtCycle::~RtCycle() = default;
 
+void RtCycle::reset_arm(const double* q) noexcept {
+  if (arm_ == nullptr) return;
+  q_arm_ = Eigen::Map<const VecX>(q, arm_->dof());
+  q_cmd_ = q_arm_;
+  qd_cmd_.setZero();
+  qdd_cmd_.setZero();
+  X_WT_arm_ = arm_tool_jacobian(*arm_, *arm_data_, q_arm_, &J_T_);
+}
+
 bool RtCycle::configure(const ControllerConfig& config) noexcept {
   if (!step_.configure(config)) return false;
   config_.controller = config;
@@ -163,6 +172,7 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
 
   // 3. The proxy over the tick, or the arm's joint command: the twist the joints realise.
   if (arm_ != nullptr) {
+    joints_->set_centering(!hold_);  // holding, the joints come to rest
     // The position bounds are about the commands' own integral, what the arm's servo tracks
     // and its driver checks (the measured joints lag it).
     const JointCommand& c = joints_->solve(J_T_, q_cmd_, qd_cmd_, qdd_cmd_, out.V_cmd_T);

@@ -129,6 +129,31 @@ Key vector3(std::string name, std::string unit, std::string doc, Vec3& (*get)(Da
   return k;
 }
 
+// An array of finite numbers of any length (its length is checked against the model it is for).
+Key numbers(std::string name, std::string unit, std::string doc,
+            std::vector<double>& (*get)(DaemonConfig&)) {
+  Key k{name, unit, doc, nullptr, nullptr};
+  k.read = [get](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const toml::array* a = n.as_array();
+    if (a == nullptr || a->size() > 64) fail(where, "expected an array of numbers");
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      const std::optional<double> v = e.value<double>();
+      if (!v || !std::isfinite(*v)) fail(where, "expected an array of finite numbers");
+      out.push_back(*v);
+    }
+    get(c) = out;
+  };
+  k.show = [get](const DaemonConfig& c) {
+    std::string out = "[";
+    for (const double x : get(const_cast<DaemonConfig&>(c))) {
+      out += (out.size() > 1 ? ", " : "") + number_text(x);
+    }
+    return out + "]";
+  };
+  return k;
+}
+
 template <typename E>
 Key mode(std::string name, std::string doc, E& (*get)(DaemonConfig&),
          bool (*parse)(const std::string&, E*), const char* (*name_of)(E), std::string options) {
@@ -167,6 +192,12 @@ const std::vector<Key>& keys() {
       text(
           "channels.status", "status out (status_t)",
           [](C& c) -> std::string& { return c.channels.status; }, true),
+      text(
+          "channels.arm_status", "with an arm: its state in (Drake's lcmt_panda_status)",
+          [](C& c) -> std::string& { return c.channels.arm_status; }, true),
+      text(
+          "channels.arm_command", "with an arm: its joint velocities out (lcmt_panda_command)",
+          [](C& c) -> std::string& { return c.channels.arm_command; }, true),
       mode<ClockPolicy>(
           "clocks.joint_state",
           "joint samples' utime: send-time (another host) | wall (this host's clock) | arrival",
@@ -285,6 +316,26 @@ const std::vector<Key>& keys() {
       number(
           "estimator.max_speed_factor", "-", "joint jumps past this x velocity limit rejected",
           [](C& c) -> double& { return c.cycle.estimator.max_speed_factor; }, Check::kPositive),
+      text(
+          "arm.urdf", "the arm the fixture acts on (docs/robot.md), \"\": none, the proxy",
+          [](C& c) -> std::string& { return c.arm.urdf; }, false),
+      text(
+          "arm.base", "its base link (the world)", [](C& c) -> std::string& { return c.arm.base; },
+          true),
+      text(
+          "arm.tool", "its flange link, the tool fixed on it",
+          [](C& c) -> std::string& { return c.arm.tool; }, true),
+      vector3("arm.tool_xyz", "m", "the tool on the flange: position",
+              [](C& c) -> Vec3& { return c.arm.tool_xyz; }),
+      vector3("arm.tool_rpy", "rad", "the tool on the flange: roll, pitch, yaw",
+              [](C& c) -> Vec3& { return c.arm.tool_rpy; }),
+      numbers("arm.acceleration", "rad/s^2", "each joint's acceleration limit (the maker's)",
+              [](C& c) -> std::vector<double>& { return c.arm.acceleration; }),
+      numbers("arm.jerk", "rad/s^3", "each joint's jerk limit (the maker's)",
+              [](C& c) -> std::vector<double>& { return c.arm.jerk; }),
+      numbers("arm.q0", "rad",
+              "the joints the cycle starts from (the arm's state replaces them until ARMED)",
+              [](C& c) -> std::vector<double>& { return c.arm.q0; }),
       vector3("proxy.position", "m", "proxy start in the world",
               [](C& c) -> Vec3& { return c.proxy_position; }),
       vector3("proxy.rpy", "rad", "proxy start orientation (roll, pitch, yaw)",
@@ -314,6 +365,13 @@ const std::vector<Key>& keys() {
           "ARMED only while the console's enabling device was heard this recently (command_t "
           "ENABLE), else HOLD; 0: none required",
           [](C& c) -> double& { return c.safety.enable_timeout; }, Check::kNonNegative),
+      number(
+          "safety.arm_stale", "s", "with an arm: its state older than this: HOLD",
+          [](C& c) -> double& { return c.safety.arm_stale; }, Check::kPositive),
+      number(
+          "safety.arm_parting", "rad",
+          "with an arm: measured joints this far from the commands' integral: HOLD",
+          [](C& c) -> double& { return c.safety.arm_parting; }, Check::kPositive),
       flag("realtime.enabled", "SCHED_FIFO and mlockall when permitted (a warning when not)",
            [](C& c) -> bool& { return c.realtime; }),
       integer(

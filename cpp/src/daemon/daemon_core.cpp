@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "dvf_lcm/lcmt_panda_command.hpp"
+#include "dvf_lcm/lcmt_panda_status.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/cycle_record.hpp"
@@ -36,6 +38,47 @@ struct StatusRecord {
 
 template <typename T>
 using Queue = moodycamel::ReaderWriterQueue<T>;
+
+// One tick's joint command to the arm, as the real-time thread hands it to the publisher.
+struct ArmCommandRecord {
+  int64_t utime = 0;
+  int n = 0;
+  double qd[kMaxJoints] = {};
+};
+
+constexpr const char* kArmReflex = "arm stopped by its driver (reflex or user stop)";
+constexpr const char* kArmParted = "arm parted from its command (blocked, or its servo lost)";
+
+// The arm of `config.arm`, or none without a URDF. Throws std::invalid_argument naming the key.
+std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
+  if (a.urdf.empty()) return nullptr;
+  DeviceModel chain = DeviceModel::from_urdf_file(a.urdf, a.base, a.tool);
+  const auto joints = [&](const std::vector<double>& v, const char* key) {
+    if (static_cast<int>(v.size()) != chain.dof()) {
+      throw std::invalid_argument(std::string(key) + ": has " + std::to_string(v.size()) +
+                                  " values; expected one per joint of " + a.urdf + " (" +
+                                  std::to_string(chain.dof()) + ")");
+    }
+    return VecX(Eigen::Map<const VecX>(v.data(), chain.dof()));
+  };
+  const VecX acceleration = joints(a.acceleration, "arm.acceleration");
+  const VecX jerk = joints(a.jerk, "arm.jerk");
+  joints(a.q0, "arm.q0");
+  SE3 X_ET;
+  X_ET.p = a.tool_xyz;
+  X_ET.R = rotation_from_rpy(a.tool_rpy);
+  return std::make_unique<ArmModel>(std::move(chain), X_ET, acceleration, jerk);
+}
+
+std::unique_ptr<RtCycle> make_cycle(ReferenceSource& source, const DaemonConfig& c,
+                                    const ArmModel* arm, const SE3& X_WT0,
+                                    const DeviceModel& device) {
+  if (arm == nullptr) return std::make_unique<RtCycle>(source, c.cycle, X_WT0, &device);
+  CycleConfig cycle = c.cycle;
+  cycle.joints.dt = 1.0 / cycle.haptic_rate;
+  const VecX q0 = Eigen::Map<const VecX>(c.arm.q0.data(), arm->dof());
+  return std::make_unique<RtCycle>(source, cycle, *arm, q0, &device);
+}
 
 void to_quat(const Mat3& R, double* q) {
   const Eigen::Quaterniond e(R);
@@ -99,10 +142,12 @@ struct DaemonCore::Impl {
         signer(keys ? std::make_unique<Signer>(Role::kDaemon,
                                                keys->key[static_cast<int>(Role::kDaemon)])
                     : nullptr),
-        arbiter(policies(c, hooks, &authenticators, keys.get()), d.dof(), id),
+        arm(arm_model(c.arm)),
+        arbiter(policies(c, hooks, &authenticators, keys.get()), d.dof(), id, arm ? arm->dof() : 0),
         safety(c.safety),
         // Until the first environment_t the cycle holds: its placeholder is never tracked.
-        cycle(environment, c.cycle, X_WT0, &d),
+        cycle_owned(make_cycle(environment, c, arm.get(), X_WT0, d)),
+        cycle(*cycle_owned),
         status_every(std::max(1L, std::lround(c.cycle.haptic_rate / c.status_rate))) {}
 
   DaemonConfig config;
@@ -112,10 +157,12 @@ struct DaemonCore::Impl {
   std::unique_ptr<RoleKeys> keys;  // none: an open bus
   std::unique_ptr<Signer> signer;  // the daemon's outputs, with keys
   std::array<std::unique_ptr<StreamAuthenticator>, kStreams> authenticators;
+  std::unique_ptr<ArmModel> arm;  // none: the proxy
   InputArbiter arbiter;
   MeasuredEnvironment environment;
   SafetyMachine safety;
-  RtCycle cycle;
+  std::unique_ptr<RtCycle> cycle_owned;
+  RtCycle& cycle;
   long status_every;
   LoopStats stats;
 
@@ -129,10 +176,14 @@ struct DaemonCore::Impl {
   std::atomic<int64_t> proxy_states_dropped{0};
   Queue<CycleRecord> proxy_out{256};
   Queue<StatusRecord> status_out{256};
+  Queue<ArmCommandRecord> arm_out{1024};
+  std::atomic<int64_t> arm_commands_dropped{0};
 
   // Publish side.
   CycleRecord outgoing;
   StatusRecord outgoing_status;
+  ArmCommandRecord outgoing_arm;
+  dvf_lcm::lcmt_panda_command arm_message;
   std::vector<uint8_t> encoded, signed_bytes;
 
   template <typename M>
@@ -206,7 +257,7 @@ struct DaemonCore::Impl {
     if (i == 0) {
       record.arrivals.clear();
       record.wall_offset_ns = clock.wall_offset_ns();  // one offset per cycle, as recorded
-      for (int s = 0; s < kStreams; ++s) {
+      for (int s = 0; s < kRecordedClockStreams; ++s) {
         record.clock_policy[s] = static_cast<int8_t>(arbiter.policy(static_cast<Stream>(s)).clock);
       }
     }
@@ -224,8 +275,20 @@ struct DaemonCore::Impl {
       if (last_config_applied) config_seq = in.config->at.seq;
       if (!last_config_applied) arbiter.refused(kConfigStream);
     }
+    // With an arm: while not ARMED and at rest, the commands start again where the arm is.
+    const bool armed = safety.state() == SafetyState::kArmed;
+    if (arm && in.arm_state != nullptr && !armed && cycle.arm_at_rest()) {
+      cycle.reset_arm(in.arm_state->q);
+    }
     SafetyInputs s;
     s.now = t;
+    s.with_arm = arm != nullptr;
+    s.has_arm = in.has_arm;
+    s.t_arm = in.t_arm;
+    s.arm_fault = !arm                                              ? nullptr
+                  : in.arm_reflex                                   ? kArmReflex
+                  : cycle.arm_parting() > config.safety.arm_parting ? kArmParted
+                                                                    : nullptr;
     s.has_joint = in.has_joint;
     s.t_joint = in.t_joint;
     s.has_environment = in.has_environment;
@@ -249,7 +312,15 @@ struct DaemonCore::Impl {
       input.q = in.joint->q;
       input.t_q = in.joint->at.t;
     }
+    if (in.arm_state != nullptr) input.q_arm = in.arm_state->q;
     const CycleOutput& out = cycle.update(input);
+    if (arm) {  // every tick: the arm's driver expects its command stream at the haptic rate
+      ArmCommandRecord a;
+      a.utime = clock.wall_us();
+      a.n = arm->dof();
+      for (int j = 0; j < a.n; ++j) a.qd[j] = out.qd_arm(j);
+      if (!arm_out.try_enqueue(a)) ++arm_commands_dropped;
+    }
     if (i == 0) record_cycle(k, t, out);
     record.joint_seq[i] = in.joint != nullptr ? in.joint->at.seq : -1;
     record.t_joint[i] = in.joint != nullptr ? in.joint->at.t : 0.0;
@@ -273,6 +344,19 @@ struct DaemonCore::Impl {
     dvf_lcm::proxy_state_t m{};
     to_lcm(r, run_id, &m);
     publish_message(config.channels.proxy_state, m);
+  }
+
+  void publish(const ArmCommandRecord& a) {
+    dvf_lcm::lcmt_panda_command& m = arm_message;
+    m.utime = a.utime;
+    m.num_joint_position = 0;
+    m.joint_position.clear();
+    m.num_joint_velocity = a.n;
+    m.joint_velocity.assign(a.qd, a.qd + a.n);
+    m.num_joint_torque = 0;
+    m.joint_torque.clear();
+    m.control_mode_expected = dvf_lcm::lcmt_panda_status::CONTROL_MODE_VELOCITY;
+    publish_message(config.channels.arm_command, m);
   }
 
   void publish(const StatusRecord& o) {
@@ -350,6 +434,10 @@ LoopStats& DaemonCore::loop_stats() { return impl_->stats; }
 bool DaemonCore::publish_pending() {
   Impl& d = *impl_;
   bool any = false;
+  while (d.arm_out.try_dequeue(d.outgoing_arm)) {
+    d.publish(d.outgoing_arm);
+    any = true;
+  }
   while (d.proxy_out.try_dequeue(d.outgoing)) {
     d.publish(d.outgoing);
     any = true;

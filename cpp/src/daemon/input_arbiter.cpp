@@ -2,12 +2,14 @@
 
 #include <readerwriterqueue/readerwriterqueue.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
 #include "dvf_lcm/command_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/lcmt_panda_status.hpp"
 #include "dvf_rt/daemon/config.hpp"
 #include "messages.hpp"
 
@@ -47,6 +49,11 @@ std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config) {
   t[kConfigStream].superseded_refused = true;
   t[kCommandStream] = row("command", c.command, 64, O::kArrival, C::kArrival, never);
   t[kPeerStatusStream] = row("status", c.status, 64, O::kArrival, C::kArrival, kOtherDaemonWindow);
+  // Drake's arm status has no seq: newest by its utime; taken at its arrival (its stamp is the
+  // driver's clock), stale after arm_stale.
+  t[kArmStream] = row("arm_status", c.arm_status, 1024, O::kTime, C::kArrival, safety.arm_stale);
+  t[kArmStream].time_advances = true;
+  t[kArmStream].role = kArmStatusChannel.publisher;
   t[kJointStream].role = kJointStateChannel.publisher;
   t[kEnvironmentStream].role = kEnvironmentChannel.publisher;
   t[kConfigStream].role = kConfigChannel.publisher;
@@ -108,7 +115,8 @@ struct StreamState {
                s.at.new_sender ? ArrivalLog::kNewSender : 0);
       s.at.t = map(s.at, wall_offset_ns);
       if (s.at.new_sender) gate.restart();  // a restarted sender is followed at once
-      const bool admitted = policy.order == Ordering::kArrival || gate.admit(s.at.seq);
+      const bool admitted = policy.order == Ordering::kArrival ||
+                            gate.admit(policy.order == Ordering::kTime ? s.at.utime : s.at.seq);
       // newer by seq, but its time goes backwards: stale, refused
       const bool back =
           policy.time_advances && (has || fresh) && s.at.t <= (fresh ? newest.at.t : t_newest);
@@ -141,21 +149,24 @@ struct StreamState {
 };
 
 struct InputArbiter::Impl {
-  Impl(const std::array<StreamPolicy, kStreams>& p, int d, int64_t id)
+  Impl(const std::array<StreamPolicy, kStreams>& p, int d, int64_t id, int a)
       : dof(d),
+        arm_dof(a),
         run_id(id),
         joints(p[kJointStream]),
         environments(p[kEnvironmentStream]),
         configs(p[kConfigStream]),
         commands(p[kCommandStream]),
-        peers(p[kPeerStatusStream]) {}
-  int dof;
+        peers(p[kPeerStatusStream]),
+        arms(p[kArmStream]) {}
+  int dof, arm_dof;
   int64_t run_id;
   StreamState<JointSample> joints;
   StreamState<EnvironmentSample> environments;
   StreamState<ConfigRequest> configs;
   StreamState<CommandRequest> commands;
   StreamState<PeerStatus> peers;
+  StreamState<ArmSample> arms;
   TickInputs in;
 
   // Whether the message is authentic (always, for an open stream); `new_sender` set for the
@@ -187,8 +198,8 @@ struct InputArbiter::Impl {
 };
 
 InputArbiter::InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof,
-                           int64_t run_id)
-    : impl_(std::make_unique<Impl>(policies, dof, run_id)) {}
+                           int64_t run_id, int arm_dof)
+    : impl_(std::make_unique<Impl>(policies, dof, run_id, arm_dof)) {}
 
 InputArbiter::~InputArbiter() = default;
 
@@ -261,6 +272,26 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
       d.peers.queue_one(s);
       return;
     }
+    case kArmStream: {
+      dvf_lcm::lcmt_panda_status m{};
+      if (!d.verified(d.arms, data, size, wall_us, &new_sender) ||
+          !d.decoded(d.arms, data, size, &m, kArmCountOffset, kMaxJoints)) {
+        return;
+      }
+      ArmSample s;
+      int64_t utime = 0, stamp = 0;
+      message_stamp(data, size, &utime, &stamp);  // decoded: long enough
+      s.at = {stamp, m.utime, t_recv, 0.0, new_sender};
+      s.n = static_cast<int>(m.joint_position.size()) == m.num_joints ? m.num_joints : -1;
+      for (int i = 0; i < s.n; ++i) {
+        s.q[i] = m.joint_position[i];
+        s.finite &= std::isfinite(s.q[i]);
+      }
+      s.reflex = m.robot_mode == dvf_lcm::lcmt_panda_status::kReflex ||
+                 m.robot_mode == dvf_lcm::lcmt_panda_status::kUserStopped;
+      d.arms.queue_one(s);
+      return;
+    }
     case kStreams:
       break;
   }
@@ -308,11 +339,19 @@ const TickInputs& InputArbiter::drain(double t, int tick, int64_t wall_offset_ns
   }
   d.peers.drain(kPeerStatusStream, tick, wall_offset_ns, log,
                 [](const PeerStatus&) { return true; });
+  const int arm_dof = d.arm_dof;
+  in.arm_state = d.arms.drain(kArmStream, tick, wall_offset_ns, log, [arm_dof](const ArmSample& s) {
+    return arm_dof > 0 && s.n == arm_dof && s.finite;
+  });
+  if (in.arm_state != nullptr) in.arm_reflex = in.arm_state->reflex;
+  in.has_arm = d.arms.has;
+  in.t_arm = d.arms.t_newest;
   in.has_joint = d.joints.has;
   in.t_joint = d.joints.t_newest;
   in.has_environment = d.environments.has;
   in.t_environment = d.environments.t_newest;
-  in.bad_in_a_row = std::max(d.joints.bad_in_a_row, d.environments.bad_in_a_row);
+  in.bad_in_a_row =
+      std::max({d.joints.bad_in_a_row, d.environments.bad_in_a_row, d.arms.bad_in_a_row});
   in.other_daemon = d.peers.has && t - d.peers.t_newest < d.peers.policy.stale_after;
   in.other_run_id = d.peers.newest.run_id;
   return in;
@@ -332,6 +371,9 @@ void InputArbiter::refused(Stream s) noexcept {
     case kCommandStream:
       ++impl_->commands.rejected;
       break;
+    case kArmStream:
+      ++impl_->arms.rejected;
+      break;
     default:
       ++impl_->peers.rejected;
   }
@@ -347,6 +389,8 @@ const StreamPolicy& InputArbiter::policy(Stream s) const {
       return impl_->configs.policy;
     case kCommandStream:
       return impl_->commands.policy;
+    case kArmStream:
+      return impl_->arms.policy;
     default:
       return impl_->peers.policy;
   }
@@ -362,6 +406,8 @@ StreamCounts InputArbiter::counts(Stream s) const {
       return impl_->configs.counts();
     case kCommandStream:
       return impl_->commands.counts();
+    case kArmStream:
+      return impl_->arms.counts();
     default:
       return impl_->peers.counts();
   }

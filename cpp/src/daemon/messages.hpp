@@ -91,6 +91,7 @@ constexpr int kJointCountOffset = 8 + 8 + 8;        // joint_state_t: utime, seq
 constexpr int kEnvCountOffset = 8 + 8 + 8 + 8 + 1;  // environment_t: utime, seq, t_env, kind
 // command_t: utime, seq, command, run_id; then requester's length (a string's, with its NUL)
 constexpr int kCommandRequesterOffset = 8 + 8 + 8 + 1 + 8;
+constexpr int kArmCountOffset = 8 + 8;  // lcmt_panda_status: utime; num_joints (every array's)
 
 // Whether the string whose length field is at `offset` fits the message: that length (its NUL
 // counted) in [1, the bytes after it]. lcm-gen's string decoder trusts a negative length: at

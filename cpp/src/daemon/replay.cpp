@@ -229,7 +229,10 @@ ReplayResult replay_log(const LogReader& log, const DaemonConfig& config, const 
       }
       if (!result.stopped.empty()) break;
       bus.handle(0);
-      daemon.tick(next_tick, recorded.wake[i], recorded.slept[i] != 0, false);
+      // A cycle recorded STOPPED began on the daemon's last tick (with the law at the haptic
+      // rate, that cycle is published too): the replayed daemon stops on it as well.
+      const bool stopping = i == 0 && recorded.safety == static_cast<int8_t>(SafetyState::kStopped);
+      daemon.tick(next_tick, recorded.wake[i], recorded.slept[i] != 0, stopping);
       ++next_tick;
       ++result.ticks;
     }

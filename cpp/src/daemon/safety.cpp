@@ -47,6 +47,11 @@ const char* SafetyMachine::fault(const SafetyInputs& in, bool frozen_ok) const n
   if (!frozen_ok && environment_stale(in)) return "environment stale";
   if (in.bad_in_a_row >= config_.bad_input_limit) return "non-finite inputs in a row";
   if (in.lateness > config_.stall_limit) return "loop stalled past the stale limit";
+  if (in.with_arm) {
+    if (!in.has_arm) return "no arm state yet";
+    if (in.now - in.t_arm > config_.arm_stale) return "arm state stale";
+    if (in.arm_fault != nullptr) return in.arm_fault;
+  }
   return nullptr;
 }
 

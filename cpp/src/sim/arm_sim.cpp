@@ -115,7 +115,8 @@ void ArmSim::step(const VecX* qd_c) {
   //   (M + h K_d + h^2 K_p) qd+ = M qd + h (K_p (q_d - q) + K_d qd_d - C qd - tau_f).
   // Stable for any gains; the coupling through M(q) and C is the arm's.
   const double h = dt / config_.substeps;
-  for (int s = 0; s < config_.substeps; ++s) {
+  if (blocked_) qd_.setZero();
+  for (int s = 0; s < config_.substeps && !blocked_; ++s) {
     data_->q.data = q_;
     data_->qd.data = qd_;
     data_->dyn.JntToMass(data_->q, data_->M);

@@ -60,10 +60,17 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--config",
         default=None,
-        help="dvf-rtd's TOML file; its [peers.env] and [peers.device] tables set the "
-        "peers (keys: the options of dvf-rt env and dvf-rt device)",
+        help="dvf-rtd's TOML file; its [peers.env], [peers.device] and [peers.robot] tables "
+        "set the peers (keys: the options of dvf-rt env, dvf-rt device and dvf-rt robot)",
     )
     p.add_argument("--duration", type=float, default=10.0, help="armed run time [s]")
+    p.add_argument(
+        "--robot",
+        default="none",
+        choices=("none", "kdl"),
+        help="kdl: the fixture acts on a simulated Panda's measured tool (dvf-rt robot, "
+        "lockstep) instead of the proxy (docs/robot.md)",
+    )
     p.add_argument(
         "--log",
         default=None,
@@ -155,8 +162,8 @@ def read_config(path: str | None) -> dict:
     except (OSError, tomllib.TOMLDecodeError) as err:
         raise ValueError(f"{path}: {err}") from err
     for peer in data.get("peers", {}):
-        if peer not in ("env", "device"):
-            raise ValueError(f"{path}:peers.{peer}: unknown peer; expected env or device")
+        if peer not in ("env", "device", "robot"):
+            raise ValueError(f"{path}:peers.{peer}: unknown peer; expected env, device or robot")
     return data
 
 
@@ -207,9 +214,12 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
                 f"{where}.{key}: unknown key; expected one of {', '.join(keys)}{suggest(key, keys)}"
             )
     typed = {k.replace("-", "_"): f"{where}.{k} = {json.dumps(v)}" for k, v in table.items()}
-    pauses = table.get("pause", [])
-    if not (isinstance(pauses, list) and all(isinstance(p, list) and len(p) == 2 for p in pauses)):
-        raise ValueError(f"{typed['pause']}: expected a list of [at, for] pairs [s]")
+    for key in ("pause", "block"):
+        spans = table.get(key, [])
+        if not (
+            isinstance(spans, list) and all(isinstance(p, list) and len(p) == 2 for p in spans)
+        ):
+            raise ValueError(f"{typed[key]}: expected a list of [at, for] pairs [s]")
 
     def refuse(message: str):  # the parser's error, said of the key
         m = re.match(r"argument --([\w-]+)[^:]*: (.*)", message)
@@ -218,6 +228,8 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
 
     parser.error = refuse
     args = parser.parse_args(peer_args(table))
+    if peer == "robot":  # its options are checked when it starts
+        return args
     try:
         (env_profile if peer == "env" else device_profile)(args)
     except ValueError as err:
@@ -229,9 +241,9 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
 def peer_args(table: dict) -> list[str]:
     out = []
     for key, value in table.items():
-        if key == "pause":  # a list of [at, for] pairs
+        if key in ("pause", "block"):  # a list of [at, for] pairs: the option repeated
             for at, length in value:
-                out += ["--pause", str(at), str(length)]
+                out += ["--" + key, str(at), str(length)]
             continue
         out.append("--" + key)
         out.extend(str(v) for v in value) if isinstance(value, list) else out.append(str(value))
@@ -293,7 +305,11 @@ def run(args: argparse.Namespace) -> int:
     try:
         config = read_config(args.config)
         tables = config.get("peers", {})
-        env, _ = (peer_settings(args.config, p, tables.get(p, {})) for p in ("env", "device"))
+        env, _, _ = (
+            peer_settings(args.config, p, tables.get(p, {})) for p in ("env", "device", "robot")
+        )
+        if tables.get("robot") and args.robot == "none":
+            raise ValueError(f"{args.config}:peers.robot: set, but no --robot to run it")
     except ValueError as err:
         print(f"dvf-rt up: {err}", file=sys.stderr)
         return 2
@@ -337,10 +353,20 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
     from ..lcm_io import tool_path
     from ..peers.requests import EnablingDevice, request
 
-    # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal.
-    sc = Scenario(r0=env.r0, dr=env.dr, w=env.w)
+    # The proxy starts as in simulate: 2 mm above the sphere, tilted off the normal; an arm's
+    # tool starts where it is, the sphere placed under it as simulate places it.
+    robot = args.robot != "none"
+    sc = Scenario(r0=env.r0, dr=env.dr, w=env.w, robot="panda" if robot else "none")
     g0 = sc.initial_pose()
     daemon_cmd = [str(tool_path("dvf-rtd")), "--lcm-url", url]
+    env_center = []
+    if robot:
+        daemon_cmd += arm_settings()
+        if "control_rate" not in config.get("timing", {}):  # the law at the joints' rate
+            daemon_cmd += ["--set", "timing.control_rate=1000.0"]
+        if "center" not in config.get("peers", {}).get("env", {}):
+            # fixed-point: argparse takes "-1e-05" for an option
+            env_center = ["--center", *(f"{float(x):.12f}" for x in sc.sphere_center())]
     if "proxy" not in config:  # unless the file places it
         position = ", ".join(repr(float(x)) for x in g0[:3, 3])
         rpy = ", ".join(repr(x) for x in rpy_of(g0[:3, :3]))
@@ -391,6 +417,7 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         + ["env", "--lcm-url", url, "--status-channel", channels["status"]]
         + key_flags("environment")
         + peer_args(config.get("peers", {}).get("env", {}))
+        + env_center
         + (["--channel", channel_flag["env"]] if channel_flag["env"] else []),
         "device": me
         + ["device", "--lcm-url", url, "--status-channel", channels["status"]]
@@ -398,6 +425,16 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         + peer_args(config.get("peers", {}).get("device", {}))
         + (["--channel", channel_flag["device"]] if channel_flag["device"] else []),
     }
+    if robot:
+        peers["robot"] = (
+            me
+            + ["robot", "--engine", args.robot, "--lcm-url", url]
+            + ["--status-channel", channels["status"]]
+            + key_flags("device")
+            + peer_args(config.get("peers", {}).get("robot", {}))
+            + (["--channel", channels["arm_status"]] if "arm_status" in channels else [])
+            + (["--command-channel", channels["arm_command"]] if "arm_command" in channels else [])
+        )
     interrupted = []
     signal.signal(signal.SIGINT, lambda *_: interrupted.append("Ctrl-C"))
     signal.signal(signal.SIGTERM, lambda *_: interrupted.append("SIGTERM"))
@@ -459,7 +496,7 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         if enabling is not None:
             enabling.release()
         codes = {}
-        for name in ("dvf-rtd", "device", "env", "log"):
+        for name in ("dvf-rtd", "robot", "device", "env", "log"):
             if name in procs:
                 codes[name] = procs[name].stop()
     if interrupted:
@@ -473,6 +510,30 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
     if not log.exists() or run_id is None:
         return 1
     return summarise(log, png, args.settle, failure is None, run_id)
+
+
+def arm_settings() -> list[str]:
+    """dvf-rtd's --set flags for the shipped Panda with an instrument on its hand, at its
+    ready pose (dvf_rt.arm: the URDF, the maker's limits, the tool)."""
+    from ..arm import INSTRUMENT_X_ET, PANDA_LIMITS, PANDA_URDF, panda_ready
+    from ..config import rpy_of
+
+    limits = json.loads(PANDA_LIMITS.read_text())
+
+    def array(values) -> str:
+        return "[" + ", ".join(repr(float(x)) for x in values) + "]"
+
+    sets = {
+        "arm.urdf": json.dumps(str(PANDA_URDF)),
+        "arm.base": json.dumps(limits["base"]),
+        "arm.tool": json.dumps(limits["tool"]),
+        "arm.tool_rpy": array(rpy_of(INSTRUMENT_X_ET[:3, :3])),
+        "arm.tool_xyz": array(INSTRUMENT_X_ET[:3, 3]),
+        "arm.acceleration": array(limits["acceleration"]),
+        "arm.jerk": array(limits["jerk"]),
+        "arm.q0": array(panda_ready()),
+    }
+    return [word for key, value in sets.items() for word in ("--set", f"{key}={value}")]
 
 
 def channels_all(channels: dict) -> list[str]:

@@ -66,6 +66,9 @@ class TwistToJoints {
   const JointCommand& solve(const Mat6X& J_T, const VecX& q, const VecX& qd_prev,
                             const VecX& qdd_prev, const Vec6& V_T) noexcept;
 
+  // The null-space motion toward mid-range on (default) or off; off, it ramps down to zero at
+  // centering_accel (a cycle holding brings the joints to rest).
+  void set_centering(bool on) noexcept { centering_ = on; }
   const VecX& lower_bound() const { return lo_; }  // this tick's, [rad/s]
   const VecX& upper_bound() const { return hi_; }
   const TwistToJointsConfig& config() const { return config_; }
@@ -103,6 +106,7 @@ class TwistToJoints {
   Eigen::MatrixXd pinv_, projector_;
   Eigen::Matrix<double, 6, 6> lost_;  // projector onto the lost task directions
   JointCommand out_;
+  bool centering_ = true;
 };
 
 }  // namespace dvf_rt

@@ -26,13 +26,17 @@ constexpr StreamChannel kConfigChannel{"config", "DVF_CONFIG", Role::kConsole};
 constexpr StreamChannel kCommandChannel{"command", "DVF_COMMAND", Role::kConsole};
 constexpr StreamChannel kProxyStateChannel{"proxy_state", "DVF_PROXY_STATE", Role::kDaemon};
 constexpr StreamChannel kStatusChannel{"status", "DVF_STATUS", Role::kDaemon};
+// The arm's contract, Drake's lcmt_panda_status / lcmt_panda_command on drake-franka-driver's
+// default channels (docs/robot.md): its driver (the device role's key) publishes the status.
+constexpr StreamChannel kArmStatusChannel{"arm_status", "PANDA_STATUS", Role::kDevice};
+constexpr StreamChannel kArmCommandChannel{"arm_command", "PANDA_COMMAND", Role::kDaemon};
 // device_command_t: the device's motor torques (a calibration's excitation; not the daemon's)
 constexpr StreamChannel kDeviceCommandChannel{"device_command", "DVF_DEVICE_COMMAND",
                                               Role::kConsole};
 
 // The daemon's streams, in [channels]' order.
-constexpr StreamChannel kDaemonChannels[] = {kJointStateChannel, kEnvironmentChannel,
-                                             kConfigChannel,     kCommandChannel,
-                                             kProxyStateChannel, kStatusChannel};
+constexpr StreamChannel kDaemonChannels[] = {
+    kJointStateChannel, kEnvironmentChannel, kConfigChannel,    kCommandChannel,
+    kProxyStateChannel, kStatusChannel,      kArmStatusChannel, kArmCommandChannel};
 
 }  // namespace dvf_rt

@@ -96,6 +96,19 @@ class RtCycle {
   void set_hold(bool hold) noexcept { hold_ = hold; }
   bool holding() const { return hold_; }
 
+  // With an arm: start again from its measured joints q (dof values, finite: the caller
+  // checks), the commands' integral and history with them, at rest. For a daemon before it
+  // arms (and while it holds at rest), so that the commands start where the arm is.
+  void reset_arm(const double* q) noexcept;
+  // With an arm: whether the joint command and its rate are zero, and how far [rad] (the largest
+  // joint's) the measured joints are from the commands' integral (the servo's lag, or a blocked
+  // arm).
+  bool arm_at_rest() const noexcept {
+    return arm_ != nullptr && qd_cmd_.isZero(0.0) && qdd_cmd_.isZero(0.0);
+  }
+  double arm_parting() const noexcept {
+    return arm_ != nullptr ? (q_cmd_ - q_arm_).cwiseAbs().maxCoeff() : 0.0;
+  }
   // The tool's pose: the proxy's, or with an arm the latest measured.
   const SE3& pose() const { return arm_ != nullptr ? X_WT_arm_ : proxy_.pose(); }
   const ArmModel* arm() const { return arm_; }

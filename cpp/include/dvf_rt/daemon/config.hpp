@@ -21,6 +21,18 @@ struct ChannelNames {
   std::string command = kCommandChannel.channel;
   std::string proxy_state = kProxyStateChannel.channel;
   std::string status = kStatusChannel.channel;
+  std::string arm_status = kArmStatusChannel.channel;
+  std::string arm_command = kArmCommandChannel.channel;
+};
+// The arm the fixture acts on (docs/robot.md); none without a URDF: the proxy test bed.
+struct ArmConfig {
+  std::string urdf;                                           // "": no arm
+  std::string base = "panda_link0", tool = "panda_hand_tcp";  // the chain, W to E
+  Vec3 tool_xyz = Vec3::Zero(), tool_rpy = Vec3::Zero();      // [m], [rad] X_ET on E
+  std::vector<double> acceleration, jerk;  // [rad/s^2], [rad/s^3] per joint (the maker's)
+  // [rad] the joints the cycle starts from; the arm's own state replaces them whenever the
+  // daemon is not ARMED and its joint command is at rest
+  std::vector<double> q0;
 };
 
 // The clock policy of the streams whose stamps a configuration may choose (the others' are
@@ -56,6 +68,7 @@ struct DaemonConfig {
   Vec3 proxy_position = Vec3(0.0, 0.0, 0.017);  // [m] proxy start in W
   Vec3 proxy_rpy = Vec3::Zero();                // [rad] its orientation, roll-pitch-yaw
   Vec3 device_rpy = Vec3::Zero();               // [rad] device base in W (device_to_proxy)
+  ArmConfig arm;
   SafetyConfig safety;
   SecurityConfig security;
   double status_rate = 20.0;  // [Hz]

@@ -32,11 +32,16 @@ enum Stream : int8_t {
   kConfigStream = 2,
   kCommandStream = 3,
   kPeerStatusStream = 4,  // another component's status_t: is another dvf-rtd on this bus?
-  kStreams = 5,
+  kArmStream = 5,         // the arm's state (Drake's lcmt_panda_status), with an arm
+  kStreams = 6,
 };
+// Streams whose clock policy a cycle's record keeps (proxy_state_t.clock_policy); the arm's
+// is fixed (arrival).
+constexpr int kRecordedClockStreams = 5;
 
 enum class Ordering : int8_t {
   kSeq,      // newest by seq wins (SeqGate: followed again after resync_after older in a row)
+  kTime,     // the same by utime, for a message without a seq (Drake's)
   kArrival,  // each message as it came (requests, heartbeats)
 };
 
@@ -59,13 +64,14 @@ struct StreamPolicy {
   std::function<AuthResult(const void* data, int size, int64_t wall_us)> authenticate;
 };
 
-// The table for `config`: joint samples, environment states, configurations, commands, status.
+// The table for `config`: joint samples, environment states, configurations, commands, status,
+// the arm's state.
 std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config);
 
 constexpr int kMaxJoints = 16;
 
 struct Arrival {
-  int64_t seq = 0;
+  int64_t seq = 0;          // the 8 bytes after utime (message_stamp): seq, where it has one
   int64_t utime = 0;        // [us] the sender's stamp
   double t_recv = 0.0;      // [s] arrival, run clock
   double t = 0.0;           // [s] its time on the run clock, by the stream's clock policy
@@ -82,6 +88,13 @@ struct EnvironmentSample {
   Arrival at;
   bool fits = false;  // its arrays fit EnvironmentState
   EnvironmentState state;
+};
+struct ArmSample {
+  Arrival at;
+  int n = 0;  // joints; -1: the arrays did not fit
+  bool finite = true;
+  bool reflex = false;        // robot_mode says the driver stopped the arm (reflex, user stop)
+  double q[kMaxJoints] = {};  // [rad] measured
 };
 struct ConfigRequest {
   Arrival at;
@@ -103,9 +116,13 @@ struct TickInputs {
   const JointSample* joint = nullptr;              // a new accepted joint sample, or none
   const EnvironmentSample* environment = nullptr;  // a new accepted state, or none
   const ConfigRequest* config = nullptr;           // the newest configuration request, or none
+  const ArmSample* arm_state = nullptr;            // a new accepted arm state, or none
   bool arm = false, disarm = false;                // requests addressed to this run
   bool has_joint = false, has_environment = false;
   double t_joint = 0.0, t_environment = 0.0;  // [s] the newest accepted ones' times
+  bool has_arm = false;                       // an arm state was ever accepted
+  double t_arm = 0.0;                         // [s] the newest one's arrival
+  bool arm_reflex = false;                    // the newest one's driver stopped the arm
   int bad_in_a_row = 0;                       // [-] refused newest samples in a row, any stream
   bool other_daemon = false;                  // another dvf-rtd heard within stale_after
   int64_t other_run_id = 0;
@@ -122,8 +139,10 @@ struct StreamCounts {
 
 class InputArbiter {
  public:
-  // `dof`: joints the device model has; `run_id`: this daemon's (commands, other daemons).
-  InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof, int64_t run_id);
+  // `dof`: joints the device model has; `run_id`: this daemon's (commands, other daemons);
+  // `arm_dof`: the arm's joints (0: no arm, its stream refuses every state).
+  InputArbiter(const std::array<StreamPolicy, kStreams>& policies, int dof, int64_t run_id,
+               int arm_dof = 0);
   ~InputArbiter();
 
   // Receive side: one message's bytes on `stream`, arrived at t_recv [s] on the run clock and

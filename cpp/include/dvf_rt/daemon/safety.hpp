@@ -36,6 +36,10 @@ struct SafetyConfig {
   // [s] > 0: ARMED only while the console's enabling device is held, an ENABLE no older than
   // this (docs/security.md); else HOLD. 0: no enabling device (the proxy test bed).
   double enable_timeout = 0.0;
+  // With an arm: its state older than this gives HOLD, as does its measured joints parting
+  // from the commands' integral by more than arm_parting, or its driver in a reflex.
+  double arm_stale = 0.02;    // [s]
+  double arm_parting = 0.01;  // [rad] (the servo lags by up to 3 mrad in the robot experiment)
 };
 
 // What the machine sees at one tick.
@@ -44,15 +48,19 @@ struct SafetyInputs {
   bool has_joint = false;  // a joint sample was ever accepted
   double t_joint = 0.0;    // [s] the newest accepted one's time
   bool has_environment = false;
-  double t_environment = 0.0;  // [s] the newest accepted environment state's time
-  int bad_in_a_row = 0;        // [-] non-finite inputs in a row, on any input stream
-  double lateness = 0.0;       // [s] how late the tick woke
-  bool other_daemon = false;   // another dvf-rtd (another run id) was heard on the bus lately
-  bool has_enable = false;     // an ENABLE (the enabling device held) was ever heard
-  double t_enable = 0.0;       // [s] the newest one's arrival
-  bool arm = false;            // an arm request arrived
-  bool disarm = false;         // a disarm request arrived
-  bool stop = false;           // the daemon is stopping
+  double t_environment = 0.0;       // [s] the newest accepted environment state's time
+  int bad_in_a_row = 0;             // [-] non-finite inputs in a row, on any input stream
+  double lateness = 0.0;            // [s] how late the tick woke
+  bool other_daemon = false;        // another dvf-rtd (another run id) was heard on the bus lately
+  bool has_enable = false;          // an ENABLE (the enabling device held) was ever heard
+  double t_enable = 0.0;            // [s] the newest one's arrival
+  bool with_arm = false;            // the fixture acts on an arm
+  bool has_arm = false;             // an arm state was ever accepted
+  double t_arm = 0.0;               // [s] the newest accepted one's time
+  const char* arm_fault = nullptr;  // the arm's own fault (parted, reflex), or none
+  bool arm = false;                 // an arm request arrived
+  bool disarm = false;              // a disarm request arrived
+  bool stop = false;                // the daemon is stopping
 };
 
 class SafetyMachine {

@@ -65,6 +65,10 @@ class ArmSim {
   uint32_t reflex() const { return reflex_; }         // ArmReflex bits, 0 while moving
   // The driver's error recovery: the reflex cleared, the command history reset to rest.
   void recover();
+  // A fault to test against: blocked (an obstacle), the joints stay where they are, at rest,
+  // while the servo's reference goes on with the commands.
+  void set_blocked(bool blocked) { blocked_ = blocked; }
+  bool blocked() const { return blocked_; }
   const ArmModel& arm() const { return arm_; }
   const ArmServoConfig& config() const { return config_; }
 
@@ -81,6 +85,7 @@ class ArmSim {
   Eigen::MatrixXd queue_;          // the commands in flight, one column per period of delay
   long head_ = 0;
   uint32_t reflex_ = kReflexNone;
+  bool blocked_ = false;
   VecX ra_, rhs_, tau_f_;
   Eigen::MatrixXd lhs_;
 };

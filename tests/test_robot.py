@@ -1,0 +1,174 @@
+"""The fixture on a simulated arm through the daemon (issue 26): dvf-rtd and dvf-rt robot over
+real udpm between real processes, each run in a network namespace of its own. The arm's
+contract is Drake's: the daemon's commands decode with the drake wheel's own
+lcmt_panda_command and keep the arm's four limits; the daemon takes the wheel's own
+lcmt_panda_status. Replay reproduces an arm run bit for bit. A stalled arm driver and a
+blocked arm each give HOLD, saying why."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from conftest import HOST_STALL, URL, assert_replayed_whole
+
+from dvf_rt.arm import INSTRUMENT_X_ET, load_panda
+from dvf_rt.channels import ARM_COMMAND_CHANNEL, ARM_STATUS_CHANNEL, STATUS_CHANNEL
+from dvf_rt.codes import ARMED, HOLD
+from dvf_rt.replay import replay
+from dvf_rt.runlog import load_run, read_events, run_summary
+
+ARM = load_panda(INSTRUMENT_X_ET)
+
+
+def up_robot(netns, tmp_path, duration, config=None):
+    log = tmp_path / "run.lcm"
+    cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--robot", "kdl", "--log", str(log)]
+    cmd += ["--duration", str(duration), "--lcm-url", URL]
+    if config is not None:
+        path = tmp_path / "daemon.toml"
+        path.write_text(config)
+        cmd += ["--config", str(path)]
+    done = subprocess.run(netns + cmd, capture_output=True, text=True, timeout=120)
+    return done, log
+
+
+def daemon_statuses(log):
+    return [s for _, s in read_events(log, {STATUS_CHANNEL}) if s.component == "dvf-rtd"]
+
+
+def logged(log, channel):
+    import lcm
+
+    return [e.data for e in lcm.EventLog(str(log), "r") if e.channel == channel]
+
+
+def test_the_daemon_drives_the_simulated_panda_on_drakes_messages_and_replays_it(netns, tmp_path):
+    """dvf-rt up --robot kdl at 5 rad/s (k_p 10, dft, the law at 1 kHz): ARMED throughout,
+    issue 26's 5 rad/s goal (0.02 mm) on the arm's measured tool, every joint command in the
+    log decoded by drake's own class and within the four limits, the run replayed whole."""
+    import drake
+
+    done, log = up_robot(netns, tmp_path, 4)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "arm: ARMED" in done.stdout
+    assert "reflex" not in done.stdout  # the arm's driver saw every command within its limits
+    run = load_run(log)
+    s = run_summary(run, settle=1.0, stall=HOST_STALL)
+    print(f"TTE on the Panda's measured tool through the daemon {s['TTE'] * 1e3:.4f} mm")
+    assert s["samples"] > 2000  # 1 kHz law, 3 s measured
+    assert s["TTE"] <= 0.02e-3
+    assert s["hold_episodes"] == 0
+    commands = [drake.lcmt_panda_command.decode(d) for d in logged(log, ARM_COMMAND_CHANNEL)]
+    cycles = daemon_statuses(log)[-1].cycles
+    assert len(commands) == cycles  # one per tick, none lost before the logger
+    for m in commands:
+        assert (m.num_joint_position, m.num_joint_velocity, m.num_joint_torque) == (0, 7, 0)
+        assert m.control_mode_expected == drake.lcmt_panda_status.CONTROL_MODE_VELOCITY
+    qd = np.vstack([np.zeros((2, 7)), [m.joint_velocity for m in commands]])
+    qdd = np.diff(qd, axis=0) / 1e-3
+    jerk = np.diff(qdd, axis=0) / 1e-3
+    slack = 1 + 1e-9
+    assert (np.abs(qd) <= ARM.velocity * slack).all()
+    assert (np.abs(qdd) <= ARM.acceleration * slack).all()
+    assert (np.abs(jerk) <= ARM.jerk * slack).all()
+    assert np.abs(qd).max() > 0.01  # the arm did move
+    statuses = logged(log, ARM_STATUS_CHANNEL)
+    assert len(statuses) > 0.8 * cycles
+    assert_replayed_whole(log, replay(log), at_least=3000)
+
+
+# Run inside the test's namespace: dvf-rtd with the Panda on an open bus, fed the drake
+# wheel's own lcmt_panda_status at 1 kHz for 1 s, its last status's counts printed.
+DRAKE_STATUS = """
+import json, subprocess, sys, time
+import lcm, drake
+from dvf_rt.cli.up import arm_settings
+from dvf_rt.lcm_io import tool_path
+from dvf_rt.lcmtypes import status_t
+url, channel, status_channel = sys.argv[1:4]
+daemon = subprocess.Popen([str(tool_path("dvf-rtd")), "--lcm-url", url, "--set",
+                           'security.keys=""', "--set", "run.duration=2.0", *arm_settings()],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+lc = lcm.LCM(url)
+last = []
+lc.subscribe(status_channel, lambda c, d: last.append(status_t.decode(d)))
+time.sleep(0.5)
+q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+for k in range(1000):
+    m = drake.lcmt_panda_status()
+    m.utime = time.time_ns() // 1000
+    m.num_joints = 7
+    m.joint_position = m.joint_position_desired = q
+    m.joint_velocity = m.joint_velocity_desired = m.joint_acceleration_desired = [0.0] * 7
+    m.joint_torque = m.joint_torque_desired = m.joint_torque_external = [0.0] * 7
+    m.control_command_success_rate = 1.0
+    m.robot_mode = m.kMove
+    m.control_mode = m.CONTROL_MODE_VELOCITY
+    lc.publish(channel, m.encode())
+    lc.handle_timeout(1)
+daemon.wait(10)
+while lc.handle_timeout(100) > 0:
+    pass
+s = [x for x in last if x.component == "dvf-rtd"][-1]
+i = list(s.channel).index(channel)
+print(json.dumps({"received": s.received[i], "dropped": s.dropped[i], "rejected": s.rejected[i]}))
+"""
+
+
+def test_the_daemon_takes_drakes_own_status_messages(netns):
+    done = subprocess.run(
+        netns + [sys.executable, "-c", DRAKE_STATUS, URL, ARM_STATUS_CHANNEL, STATUS_CHANNEL],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 0, done.stderr
+    counts = json.loads(done.stdout.strip().splitlines()[-1])
+    print(counts)
+    assert counts["received"] >= 900 and counts["dropped"] == 0 and counts["rejected"] == 0
+
+
+FAULTS = """
+[peers.robot]
+pause = [[2.0, 0.3]]
+block = [[3.5, 0.5]]
+"""
+
+
+def test_a_stalled_arm_driver_and_a_blocked_arm_each_give_hold(netns, tmp_path):
+    """The arm peer stops publishing for 0.3 s at 2 s of its time, then its joints are held
+    still for 0.5 s at 3.5 s while the commands go on: HOLD "arm state stale" within the
+    stale limit, then ARMED again; HOLD "arm parted" for the block; no limit reflex (the
+    stop ramps keep the four limits); the run replays whole."""
+    done, log = up_robot(netns, tmp_path, 6, FAULTS)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "reflex" not in done.stdout
+    steps = []
+    for s in daemon_statuses(log):
+        if not steps or steps[-1][1:] != (s.safety, s.reason):
+            steps.append((s.utime, s.safety, s.reason))
+    print("\n".join(f"{(u - steps[0][0]) / 1e6:7.3f} s {a} {r}" for u, a, r in steps))
+    reasons = [(a, r) for _, a, r in steps]
+    stale = reasons.index((HOLD, "arm state stale"))
+    assert (ARMED, "inputs fresh again") in reasons[stale:]
+    parted = reasons.index((HOLD, "arm parted from its command (blocked, or its servo lost)"))
+    assert parted > stale
+    assert reasons[-3][0] == ARMED  # armed again before the disarm and the stop
+    assert_replayed_whole(log, replay(log), at_least=4000)
+
+
+def test_up_refuses_a_robot_table_without_a_robot(tmp_path):
+    path = tmp_path / "daemon.toml"
+    path.write_text(FAULTS)
+    done = subprocess.run(
+        [sys.executable, "-m", "dvf_rt.cli", "up", "--config", str(path), "--lcm-url", URL],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 2 and "no --robot" in done.stderr, done.stderr
+    assert Path(path).exists()
