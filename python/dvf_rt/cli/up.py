@@ -362,8 +362,12 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
     env_center = []
     if robot:
         daemon_cmd += arm_settings()
-        if "control_rate" not in config.get("timing", {}):  # the law at the joints' rate
-            daemon_cmd += ["--set", "timing.control_rate=1000.0"]
+        timing = config.get("timing", {})
+        if "control_rate" not in timing:  # the law at the joints' rate, the haptic rate
+            from .. import core
+
+            rate = float(timing.get("haptic_rate", core.RtCycle.DEFAULTS["haptic_rate"]))
+            daemon_cmd += ["--set", f"timing.control_rate={rate!r}"]
         if "center" not in config.get("peers", {}).get("env", {}):
             # fixed-point: argparse takes "-1e-05" for an option
             env_center = ["--center", *(f"{float(x):.12f}" for x in sc.sphere_center())]
