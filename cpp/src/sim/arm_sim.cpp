@@ -54,10 +54,14 @@ ArmSim::ArmSim(const ArmModel& arm, const ArmServoConfig& config, const VecX& q0
   const double w = 2.0 * M_PI * config.bandwidth;
   K_p_ = data_->M.data.diagonal() * w * w;
   K_d_ = data_->M.data.diagonal() * 2.0 * config.damping_ratio * w;
+  measure();
+}
+
+void ArmSim::measure() {
   q_meas_ = q_;
-  if (config.quantization > 0.0) {
-    for (int i = 0; i < n; ++i) {
-      q_meas_(i) = config.quantization * std::round(q_(i) / config.quantization);
+  if (config_.quantization > 0.0) {
+    for (int i = 0; i < q_.size(); ++i) {
+      q_meas_(i) = config_.quantization * std::round(q_(i) / config_.quantization);
     }
   }
 }
@@ -133,12 +137,7 @@ void ArmSim::step(const VecX* qd_c) {
   q_d_ += qd_d_ * dt;
   tau_ = K_p_.cwiseProduct(q_d_ - q_) + K_d_.cwiseProduct(qd_d_ - qd_);
   t_ += dt;
-  q_meas_ = q_;
-  if (config_.quantization > 0.0) {
-    for (int i = 0; i < n; ++i) {
-      q_meas_(i) = config_.quantization * std::round(q_(i) / config_.quantization);
-    }
-  }
+  measure();
 }
 
 void ArmSim::recover() {

@@ -74,6 +74,7 @@ class ArmSim {
 
  private:
   void check_command(const VecX& qd_c);
+  void measure();  // q_meas_: the encoders' reading of q_
 
   const ArmModel& arm_;
   ArmServoConfig config_;
