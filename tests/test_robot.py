@@ -2,8 +2,8 @@
 real udpm between real processes, each run in a network namespace of its own. The arm's
 contract is Drake's: the daemon's commands decode with the drake wheel's own
 lcmt_panda_command and keep the arm's four limits; the daemon takes the wheel's own
-lcmt_panda_status. Replay reproduces an arm run bit for bit. A stalled arm driver and a
-blocked arm each give HOLD, saying why."""
+lcmt_panda_status. Replay reproduces an arm run bit for bit. A stalled arm driver, a blocked
+arm and its user stop each give HOLD, saying why."""
 
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def test_the_daemon_drives_the_simulated_panda_on_drakes_messages_and_replays_it
     done, log = up_robot(netns, tmp_path, 4)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "arm: ARMED" in done.stdout
-    assert "reflex" not in done.stdout  # the arm's driver saw every command within its limits
+    assert "reflex at" not in done.stdout  # the driver saw every command within its limits
     run = load_run(log)
     s = run_summary(run, settle=1.0, stall=HOST_STALL)
     print(f"TTE on the Panda's measured tool through the daemon {s['TTE'] * 1e3:.4f} mm")
@@ -136,17 +136,19 @@ FAULTS = """
 [peers.robot]
 pause = [[2.0, 0.3]]
 block = [[3.5, 0.5]]
+user-stop = [[5.0, 0.3]]
 """
 
 
-def test_a_stalled_arm_driver_and_a_blocked_arm_each_give_hold(netns, tmp_path):
-    """The arm peer stops publishing for 0.3 s at 2 s of its time, then its joints are held
-    still for 0.5 s at 3.5 s while the commands go on: HOLD "arm state stale" within the
-    stale limit, then ARMED again; HOLD "arm parted" for the block; no limit reflex (the
-    stop ramps keep the four limits); the run replays whole."""
-    done, log = up_robot(netns, tmp_path, 6, FAULTS)
+def test_a_stalled_driver_a_blocked_arm_and_its_user_stop_each_give_hold(netns, tmp_path):
+    """The arm peer stops publishing for 0.3 s at 2 s of its time; its joints are held still
+    for 0.5 s at 3.5 s while the commands go on; its user stop is pressed for 0.3 s at 5 s:
+    HOLD "arm state stale", then ARMED again; HOLD "arm parted" for the block; HOLD for the
+    user stop, ARMED again once released; no limit reflex (the stop ramps keep the four
+    limits); the run replays whole."""
+    done, log = up_robot(netns, tmp_path, 7.5, FAULTS)
     assert done.returncode == 0, done.stdout + done.stderr
-    assert "reflex" not in done.stdout
+    assert "reflex at" not in done.stdout
     steps = []
     for s in daemon_statuses(log):
         if not steps or steps[-1][1:] != (s.safety, s.reason):
@@ -157,6 +159,9 @@ def test_a_stalled_arm_driver_and_a_blocked_arm_each_give_hold(netns, tmp_path):
     assert (ARMED, "inputs fresh again") in reasons[stale:]
     parted = reasons.index((HOLD, "arm parted from its command (blocked, or its servo lost)"))
     assert parted > stale
+    stopped = reasons.index((HOLD, "arm stopped by its driver (reflex or user stop)"))
+    assert stopped > parted
+    assert (ARMED, "inputs fresh again") in reasons[stopped:]
     assert reasons[-3][0] == ARMED  # armed again before the disarm and the stop
     assert_replayed_whole(log, replay(log), at_least=4000)
 

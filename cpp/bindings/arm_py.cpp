@@ -192,6 +192,7 @@ void bind_arm(py::module_& m) {
             d["acceleration"] = static_cast<uint32_t>(kReflexAcceleration);
             d["jerk"] = static_cast<uint32_t>(kReflexJerk);
             d["bad_command"] = static_cast<uint32_t>(kReflexBadCommand);
+            d["user_stop"] = static_cast<uint32_t>(kReflexUserStop);
             return d;
           },
           "The reflex bits by name.")
@@ -222,6 +223,8 @@ void bind_arm(py::module_& m) {
       .def_property_readonly("torque", &ArmSim::torque, "[N m] the servo's, gravity excluded")
       .def_property_readonly("reflex", &ArmSim::reflex, "REFLEXES bits; 0 while moving")
       .def("recover", &ArmSim::recover, "Error recovery: the reflex cleared, at rest.")
+      .def("stop_by_user", &ArmSim::stop_by_user,
+           "The user stop pressed: stopped as for a reflex until recover().")
       .def_property("blocked", &ArmSim::blocked, &ArmSim::set_blocked,
                     "A fault: blocked, the joints stay where they are while the servo's "
                     "reference goes on.");

@@ -520,7 +520,7 @@ class ArmSim:
     """
     A simulated arm behind a joint velocity interface: the model's forward dynamics under a decentralised joint servo (sim/arm_sim.hpp), the command stream checked against the limits as a maker's driver does.
     """
-    REFLEXES: typing.ClassVar[dict] = {'position': 1, 'velocity': 2, 'acceleration': 4, 'jerk': 8, 'bad_command': 16}
+    REFLEXES: typing.ClassVar[dict] = {'position': 1, 'velocity': 2, 'acceleration': 4, 'jerk': 8, 'bad_command': 16, 'user_stop': 32}
     def __init__(self, arm: ArmModel, q0: typing.Any, servo: ArmServo = ...) -> None:
         ...
     def recover(self) -> None:
@@ -530,6 +530,10 @@ class ArmSim:
     def step(self, qd_c: typing.Any = None) -> None:
         """
         One period: the velocity command [rad/s] that arrived (None: the last one held).
+        """
+    def stop_by_user(self) -> None:
+        """
+        The user stop pressed: stopped as for a reflex until recover().
         """
     @property
     def blocked(self) -> bool:

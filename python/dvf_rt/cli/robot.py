@@ -52,6 +52,15 @@ def add_parser(sub) -> None:
         help="the arm blocked at AT [s] for FOR [s]: its joints stay where they are while "
         "the commands go on (an obstacle; repeatable)",
     )
+    p.add_argument(
+        "--user-stop",
+        type=float,
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("AT", "FOR"),
+        help="its user stop pressed at AT [s] for FOR [s], then released (repeatable)",
+    )
     add_peer_options(p, ARM_STATUS_CHANNEL, "driver", role="device")
     p.set_defaults(func=run)
 
@@ -64,7 +73,11 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.duration) and args.duration >= 0.0):
         print(f"dvf-rt robot: --duration {args.duration}: expected >= 0 [s]", file=sys.stderr)
         return 2
-    for flag, spans in (("--pause", args.pause), ("--block", args.block)):
+    for flag, spans in (
+        ("--pause", args.pause),
+        ("--block", args.block),
+        ("--user-stop", args.user_stop),
+    ):
         if not all(math.isfinite(x) and x >= 0.0 for span in spans for x in span):
             print(f"dvf-rt robot: {flag}: expected AT FOR, finite times >= 0 [s]", file=sys.stderr)
             return 2
@@ -95,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
         stop,
         pauses=[tuple(x) for x in args.pause],
         blocks=[tuple(x) for x in args.block],
+        user_stops=[tuple(x) for x in args.user_stop],
     )
     print(f"dvf-rt robot: ran {ran} periods", flush=True)
     return 0

@@ -48,6 +48,8 @@ OTHER_DAEMON = re.compile(r"another dvf-rtd on this bus: run (\d+)")
 # The options of dvf-rt env and dvf-rt device that up sets itself (the bus, the channel, the
 # keys, the lifetime): not keys of their [peers.*] tables.
 UP_SETS = {"lcm-url", "channel", "status-channel", "key-file", "daemon-key-file", "duration"}
+# The peers' options that take [at, for] pairs, repeated: in a table, a list of pairs.
+SPANS = ("pause", "block", "user-stop")
 
 
 def add_parser(sub) -> None:
@@ -214,12 +216,13 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
                 f"{where}.{key}: unknown key; expected one of {', '.join(keys)}{suggest(key, keys)}"
             )
     typed = {k.replace("-", "_"): f"{where}.{k} = {json.dumps(v)}" for k, v in table.items()}
-    for key in ("pause", "block"):
+    for key in SPANS:
         spans = table.get(key, [])
         if not (
             isinstance(spans, list) and all(isinstance(p, list) and len(p) == 2 for p in spans)
         ):
-            raise ValueError(f"{typed[key]}: expected a list of [at, for] pairs [s]")
+            said = typed[key.replace("-", "_")]
+            raise ValueError(f"{said}: expected a list of [at, for] pairs [s]")
 
     def refuse(message: str):  # the parser's error, said of the key
         m = re.match(r"argument --([\w-]+)[^:]*: (.*)", message)
@@ -241,7 +244,7 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
 def peer_args(table: dict) -> list[str]:
     out = []
     for key, value in table.items():
-        if key in ("pause", "block"):  # a list of [at, for] pairs: the option repeated
+        if key in SPANS:  # a list of [at, for] pairs: the option repeated
             for at, length in value:
                 out += ["--" + key, str(at), str(length)]
             continue

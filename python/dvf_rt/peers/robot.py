@@ -33,7 +33,8 @@ def status_message(sim, utime: int):
     m.joint_torque_desired = [float(x) for x in sim.torque]
     m.joint_torque_external = [0.0] * m.num_joints
     m.control_command_success_rate = 1.0
-    m.robot_mode = S.kReflex if sim.reflex else S.kMove
+    user = sim.reflex & core.ArmSim.REFLEXES["user_stop"]
+    m.robot_mode = S.kUserStopped if user else S.kReflex if sim.reflex else S.kMove
     m.robot_utime = int(round(sim.time * 1e6))
     m.control_mode = S.CONTROL_MODE_VELOCITY
     return m
@@ -68,14 +69,27 @@ class Commands:
 
 
 def run_robot(
-    lc, channel, command_channel, arm, q0, servo, lockstep, duration, stop, pauses=(), blocks=()
+    lc,
+    channel,
+    command_channel,
+    arm,
+    q0,
+    servo,
+    lockstep,
+    duration,
+    stop,
+    pauses=(),
+    blocks=(),
+    user_stops=(),
 ) -> int:
     """The arm at q0 under `servo` (core.ArmServo), publishing its state on `channel` and
     obeying joint velocities from `command_channel`, until `duration` [s] of its own time
     (0: forever) or stop(); returns the periods it ran. Lockstep: one period per command;
     else paced at the servo's rate. Faults, each (start, length) [s] of its own time: during
     `pauses` it moves on but publishes nothing (a stalled driver); during `blocks` it stays
-    where it is (an obstacle) and says so in nothing but its joints."""
+    where it is (an obstacle) and says so in nothing but its joints; during `user_stops` its
+    user stop is pressed (robot_mode kUserStopped), and released at the end (the driver's
+    error recovery)."""
     from .clock import Periodic, wall_utime
 
     sim = core.ArmSim(arm, q0, servo)
@@ -93,8 +107,16 @@ def run_robot(
         nonlocal reflexes
         was = sim.reflex
         sim.blocked = within(blocks)
+        user = core.ArmSim.REFLEXES["user_stop"]
+        if within(user_stops) and not sim.reflex & user:
+            sim.stop_by_user()
+            print(f"dvf-rt robot: user stop pressed at {sim.time:.3f} s", flush=True)
+        elif sim.reflex & user and not within(user_stops):
+            sim.recover()
+            was = 0
+            print(f"dvf-rt robot: user stop released at {sim.time:.3f} s", flush=True)
         sim.step(qd)
-        if sim.reflex and not was:
+        if sim.reflex and not was and not sim.reflex & user:
             reflexes += 1
             names = [n for n, bit in core.ArmSim.REFLEXES.items() if sim.reflex & bit]
             print(f"dvf-rt robot: reflex at {sim.time:.3f} s: {', '.join(names)}", flush=True)

@@ -42,6 +42,7 @@ enum ArmReflex : uint32_t {
   kReflexAcceleration = 1u << 2,  // |d qd_c / dt| > acceleration limit
   kReflexJerk = 1u << 3,          // |d^2 qd_c / dt^2| > jerk limit
   kReflexBadCommand = 1u << 4,    // non-finite or of the wrong size
+  kReflexUserStop = 1u << 5,      // its user stop pressed (stop_by_user)
 };
 
 class ArmSim {
@@ -65,6 +66,8 @@ class ArmSim {
   uint32_t reflex() const { return reflex_; }         // ArmReflex bits, 0 while moving
   // The driver's error recovery: the reflex cleared, the command history reset to rest.
   void recover();
+  // The user stop pressed: the arm stops as for a reflex, until recover().
+  void stop_by_user() { reflex_ |= kReflexUserStop; }
   // A fault to test against: blocked (an obstacle), the joints stay where they are, at rest,
   // while the servo's reference goes on with the commands.
   void set_blocked(bool blocked) { blocked_ = blocked; }
