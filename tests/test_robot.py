@@ -81,6 +81,29 @@ def test_the_daemon_drives_the_simulated_panda_on_drakes_messages_and_replays_it
     assert_replayed_whole(log, replay(log), at_least=3000)
 
 
+HEART = """
+[peers.env]
+kind = "heart"
+
+[controller]
+k_p = 20.0
+"""
+
+
+def test_on_the_beating_heart_profile_the_arm_meets_its_goal(netns, tmp_path):
+    """Issue 26's heart-profile goal, TTE <= 0.05 mm on the measured tool (k_p 20, dft, the
+    law at 1 kHz), through the daemon: dvf-rt env's heart (72 beats/min, three harmonics,
+    respiration), no HOLD, no reflex."""
+    done, log = up_robot(netns, tmp_path, 6, HEART)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "reflex at" not in done.stdout
+    s = run_summary(load_run(log), settle=1.0, stall=HOST_STALL)
+    print(f"heart profile on the Panda's measured tool: TTE {s['TTE'] * 1e3:.4f} mm")
+    assert s["samples"] > 4000
+    assert s["TTE"] <= 0.05e-3
+    assert s["hold_episodes"] == 0
+
+
 # Run inside the test's namespace: dvf-rtd with the Panda on an open bus, fed the drake
 # wheel's own lcmt_panda_status at 1 kHz for 1 s, its last status's counts printed.
 DRAKE_STATUS = """
