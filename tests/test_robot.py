@@ -105,16 +105,18 @@ def test_on_the_beating_heart_profile_the_arm_meets_its_goal(netns, tmp_path):
 
 
 # Run inside the test's namespace: dvf-rtd with the Panda on an open bus, fed the drake
-# wheel's own lcmt_panda_status at 1 kHz for 1 s, its last status's counts printed.
+# wheel's own lcmt_panda_status at 1 kHz for 1 s and then 2000 junk messages on the same
+# channel; its last status's counts and its exit code printed.
 DRAKE_STATUS = """
-import json, subprocess, sys, time
+import json, random, subprocess, sys, time
 import lcm, drake
 from dvf_rt.cli.up import arm_settings
 from dvf_rt.lcm_io import tool_path
 from dvf_rt.lcmtypes import status_t
-url, channel, status_channel = sys.argv[1:4]
+url, channel, status_channel, with_arm = sys.argv[1:5]
 daemon = subprocess.Popen([str(tool_path("dvf-rtd")), "--lcm-url", url, "--set",
-                           'security.keys=""', "--set", "run.duration=2.0", *arm_settings()],
+                           'security.keys=""', "--set", "run.duration=2.0",
+                           *(arm_settings() if with_arm == "arm" else [])],
                           stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
 lc = lcm.LCM(url)
 last = []
@@ -133,26 +135,73 @@ for k in range(1000):
     m.control_mode = m.CONTROL_MODE_VELOCITY
     lc.publish(channel, m.encode())
     lc.handle_timeout(1)
+# then junk: random bytes, cut short, and a huge or negative joint count (lcm-gen's decoder
+# would size every array from it)
+rng = random.Random(5)
+valid = m.encode()
+m8 = drake.lcmt_panda_status.decode(valid)
+m8.num_joints = 8
+for name in ("joint_position", "joint_position_desired", "joint_velocity",
+             "joint_velocity_desired", "joint_acceleration_desired", "joint_torque",
+             "joint_torque_desired", "joint_torque_external"):
+    setattr(m8, name, [0.0] * 8)
+for k in range(2000):
+    kind = k % 3
+    if kind == 0:
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(0, 300)))
+    elif kind == 1:
+        data = valid[: rng.randrange(0, len(valid))]
+    elif k % 6 == 2:
+        n = rng.choice([0x40000000, 0x7FFFFFFF, -1, -(2 ** 31)])
+        data = valid[:16] + n.to_bytes(4, "big", signed=True) + valid[20:]
+    else:  # well formed and newer, but not the arm's 7 joints
+        m8.utime = time.time_ns() // 1000
+        data = m8.encode()
+    lc.publish(channel, data)
+    if k % 100 == 99:
+        time.sleep(0.002)
 daemon.wait(10)
 while lc.handle_timeout(100) > 0:
     pass
 s = [x for x in last if x.component == "dvf-rtd"][-1]
 i = list(s.channel).index(channel)
-print(json.dumps({"received": s.received[i], "dropped": s.dropped[i], "rejected": s.rejected[i]}))
+print(json.dumps({"received": s.received[i], "dropped": s.dropped[i], "rejected": s.rejected[i],
+                  "exit": daemon.returncode}))
 """
 
 
-def test_the_daemon_takes_drakes_own_status_messages(netns):
+def drake_status_run(netns, with_arm: str) -> dict:
     done = subprocess.run(
-        netns + [sys.executable, "-c", DRAKE_STATUS, URL, ARM_STATUS_CHANNEL, STATUS_CHANNEL],
+        netns
+        + [sys.executable, "-c", DRAKE_STATUS, URL, ARM_STATUS_CHANNEL, STATUS_CHANNEL, with_arm],
         capture_output=True,
         text=True,
         timeout=60,
     )
     assert done.returncode == 0, done.stderr
-    counts = json.loads(done.stdout.strip().splitlines()[-1])
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_the_daemon_takes_drakes_own_status_messages_and_counts_junk_among_them(netns):
+    """Every arrival counted: the valid ones and the well-formed 8-joint ones received, the
+    rest of the junk dropped (it does not decode, or its joint count is past what fits); an
+    8-joint state drained as the newest is refused (not the arm's 7); the daemon runs to its
+    end."""
+    counts = drake_status_run(netns, "arm")
     print(counts)
-    assert counts["received"] >= 900 and counts["dropped"] == 0 and counts["rejected"] == 0
+    assert counts["exit"] == 0
+    assert counts["received"] + counts["dropped"] == 3000  # every arrival counted
+    # the 333 well-formed 8-joint ones decode (received); each drained newest is refused,
+    # the others superseded within a tick (a sample stream's jitter: skipped, not refused)
+    assert counts["dropped"] == 2000 - 333
+    assert 0 < counts["rejected"] <= 333
+
+
+def test_a_daemon_without_an_arm_does_not_hear_an_arms_channel(netns):
+    """The proxy daemon does not subscribe to the arm's status: a Drake simulation's arm on
+    the same bus is not counted among its inputs (its junk would count as refused in a row)."""
+    counts = drake_status_run(netns, "none")
+    assert counts == {"received": 0, "dropped": 0, "rejected": 0, "exit": 0}
 
 
 FAULTS = """

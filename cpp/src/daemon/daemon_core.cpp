@@ -413,6 +413,9 @@ DaemonCore::DaemonCore(const DaemonConfig& config, const DeviceModel& device, Bu
   Impl& d = *impl_;
   for (int s = 0; s < kStreams; ++s) {
     const auto stream = static_cast<Stream>(s);
+    // Without an arm its channel is not heard: a Drake simulation's arm elsewhere on the bus
+    // is none of this daemon's business (its states would count as refused inputs).
+    if (stream == kArmStream && d.arm == nullptr) continue;
     const StreamPolicy& p = d.arbiter.policy(stream);
     bus.subscribe(
         p.channel,
