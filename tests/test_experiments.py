@@ -125,7 +125,8 @@ def test_the_accuracy_goals_at_40_rad_s_are_met(results):
 
 
 def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_do(results):
-    """On the simulated Panda's measured tool: issue 26's 5 rad/s goal is met and said; an arm
+    """On the simulated Panda's measured tool: issue 26's 5 rad/s goal is met and said, in
+    process and through the daemon, and its heart-profile goal through the daemon; an arm
     row is judged only with dft on the default servo and the 1 kHz law; the 40 rad/s demand is
     reported past the start pose's acceleration capacity (the reason its goal is not met);
     the arm runs keep the driver's limits (no reflex) and never HOLD."""
@@ -133,13 +134,19 @@ def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_d
 
     out, rows = results
     rows = rows["robot"]
+    daemon = [r[1:] for r in rows if r[0] == "dvf-rt up"]  # (environment, w, median, ...)
+    assert sorted(r[0] for r in daemon) == ["heart", "sphere"]
+    for _, _, median, least, most, goal in daemon:  # through dvf-rt up --robot
+        assert 0.0 < least <= median <= most < 1.0
+        assert median <= goal
+    rows = [r for r in rows if r[0] != "dvf-rt up"]
     arm = [r for r in rows if r[3] == "panda"]
     assert arm and all(r[10] == 0 and not r[11] for r in arm)
     judged = [r for r in arm if r[1] == "dft" and r[4] == DEFAULT_SERVO and r[2] == GOAL_LAW_RATE]
     at5 = [r for r in judged if r[0] == 5.0]
     assert len(at5) == 1 and at5[0][5] <= GOALS[5.0]
     text = (out / "robot.md").read_text()
-    assert text.count(f"{GOALS[5.0]:g}: met") == len(at5)
+    assert text.count(f"{GOALS[5.0]:g}: met") == len(at5) + 1  # and the daemon's sphere
     with open(out / "robot_capacity.csv") as f:
         caps = {float(w): (float(d), float(c)) for w, d, c in list(csv.reader(f))[1:]}
     assert caps[5.0][0] < caps[5.0][1] < caps[40.0][0]  # 40 rad/s asks past the capacity

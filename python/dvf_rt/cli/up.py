@@ -241,6 +241,16 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
     return args
 
 
+def option_value(value) -> str:
+    """A value as an option's argument: a float in plain decimals, exactly (argparse takes
+    "-2.7e-16" for an option, not a number)."""
+    if isinstance(value, float) and "e" in repr(value):
+        from decimal import Decimal
+
+        return format(Decimal(repr(value)), "f")
+    return str(value)
+
+
 def peer_args(table: dict) -> list[str]:
     out = []
     for key, value in table.items():
@@ -249,7 +259,10 @@ def peer_args(table: dict) -> list[str]:
                 out += ["--" + key, str(at), str(length)]
             continue
         out.append("--" + key)
-        out.extend(str(v) for v in value) if isinstance(value, list) else out.append(str(value))
+        if isinstance(value, list):
+            out.extend(option_value(v) for v in value)
+        else:
+            out.append(option_value(value))
     return out
 
 
@@ -372,8 +385,7 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
             rate = float(timing.get("haptic_rate", core.RtCycle.DEFAULTS["haptic_rate"]))
             daemon_cmd += ["--set", f"timing.control_rate={rate!r}"]
         if "center" not in config.get("peers", {}).get("env", {}):
-            # fixed-point: argparse takes "-1e-05" for an option
-            env_center = ["--center", *(f"{float(x):.12f}" for x in sc.sphere_center())]
+            env_center = ["--center", *(option_value(float(x)) for x in sc.sphere_center())]
     if "proxy" not in config:  # unless the file places it
         position = ", ".join(repr(float(x)) for x in g0[:3, 3])
         rpy = ", ".join(repr(x) for x in rpy_of(g0[:3, :3]))

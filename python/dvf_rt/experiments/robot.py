@@ -3,7 +3,9 @@ the arm's tool against the true reference on the paper's sphere at 5, 20 and 40 
 none / dc / dft, the law at 200 and 1000 Hz, the hand dragging through the virtual Omni, the
 arm in lockstep under its joint servo (20 Hz, 1 ms: the default, an assumption of the order of
 a real one's) and under a near-perfect one (200 Hz, no delay), with the paper's virtual proxy
-beside each; and what the arm can do at the start pose against what the sphere asks of it."""
+beside each; the sphere at 5 rad/s and the beating-heart profile through the daemon
+(`dvf-rt up --robot kdl`); and what the arm can do at the start pose against what the sphere
+asks of it."""
 
 from __future__ import annotations
 
@@ -14,9 +16,13 @@ import numpy as np
 from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 # Issue 26's goals on the measured tool [mm] by frequency [rad/s] (lockstep, dft, k_p 20),
-# judged with the law at the joints' command rate, as it is to be run on an arm.
+# judged with the law at the joints' command rate, as it is to be run on an arm; and on the
+# beating-heart profile, through the daemon.
 GOALS = {5.0: 0.02, 40.0: 0.1}
+HEART_GOAL = 0.05
 GOAL_LAW_RATE = 1000.0
+REPEATS = 3  # runs of each daemon case: their TTE differs from run to run (the median judged)
+DAEMON_CASES = (("sphere", 5.0), ("heart", 0.0))  # (environment, w [rad/s]; the heart's own)
 SERVOS = {"20 Hz, 1 ms": (20.0, 0.001), "200 Hz, 0 ms": (200.0, 0.0)}
 DEFAULT_SERVO = "20 Hz, 1 ms"
 
@@ -65,6 +71,19 @@ def case(args):
     ]
 
 
+def daemon_case(args):
+    """(environment, w, TTE [mm]) through dvf-rt up --robot kdl, the default servo, dft."""
+    from . import via_daemon
+
+    environment, w, duration = args
+    s = scenario(w or 5.0, "dft", GOAL_LAW_RATE, "panda", DEFAULT_SERVO, duration)
+    return [environment, w, via_daemon.run(s, environment)[0]["TTE"] * 1e3]
+
+
+def daemon_goal(environment: str, w: float) -> float:
+    return HEART_GOAL if environment == "heart" else GOALS[w]
+
+
 def capacity_rows(ws) -> list[list]:
     """(w, demand [m/s^2], capacity [m/s^2]): the sphere's radial acceleration dr w^2 along the
     start's normal against the joints' acceleration capacity at the start pose along it."""
@@ -87,6 +106,8 @@ def goal(row) -> str:
 
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
+    """Rows: the in-process cases (w, mode, law rate, robot, servo, TTE, ...), then one row a
+    daemon case ("dvf-rt up", environment, w, median TTE [mm], least, most, goal)."""
     duration = 3.0 if short else 6.0
     ws = (5.0, 20.0, 40.0)
     modes = ("dft",) if short else ("none", "dc", "dft")
@@ -114,6 +135,18 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "hold",
     ]
     write_csv(out / "robot.csv", header, rows)
+    # one daemon at a time: two real-time loops on two cores would time each other
+    daemon_cases = [(e, w, duration) for e, w in DAEMON_CASES]
+    runs = run_cases(daemon_case, daemon_cases * REPEATS, 1, "robot (dvf-rt up)")
+    through = []
+    for e, w in DAEMON_CASES:
+        ttes = sorted(r[2] for r in runs if (r[0], r[1]) == (e, w))
+        through.append([e, w, ttes[len(ttes) // 2], ttes[0], ttes[-1], daemon_goal(e, w)])
+    write_csv(
+        out / "robot_daemon.csv",
+        ["environment", "omega_rad_s", "tte_mm", "tte_least_mm", "tte_most_mm", "goal_mm"],
+        through,
+    )
     caps = capacity_rows(ws)
     write_csv(out / "robot_capacity.csv", ["omega_rad_s", "demand_m_s2", "capacity_m_s2"], caps)
 
@@ -165,6 +198,22 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "the law's twist is held for 5 ms and then steps, and the jerk limits make the joints "
         "scale or bend it (compare the rows).\n\n"
         + markdown_table(table_header, fmt)
+        + "\n\nThrough the daemon (`dvf-rt up --robot kdl`: the arm a process of its own, "
+        "lockstep on Drake's messages over udpm; the environment peer's states; the law at "
+        f"1 kHz, dft, k_p 20), each case run {REPEATS} times, the median judged. The heart is "
+        "`dvf-rt env`'s (72 beats/min, three harmonics, respiration):\n\n"
+        + markdown_table(
+            ["environment", "TTE, median [mm]", "range [mm]", "goal [mm]"],
+            [
+                [
+                    "heart" if e == "heart" else f"sphere, {w:g} rad/s",
+                    f"{m:.4f}",
+                    f"{lo:.4f} - {hi:.4f}",
+                    f"{g:g}: " + ("met" if m <= g else "NOT met"),
+                ]
+                for e, w, m, lo, hi, g in through
+            ],
+        )
         + "\n\nWhat the sphere asks of the tool at the start (its radial acceleration "
         "dr w^2 along the start's normal) against what the Panda's joint acceleration limits "
         "allow there along that direction (`dvf_rt.arm.acceleration_capacity`, from rest):\n\n"
@@ -199,4 +248,4 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.set_ylabel("TTE [mm], dft")
     ax.legend(fontsize=7)
     save_figure(fig, out / "robot.png")
-    return rows
+    return rows + [["dvf-rt up", *r] for r in through]

@@ -16,9 +16,11 @@ from .. import netns
 from ..codes import ARMED
 
 
-def daemon_config(s) -> str:
+def daemon_config(s, environment: str = "sphere") -> str:
     """The `dvf-rt up` configuration of Scenario `s`: controller, timing, estimator, proxy
-    start and the peers (the sphere, and the hand through the device)."""
+    start and the peers (the sphere, or `environment` "heart": dvf-rt env's beating heart
+    about the same centre and mean radius; the hand through the device). With a robot the
+    sphere is placed under its tool, as the simulator places it."""
     from ..config import rpy_of
 
     def value(x) -> str:
@@ -53,11 +55,10 @@ def daemon_config(s) -> str:
         "estimator": dict(mode=s.estimator),
         "proxy": dict(position=g0[:3, 3], rpy=rpy_of(g0[:3, :3])),
         "peers.env": dict(
-            kind="sphere",
+            kind=environment,
             r0=float(s.r0),
-            dr=float(s.dr),
-            w=float(s.w),
-            center=s.center,
+            **({} if environment == "heart" else {"dr": float(s.dr), "w": float(s.w)}),
+            center=s.sphere_center(),
             **({"rate": float(s.environment_rate)} if s.environment_rate > 0 else {}),
         ),
         "peers.device": dict(
@@ -70,6 +71,8 @@ def daemon_config(s) -> str:
             seed=int(s.seed),
         ),
     }
+    if s.robot != "none":  # its servo as the scenario has it
+        tables["peers.robot"] = dict(bandwidth=float(s.servo_bandwidth), delay=float(s.servo_delay))
     out = []
     for name, keys in tables.items():
         out.append(f"[{name}]")
@@ -78,17 +81,20 @@ def daemon_config(s) -> str:
     return "\n".join(out)
 
 
-def run(s) -> tuple[dict, dict]:
-    """(summary, run) of Scenario `s` through the daemon: the metrics of run_summary after
+def run(s, environment: str = "sphere") -> tuple[dict, dict]:
+    """(summary, run) of Scenario `s` through the daemon (with its robot: `dvf-rt up --robot
+    kdl`; `environment` as daemon_config takes it): the metrics of run_summary after
     `s.settle` armed seconds, and the armed control cycles with t from the arming."""
     from ..runlog import load_run, run_summary
 
     with tempfile.TemporaryDirectory() as d, netns.maybe_namespace("dvf_exp") as prefix:
         config = Path(d) / "case.toml"
-        config.write_text(daemon_config(s))
+        config.write_text(daemon_config(s, environment))
         log = Path(d) / "case.lcm"
         cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--config", str(config), "--log"]
         cmd += [str(log), "--duration", str(s.duration), "--settle", str(s.settle)]
+        if s.robot != "none":
+            cmd += ["--robot", "kdl"]
         done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=s.duration + 90)
         if done.returncode != 0:
             raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
