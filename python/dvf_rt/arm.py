@@ -22,18 +22,21 @@ __all__ = [
     "PANDA_URDF",
     "acceleration_capacity",
     "load_panda",
+    "panda_limits",
     "panda_ready",
 ]
 
 
-def _limits() -> dict:
+def panda_limits() -> dict:
+    """data/panda_limits.json: the chain's links, the joints, the maker's acceleration and jerk
+    limits, the ready pose."""
     return json.loads(PANDA_LIMITS.read_text())
 
 
 def load_panda(X_ET=None):
     """The Panda from its base (panda_link0, the world W) to the hand's TCP (panda_hand_tcp,
     the flange E here) with the tool X_ET on it (default: the TCP itself)."""
-    limits = _limits()
+    limits = panda_limits()
     arm = core.ArmModel(
         str(PANDA_URDF),
         limits["base"],
@@ -51,7 +54,7 @@ def load_panda(X_ET=None):
 
 def panda_ready() -> np.ndarray:
     """The Panda's customary start pose [rad] (the maker's examples' 'ready')."""
-    return np.array(_limits()["ready"])
+    return np.array(panda_limits()["ready"])
 
 
 # An instrument on the Panda's hand: at the TCP, turned half a turn about x so that its z,

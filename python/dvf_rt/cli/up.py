@@ -534,10 +534,10 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
 def arm_settings() -> list[str]:
     """dvf-rtd's --set flags for the shipped Panda with an instrument on its hand, at its
     ready pose (dvf_rt.arm: the URDF, the maker's limits, the tool)."""
-    from ..arm import INSTRUMENT_X_ET, PANDA_LIMITS, PANDA_URDF, panda_ready
+    from ..arm import INSTRUMENT_X_ET, PANDA_URDF, panda_limits, panda_ready
     from ..config import rpy_of
 
-    limits = json.loads(PANDA_LIMITS.read_text())
+    limits = panda_limits()
 
     def array(values) -> str:
         return "[" + ", ".join(repr(float(x)) for x in values) + "]"
