@@ -39,16 +39,21 @@ def add_peer_options(parser, channel: str, who: str, role: str | None = None) ->
     add_key_options(parser, role)
     parser.add_argument("--channel", default=channel)
     parser.add_argument("--status-channel", default=STATUS_CHANNEL, help="the daemon's heartbeat")
+    add_span_option(parser, "--pause", f"stop publishing at AT [s] for FOR [s] (a stalled {who})")
+    add_lcm_option(parser)
+
+
+def add_span_option(parser, flag: str, what: str) -> None:
+    """A repeatable fault option of [AT, FOR] pairs [s] (a list of pairs in up's tables)."""
     parser.add_argument(
-        "--pause",
+        flag,
         type=float,
         nargs=2,
         action="append",
         default=[],
         metavar=("AT", "FOR"),
-        help=f"stop publishing at AT [s] for FOR [s] (a stalled {who}; repeatable)",
+        help=f"{what}; repeatable",
     )
-    add_lcm_option(parser)
 
 
 def start_peer(url: str, status_channel: str, who: str, args=None, role: str | None = None):

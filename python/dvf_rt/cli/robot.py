@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import core
 from ..channels import ARM_COMMAND_CHANNEL, ARM_STATUS_CHANNEL
-from .common import add_peer_options, ready, start_peer
+from .common import add_peer_options, add_span_option, ready, start_peer
 
 
 def add_parser(sub) -> None:
@@ -42,25 +42,13 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--command-channel", default=ARM_COMMAND_CHANNEL, help="lcmt_panda_command: obeyed"
     )
-    p.add_argument(
+    add_span_option(
+        p,
         "--block",
-        type=float,
-        nargs=2,
-        action="append",
-        default=[],
-        metavar=("AT", "FOR"),
-        help="the arm blocked at AT [s] for FOR [s]: its joints stay where they are while "
-        "the commands go on (an obstacle; repeatable)",
+        "the arm blocked at AT [s] for FOR [s]: its joints stay where they are while the "
+        "commands go on (an obstacle)",
     )
-    p.add_argument(
-        "--user-stop",
-        type=float,
-        nargs=2,
-        action="append",
-        default=[],
-        metavar=("AT", "FOR"),
-        help="its user stop pressed at AT [s] for FOR [s], then released (repeatable)",
-    )
+    add_span_option(p, "--user-stop", "its user stop pressed at AT [s] for FOR [s], then released")
     add_peer_options(p, ARM_STATUS_CHANNEL, "driver", role="device")
     p.set_defaults(func=run)
 
