@@ -102,10 +102,12 @@ set(DVF_LCM_TYPES
   command_t
   controller_config_t
   device_command_t
+  ecg_t
   environment_t
   joint_state_t
   lcmt_panda_command
   lcmt_panda_status
+  observation_t
   proxy_state_t
   status_t
 )

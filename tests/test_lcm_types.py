@@ -16,10 +16,12 @@ TYPES = [
     "command_t",
     "controller_config_t",
     "device_command_t",
+    "ecg_t",
     "environment_t",
     "joint_state_t",
     "lcmt_panda_command",
     "lcmt_panda_status",
+    "observation_t",
     "proxy_state_t",
     "status_t",
 ]
@@ -101,6 +103,27 @@ def test_cpp_environment_decodes_in_python(samples):
     assert list(m.params) == [0.0, 0.0, 0.0, 0.015]
     assert list(m.dparams) == [0.0, 0.0, 0.0, 0.025]
     assert list(m.ddparams) == [0.0, 0.0, 0.0, -0.125]
+    assert (m.sigma, m.confidence) == (0.0003, 8)
+
+
+def test_cpp_imaging_messages_decode_in_python(samples):
+    m = lcmtypes.observation_t.decode(samples["observation_t"])
+    assert (m.utime, m.seq, m.utime_acquired, m.modality) == (
+        1700000000900000,
+        12,
+        1700000000830000,
+        "ultrasound",
+    )
+    assert (m.kind, m.sigma, m.num_points) == (m.SURFACE, 0.0003, 5)
+    for field, f in (("x", 19), ("y", 20), ("z", 21)):
+        assert list(getattr(m, field)) == [sample(f, i) for i in range(5)], field
+    e = lcmtypes.ecg_t.decode(samples["ecg_t"])
+    assert (e.utime, e.seq, e.utime_r_wave, e.heart_rate) == (
+        1700000000950000,
+        3,
+        1700000000949000,
+        72.5,
+    )
 
 
 def test_cpp_proxy_state_decodes_in_python(samples):

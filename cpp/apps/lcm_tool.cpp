@@ -19,10 +19,12 @@
 #include "dvf_lcm/command_t.hpp"
 #include "dvf_lcm/controller_config_t.hpp"
 #include "dvf_lcm/device_command_t.hpp"
+#include "dvf_lcm/ecg_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
 #include "dvf_lcm/lcmt_panda_command.hpp"
 #include "dvf_lcm/lcmt_panda_status.hpp"
+#include "dvf_lcm/observation_t.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/common/channels.hpp"
@@ -76,6 +78,8 @@ int encode_samples(const std::string& dir) {
   env.num_params = 4;
   env.params = {0.0, 0.0, 0.0, 0.015};
   env.dparams = {0.0, 0.0, 0.0, 0.025};
+  env.sigma = 0.0003;
+  env.confidence = 8;
   env.ddparams = {0.0, 0.0, 0.0, -0.125};
 
   dvf_lcm::proxy_state_t ps;
@@ -193,7 +197,28 @@ int encode_samples(const std::string& dir) {
   ac.num_joint_torque = 0;
   ac.control_mode_expected = dvf_lcm::lcmt_panda_status::CONTROL_MODE_VELOCITY;
 
+  dvf_lcm::observation_t ob;
+  ob.utime = 1700000000900000;
+  ob.seq = 12;
+  ob.utime_acquired = 1700000000830000;
+  ob.modality = "ultrasound";
+  ob.kind = dvf_lcm::observation_t::SURFACE;
+  ob.sigma = 0.0003;
+  ob.num_points = 5;
+  for (int i = 0; i < 5; ++i) {
+    ob.x.push_back(sample(19, i));
+    ob.y.push_back(sample(20, i));
+    ob.z.push_back(sample(21, i));
+  }
+
+  dvf_lcm::ecg_t ecg;
+  ecg.utime = 1700000000950000;
+  ecg.seq = 3;
+  ecg.utime_r_wave = 1700000000949000;
+  ecg.heart_rate = 72.5;
+
   const bool ok =
+      write_encoded(dir, "observation_t", ob) && write_encoded(dir, "ecg_t", ecg) &&
       write_encoded(dir, "joint_state_t", js) && write_encoded(dir, "environment_t", env) &&
       write_encoded(dir, "proxy_state_t", ps) && write_encoded(dir, "controller_config_t", cc) &&
       write_encoded(dir, "status_t", st) && write_encoded(dir, "command_t", cmd) &&
@@ -296,10 +321,12 @@ int main(int argc, char** argv) {
     print_fingerprint<dvf_lcm::command_t>("command_t");
     print_fingerprint<dvf_lcm::controller_config_t>("controller_config_t");
     print_fingerprint<dvf_lcm::device_command_t>("device_command_t");
+    print_fingerprint<dvf_lcm::ecg_t>("ecg_t");
     print_fingerprint<dvf_lcm::environment_t>("environment_t");
     print_fingerprint<dvf_lcm::joint_state_t>("joint_state_t");
     print_fingerprint<dvf_lcm::lcmt_panda_command>("lcmt_panda_command");
     print_fingerprint<dvf_lcm::lcmt_panda_status>("lcmt_panda_status");
+    print_fingerprint<dvf_lcm::observation_t>("observation_t");
     print_fingerprint<dvf_lcm::proxy_state_t>("proxy_state_t");
     print_fingerprint<dvf_lcm::status_t>("status_t");
     return 0;

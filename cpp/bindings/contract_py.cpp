@@ -3,6 +3,7 @@
 // constants only: the module links neither LCM nor libsodium).
 #include "bindings.hpp"
 #include "dvf_rt/common/channels.hpp"
+#include "dvf_rt/common/confidence.hpp"
 #include "dvf_rt/daemon/message_auth.hpp"
 
 namespace dvf_rt {
@@ -14,9 +15,9 @@ void bind_contract(py::module_& m) {
   for (const StreamChannel& s : kDaemonChannels) {
     channels[s.stream] = py::make_tuple(s.channel, kRoleNames[static_cast<int>(s.publisher)]);
   }
-  const StreamChannel& device = kDeviceCommandChannel;
-  channels[device.stream] =
-      py::make_tuple(device.channel, kRoleNames[static_cast<int>(device.publisher)]);
+  for (const StreamChannel& s : kPeerChannels) {
+    channels[s.stream] = py::make_tuple(s.channel, kRoleNames[static_cast<int>(s.publisher)]);
+  }
   m.attr("CHANNELS") = channels;
   m.attr("DAEMON_STREAMS") = [] {
     py::list keys;
@@ -30,6 +31,11 @@ void bind_contract(py::module_& m) {
   for (const TrailerField& f : kTrailerFields) fields.append(py::make_tuple(f.name, f.bytes));
   m.attr("AUTH_TRAILER") = py::dict(py::arg("magic") = py::bytes(kTrailerMagic, 4),
                                     py::arg("fields") = py::tuple(fields));
+  py::dict confidence;  // environment_t's confidence bits: name -> (bit, meaning, distrusted)
+  for (const ConfidenceBit& b : kConfidenceBits) {
+    confidence[b.name] = py::make_tuple(b.bit, b.meaning, b.distrusted);
+  }
+  m.attr("CONFIDENCE") = confidence;
   py::list refusals;
   for (const char* r : kAuthRefusalNames) refusals.append(r);
   m.attr("AUTH_REFUSALS") = py::tuple(refusals);

@@ -402,16 +402,18 @@ void bind_reference(py::module_& m) {
           "(g_d, V_d, status): the reference for the tool pose g at t (warm-started).")
       .def(
           "freeze",
-          [](MeasuredEnvironment& e, double until) {
-            if (!std::isfinite(until)) {
+          [](MeasuredEnvironment& e, double until, double standoff) {
+            if (!std::isfinite(until) || !std::isfinite(standoff)) {
               throw py::value_error("MeasuredEnvironment.freeze: until = " + std::to_string(until) +
-                                    ": expected a finite time [s]");
+                                    " s, standoff = " + std::to_string(standoff) +
+                                    " m: expected finite values");
             }
-            e.freeze(until);
+            e.freeze(until, standoff);
           },
-          py::arg("until"),
+          py::arg("until"), py::arg("standoff") = 0.0,
           "The constraint stops where the newest state puts it at `until` [s], with zero "
-          "rates, until the next state (the daemon's freeze on a stale environment).")
+          "rates, until the next state (the daemon's freeze on a stale environment), offset by "
+          "`standoff` [m] along its normal (its retract).")
       .def(
           "params",
           [](const MeasuredEnvironment& e, double t) {

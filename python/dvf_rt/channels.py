@@ -13,6 +13,10 @@ ARM_STATUS_CHANNEL = core.CHANNELS["arm_status"][0]  # lcmt_panda_status: the ar
 ARM_COMMAND_CHANNEL = core.CHANNELS["arm_command"][0]  # lcmt_panda_command: its joint command
 # device_command_t: the device's motor torques (a calibration's excitation; not the daemon's)
 DEVICE_COMMAND_CHANNEL = core.CHANNELS["device_command"][0]
+OBSERVATION_CHANNEL = core.CHANNELS["observation"][0]  # observation_t: an imaging frame
+ECG_CHANNEL = core.CHANNELS["ecg"][0]  # ecg_t: an R-wave
+# environment_t: the simulated imaging peer's true motion (scoring only)
+ENVIRONMENT_TRUTH_CHANNEL = core.CHANNELS["environment_truth"][0]
 
 # dvf-rtd's [channels] keys and their default channels
 DEFAULTS = {stream: core.CHANNELS[stream][0] for stream in core.DAEMON_STREAMS}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CONFIDENCE', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -341,9 +341,9 @@ class MeasuredEnvironment:
     JERK_SPAN: typing.ClassVar[float] = 0.0125
     def __init__(self) -> None:
         ...
-    def freeze(self, until: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def freeze(self, until: typing.SupportsFloat | typing.SupportsIndex, standoff: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
-        The constraint stops where the newest state puts it at `until` [s], with zero rates, until the next state (the daemon's freeze on a stale environment).
+        The constraint stops where the newest state puts it at `until` [s], with zero rates, until the next state (the daemon's freeze on a stale environment), offset by `standoff` [m] along its normal (its retract).
         """
     def params(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -1193,7 +1193,8 @@ def vee(M: typing.Any) -> typing.Any:
     """
 AUTH_REFUSALS: tuple = ('unsigned', 'bad tag', 'wrong role', 'stale', 'replayed')
 AUTH_TRAILER: dict
-CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'arm_status': ('PANDA_STATUS', 'device'), 'arm_command': ('PANDA_COMMAND', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console')}
+CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'arm_status': ('PANDA_STATUS', 'device'), 'arm_command': ('PANDA_COMMAND', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console'), 'observation': ('DVF_OBSERVATION', 'environment'), 'ecg': ('DVF_ECG', 'environment'), 'environment_truth': ('DVF_ENVIRONMENT_TRUTH', 'environment')}
+CONFIDENCE: dict = {'warming_up': (1, 'not yet enough frames and beats for a forecast', True), 'frames_lost': (2, "no frame for longer than the tracker's frames_lost", True), 'outliers': (4, "the newest frames were all refused by the tracker's gate", True), 'ectopic': (8, "the beat in progress came premature: its shape is not the model's", False), 'no_ecg': (16, "no R-wave for longer than the tracker's ecg_lost", False)}
 DAEMON_STREAMS: tuple = ('joint_state', 'environment', 'config', 'command', 'proxy_state', 'status', 'arm_status', 'arm_command')
 ROLES: tuple = ('console', 'device', 'environment', 'daemon')
 __version__: str = '0.1.0'

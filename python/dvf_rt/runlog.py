@@ -15,8 +15,11 @@ from .channels import (
     COMMAND_CHANNEL,
     CONFIG_CHANNEL,
     DEVICE_COMMAND_CHANNEL,
+    ECG_CHANNEL,
     ENVIRONMENT_CHANNEL,
+    ENVIRONMENT_TRUTH_CHANNEL,
     JOINT_STATE_CHANNEL,
+    OBSERVATION_CHANNEL,
     PROXY_STATE_CHANNEL,
     STATUS_CHANNEL,
 )
@@ -54,6 +57,9 @@ def message_types() -> dict:
         CONFIG_CHANNEL: lcmtypes.controller_config_t,
         COMMAND_CHANNEL: lcmtypes.command_t,
         DEVICE_COMMAND_CHANNEL: lcmtypes.device_command_t,
+        OBSERVATION_CHANNEL: lcmtypes.observation_t,
+        ECG_CHANNEL: lcmtypes.ecg_t,
+        ENVIRONMENT_TRUTH_CHANNEL: lcmtypes.environment_t,
     }
 
 
@@ -86,7 +92,7 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
     reports and the environment states by seq (the first usable one of each seq, in the order
     they arrived, as the daemon took them). With `run_id`, that daemon run's proxy states and
     status only (a log may hold another daemon's too)."""
-    proxies, statuses, envs = [], [], {}
+    proxies, statuses, envs, truth = [], [], {}, []
     for channel, m in read_events(path):
         if channel == PROXY_STATE_CHANNEL and run_id in (None, m.run_id):
             proxies.append(m)
@@ -94,6 +100,8 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
             statuses.append(m)
         elif channel == ENVIRONMENT_CHANNEL and m.seq not in envs and usable_environment(m):
             envs[m.seq] = m
+        elif channel == ENVIRONMENT_TRUTH_CHANNEL and m.kind == m.SPHERE and m.num_params == 4:
+            truth.append(m)
     if not proxies:
         run = "" if run_id is None else f" of run {run_id}"
         raise ValueError(f"{path}: no proxy_state_t{run} in the log: did the daemon run?")
@@ -116,6 +124,8 @@ def load_run(path: Path, run_id: int | None = None) -> dict:
         "environments": envs,
     }
     run.update(true_errors(run))
+    if truth:  # an imaging peer's true heart: the tool against the true surface
+        run["e_true"] = true_surface_errors(proxies, truth)
     renamed = {"g": "X_WT", "g_d": "X_WD", "g_d_forecast": "X_WD_forecast"}
     return RenamedKeys(run, renamed, "load_run")
 
@@ -190,6 +200,21 @@ def true_errors(run: dict) -> dict:
     return {"e_p": np.array(e_p), "e_r": np.array(e_r), "X_WD": np.array(X_WD), "surface": surface}
 
 
+def true_surface_errors(proxies: list, truth: list) -> np.ndarray:
+    """[m] the signed distance ||p - c|| - r of each cycle's tool from the true sphere
+    (environment_truth's states, linear between them) at the cycle's wall-clock utime; NaN
+    outside the truth's span."""
+    t = np.array([m.utime for m in truth], float)
+    order = np.argsort(t)
+    t, params = t[order], np.array([m.params for m in truth])[order]
+    at = np.array([m.utime for m in proxies], float)
+    sphere = np.stack(
+        [np.interp(at, t, params[:, j], left=np.nan, right=np.nan) for j in range(4)], 1
+    )
+    p = np.array([m.p_WT for m in proxies])
+    return np.linalg.norm(p - sphere[:, :3], axis=1) - sphere[:, 3]
+
+
 def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> dict:
     """TTE [m], RTE [rad], RFI, TFI over the control cycles that have been ARMED without a
     break for at least `settle` seconds (the metrics of simulate; a HOLD episode restarts the
@@ -213,6 +238,9 @@ def run_summary(run: dict, settle: float = 1.0, stall: float | None = None) -> d
     if keep.any():
         rfi, tfi = following_indices(run["V_adm"][keep] + run["V_fb"][keep], run["F_T"][keep])
         out.update(TTE=tte(run["e_p"][keep]), RTE=rte(run["e_r"][keep]), RFI=rfi, TFI=tfi)
+        if "e_true" in run:  # TTE against the true surface (an observed heart)
+            e = run["e_true"][keep]
+            out["TTE_true"] = tte(np.abs(e[np.isfinite(e)]))
     else:
         out.update(TTE=np.nan, RTE=np.nan, RFI=np.nan, TFI=np.nan)
     st = run["statuses"]

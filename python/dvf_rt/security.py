@@ -179,6 +179,10 @@ class SecureLCM:
         self.refused: dict[str, int] = {}
         self.raw = lc  # unchecked, unsigned: for a logger, which records what the bus carried
 
+    def trust(self, channel: str, role: str, key: bytes) -> None:
+        """Subscribers on `channel` from now on hear only what `role`'s `key` signed."""
+        self._trusted[channel] = (role, key)
+
     def publish(self, channel: str, data: bytes) -> None:
         with self._publishing:
             self._lc.publish(channel, self._signer.sign(channel, data) if self._signer else data)

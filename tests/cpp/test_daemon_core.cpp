@@ -86,6 +86,8 @@ class Bench {
     e.params.assign(s.params, s.params + s.num_params);
     e.dparams.assign(s.dparams, s.dparams + s.num_params);
     e.ddparams.assign(s.ddparams, s.ddparams + s.num_params);
+    e.sigma = env_sigma;
+    e.confidence = env_confidence;
     send(config.channels.environment, e);
   }
   void send_command(int8_t command, int64_t run_id = 0) {
@@ -181,6 +183,8 @@ class Bench {
   bool joints_on = true, environment_on = true;
   std::function<void(long)> before_tick;
   int64_t joint_seq = 0, env_seq = 0, command_seq = 0;
+  double env_sigma = 0.0;      // [m] the states' own 1-sigma, as a tracker would send it
+  int32_t env_confidence = 0;  // their confidence bits (common/confidence.hpp)
   std::vector<dvf_lcm::status_t> statuses;
   std::vector<dvf_lcm::proxy_state_t> proxies;
   std::vector<FakeBus::Message> log;                    // everything the daemon published, in order
@@ -493,6 +497,92 @@ TEST(DaemonCore, AFrozenReferenceIsAnnouncedAtTheTickItFreezes) {
     }
     EXPECT_GT(frozen_cycles, 20);
   }
+}
+
+// A tracker's estimate the daemon distrusts (its sigma past safety.environment_sigma, or a bit
+// of safety.environment_distrust in its confidence) is taken for no state: valid, so not bad
+// input, but the environment goes stale and the stale action (HOLD) follows at the stale limit,
+// said as distrust; a trusted state rearms. A bit not distrusted (ectopic) changes nothing.
+TEST(DaemonCore, AnEstimateItDistrustsIsTakenForNoStateAndTheEnvironmentGoesStale) {
+  const DaemonConfig config;
+  const int32_t outliers = 4, ectopic = 8;  // common/confidence.hpp
+  ASSERT_TRUE(config.safety.environment_distrust & outliers);
+  ASSERT_FALSE(config.safety.environment_distrust & ectopic);
+  for (const auto& [sigma, confidence] :
+       {std::pair{2.0 * config.safety.environment_sigma, 0}, std::pair{0.0003, outliers}}) {
+    Bench b(config);
+    b.env_sigma = 0.0003;
+    b.arm_and_settle();
+    const double dt = b.daemon->dt();
+    const long k_distrust = b.k;
+    const int64_t rejected = b.daemon->counts(kEnvironmentStream).rejected;
+    b.env_sigma = sigma;
+    b.env_confidence = confidence;
+    b.run_for(0.2);
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+    const auto* hold = b.first_status("environment distrusted (its sigma or confidence): stale");
+    ASSERT_NE(hold, nullptr) << b.daemon->safety_reason();
+    // the last trusted state came at most two ticks before; HOLD one stale limit after it
+    const double after = (b.tick_of(*hold) - k_distrust) * dt;
+    EXPECT_GE(after, config.safety.environment_stale - 2 * dt);
+    EXPECT_LE(after, config.safety.environment_stale + 2 * dt);
+    EXPECT_EQ(b.daemon->counts(kEnvironmentStream).rejected - rejected, 100);  // 0.2 s at 500 Hz
+    EXPECT_EQ(b.first_status("non-finite inputs in a row"), nullptr);
+    b.env_sigma = 0.0003;
+    b.env_confidence = ectopic;
+    b.run_for(0.3);
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  }
+}
+
+// safety.environment_stale_action = "retract": the beating sphere's states stop; at the stale
+// limit the reference goes to the frozen sphere grown by retract_standoff, the tool backs off
+// to it within the controller's speed and acceleration limits and stays; said each way, and
+// replayed bit for bit.
+TEST(DaemonCore, ARetractBacksTheToolOffToTheStandOffAndKeepsItThere) {
+  DaemonConfig config;
+  config.safety.environment_stale_action = EnvironmentStaleAction::kRetract;
+  Bench b(config);
+  b.arm_and_settle();
+  b.run_for(0.3);
+  const double dt = b.daemon->dt();
+  const long k_stop = b.k;
+  b.environment_on = false;
+  b.run_for(0.8);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  const auto* retract = b.first_status("environment stale: retracting to the stand-off");
+  ASSERT_NE(retract, nullptr);
+  const long said = b.tick_of(*retract);
+  EXPECT_NEAR((said - k_stop) * dt, config.safety.environment_stale, 3 * dt);
+  const ControllerConfig& c = b.daemon->cycle().controller().config();
+  double r_ref = 0.0, v_before = 0.0;
+  for (const auto& p : b.proxies) {
+    if (p.tick < said) continue;
+    const double r = std::hypot(p.p_WD[0], p.p_WD[1], p.p_WD[2]);
+    if (r_ref == 0.0) r_ref = r;
+    EXPECT_NEAR(r, r_ref, 1e-9) << p.tick;  // the retracted sphere is still
+    const double v = std::hypot(p.V_cmd_T[3], p.V_cmd_T[4], p.V_cmd_T[5]);
+    EXPECT_LE(v, c.v_max * (1 + 1e-9));
+    EXPECT_LE(std::abs(v - v_before), c.a_max * dt * p.num_ticks * (1 + 1e-6) + 1e-12);
+    v_before = v;
+  }
+  // the frozen sphere (its radius within r0 +- dr) grown by the stand-off
+  EXPECT_GE(r_ref - config.safety.retract_standoff, 0.015 - 0.005 - 1e-4);
+  EXPECT_LE(r_ref - config.safety.retract_standoff, 0.015 + 0.005 + 1e-4);
+  // 0.5 s after: at the stand-off (the tool within 0.2 mm of the retracted sphere) and still
+  const auto& last = b.proxies.back();
+  EXPECT_NEAR(std::hypot(last.p_WT[0], last.p_WT[1], last.p_WT[2]), r_ref, 2e-4);
+  EXPECT_LT(std::hypot(last.V_cmd_T[3], last.V_cmd_T[4], last.V_cmd_T[5]), 1e-3);
+  b.environment_on = true;
+  b.run_for(0.1);
+  EXPECT_NE(b.first_status("environment fresh: reference live again"), nullptr);
+  const std::string path = testing::TempDir() + "/daemon_core_retract.lcm";
+  write_log(path, b.log);
+  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
+  EXPECT_EQ(r.stopped, "");
+  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
+  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
+  std::remove(path.c_str());
 }
 
 TEST(DaemonCore, AConfigurationIsAppliedOrRejectedWholeAndSaidSo) {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 
+#include "dvf_rt/common/confidence.hpp"
 #include "dvf_rt/daemon/cycle_record.hpp"
 
 namespace dvf_rt {
@@ -148,6 +149,43 @@ Key numbers(std::string name, std::string unit, std::string doc,
     std::string out = "[";
     for (const double x : get(const_cast<DaemonConfig&>(c))) {
       out += (out.size() > 1 ? ", " : "") + number_text(x);
+    }
+    return out + "]";
+  };
+  return k;
+}
+
+// An array of names of kConfidenceBits, read as their bit set.
+Key confidence_bits(std::string name, std::string doc, int32_t& (*get)(DaemonConfig&)) {
+  Key k{name, "-", doc, nullptr, nullptr};
+  std::string names;
+  for (const ConfidenceBit& b : kConfidenceBits) {
+    names += (names.empty() ? "\"" : ", \"") + std::string(b.name) + "\"";
+  }
+  k.read = [get, names](DaemonConfig& c, const toml::node& n, const std::string& where) {
+    const toml::array* a = n.as_array();
+    if (a == nullptr) fail(where, "expected an array of names from " + names);
+    int32_t bits = 0;
+    for (const toml::node& e : *a) {
+      const std::optional<std::string> v = e.value<std::string>();
+      const ConfidenceBit* found = nullptr;
+      for (const ConfidenceBit& b : kConfidenceBits) {
+        if (v && *v == b.name) found = &b;
+      }
+      if (found == nullptr) {
+        fail(where, (v ? "\"" + *v + "\"" : std::string("an element")) +
+                        " is not a name; expected names from " + names);
+      }
+      bits |= found->bit;
+    }
+    get(c) = bits;
+  };
+  k.show = [get](const DaemonConfig& c) {
+    std::string out = "[";
+    for (const ConfidenceBit& b : kConfidenceBits) {
+      if (get(const_cast<DaemonConfig&>(c)) & b.bit) {
+        out += (out.size() > 1 ? ", \"" : "\"") + std::string(b.name) + "\"";
+      }
     }
     return out + "]";
   };
@@ -348,9 +386,24 @@ const std::vector<Key>& keys() {
           [](C& c) -> double& { return c.safety.environment_stale; }, Check::kPositive),
       mode<EnvironmentStaleAction>(
           "safety.environment_stale_action",
-          "hold | freeze (ARMED on, the reference where the last state put it)",
+          "hold | freeze (ARMED on, the reference where the last state put it) | retract "
+          "(frozen and offset along its normal by retract_standoff: the tool backs off)",
           [](C& c) -> EnvironmentStaleAction& { return c.safety.environment_stale_action; },
-          parse_environment_stale_action, environment_stale_action_name, "\"hold\", \"freeze\""),
+          parse_environment_stale_action, environment_stale_action_name,
+          "\"hold\", \"freeze\", \"retract\""),
+      number(
+          "safety.retract_standoff", "m",
+          "retract: the frozen surface's offset along its normal (more than the motion's "
+          "amplitude)",
+          [](C& c) -> double& { return c.safety.retract_standoff; }, Check::kPositive),
+      number(
+          "safety.environment_sigma", "m",
+          "an environment state estimated with a larger 1-sigma is taken for none (stale)",
+          [](C& c) -> double& { return c.safety.environment_sigma; }, Check::kPositive),
+      confidence_bits(
+          "safety.environment_distrust",
+          "an environment state whose confidence has one of these is taken for none (stale)",
+          [](C& c) -> int32_t& { return c.safety.environment_distrust; }),
       integer(
           "safety.bad_input_limit", "-", "non-finite inputs in a row that give HOLD",
           [](C& c) -> int& { return c.safety.bad_input_limit; }, 1, 1000),

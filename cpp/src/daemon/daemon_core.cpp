@@ -293,6 +293,7 @@ struct DaemonCore::Impl {
     s.t_joint = in.t_joint;
     s.has_environment = in.has_environment;
     s.t_environment = in.t_environment;
+    s.environment_distrusted = in.environment_distrusted;
     s.bad_in_a_row = in.bad_in_a_row;
     // As the record keeps it, so that a replay judges the same lateness alike.
     s.lateness = static_cast<float>(lateness);
@@ -303,7 +304,7 @@ struct DaemonCore::Impl {
     s.disarm = in.disarm;
     s.stop = stopping;
     const bool changed = safety.update(s);
-    if (safety.freezes(s)) environment.freeze(safety.freeze_time(s));
+    if (safety.freezes(s)) environment.freeze(safety.freeze_time(s), safety.freeze_standoff());
     const bool hold = safety.state() != SafetyState::kArmed;
     cycle.set_hold(hold);
 

@@ -45,6 +45,8 @@ std::array<StreamPolicy, kStreams> stream_policies(const DaemonConfig& config) {
   t[kJointStream].time_advances = true;
   t[kEnvironmentStream] =
       row("environment", c.environment, 256, O::kSeq, k.environment, safety.environment_stale);
+  t[kEnvironmentStream].sigma_max = safety.environment_sigma;
+  t[kEnvironmentStream].distrust = safety.environment_distrust;
   t[kConfigStream] = row("config", c.config, 64, O::kSeq, C::kArrival, never);
   t[kConfigStream].superseded_refused = true;
   t[kCommandStream] = row("command", c.command, 64, O::kArrival, C::kArrival, never);
@@ -83,7 +85,8 @@ struct StreamState {
   bool has = false;       // a message was ever accepted
   double t_newest = 0.0;  // [s] the newest accepted one's time
   int bad_in_a_row = 0;
-  Sample newest;  // the newest accepted, for TickInputs
+  bool distrusted = false;  // valid samples came since the newest accepted, none trusted
+  Sample newest;            // the newest accepted, for TickInputs
 
   void queue_one(const Sample& s) {
     if (queue.try_enqueue(s)) {
@@ -104,10 +107,12 @@ struct StreamState {
     return a.t_recv;
   }
   // Drains the queue: the newest admitted sample by the row's order, or nullptr. `valid`
-  // judges that one sample (a refused one counts toward bad_in_a_row).
-  template <typename Valid>
-  const Sample* drain(Stream id, int tick, int64_t wall_offset_ns, ArrivalLog* log,
-                      Valid valid) noexcept {
+  // judges that one sample (a refused one counts toward bad_in_a_row); `trusted` then says
+  // whether a valid one is to be taken (an untrusted one is taken for none: rejected, without
+  // counting as bad; `distrusted` until a trusted one comes).
+  template <typename Valid, typename Trusted>
+  const Sample* drain(Stream id, int tick, int64_t wall_offset_ns, ArrivalLog* log, Valid valid,
+                      Trusted trusted) noexcept {
     Sample s;
     bool fresh = false;
     while (queue.try_dequeue(s)) {
@@ -135,9 +140,20 @@ struct StreamState {
       return nullptr;
     }
     bad_in_a_row = 0;
+    if (!trusted(newest)) {
+      ++rejected;
+      distrusted = true;
+      return nullptr;
+    }
+    distrusted = false;
     has = true;
     t_newest = newest.at.t;
     return &newest;
+  }
+  template <typename Valid>
+  const Sample* drain(Stream id, int tick, int64_t wall_offset_ns, ArrivalLog* log,
+                      Valid valid) noexcept {
+    return drain(id, tick, wall_offset_ns, log, valid, [](const Sample&) { return true; });
   }
   StreamCounts counts() const {
     StreamCounts c{received.load(std::memory_order_relaxed),
@@ -236,6 +252,8 @@ void InputArbiter::receive(Stream stream, const void* data, int size, double t_r
       EnvironmentSample s;
       s.at = {m.seq, m.utime, t_recv, 0.0, new_sender};
       s.fits = environment_state_from(m, 0.0, &s.state);
+      s.sigma = m.sigma;
+      s.confidence = m.confidence;
       d.environments.queue_one(s);
       return;
     }
@@ -308,10 +326,14 @@ const TickInputs& InputArbiter::drain(double t, int tick, int64_t wall_offset_ns
       d.joints.drain(kJointStream, tick, wall_offset_ns, log, [dof, mask](const JointSample& s) {
         return s.n == dof && (s.valid_mask & mask) == mask && s.finite && std::isfinite(s.at.t);
       });
-  in.environment =
-      d.environments.drain(kEnvironmentStream, tick, wall_offset_ns, log, [](EnvironmentSample& s) {
+  in.environment = d.environments.drain(
+      kEnvironmentStream, tick, wall_offset_ns, log,
+      [](EnvironmentSample& s) {
         s.state.t_env = s.at.t;
-        return s.fits && environment_state_problem(s.state) == nullptr;
+        return s.fits && environment_state_problem(s.state) == nullptr && std::isfinite(s.sigma);
+      },
+      [&p = d.environments.policy](const EnvironmentSample& s) {
+        return s.sigma <= p.sigma_max && (s.confidence & p.distrust) == 0;
       });
   // A configuration is judged by the cycle it is for (RtCycle::configure), whole.
   in.config = d.configs.drain(kConfigStream, tick, wall_offset_ns, log,
@@ -350,6 +372,7 @@ const TickInputs& InputArbiter::drain(double t, int tick, int64_t wall_offset_ns
   in.t_joint = d.joints.t_newest;
   in.has_environment = d.environments.has;
   in.t_environment = d.environments.t_newest;
+  in.environment_distrusted = d.environments.distrusted;
   in.bad_in_a_row =
       std::max({d.joints.bad_in_a_row, d.environments.bad_in_a_row, d.arms.bad_in_a_row});
   in.other_daemon = d.peers.has && t - d.peers.t_newest < d.peers.policy.stale_after;

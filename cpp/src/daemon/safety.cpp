@@ -17,7 +17,15 @@ const char* safety_state_name(SafetyState state) {
 }
 
 const char* environment_stale_action_name(EnvironmentStaleAction action) {
-  return action == EnvironmentStaleAction::kFreeze ? "freeze" : "hold";
+  switch (action) {
+    case EnvironmentStaleAction::kFreeze:
+      return "freeze";
+    case EnvironmentStaleAction::kRetract:
+      return "retract";
+    case EnvironmentStaleAction::kHold:
+      break;
+  }
+  return "hold";
 }
 
 bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAction* action) {
@@ -25,6 +33,8 @@ bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAct
     *action = EnvironmentStaleAction::kHold;
   else if (name == "freeze")
     *action = EnvironmentStaleAction::kFreeze;
+  else if (name == "retract")
+    *action = EnvironmentStaleAction::kRetract;
   else
     return false;
   return true;
@@ -32,6 +42,7 @@ bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAct
 
 namespace {
 constexpr const char* kFrozen = "environment stale: reference frozen";
+constexpr const char* kRetracted = "environment stale: retracting to the stand-off";
 constexpr const char* kLiveAgain = "environment fresh: reference live again";
 }  // namespace
 
@@ -43,8 +54,14 @@ const char* SafetyMachine::fault(const SafetyInputs& in, bool frozen_ok) const n
   }
   if (!in.has_joint) return "no joint sample yet";
   if (in.now - in.t_joint > config_.joint_stale) return "joint stream stale";
-  if (!in.has_environment) return "no environment state yet";
-  if (!frozen_ok && environment_stale(in)) return "environment stale";
+  if (!in.has_environment) {
+    return in.environment_distrusted ? "environment distrusted (its sigma or confidence)"
+                                     : "no environment state yet";
+  }
+  if (!frozen_ok && environment_stale(in)) {
+    return in.environment_distrusted ? "environment distrusted (its sigma or confidence): stale"
+                                     : "environment stale";
+  }
   if (in.bad_in_a_row >= config_.bad_input_limit) return "non-finite inputs in a row";
   if (in.lateness > config_.stall_limit) return "loop stalled past the stale limit";
   if (in.with_arm) {
@@ -71,7 +88,9 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
   if (in.stop) return go(SafetyState::kStopped, "stopped by a signal");
   if (in.disarm) return go(SafetyState::kDisarmed, "disarm requested");
   // Only an ARMED daemon goes on with a frozen reference: arming and re-arming want it fresh.
-  const bool freeze = config_.environment_stale_action == EnvironmentStaleAction::kFreeze;
+  const bool freeze = config_.environment_stale_action != EnvironmentStaleAction::kHold;
+  const char* frozen =
+      config_.environment_stale_action == EnvironmentStaleAction::kRetract ? kRetracted : kFrozen;
   const char* problem = fault(in, freeze && state_ == SafetyState::kArmed);
   switch (state_) {
     case SafetyState::kDisarmed:
@@ -88,8 +107,8 @@ bool SafetyMachine::update(const SafetyInputs& in) noexcept {
       }
       if (freeze) {  // said once each way
         const bool stale = freezes(in);
-        if (stale && reason_ != kFrozen) return go(SafetyState::kArmed, kFrozen);
-        if (!stale && reason_ == kFrozen) return go(SafetyState::kArmed, kLiveAgain);
+        if (stale && reason_ != frozen) return go(SafetyState::kArmed, frozen);
+        if (!stale && reason_ == frozen) return go(SafetyState::kArmed, kLiveAgain);
       }
       return false;
     case SafetyState::kHold:

@@ -110,10 +110,27 @@ bool MeasuredEnvironment::set_state(const EnvironmentState& state) noexcept {
   return true;
 }
 
-void MeasuredEnvironment::freeze(double until) noexcept {
-  if (frozen_ || !std::isfinite(until)) return;
+void MeasuredEnvironment::freeze(double until, double standoff) noexcept {
+  if (frozen_ || !std::isfinite(until) || !std::isfinite(standoff)) return;
   EnvironmentState still = last_;
   extrapolate(last_, until, still.params);
+  double* p = still.params;
+  switch (still.kind) {
+    case EnvironmentKind::kSphere:
+      p[3] += standoff;
+      break;
+    case EnvironmentKind::kCircle:
+      p[6] += standoff;
+      break;
+    case EnvironmentKind::kEllipsoid:
+      for (int i = 3; i < 6; ++i) p[i] += standoff;
+      break;
+    case EnvironmentKind::kPlane: {
+      const double n = std::sqrt(p[3] * p[3] + p[4] * p[4] + p[5] * p[5]);
+      for (int i = 0; i < 3 && n > 0.0; ++i) p[i] += standoff * p[3 + i] / n;
+      break;
+    }
+  }
   std::fill(still.dparams, still.dparams + EnvironmentState::kMaxParams, 0.0);
   std::fill(still.ddparams, still.ddparams + EnvironmentState::kMaxParams, 0.0);
   std::fill(still.dddparams, still.dddparams + EnvironmentState::kMaxParams, 0.0);

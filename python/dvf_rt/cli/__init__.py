@@ -22,6 +22,7 @@ from . import (
     robot,
     sim,
     status,
+    track,
     up,
     view,
 )
@@ -31,6 +32,7 @@ COMMANDS = (
     sim,
     up,
     env,
+    track,
     device,
     robot,
     calibrate,

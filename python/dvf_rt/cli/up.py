@@ -31,6 +31,7 @@ from ..affinity import keep_off_cpu
 from ..channels import COMMAND_CHANNEL, STATUS_CHANNEL
 from ..peers.logger import manifest_path
 from ..supervision import child_environment
+from ..tracking.imaging import MODALITIES
 from .common import add_lcm_option, open_lcm
 
 # [s] the daemon HOLDs when the console's enabling device has not been heard for this long; up
@@ -49,7 +50,7 @@ OTHER_DAEMON = re.compile(r"another dvf-rtd on this bus: run (\d+)")
 # keys, the lifetime): not keys of their [peers.*] tables.
 UP_SETS = {"lcm-url", "channel", "status-channel", "key-file", "daemon-key-file", "duration"}
 # The peers' options that take [at, for] pairs, repeated: in a table, a list of pairs.
-SPANS = ("pause", "block", "user-stop")
+SPANS = ("pause", "block", "user-stop", "drop", "outlier-burst", "ecg-pause")
 
 
 def add_parser(sub) -> None:
@@ -62,8 +63,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--config",
         default=None,
-        help="dvf-rtd's TOML file; its [peers.env], [peers.device] and [peers.robot] tables "
-        "set the peers (keys: the options of dvf-rt env, dvf-rt device and dvf-rt robot)",
+        help="dvf-rtd's TOML file; its [peers.env], [peers.device], [peers.robot] and "
+        "[peers.track] tables set the peers (keys: the options of dvf-rt env, dvf-rt device, "
+        "dvf-rt robot and dvf-rt track)",
     )
     p.add_argument("--duration", type=float, default=10.0, help="armed run time [s]")
     p.add_argument(
@@ -72,6 +74,14 @@ def add_parser(sub) -> None:
         choices=("none", "kdl"),
         help="kdl: the fixture acts on a simulated Panda's measured tool (dvf-rt robot, "
         "lockstep) instead of the proxy (docs/robot.md)",
+    )
+    p.add_argument(
+        "--observe",
+        default=None,
+        choices=tuple(MODALITIES),
+        help="the heart as it is really seen: dvf-rt env --kind heart --observe MODALITY "
+        "publishes a modality's frames and the ECG of a true heart, and dvf-rt track turns them "
+        "into the daemon's environment (docs/environment.md)",
     )
     p.add_argument(
         "--log",
@@ -151,6 +161,9 @@ def run_folder(root: Path) -> Path:
     raise ValueError(f"{root}: no free run folder for {stamp}")
 
 
+PEERS = ("env", "device", "robot", "track")  # the [peers.*] tables
+
+
 def read_config(path: str | None) -> dict:
     if path is None:
         return {}
@@ -164,8 +177,10 @@ def read_config(path: str | None) -> dict:
     except (OSError, tomllib.TOMLDecodeError) as err:
         raise ValueError(f"{path}: {err}") from err
     for peer in data.get("peers", {}):
-        if peer not in ("env", "device", "robot"):
-            raise ValueError(f"{path}:peers.{peer}: unknown peer; expected env, device or robot")
+        if peer not in PEERS:
+            raise ValueError(
+                f"{path}:peers.{peer}: unknown peer; expected one of {', '.join(PEERS)}"
+            )
     return data
 
 
@@ -231,7 +246,7 @@ def peer_settings(path: str | None, peer: str, table: dict) -> argparse.Namespac
 
     parser.error = refuse
     args = parser.parse_args(peer_args(table))
-    if peer == "robot":  # its options are checked when it starts
+    if peer in ("robot", "track"):  # their options are checked when they start
         return args
     try:
         (env_profile if peer == "env" else device_profile)(args)
@@ -320,12 +335,17 @@ class Process:
 def run(args: argparse.Namespace) -> int:
     try:
         config = read_config(args.config)
-        tables = config.get("peers", {})
-        env, _, _ = (
-            peer_settings(args.config, p, tables.get(p, {})) for p in ("env", "device", "robot")
-        )
+        tables = config.setdefault("peers", {})
+        if args.observe:  # the heart, seen
+            tables["env"] = {**tables.get("env", {}), "kind": "heart", "observe": args.observe}
+        env, _, _, _ = (peer_settings(args.config, p, tables.get(p, {})) for p in PEERS)
         if tables.get("robot") and args.robot == "none":
             raise ValueError(f"{args.config}:peers.robot: set, but no --robot to run it")
+        if tables.get("track") and not env.observe:
+            raise ValueError(
+                f"{args.config}:peers.track: set, but nothing is observed (--observe, or "
+                "observe in [peers.env])"
+            )
     except ValueError as err:
         print(f"dvf-rt up: {err}", file=sys.stderr)
         return 2
@@ -424,6 +444,8 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         own = ["--key-file", key_file(role)] if role else []
         return own + ["--daemon-key-file", key_file("daemon")]
 
+    tables = config.get("peers", {})
+    observed = env.observe is not None  # the environment is the tracker's, from the images
     peers = {
         "log": me
         + ["log", str(log), "--lcm-url", url, "--config", str(effective)]
@@ -435,15 +457,28 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         "env": me
         + ["env", "--lcm-url", url, "--status-channel", channels["status"]]
         + key_flags("environment")
-        + peer_args(config.get("peers", {}).get("env", {}))
+        + peer_args(tables.get("env", {}))
         + env_center
-        + (["--channel", channel_flag["env"]] if channel_flag["env"] else []),
+        + (["--channel", channel_flag["env"]] if channel_flag["env"] and not observed else []),
         "device": me
         + ["device", "--lcm-url", url, "--status-channel", channels["status"]]
         + key_flags("device")
         + peer_args(config.get("peers", {}).get("device", {}))
         + (["--channel", channel_flag["device"]] if channel_flag["device"] else []),
     }
+    if observed:  # after its imaging peer, before the device: up arms once it trusts its forecast
+        track = (
+            me
+            + ["track", "--lcm-url", url, "--status-channel", channels["status"]]
+            + key_flags("environment")
+            + peer_args(tables.get("track", {}))
+            + (["--channel", channel_flag["env"]] if channel_flag["env"] else [])
+        )
+        peers = {
+            **{k: v for k, v in peers.items() if k != "device"},
+            "track": track,
+            "device": peers["device"],
+        }
     if robot:
         peers["robot"] = (
             me
@@ -515,7 +550,7 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
         if enabling is not None:
             enabling.release()
         codes = {}
-        for name in ("dvf-rtd", "robot", "device", "env", "log"):
+        for name in ("dvf-rtd", "robot", "device", "track", "env", "log"):
             if name in procs:
                 codes[name] = procs[name].stop()
     if interrupted:
@@ -591,6 +626,9 @@ def summarise(log: Path, png: Path, settle: float, ok: bool, run_id: int) -> int
         f"  TTE {s['TTE'] * 1e3:.4f} mm   RTE {s['RTE']:.5f} rad   RFI {s['RFI']:.4f}   "
         f"TFI {s['TFI']:.4f}"
     )
+    if "TTE_true" in s:
+        tte = s["TTE_true"] * 1e3
+        print(f"  against the true surface (the imaging peer's heart): TTE {tte:.4f} mm")
     if "overruns" in s:
         print(
             f"  overruns {s['overruns']}   HOLD episodes {s['hold_episodes']}   wake-up "

@@ -9,12 +9,25 @@ import platform
 import time
 from pathlib import Path
 
-from ..channels import DEFAULTS, STATUS_CHANNEL
+from ..channels import (
+    DEFAULTS,
+    ECG_CHANNEL,
+    ENVIRONMENT_TRUTH_CHANNEL,
+    OBSERVATION_CHANNEL,
+    STATUS_CHANNEL,
+)
 from ..lcm_io import subscribe
 from ..lcmtypes import status_t
 from ..wire import field_slice
 
-DVF_CHANNELS = tuple(DEFAULTS.values())  # every stream, by its default name
+# every stream of the daemon's, and the imaging's (for the tracker and for scoring), by their
+# default names
+DVF_CHANNELS = (
+    *DEFAULTS.values(),
+    OBSERVATION_CHANNEL,
+    ECG_CHANNEL,
+    ENVIRONMENT_TRUTH_CHANNEL,
+)
 
 
 UTIME_AT = field_slice(status_t, "utime")  # every dvf_lcm type has its utime where status_t has

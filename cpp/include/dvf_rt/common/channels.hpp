@@ -30,9 +30,19 @@ constexpr StreamChannel kStatusChannel{"status", "DVF_STATUS", Role::kDaemon};
 // default channels (docs/robot.md): its driver (the device role's key) publishes the status.
 constexpr StreamChannel kArmStatusChannel{"arm_status", "PANDA_STATUS", Role::kDevice};
 constexpr StreamChannel kArmCommandChannel{"arm_command", "PANDA_COMMAND", Role::kDaemon};
-// device_command_t: the device's motor torques (a calibration's excitation; not the daemon's)
+// The peers' own streams, not the daemon's:
+// device_command_t: the device's motor torques (a calibration's excitation)
 constexpr StreamChannel kDeviceCommandChannel{"device_command", "DVF_DEVICE_COMMAND",
                                               Role::kConsole};
+// observation_t and ecg_t: an imaging pipeline's frames and the ECG's R-waves, for the heart
+// tracker (dvf-rt track), which publishes the environment from them (docs/environment.md)
+constexpr StreamChannel kObservationChannel{"observation", "DVF_OBSERVATION", Role::kEnvironment};
+constexpr StreamChannel kEcgChannel{"ecg", "DVF_ECG", Role::kEnvironment};
+// environment_t: a simulated imaging peer's true motion, for scoring (never the daemon's input)
+constexpr StreamChannel kEnvironmentTruthChannel{"environment_truth", "DVF_ENVIRONMENT_TRUTH",
+                                                 Role::kEnvironment};
+constexpr StreamChannel kPeerChannels[] = {kDeviceCommandChannel, kObservationChannel, kEcgChannel,
+                                           kEnvironmentTruthChannel};
 
 // The daemon's streams, in [channels]' order.
 constexpr StreamChannel kDaemonChannels[] = {

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -55,8 +56,12 @@ struct StreamPolicy {
   // that was never acted on); otherwise it is simply skipped (a sample stream's jitter).
   bool superseded_refused = false;
   ClockPolicy clock = ClockPolicy::kSendTime;
-  double stale_after = 0.0;      // [s] the stream is stale this long after its newest message
-  int resync_after = 50;         // [-] see Ordering::kSeq
+  double stale_after = 0.0;  // [s] the stream is stale this long after its newest message
+  int resync_after = 50;     // [-] see Ordering::kSeq
+  // A stream of estimates (the environment's): a valid message with a larger 1-sigma, or with
+  // one of these confidence bits, is taken for none (safety.environment_sigma and _distrust).
+  double sigma_max = std::numeric_limits<double>::infinity();  // [m]
+  int32_t distrust = 0;                                        // [-] common/confidence.hpp
   Role role = Role::kConsole;    // who may publish it when the daemon has keys
   bool signed_with_keys = true;  // with keys, only its role's signed messages are taken
   // Judges a message's bytes before they are decoded, on the receive side (`wall_us`: this
@@ -88,6 +93,8 @@ struct EnvironmentSample {
   Arrival at;
   bool fits = false;  // its arrays fit EnvironmentState
   EnvironmentState state;
+  double sigma = 0.0;      // [m] environment_t's estimate of its own 1-sigma
+  int32_t confidence = 0;  // [-] environment_t's confidence bits (common/confidence.hpp)
 };
 struct ArmSample {
   Arrival at;
@@ -120,6 +127,7 @@ struct TickInputs {
   bool arm = false, disarm = false;                // requests addressed to this run
   bool has_joint = false, has_environment = false;
   double t_joint = 0.0, t_environment = 0.0;  // [s] the newest accepted ones' times
+  bool environment_distrusted = false;        // states came since the newest accepted, none trusted
   bool has_arm = false;                       // an arm state was ever accepted
   double t_arm = 0.0;                         // [s] the newest one's arrival
   bool arm_reflex = false;                    // the newest one's driver stopped the arm

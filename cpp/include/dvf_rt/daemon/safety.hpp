@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <string>
 
+#include "dvf_rt/common/confidence.hpp"
+
 namespace dvf_rt {
 
 // Values match status_t's SAFETY_* constants.
@@ -20,9 +22,13 @@ const char* safety_state_name(SafetyState state);
 
 // What an ARMED daemon does when the environment stream goes stale: HOLD, or go on with the
 // reference frozen where the last state put it at the stale limit (MeasuredEnvironment's
-// horizon), saying so; a fresh state makes it live again. For a still or slow constraint, where
-// stopping the tool costs more than guiding it on the last known surface.
-enum class EnvironmentStaleAction : int8_t { kHold = 0, kFreeze = 1 };
+// horizon), saying so; a fresh state makes it live again. Freeze: for a still or slow
+// constraint, where stopping the tool costs more than guiding it on the last known surface.
+// Retract: the frozen surface offset along its normal by retract_standoff, so the fixture backs
+// the tool off to a stand-off larger than the motion's amplitude (within the controller's and
+// the arm's limits) and keeps it there: for a beating surface, which goes on moving at tens of
+// mm/s while the tool, held or frozen on it, would not.
+enum class EnvironmentStaleAction : int8_t { kHold = 0, kFreeze = 1, kRetract = 2 };
 const char* environment_stale_action_name(EnvironmentStaleAction action);
 bool parse_environment_stale_action(const std::string& name, EnvironmentStaleAction* action);
 
@@ -30,6 +36,12 @@ struct SafetyConfig {
   double joint_stale = 0.02;        // [s] joint stream older than this: HOLD
   double environment_stale = 0.05;  // [s] environment older than this: HOLD (or frozen)
   EnvironmentStaleAction environment_stale_action = EnvironmentStaleAction::kHold;
+  double retract_standoff = 0.012;  // [m] the retracted surface's offset along its normal
+  // An estimated state (environment_t's sigma and confidence) is taken for none when its
+  // sigma exceeds environment_sigma or its confidence has a bit of environment_distrust
+  // (common/confidence.hpp): the environment then goes stale as above.
+  double environment_sigma = 0.002;  // [m]
+  int32_t environment_distrust = default_distrust();
   int bad_input_limit = 3;    // [-] non-finite inputs in a row that give HOLD
   double rearm_after = 0.1;   // [s] fresh data needed before HOLD returns to ARMED
   double stall_limit = 0.02;  // [s] a tick this late means the loop stalled: HOLD
@@ -48,9 +60,10 @@ struct SafetyInputs {
   bool has_joint = false;  // a joint sample was ever accepted
   double t_joint = 0.0;    // [s] the newest accepted one's time
   bool has_environment = false;
-  double t_environment = 0.0;       // [s] the newest accepted environment state's time
-  int bad_in_a_row = 0;             // [-] non-finite inputs in a row, on any input stream
-  double lateness = 0.0;            // [s] how late the tick woke
+  double t_environment = 0.0;           // [s] the newest accepted environment state's time
+  bool environment_distrusted = false;  // states came since then, each taken for none
+  int bad_in_a_row = 0;                 // [-] non-finite inputs in a row, on any input stream
+  double lateness = 0.0;                // [s] how late the tick woke
   bool other_daemon = false;        // another dvf-rtd (another run id) was heard on the bus lately
   bool has_enable = false;          // an ENABLE (the enabling device held) was ever heard
   double t_enable = 0.0;            // [s] the newest one's arrival
@@ -76,8 +89,14 @@ class SafetyMachine {
   // environment stale): the one decision the announcement and the reference both follow, at
   // the tick's time. It is frozen where the newest state puts it at freeze_time(in).
   bool freezes(const SafetyInputs& in) const noexcept {
-    return config_.environment_stale_action == EnvironmentStaleAction::kFreeze &&
+    return config_.environment_stale_action != EnvironmentStaleAction::kHold &&
            in.has_environment && environment_stale(in);
+  }
+  // The frozen surface's offset along its normal [m]: retract_standoff when retracting.
+  double freeze_standoff() const noexcept {
+    return config_.environment_stale_action == EnvironmentStaleAction::kRetract
+               ? config_.retract_standoff
+               : 0.0;
   }
   double freeze_time(const SafetyInputs& in) const noexcept {
     return in.t_environment + config_.environment_stale;

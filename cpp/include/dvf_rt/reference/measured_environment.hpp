@@ -33,8 +33,11 @@ class MeasuredEnvironment final : public ReferenceSource {
   static constexpr double kJerkSpan = 0.0125;  // [s] states at 80 Hz or faster
   // The constraint stops moving: it stays where the newest state extrapolates to at `until`
   // [s], with zero rates, until the next state (safety.environment_stale_action = "freeze",
-  // decided by the daemon's safety machine). Once frozen, a second call changes nothing.
-  void freeze(double until) noexcept;
+  // decided by the daemon's safety machine), offset by `standoff` [m] along its normal
+  // ("retract"): a sphere's or a circle's radius, an ellipsoid's semi-axes grow by it, a plane
+  // moves along its normal (the tool works on the side it points to). Once frozen, a second
+  // call changes nothing.
+  void freeze(double until, double standoff = 0.0) noexcept;
   bool frozen() const { return frozen_; }
   const Reference& reference(const SE3& g, double t) noexcept override;
   EnvironmentKind kind() const { return kind_; }

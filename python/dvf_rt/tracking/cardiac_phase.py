@@ -1,0 +1,104 @@
+"""The cardiac phase from the ECG's R-waves: theta(t) in beats, 0 at an R-wave and 1 at the
+next, with its first two time derivatives.
+
+Systole keeps its length from beat to beat while diastole takes up the rest (Bebek and
+Cavusoglu's premise for prediction with the ECG): the phase runs at the nominal rate 1 / RR0
+for the first `systole` seconds after the R-wave and then at the rate that ends the beat at its
+interval L, the change of rate spread over `transition` seconds by a quintic smoothstep. L is
+the beat's own interval once its closing R-wave is known; for the beat in progress it is given
+(the tracker estimates it from the images, starting from predicted_interval()). Past 1 the
+phase saturates smoothly (a softplus of width `saturation`): a late beat waits in end-diastole
+instead of starting the next one."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class CardiacPhase:
+    def __init__(
+        self,
+        heart_rate: float = 1.2,
+        systole: float = 0.30,
+        transition: float = 0.06,
+        saturation: float = 0.01,
+    ):
+        if not heart_rate > 0 or not 0 < systole < 0.8 / heart_rate:
+            raise ValueError(
+                f"CardiacPhase: heart_rate {heart_rate} Hz and systole {systole} s: expected a "
+                "positive rate and a systole shorter than 80 % of its interval"
+            )
+        self.rr0 = 1.0 / heart_rate  # [s] nominal interval, then the long-run mean
+        self.systole = systole
+        self.transition = transition
+        self.saturation = saturation
+        self.beats: list[float] = []  # [s] R-wave times, in order
+        self.premature: list[bool] = []
+
+    def add_r_wave(self, t: float) -> bool:
+        """Record an R-wave at t [s] (ignored unless after the last one). Returns whether it
+        came premature: before 80 % of the typical interval (an ectopic beat)."""
+        if self.beats and t <= self.beats[-1]:
+            return False
+        early = bool(self.beats) and t - self.beats[-1] < 0.8 * self.typical_interval()
+        if self.beats and not early:
+            self.rr0 += (t - self.beats[-1] - self.rr0) / 20.0
+        self.beats.append(t)
+        self.premature.append(early)
+        return early
+
+    def ready(self) -> bool:
+        return len(self.beats) >= 2
+
+    def typical_interval(self) -> float:
+        """[s] the median of the last seven intervals (an ectopic beat and its pause do not
+        move it), or RR0 before there is one."""
+        rr = np.diff(self.beats[-8:])
+        return float(np.median(rr)) if len(rr) else self.rr0
+
+    def predicted_interval(self) -> float:
+        """[s] the next beat's: the last interval, unless it ended or followed a premature beat
+        or lies over 15 % from the typical one; then the typical one. (With heart-rate
+        variability locked to respiration, means of the last few lagged it and predicted
+        worse.)"""
+        typical = self.typical_interval()
+        if (
+            len(self.beats) < 2
+            or self.premature[-1]
+            or (len(self.premature) >= 2 and self.premature[-2])
+        ):
+            return typical
+        last = self.beats[-1] - self.beats[-2]
+        return last if abs(last - typical) < 0.15 * typical else typical
+
+    def premature_at(self, t: float) -> bool:
+        """Whether the beat that t falls in came premature."""
+        i = int(np.searchsorted(self.beats, t, side="right")) - 1
+        return i >= 0 and self.premature[i]
+
+    def in_open_beat(self, t: float) -> bool:
+        """Whether t falls in the beat in progress (after the newest R-wave)."""
+        return bool(self.beats) and t >= self.beats[-1]
+
+    def theta(self, t: float, open_interval: float) -> tuple[float, float, float]:
+        """(theta [beats], theta' [1/s], theta'' [1/s^2]) at t >= the first R-wave, the beat in
+        progress taken to last open_interval [s]."""
+        i = int(np.searchsorted(self.beats, t, side="right")) - 1
+        if i < 0:
+            raise ValueError(f"CardiacPhase.theta: t = {t} s precedes the first R-wave")
+        tau = t - self.beats[i]
+        L = self.beats[i + 1] - self.beats[i] if i + 1 < len(self.beats) else open_interval
+        S, w = self.systole, self.transition
+        r_s = 1.0 / self.rr0
+        r_d = r_s + (1.0 - r_s * L) / max(L - S, 0.25 * L)
+        u = min(max((tau - S + w / 2) / w, 0.0), 1.0)
+        G = u**6 - 3 * u**5 + 2.5 * u**4 + max((tau - S + w / 2) / w - 1.0, 0.0)
+        raw = r_s * tau + (r_d - r_s) * w * G
+        rate = r_s + (r_d - r_s) * (6 * u**5 - 15 * u**4 + 10 * u**3)
+        rate_dot = (r_d - r_s) * (30 * u**4 - 60 * u**3 + 30 * u**2) / w
+        # theta = 1 - c ln(1 + exp((1 - raw) / c)): raw below 1, 1 beyond (smoothly).
+        c = self.saturation
+        z = (1.0 - raw) / c
+        theta = 1.0 - c * np.logaddexp(0.0, z)
+        sig = 0.5 * (1 + np.tanh(z / 2))  # d theta / d raw
+        return theta, sig * rate, sig * rate_dot - sig * (1 - sig) / c * rate * rate
