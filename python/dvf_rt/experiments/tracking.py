@@ -83,6 +83,7 @@ def simulated_stamp_residual(modality, stamp_error: float, seed: int) -> float:
 
 def forecast_case(args):
     """(modality, ECG, seed, case label) -> [..., forecast, held, linear RMS [mm], jerk, sigma]."""
+    from .. import core
     from ..tracking.heart_truth import HeartTruth
     from ..tracking.imaging import modality
     from ..tracking.scoring import run_tracking
@@ -101,6 +102,9 @@ def forecast_case(args):
             kw["stamp_error"] = simulated_stamp_residual(mod, run_kw["stamp_error"], seed)
     r = run_tracking(truth, mod, TrackerConfig(use_ecg=ecg), seed=seed + 100, **kw)
     settled = r.t >= SETTLE
+    distrusted = sum(bit for bit, _, default in core.CONFIDENCE.values() if default)
+    trusted = settled & ((r.flags & distrusted) == 0)
+    e = r.error("forecast")[trusted]
     return [
         name,
         ecg,
@@ -112,6 +116,8 @@ def forecast_case(args):
         r.jerk(SETTLE),
         float(np.nanmedian(r.sigma[settled])) * 1e3,
         float(np.mean(r.flags[settled] != 0)),
+        float(np.sqrt(np.mean(e * e))) * 1e3 if trusted.any() else float("nan"),
+        float(np.mean(trusted[settled])),
     ]
 
 
@@ -194,6 +200,8 @@ def mean_of(rows, **match) -> dict:
         "jerk": float(np.max([r[7] for r in sel])),
         "sigma": float(np.mean([r[8] for r in sel])),
         "flagged": float(np.mean([r[9] for r in sel])),
+        "trusted_rms": float(np.sqrt(np.nanmean([r[10] ** 2 for r in sel]))),
+        "trusted": float(np.mean([r[11] for r in sel])),
     }
 
 
@@ -220,6 +228,8 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             "jerk_m_s3",
             "sigma_mm",
             "flagged",
+            "trusted_forecast_mm",
+            "trusted",
         ],
         rows,
     )
@@ -249,6 +259,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
                     f"{ratio:.1f}x",
                     f"{a['sigma']:.2f}",
                     f"{100 * a['flagged']:.1f} %",
+                    f"{a['trusted_rms']:.3f} ({100 * a['trusted']:.0f} %)",
                     f"{a['jerk']:.0f}",
                     verdict(a["forecast"], goal)
                     + ("" if ratio >= FACTOR else f"; {FACTOR:g}x NOT met")
@@ -271,7 +282,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + describe(__doc__)
         + f"Each row is the mean over {len(seeds)} seeds of {duration:g} s runs, the first "
         f"{SETTLE:g} s left out; `sigma` is the tracker's own 1-sigma of the surface "
-        "(environment_t.sigma), `flagged` the share of states with a confidence bit, `jerk` the "
+        "(environment_t.sigma), `flagged` the share of states with a confidence bit, `where "
+        "trusted` the RMS over the states dvf-rtd takes by default (no warming_up, frames_lost "
+        "or outliers bit) and their share, `jerk` the "
         "largest jerk of the published surface, by differences at 1 kHz (the true heart's own "
         "is about 26 m/s^3). The goals are issue 25's, judged with the ECG: the forecast's RMS "
         f"and at least {FACTOR:g}x better than the held frame.\n\n"
@@ -285,6 +298,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
                 "held / forecast",
                 "sigma [mm]",
                 "flagged",
+                "forecast RMS where trusted [mm] (share)",
                 "jerk [m/s^3]",
                 "goal [mm]",
             ],

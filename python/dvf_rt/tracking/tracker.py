@@ -23,6 +23,7 @@ acceleration and its jerk bounded."""
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +57,8 @@ class TrackerConfig:
     model_floor: float = 0.0001  # [m] what the model leaves out, added to each fit's noise
     gate: float = 25.0  # [-] refuse a frame whose innovation's squared Mahalanobis exceeds it
     narrowed_gate: float = 0.5  # [-] the gate's share while frames are being refused
+    relock_window: float = 1.5  # [s] (no ECG) of frames a relock fits its phase to
+    gate_after: int = 10  # [-] frames taken since the start or a relock before the gate acts
     reinit_after: int = 8  # [-] refused frames in a row after which the filter starts over
     blend: float = 0.04  # [s] a correction's blend-out
     frames_lost: float = 0.15  # [s] without a frame: FRAMES_LOST
@@ -86,6 +89,7 @@ class HeartTracker:
         self.ectopic_until = -math.inf
         self._closed_gain = 1.0  # the gain of the beat before the open one
         self._normal_shape = None  # (x, P) of the harmonics before an ectopic beat
+        self._recent = deque()  # (t_acquired, z) of the frames seen in the last relock_window
         self._blend_at = None  # [s] start of the blend in effect
         self._blend = np.zeros((3, CHANNELS))  # its value, rate and acceleration then
         self._reset_filter()
@@ -95,11 +99,41 @@ class HeartTracker:
         return self.t_start is not None and self.t_k - self.t_start >= self.config.warm_up
 
     def _relock(self):
-        """The filter started again, the harmonics and their covariance kept."""
+        """The filter started again, the harmonics and their covariance kept (and, without the
+        ECG, the heart rate)."""
         h = self._harmonic_index
         x, P, known = self.x[h].copy(), self.P[np.ix_(h, h)].copy(), self.shape_known
+        rate = self.x[self._i0 + 1]
         self._reset_filter()
         self.x[h], self.P[np.ix_(h, h)], self.shape_known = x, P, known
+        if not self.config.use_ecg:
+            self.x[self._i0 + 1] = rate
+
+    def _phase_of_recent(self, x: np.ndarray, t: float) -> float:
+        """(No ECG) the phase at t [beats] that best fits the learnt shape, at the state's heart
+        rate, to the frames of the last relock_window (each channel's level taken out):
+        a search over a grid of 200 phases, since the phase is lost when a relock is needed and
+        its likelihood has as many peaks as harmonics."""
+        times = np.array([s for s, _ in self._recent])
+        fits = np.array([f for _, f in self._recent])
+        fits -= fits.mean(0)
+        k = np.arange(1, self.config.harmonics + 1)
+        rate = x[self._i0 + 1]
+        best, best_cost = 0.0, np.inf
+        for theta in np.arange(200) / 200:
+            arg = 2 * np.pi * np.outer(theta + rate * (times - t), k)
+            shape = np.stack(
+                [
+                    np.cos(arg) @ x[j * self.per + 2 : (j + 1) * self.per : 2]
+                    + np.sin(arg) @ x[j * self.per + 3 : (j + 1) * self.per : 2]
+                    for j in range(CHANNELS)
+                ],
+                axis=1,
+            )
+            cost = float(np.sum((fits - (shape - shape.mean(0))) ** 2))
+            if cost < best_cost:
+                best, best_cost = theta, cost
+        return best
 
     def _reset_filter(self):
         c = self.config
@@ -118,6 +152,7 @@ class HeartTracker:
             P[i : i + 2] = (0.3**2, (0.2 * c.heart_rate) ** 2)
         self.P = np.diag(P)
         self.t_start = None  # [s] acquisition of the first frame since the start (or a relock)
+        self.taken = 0  # frames taken since then
         self.shape_known = False  # the harmonics were learnt (a whole warm-up went by)
 
     # --- events --------------------------------------------------------------------------
@@ -176,6 +211,9 @@ class HeartTracker:
             return False
         before = self._output(now) if self.ready() else None
         R = R + c.model_floor**2 * np.eye(CHANNELS)
+        self._recent.append((t_acquired, z))  # refused or not: a relock fits its phase to them
+        while self._recent[0][0] < t_acquired - c.relock_window:
+            self._recent.popleft()
         x, P = self._predict(t_acquired)
         if self.t_k is None:
             x[[j * self.per for j in range(CHANNELS)]] = z  # the first frame sets the levels
@@ -185,7 +223,7 @@ class HeartTracker:
         # After a refusal the gate narrows: the filter's uncertainty grows while it refuses, and
         # the tail of a burst would pass the first gate (seen in the outlier-burst test).
         gate = c.gate if self.refused_in_a_row == 0 else c.gate * c.narrowed_gate
-        if self.warm() and nu @ np.linalg.solve(S, nu) > gate:
+        if self.taken >= c.gate_after and nu @ np.linalg.solve(S, nu) > gate:
             self.refused += 1
             self.refused_in_a_row += 1
             if self.refused_in_a_row < c.reinit_after:
@@ -195,20 +233,26 @@ class HeartTracker:
             self._relock()
             x, P = self.x.copy(), self.P.copy()
             x[[j * self.per for j in range(CHANNELS)]] = z
+            if not c.use_ecg and self.shape_known:
+                x[self._i0] = self._phase_of_recent(x, t_acquired)
+                P[self._i0, self._i0] = 0.02**2
             H, h = self._measurement(x, t_acquired)
             nu = z - h
             S = H @ P @ H.T + R
         self.refused_in_a_row = 0
         K = np.linalg.solve(S, H @ P).T
-        if not c.use_ecg and not self.shape_known:
-            # Without the ECG the phase runs at the prior rate until the shape is learnt: with
-            # no shape yet, the phase is unobservable and the filter would chase noise with it.
+        if not self.shape_known:
+            # The beat's own states (its interval and gain; without the ECG the phase and the
+            # rate) stay at their priors until the shape is learnt: with no shape yet they are
+            # unobservable, and traded against the harmonics they made the filter diverge
+            # (seen on the endoscope's 60 Hz frames: coefficients of 17 mm, a gain of 0.02).
             K[self._i0 : self._i0 + 2] = 0.0
         IKH = np.eye(self.n) - K @ H
         self.x = x + K @ nu
         self.P = IKH @ P @ IKH.T + K @ R @ K.T  # Joseph form
         self.t_k = t_acquired
         self.t_start = t_acquired if self.t_start is None else self.t_start
+        self.taken += 1
         self.shape_known |= self.warm()
         if before is not None:
             self._start_blend(now, before)
