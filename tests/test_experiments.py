@@ -153,6 +153,29 @@ def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_d
     assert "x past it" in text
 
 
+def test_tracking_forecasts_better_than_the_baselines_and_the_loop_follows_the_true_heart(results):
+    """The tracking experiment (issue 25): with the ECG the forecast beats holding the last
+    frame and extrapolating the last two by its goal's factor on every modality and meets the
+    ultrasound goal, said on the page; every error source's row is there; through dvf-rt up
+    --observe the tool follows the true surface within the loop goals (its short runs: 12 s,
+    8 of them warm-up, a quarter more allowed)."""
+    from dvf_rt.experiments.tracking import BUDGET, FACTOR, GOALS, MODALITIES
+
+    out, rows = results
+    rows = rows["tracking"]
+    loops = {r[1]: r[2] for r in rows if r[0] == "dvf-rt up"}
+    rows = [r for r in rows if r[0] != "dvf-rt up"]
+    for m in MODALITIES:
+        (run,) = [r for r in rows if r[0] == m and r[1] and r[3] == "as run"]
+        forecast, held, linear = run[4:7]
+        assert held >= FACTOR * forecast and linear >= FACTOR * forecast, run
+        assert {r[3] for r in rows if r[0] == m} == {b[0] for b in BUDGET}
+        assert 0.0 < loops[m] <= 1.25 * GOALS[m][1], loops
+    (us,) = [r for r in rows if r[0] == "ultrasound" and r[1] and r[3] == "as run"]
+    assert us[4] <= GOALS["ultrasound"][0]
+    assert f"{GOALS['ultrasound'][0]:g}: met" in (out / "tracking.md").read_text()
+
+
 def test_all_writes_one_report_with_every_experiment(tmp_path):
     out = tmp_path / "experiments"
     done = subprocess.run(

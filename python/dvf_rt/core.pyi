@@ -1194,7 +1194,7 @@ def vee(M: typing.Any) -> typing.Any:
 AUTH_REFUSALS: tuple = ('unsigned', 'bad tag', 'wrong role', 'stale', 'replayed')
 AUTH_TRAILER: dict
 CHANNELS: dict = {'joint_state': ('DVF_JOINT_STATE', 'device'), 'environment': ('DVF_ENVIRONMENT', 'environment'), 'config': ('DVF_CONFIG', 'console'), 'command': ('DVF_COMMAND', 'console'), 'proxy_state': ('DVF_PROXY_STATE', 'daemon'), 'status': ('DVF_STATUS', 'daemon'), 'arm_status': ('PANDA_STATUS', 'device'), 'arm_command': ('PANDA_COMMAND', 'daemon'), 'device_command': ('DVF_DEVICE_COMMAND', 'console'), 'observation': ('DVF_OBSERVATION', 'environment'), 'ecg': ('DVF_ECG', 'environment'), 'environment_truth': ('DVF_ENVIRONMENT_TRUTH', 'environment')}
-CONFIDENCE: dict = {'warming_up': (1, 'not yet enough frames and beats for a forecast', True), 'frames_lost': (2, "no frame for longer than the tracker's frames_lost", True), 'outliers': (4, "the newest frames were all refused by the tracker's gate", True), 'ectopic': (8, "the beat in progress came premature: its shape is not the model's", False), 'no_ecg': (16, "no R-wave for longer than the tracker's ecg_lost", False)}
+CONFIDENCE: dict = {'warming_up': (1, 'not yet enough frames and beats for a forecast', True), 'frames_lost': (2, "no frame for longer than the tracker's frames_lost", True), 'outliers': (4, "the newest frames were all refused by the tracker's gate", True), 'ectopic': (8, "the beat in progress came premature: its shape is not the model's", False), 'no_ecg': (16, "no R-wave for longer than the tracker's ecg_lost", True)}
 DAEMON_STREAMS: tuple = ('joint_state', 'environment', 'config', 'command', 'proxy_state', 'status', 'arm_status', 'arm_command')
 ROLES: tuple = ('console', 'device', 'environment', 'daemon')
 __version__: str = '0.1.0'

@@ -7,10 +7,12 @@ driven by white acceleration: respiration) plus K cardiac harmonics in the phase
     y_j(t) = m_j + m_j' (t - t_k) + sum_k a_jk cos(2 pi k theta) + b_jk sin(2 pi k theta),
 
 the coefficients random walks (Yuen et al., IJRR 2009, with the trend for respiration). With
-the ECG the phase comes from the R-waves (cardiac_phase.py), and the interval of the beat in
-progress is a state, set at each R-wave to the last interval and then estimated from the
-images (respiration moves it by tens of ms from one beat to the next); without the ECG the
-phase and the heart rate are the states instead. Both are extended Kalman filters. A frame
+the ECG the phase comes from the R-waves (cardiac_phase.py), and the beat in progress has two
+states of its own, set at each R-wave and then estimated from the images: its interval (from
+the last one; respiration moves it by tens of ms from one beat to the next) and its gain on the
+harmonics (from 1; widely for a premature beat, whose shape is also kept from spoiling the
+normal beat's). Without the ECG the phase and the heart rate are those two states instead.
+Both are extended Kalman filters. A frame
 enters at its acquisition time as the sphere fitted to its points, with that fit's covariance
 plus a floor for what the model leaves out; a frame whose innovation is beyond the gate is
 refused.
@@ -63,7 +65,7 @@ class TrackerConfig:
     blend: float = 0.04  # [s] a correction's blend-out
     frames_lost: float = 0.15  # [s] without a frame: FRAMES_LOST
     outlier_burst: int = 3  # [-] refused frames in a row: OUTLIERS
-    ecg_lost: float = 2.5  # [s] without an R-wave: NO_ECG (and the phase runs on the rate)
+    ecg_lost: float = 2.5  # [s] without an R-wave: NO_ECG (the phase waits at the beat's end)
     warm_up: float = 4.0  # [s] of frames, from the first (or a relock), before it is trusted
 
 

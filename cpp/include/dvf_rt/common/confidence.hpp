@@ -19,7 +19,7 @@ constexpr ConfidenceBit kConfidenceBits[] = {
     {"frames_lost", 2, "no frame for longer than the tracker's frames_lost", true},
     {"outliers", 4, "the newest frames were all refused by the tracker's gate", true},
     {"ectopic", 8, "the beat in progress came premature: its shape is not the model's", false},
-    {"no_ecg", 16, "no R-wave for longer than the tracker's ecg_lost", false},
+    {"no_ecg", 16, "no R-wave for longer than the tracker's ecg_lost", true},
 };
 
 constexpr int32_t default_distrust() {
