@@ -158,19 +158,25 @@ def test_tracking_forecasts_better_than_the_baselines_and_the_loop_follows_the_t
     frame and extrapolating the last two by its goal's factor on every modality and meets the
     ultrasound goal, said on the page; every error source's row is there; through dvf-rt up
     --observe the tool follows the true surface within the loop goals (its short runs: 12 s,
-    8 of them warm-up, a quarter more allowed)."""
-    from dvf_rt.experiments.tracking import BUDGET, FACTOR, GOALS, MODALITIES
+    8 of them warm-up, a quarter more allowed); a shorter blend-out errs less and publishes a
+    rougher surface."""
+    from dvf_rt.experiments.tracking import BLENDS, BUDGET, FACTOR, GOALS, MODALITIES
 
     out, rows = results
     rows = rows["tracking"]
-    loops = {r[1]: r[2] for r in rows if r[0] == "dvf-rt up"}
+    loops = {(r[1], r[2]): r[3] for r in rows if r[0] == "dvf-rt up"}
     rows = [r for r in rows if r[0] != "dvf-rt up"]
     for m in MODALITIES:
         (run,) = [r for r in rows if r[0] == m and r[1] and r[3] == "as run"]
         forecast, held, linear = run[4:7]
         assert held >= FACTOR * forecast and linear >= FACTOR * forecast, run
-        assert {r[3] for r in rows if r[0] == m} == {b[0] for b in BUDGET}
-        assert 0.0 < loops[m] <= 1.25 * GOALS[m][1], loops
+        blends = {f"blend {b:g} s" for b in BLENDS}
+        assert {r[3] for r in rows if r[0] == m} == {b[0] for b in BUDGET} | blends
+        assert 0.0 < loops[(m, "proxy")] <= 1.25 * GOALS[m][1], loops
+        # a shorter blend-out: less error, a rougher surface (its acceleration)
+        (fast,) = [r for r in rows if r[0] == m and r[3] == f"blend {min(BLENDS):g} s"]
+        assert fast[4] < run[4] and fast[12] > run[12], (fast, run)
+    assert 0.0 < loops[("ultrasound", "panda")] < 5.0, loops  # the arm: reported, not judged
     (us,) = [r for r in rows if r[0] == "ultrasound" and r[1] and r[3] == "as run"]
     assert us[4] <= GOALS["ultrasound"][0]
     assert f"{GOALS['ultrasound'][0]:g}: met" in (out / "tracking.md").read_text()

@@ -51,6 +51,10 @@ BUDGET = (
 )
 
 
+# A correction's blend-out against the default's (TrackerConfig.blend): error against smoothness.
+BLENDS = (0.04, 0.12)
+
+
 def simulated_registration(modality, touches: int, seed: int) -> np.ndarray:
     """The registration error E = X_WI_estimated X_IW of the touch procedure: the tip at
     `touches` points spread over 40 mm (the arm's tip known to 0.1 mm), each seen by the
@@ -90,7 +94,8 @@ def forecast_case(args):
     from ..tracking.tracker import TrackerConfig
 
     name, ecg, seed, label, duration = args
-    _, truth_kw, mod_kw, run_kw = next(b for b in BUDGET if b[0] == label)
+    blends = {f"blend {b:g} s": ({}, {}, {"blend": b}) for b in BLENDS}
+    truth_kw, mod_kw, run_kw = blends.get(label) or next(b[1:] for b in BUDGET if b[0] == label)
     mod = modality(name, **mod_kw)
     truth = HeartTruth(duration, seed=seed, **truth_kw)
     kw = {}
@@ -100,7 +105,8 @@ def forecast_case(args):
         kw["stamp_error"] = run_kw["stamp_error"]
         if run_kw.get("calibrated"):
             kw["stamp_error"] = simulated_stamp_residual(mod, run_kw["stamp_error"], seed)
-    r = run_tracking(truth, mod, TrackerConfig(use_ecg=ecg), seed=seed + 100, **kw)
+    config = TrackerConfig(use_ecg=ecg, **({"blend": run_kw["blend"]} if "blend" in run_kw else {}))
+    r = run_tracking(truth, mod, config, seed=seed + 100, **kw)
     settled = r.t >= SETTLE
     distrusted = sum(bit for bit, _, default in core.CONFIDENCE.values() if default)
     trusted = settled & ((r.flags & distrusted) == 0)
@@ -118,11 +124,14 @@ def forecast_case(args):
         float(np.mean(r.flags[settled] != 0)),
         float(np.sqrt(np.mean(e * e))) * 1e3 if trusted.any() else float("nan"),
         float(np.mean(trusted[settled])),
+        float(np.sqrt(np.mean((r.forecast[settled, 2, 2] + r.forecast[settled, 2, 3]) ** 2))),
+        float(np.sqrt(np.mean(np.sum(truth.rates(r.t[settled], 2)[:, 2:], axis=1) ** 2))),
     ]
 
 
 def loop_case(args):
-    """(modality) -> TTE [mm] of `dvf-rt up --observe` against the true surface."""
+    """(modality, tool "proxy" or "panda") -> TTE [mm] of `dvf-rt up --observe` (with
+    --robot kdl for the Panda) against the true surface, and against the tracker's."""
     import subprocess
     import sys
     import tempfile
@@ -130,16 +139,17 @@ def loop_case(args):
     from .. import netns
     from ..runlog import load_run, run_summary
 
-    name, duration = args
+    name, tool, duration = args
     with tempfile.TemporaryDirectory() as d, netns.maybe_namespace("dvf_trk") as prefix:
         log = Path(d) / "run.lcm"
         cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name, "--log", str(log)]
         cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
+        cmd += ["--robot", "kdl"] if tool == "panda" else []
         done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=duration + 120)
         if done.returncode != 0:
             raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
         s = run_summary(load_run(log), settle=SETTLE)
-    return [name, s["TTE_true"] * 1e3, s["TTE"] * 1e3]
+    return [name, tool, s["TTE_true"] * 1e3, s["TTE"] * 1e3]
 
 
 def tracker_timing(seconds: float = 20.0) -> dict:
@@ -202,18 +212,25 @@ def mean_of(rows, **match) -> dict:
         "flagged": float(np.mean([r[9] for r in sel])),
         "trusted_rms": float(np.sqrt(np.nanmean([r[10] ** 2 for r in sel]))),
         "trusted": float(np.mean([r[11] for r in sel])),
+        "accel": float(np.sqrt(np.mean([r[12] ** 2 for r in sel]))),
+        "true_accel": float(np.sqrt(np.mean([r[13] ** 2 for r in sel]))),
     }
 
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     """Rows (modality, ECG, seed, case, forecast, held, linear [mm], jerk [m/s^3], sigma [mm],
     flagged share), then one per loop run ("dvf-rt up", modality, TTE true, TTE own [mm])."""
+    from ..tracking.tracker import TrackerConfig
+
     duration = 20.0 if short else 40.0
     seeds = SEEDS[:1] if short else SEEDS
     cases = [
         (m, ecg, s, "as run", duration) for m in MODALITIES for ecg in (True, False) for s in seeds
     ]
     cases += [(m, True, s, b[0], duration) for m in MODALITIES for b in BUDGET[1:] for s in seeds]
+    cases += [
+        (m, True, s, f"blend {b:g} s", duration) for m in MODALITIES for b in BLENDS for s in seeds
+    ]
     rows = run_cases(forecast_case, cases, jobs, "tracking")
     write_csv(
         out / "tracking.csv",
@@ -230,14 +247,20 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             "flagged",
             "trusted_forecast_mm",
             "trusted",
+            "accel_rms_m_s2",
+            "true_accel_rms_m_s2",
         ],
         rows,
     )
     # one daemon at a time: two real-time loops on two cores would time each other
+    loop_cases = [(m, "proxy") for m in MODALITIES] + [("ultrasound", "panda")]
     loops = run_cases(
-        loop_case, [(m, 12.0 if short else 30.0) for m in MODALITIES], 1, "tracking (dvf-rt up)"
+        loop_case,
+        [(m, tool, 12.0 if short else 30.0) for m, tool in loop_cases],
+        1,
+        "tracking (dvf-rt up)",
     )
-    write_csv(out / "tracking_loop.csv", ["modality", "tte_true_mm", "tte_own_mm"], loops)
+    write_csv(out / "tracking_loop.csv", ["modality", "tool", "tte_true_mm", "tte_own_mm"], loops)
     timing = tracker_timing(10.0 if short else 30.0)
 
     def verdict(value, goal):
@@ -275,8 +298,30 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             cost = v - base if i >= len(BUDGET) - ADDED else base - v
             budget.append([m, label, f"{v:.3f}", "" if i == 0 else f"{cost:+.3f}"])
     loop_rows = [
-        [m, f"{tte:.3f}", f"{own:.4f}", verdict(tte, GOALS[m][1])] for m, tte, own in loops
+        [
+            m,
+            "proxy" if tool == "proxy" else "Panda (dvf-rt up --robot kdl)",
+            f"{tte:.3f}",
+            f"{own:.4f}",
+            verdict(tte, GOALS[m][1]),
+        ]
+        for m, tool, tte, own in loops
     ]
+    blend_rows = []
+    for m in MODALITIES:
+        for b in sorted((TrackerConfig().blend, *BLENDS)):
+            label = "as run" if b == TrackerConfig().blend else f"blend {b:g} s"
+            a = mean_of(rows, name=m, ecg=True, label=label)
+            blend_rows.append(
+                [
+                    m,
+                    f"{1e3 * b:.0f}" + (" (default)" if label == "as run" else ""),
+                    f"{a['forecast']:.3f}",
+                    f"{a['accel']:.2f}",
+                    f"{a['true_accel']:.2f}",
+                    f"{a['jerk']:.0f}",
+                ]
+            )
     (out / "tracking.md").write_text(
         "# The beating heart, as it is seen\n\n"
         + describe(__doc__)
@@ -316,7 +361,23 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "dvf-rtd with the virtual Omni's hand, over udpm), the TTE of the tool against the true "
         "surface, and against the tracker's own (what the daemon sees):\n\n"
         + markdown_table(
-            ["modality", "TTE, true surface [mm]", "TTE, tracker's [mm]", "goal [mm]"], loop_rows
+            ["modality", "tool", "TTE, true surface [mm]", "TTE, tracker's [mm]", "goal [mm]"],
+            loop_rows,
+        )
+        + "\n\nA correction's blend-out (`dvf-rt track --blend`) trades the forecast's error "
+        "for its smoothness: the published surface's acceleration (RMS over the run, beside "
+        "the true heart's) and its largest jerk. An arm, whose joints are limited in "
+        "acceleration and jerk, follows a smoother surface better.\n\n"
+        + markdown_table(
+            [
+                "modality",
+                "blend [ms]",
+                "forecast RMS [mm]",
+                "acceleration RMS [m/s^2]",
+                "true [m/s^2]",
+                "largest jerk [m/s^3]",
+            ],
+            blend_rows,
         )
         + "\n\nThe tracker is Python (numpy), chosen by this measurement: its work per output "
         "tick and per frame, timed in process on this machine. A 1 kHz output leaves 1000 us "

@@ -62,7 +62,7 @@ class TrackerConfig:
     relock_window: float = 1.5  # [s] (no ECG) of frames a relock fits its phase to
     gate_after: int = 10  # [-] frames taken since the start or a relock before the gate acts
     reinit_after: int = 8  # [-] refused frames in a row after which the filter starts over
-    blend: float = 0.04  # [s] a correction's blend-out
+    blend: float = 0.08  # [s] a correction's blend-out (0.04 s: 10 % less error, 6x the jerk)
     frames_lost: float = 0.15  # [s] without a frame: FRAMES_LOST
     outlier_burst: int = 3  # [-] refused frames in a row: OUTLIERS
     ecg_lost: float = 2.5  # [s] without an R-wave: NO_ECG (the phase waits at the beat's end)
