@@ -254,6 +254,18 @@ void write_log(const std::string& path, std::vector<FakeBus::Message> log,
   }
 }
 
+// The bench's run, logged as a logger records it, replays whole: no stop, every cycle compared,
+// every field equal.
+void expect_replayed_whole(const Bench& b, const DaemonConfig& config, const std::string& name) {
+  const std::string path = testing::TempDir() + "/" + name + ".lcm";
+  write_log(path, b.log);
+  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
+  EXPECT_EQ(r.stopped, "");
+  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
+  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
+  std::remove(path.c_str());
+}
+
 // A daemon configuration with security.keys naming a folder of new keys (`keys`: them).
 DaemonConfig keyed(const std::string& name, RoleKeys* keys) {
   *keys = write_keys(name);
@@ -576,13 +588,7 @@ TEST(DaemonCore, ARetractBacksTheToolOffToTheStandOffAndKeepsItThere) {
   b.environment_on = true;
   b.run_for(0.1);
   EXPECT_NE(b.first_status("environment fresh: reference live again"), nullptr);
-  const std::string path = testing::TempDir() + "/daemon_core_retract.lcm";
-  write_log(path, b.log);
-  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
-  EXPECT_EQ(r.stopped, "");
-  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
-  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
-  std::remove(path.c_str());
+  expect_replayed_whole(b, config, "daemon_core_retract");
 }
 
 TEST(DaemonCore, AConfigurationIsAppliedOrRejectedWholeAndSaidSo) {
@@ -890,13 +896,7 @@ TEST(DaemonCore, TheEnablingDeviceKeepsItArmedOnlyWhileHeldAndReplayFollowsIt) {
   held = true;
   b.run_for(0.3);
   EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  const std::string path = testing::TempDir() + "/daemon_core_enable.lcm";
-  write_log(path, b.log);
-  const ReplayResult r = replay_log(LogReader(path), config, b.device, false);
-  EXPECT_EQ(r.stopped, "");
-  EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
-  for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
-  std::remove(path.c_str());
+  expect_replayed_whole(b, config, "daemon_core_enable");
 }
 
 // A stamp that is an acquisition time, 3 ms before the message arrives: by the clock policy
