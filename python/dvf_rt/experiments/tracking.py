@@ -153,41 +153,16 @@ def loop_case(args):
 
 
 def tracker_timing(seconds: float = 20.0) -> dict:
-    """[us] p50, p99 and max of the Python tracker's work per output tick (the state, its
-    confidence and, every tenth tick, its sigma, as dvf-rt track does) and per ultrasound frame
-    (the sphere fit and the filter's update), timed in process: the benchmark the issue asks
-    the tracker's language to be chosen by (a 1 kHz output leaves 1000 us per tick)."""
-    import time
-
+    """[us] p50, p99 and max of the Python tracker's work per output tick and per ultrasound
+    frame (scoring.run_tracking's timings), timed in process: the benchmark the issue asks the
+    tracker's language to be chosen by (a 1 kHz output leaves 1000 us per tick)."""
     from ..tracking.heart_truth import HeartTruth
-    from ..tracking.imaging import ecg_beats, frames, modality
-    from ..tracking.sphere_fit import fit_sphere
-    from ..tracking.tracker import HeartTracker
+    from ..tracking.imaging import modality
+    from ..tracking.scoring import run_tracking
 
+    timings: dict = {}
     truth = HeartTruth(seconds, seed=SEEDS[0])
-    mod = modality("ultrasound")
-    seen = frames(truth, mod, np.eye(4), seed=SEEDS[0])
-    r_waves, r_known = ecg_beats(truth, mod)
-    tracker = HeartTracker()
-    tick_ns, frame_ns = [], []
-    f = b = 0
-    for i, t in enumerate(np.arange(0.0, seconds, 0.001)):
-        while b < len(r_waves) and r_known[b] <= t:
-            tracker.on_r_wave(float(r_waves[b]), t)
-            b += 1
-        while f < len(seen) and seen[f].t_available <= t:
-            t0 = time.perf_counter_ns()
-            z, R = fit_sphere(seen[f].points_I, seen[f].sigma)
-            tracker.on_frame(seen[f].t_acquired, z, R, t)
-            frame_ns.append(time.perf_counter_ns() - t0)
-            f += 1
-        if tracker.ready():
-            t0 = time.perf_counter_ns()
-            tracker.state(t)
-            tracker.flags(t)
-            if i % 10 == 0:
-                tracker.sigma(t)
-            tick_ns.append(time.perf_counter_ns() - t0)
+    run_tracking(truth, modality("ultrasound"), seed=SEEDS[0], timings=timings)
 
     def stats(ns):
         us = np.array(ns) / 1e3
@@ -197,7 +172,7 @@ def tracker_timing(seconds: float = 20.0) -> dict:
             "max": float(us.max()),
         }
 
-    return {"tick": stats(tick_ns), "frame": stats(frame_ns)}
+    return {"tick": stats(timings["tick"]), "frame": stats(timings["frame"])}
 
 
 def mean_of(rows, **match) -> dict:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..tracking.sphere_fit import fit_sphere
-from ..tracking.tracker import HeartTracker, TrackerConfig
+from ..tracking.tracker import SIGMA_EVERY, HeartTracker, TrackerConfig
 
 
 @dataclass
@@ -55,6 +55,7 @@ class TrackerPeer:
         self.refused = 0  # messages that did not decode or held too few points
         self.frames = self.r_waves = 0
         self.now = 0.0
+        self._sigma, self._ticks = 0.0, 0
 
         def on_frame(_channel, data):
             try:
@@ -98,7 +99,10 @@ class TrackerPeer:
             "ddparams": s[2],
         }
         m = environment_message(state, seq, utime)
-        m.sigma = self.tracker.sigma(self.now)
+        if self._ticks % SIGMA_EVERY == 0:
+            self._sigma = self.tracker.sigma(self.now)
+        self._ticks += 1
+        m.sigma = self._sigma
         m.confidence = self.tracker.flags(self.now)
         return m
 

@@ -6,6 +6,7 @@ the signed distance of that true point from the estimated sphere, ||p - c_est|| 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -13,7 +14,7 @@ import numpy as np
 from .heart_truth import HeartTruth
 from .imaging import Modality, ecg_beats, frames
 from .sphere_fit import fit_sphere
-from .tracker import HeartTracker, TrackerConfig
+from .tracker import SIGMA_EVERY, HeartTracker, TrackerConfig
 
 
 @dataclass
@@ -70,16 +71,22 @@ def run_tracking(
     drops=(),
     ecg_drops=(),
     stamp_error: float = 0.0,
+    timings: dict | None = None,
 ) -> TrackingRun:
     """The tracker fed by `mod`'s frames and the ECG of `truth`, its output sampled at `rate`
     [Hz] (default the daemon's haptic rate, as dvf-rt track publishes) from 0 to the truth's
-    duration. The imaging frame is the world's (X_IW = I); the
-    tracker maps points by X_WI_error (default I: perfect registration). ecg_drops: (start,
-    length) spans without R-waves; stamp_error [s]: each frame's acquisition is stamped this
-    late, and the tracker is not told."""
+    duration. The imaging frame is the world's (X_IW = I); the tracker maps points by
+    X_WI_error (default I: perfect registration). ecg_drops: (start, length) spans without
+    R-waves; stamp_error [s]: each frame's acquisition is stamped this late, and the tracker is
+    not told. timings, if given, gets the work of each output tick
+    (the state, its confidence and every SIGMA_EVERY-th its sigma, as dvf-rt track does) and of
+    each frame (the sphere fit and the filter's update) [ns] in lists "tick" and "frame"."""
     from .. import core
 
     rate = rate or core.RtCycle.DEFAULTS["haptic_rate"]
+    timings = {} if timings is None else timings
+    timings.setdefault("tick", [])
+    timings.setdefault("frame", [])
     tracker = HeartTracker(config)
     X_WI = np.eye(4) if X_WI_error is None else X_WI_error
     seen = frames(truth, mod, np.eye(4), seed=seed, outlier_bursts=outlier_bursts, drops=drops)
@@ -101,15 +108,20 @@ def run_tracking(
             if kind == 0:
                 tracker.on_r_wave(float(item), t_event)
             else:
+                t0 = time.perf_counter_ns()
                 p_W = item.points_I @ X_WI[:3, :3].T + X_WI[:3, 3]
                 z, R = fit_sphere(p_W, item.sigma)
                 tracker.on_frame(item.t_acquired + stamp_error, z, R, t_event)
+                timings["frame"].append(time.perf_counter_ns() - t0)
                 fits.append((item.t_acquired, z))
             e += 1
+        t0 = time.perf_counter_ns()
         if tracker.ready():
             forecast[i] = tracker.state(t)
-            sigma[i] = tracker.sigma(t) if i % 10 == 0 else sigma[i - 1]
+            sigma[i] = tracker.sigma(t) if i % SIGMA_EVERY == 0 else sigma[i - 1]
         flags[i] = tracker.flags(t)
+        if tracker.ready():
+            timings["tick"].append(time.perf_counter_ns() - t0)
         if fits:
             held[i] = fits[-1][1]
         if len(fits) >= 2:

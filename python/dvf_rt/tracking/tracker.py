@@ -35,6 +35,8 @@ from .cardiac_phase import CardiacPhase
 
 CHANNELS = 4  # cx, cy, cz, r
 
+SIGMA_EVERY = 10  # [-] output ticks per update of the published sigma (a 42-state prediction)
+
 # Why the forecast is weak: environment_t's confidence bits (common/confidence.hpp).
 WARMING_UP = core.CONFIDENCE["warming_up"][0]  # not yet enough frames and beats
 FRAMES_LOST = core.CONFIDENCE["frames_lost"][0]  # no frame for longer than `frames_lost`
@@ -296,18 +298,25 @@ class HeartTracker:
 
     # --- the model -----------------------------------------------------------------------
     def _phase(self, x: np.ndarray, t: float, t_x: float):
-        """(theta, theta', theta'', d theta / d x[i0], gain) at t of the state x, which refers
-        to t_x: with the ECG the derivative is by the open beat's interval (zero outside that
-        beat; central differences of 0.1 ms) and the gain that of t's beat."""
+        """(theta, theta', theta'', gain) at t of the state x, which refers to t_x; with the ECG
+        the gain is that of t's beat."""
         i = self._i0
         if not self.config.use_ecg:
-            return x[i] + x[i + 1] * (t - t_x), x[i + 1], 0.0, 1.0, 1.0
+            return x[i] + x[i + 1] * (t - t_x), x[i + 1], 0.0, 1.0
         theta, w, wd = self.phase.theta(t, x[i])
+        return theta, w, wd, x[i + 1] if self.phase.in_open_beat(t) else self._closed_gain
+
+    def _dtheta(self, x: np.ndarray, t: float) -> float:
+        """d theta / d x[i0] at t: without the ECG 1 (the phase itself); with it, by the open
+        beat's interval (zero outside that beat; central differences of 0.1 ms)."""
+        i = self._i0
+        if not self.config.use_ecg:
+            return 1.0
         if not self.phase.in_open_beat(t):
-            return theta, w, wd, 0.0, self._closed_gain
+            return 0.0
         e = 1e-4
         up, down = self.phase.theta(t, x[i] + e)[0], self.phase.theta(t, x[i] - e)[0]
-        return theta, w, wd, (up - down) / (2 * e), x[i + 1]
+        return (up - down) / (2 * e)
 
     def _predict(self, t: float):
         """x and P propagated from the last frame's acquisition to t (unchanged before it)."""
@@ -332,7 +341,8 @@ class HeartTracker:
     def _measurement(self, x: np.ndarray, t: float):
         """(H, h(x)) of the sphere's parameters at t for the state x propagated to t."""
         k = np.arange(1, self.config.harmonics + 1)
-        theta, _, _, dtheta, gain = self._phase(x, t, t)
+        theta, _, _, gain = self._phase(x, t, t)
+        dtheta = self._dtheta(x, t)
         cos, sin = np.cos(2 * np.pi * k * theta), np.sin(2 * np.pi * k * theta)
         H = np.zeros((CHANNELS, self.n))
         h = np.zeros(CHANNELS)
@@ -354,7 +364,7 @@ class HeartTracker:
         """(3, 4) the model's value, rate and acceleration at t (no blend)."""
         x = self.x
         d = t - self.t_k
-        theta, w, wd, _, gain = self._phase(x, t, self.t_k)
+        theta, w, wd, gain = self._phase(x, t, self.t_k)
         k = np.arange(1, self.config.harmonics + 1)
         kk = 2 * np.pi * k
         cos, sin = np.cos(kk * theta), np.sin(kk * theta)
