@@ -315,6 +315,33 @@ def test_a_frozen_measured_environment_is_the_taylor_state_at_the_freeze_and_sti
         env.freeze(float("nan"))
 
 
+@pytest.mark.parametrize(
+    "kind, params, tool, foot",
+    [
+        ("sphere", [0, 0, 0, 0.015], [0, 0, 0.03], [0, 0, 0.015 + 0.012]),
+        ("circle", [0, 0, 0, 0, 0, 2.0, 0.02], [0.03, 0, 0], [0.02 + 0.012, 0, 0]),
+        ("plane", [0, 0, 0.01, 0, 3.0, 4.0], [0, 0.012, 0.026], [0, 0.0072, 0.0196]),
+        ("ellipsoid", [0, 0, 0, 0.02, 0.016, 0.015, 1, 0, 0, 0], [0, 0, 0.03], [0, 0, 0.027]),
+    ],
+)
+def test_a_retract_freezes_the_constraint_offset_along_its_normal(kind, params, tool, foot):
+    """freeze(until, standoff): the constraint where the state put it at `until`, offset by
+    the 12 mm stand-off along its normal: the reference for a tool over it is the foot point
+    on the sphere or circle grown by it, on the ellipsoid's grown semi-axes, or on the plane
+    moved along its unit normal (0, 0.6, 0.8) (the feet by hand)."""
+    env = core.MeasuredEnvironment()
+    n = len(params)
+    assert env.set_state(kind, 1.0, params, [0.0] * n, [0.0] * n)
+    env.freeze(1.05, 0.012)
+    g = np.eye(4)
+    g[:3, 3] = tool
+    g_d, V_d, _ = env.reference(g, 2.0)
+    np.testing.assert_allclose(g_d[:3, 3], foot, rtol=0, atol=1e-12)
+    assert np.linalg.norm(V_d) == 0.0
+    with pytest.raises(ValueError, match="expected a finite length"):
+        core.MeasuredEnvironment().freeze(1.0, float("inf"))
+
+
 def test_measured_environment_switches_kinds_and_its_circle_is_the_closed_form():
     from dvf_rt.peers.environment import CircleProfile
 

@@ -403,10 +403,13 @@ void bind_reference(py::module_& m) {
       .def(
           "freeze",
           [](MeasuredEnvironment& e, double until, double standoff) {
-            if (!std::isfinite(until) || !std::isfinite(standoff)) {
+            if (!std::isfinite(until)) {
               throw py::value_error("MeasuredEnvironment.freeze: until = " + std::to_string(until) +
-                                    " s, standoff = " + std::to_string(standoff) +
-                                    " m: expected finite values");
+                                    ": expected a finite time [s]");
+            }
+            if (!std::isfinite(standoff)) {
+              throw py::value_error("MeasuredEnvironment.freeze: standoff = " +
+                                    std::to_string(standoff) + ": expected a finite length [m]");
             }
             e.freeze(until, standoff);
           },
