@@ -348,20 +348,18 @@ def main() -> None:
     lines += ["", calibration_text(cal, cal_s, errors, matched, wide)]
     lines += [
         "",
-        "Reading the delays: a phase delay wraps past half a period (sg at 5 Hz: 102 ms "
-        "appears as about -98 ms) and means little where the error is large (0.2 Hz: the "
-        "slow joints move a few encoder steps and low-speed friction dominates both modes).",
+        "Reading the delays: a phase delay wraps past half a period (sg at 5 Hz: a delay "
+        "near 100 ms reads as a negative one) and means little where the error is large "
+        "(0.2 Hz: the slow joints move a few encoder steps and low-speed friction dominates "
+        "both modes).",
         "The x axis at 1e-4 rad: the force along x (stretching the arm) turns the elbow so "
-        "slowly (under 3e-3 rad/s, some 66 encoder steps peak to peak) that it crawls inside "
-        "the Coulomb friction's smoothing band (|qd| < 0.01 rad/s, where the friction torque "
-        "is 0.1 N m s/rad times qd) the whole time: the elbow's torque is its speed, and the "
-        "encoder shows that speed as one step every 33 ms or more. The adaptive window on the "
-        "raw encoders (`friction_window`, Janabi-Sharifi, Hayward and Chen 2000) sees the "
-        "crawl and halves the x error (32 % without it, the row above), at a few ms more "
-        "delay on x; the short filter alone cannot, and nothing within a 15 ms delay can "
-        "reach 15 %: with the true joint speed in the friction model (an oracle the encoders "
-        "do not give) the observer's x error is 10 % at 15 ms. With 1e-5 rad encoders every "
-        "goal is met.",
+        "slowly that it crawls inside the Coulomb friction's smoothing band (|qd| < 0.01 "
+        "rad/s) the whole time: the elbow's torque is its speed, and the encoder shows that "
+        "speed as a step every few tens of ms. The adaptive window on the raw encoders "
+        "(`friction_window`, Janabi-Sharifi, Hayward and Chen 2000) sees the crawl and lowers "
+        "the x error (compare the row without it), at a few ms more delay on x; the short "
+        "filter alone cannot. With 1e-5 rad encoders the same rows show what finer encoders "
+        "buy.",
         "",
         "## Calibration (`dvf-rt device --excite`, `dvf-rt calibrate`)",
         "",

@@ -65,6 +65,15 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
             assert r["max_difference"] < 5e-12, r
     step = next(r for r in rows if r["group"] == "step")
     assert step["limited_fraction"] > 0.1  # the row that names the limits makes them bind
+    # SE(3) against the closed forms in numpy; scipy's general expm/logm as context, no goal
+    from dvf_rt.bench.report import goal_of
+    from dvf_rt.cli.bench import CLOSED_FORMS, SCIPY
+
+    se3_rows = [r for r in rows if r["group"] == "se3"]
+    for name, bases in (("exp", {CLOSED_FORMS, SCIPY}), ("log", {CLOSED_FORMS, SCIPY})):
+        assert {r["baseline"] for r in se3_rows if r["name"] == name} == bases, name
+    assert {r["baseline"] for r in se3_rows if r["name"] == "adjoint"} == {CLOSED_FORMS}
+    assert all(goal_of(r) == ("", None) for r in se3_rows if r["baseline"] == SCIPY)
 
 
 def test_the_authenticated_compute_row_is_judged_on_its_p99():
@@ -100,3 +109,81 @@ def test_bench_refuses_its_options_by_name_before_it_measures(args, said, tmp_pa
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and said in done.stderr, done.stderr
     assert "C++ suite" not in done.stderr  # refused before any measurement
+
+
+def test_the_wake_up_rows_are_judged_on_the_median_of_their_turns():
+    """Pooled samples let one quiet turn carry a noisy run: the goal (1.2x of cyclictest's p50
+    and p99) is judged on the median over the turns of each turn's ratio, and the range of the
+    p99 ratio is said."""
+    from dvf_rt.bench.report import system_lines
+
+    def row(p99s):
+        turns = [[40.0, p, 40.0, 60.0] for p in p99s]  # ours p50, p99, cyclictest p50, p99
+        return {
+            "name": "daemon wake-up latency at 1 kHz",
+            "baseline": "cyclictest",
+            "ours_us": [40.0, 60.0, 100.0, 900.0],  # pooled: 1.0x, met either way
+            "base_us": [40.0, 60.0, 100.0, 900.0],
+            "turns_us": turns,
+        }
+
+    met = system_lines([row([60.0, 61.0, 90.0, 59.0, 70.0])])[0]
+    assert met[-1].endswith("(met)") and "[0.98, 1.50] (median [range] of 5)" in met[4], met
+    missed = system_lines([row([60.0, 80.0, 90.0, 59.0, 75.0])])[0]  # median 75 / 60 = 1.25x
+    assert missed[-1].endswith("(NOT met)") and "p99 1.25x" in missed[4], missed
+
+
+def test_the_end_to_end_row_is_judged_as_a_ratio_to_the_period_batched_round_trip():
+    from dvf_rt.bench.report import system_lines
+
+    def row(p50, p99):
+        return {
+            "name": "end-to-end latency: joint sample out, proxy state that used it back (udpm)",
+            "baseline": "batched pong",
+            "ours_us": [p50, p99, p99, p99],
+            "base_us": [2500.0, 5200.0, 5400.0, 6000.0],
+            "bare_us": [400.0, 800.0, 900.0, 1000.0],
+        }
+
+    lines = system_lines([row(3000.0, 7000.0), row(3000.0, 8000.0), row(4000.0, 6000.0)])
+    assert [v[-1].endswith("(met)") for v in lines] == [True, False, False], lines
+    assert "to the bare round trip p50 7.5x" in lines[0][4], lines[0]
+
+
+def test_the_long_run_row_is_judged_on_its_p99_99_against_the_tick_budget():
+    from dvf_rt.bench.report import system_lines
+
+    def row(p9999):
+        return {
+            "name": "daemon wake-up over a 60-minute run (dvf-rt up)",
+            "baseline": "the 1 kHz tick's budget",
+            "long_us": [40.0, 70.0, p9999, 120000.0],
+            "over_budget": 12,
+            "budget_us": 1000.0,
+            "ticks": 3600000,
+        }
+
+    (met,), (missed,) = system_lines([row(900.0)]), system_lines([row(1100.0)])
+    assert met[-1].endswith("(met)") and missed[-1].endswith("(NOT met)")
+    assert "max 120.0x; 12 of 3600000 ticks over" in met[4], met
+
+
+def test_the_batched_pong_answers_every_request_once_per_period(netns):
+    """dvf-rt-lcm pong with PERIOD_US, the end-to-end row's baseline, over real udpm between
+    real processes: every request answered once, none at once (they wait for the period's
+    end, as the daemon's samples do) and none later than a period plus scheduling; the bare
+    pong answers at once."""
+    code = (
+        "import json; from dvf_rt.bench.system import _pong_round_trips; "
+        "r = bytes(200); "
+        "print(json.dumps([_pong_round_trips(r, 600, p, 1.0) for p in (0, 5000)]))"
+    )
+    done = subprocess.run(
+        netns + [sys.executable, "-c", code], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    bare, batched = (np.array(x) for x in json.loads(done.stdout.strip().splitlines()[-1]))
+    assert len(bare) == len(batched) == 1000
+    # answered at the period's end: spread over the period, its median near half of it
+    assert 1.5e-3 < np.median(batched) < 4.0e-3, np.median(batched)
+    assert np.median(bare) < 1.5e-3 < np.percentile(batched, 90)

@@ -103,6 +103,23 @@ def test_table4_rfi_falls_as_the_rt_ratio_grows(results):
         assert all(a < b for a, b in zip(rfi, rfi[1:])), (intensity, rfi)
 
 
+def test_table4_says_what_the_paper_shows_and_what_the_rows_show():
+    """The page's prose is computed: the paper's RFI does not fall at every step (its values
+    in PAPER), RTE does in both; a row set whose RFI rises at one step is said not to fall,
+    and the reason for a fall is then not given."""
+    from dvf_rt.experiments.table4 import PAPER, discussion
+
+    falling = [[i, k, 0.5 - 0.02 * k, 1.0, 0.1 / k, 0.0002] for i, k in PAPER]
+    text = discussion(falling)
+    assert "in no steady order (falling at every step at every intensity: no)" in text
+    assert "(in the paper: yes)" in text and "falling at every step at every intensity: yes" in text
+    assert "It falls because" in text
+    rising = [[i, k, 0.5 + (0.1 if k == 2.0 else 0.0), 1.0, 0.1 / k, 0.0002] for i, k in PAPER]
+    text = discussion(rising)
+    assert text.count("falling at every step at every intensity: no") == 2
+    assert "It falls because" not in text
+
+
 def test_fig6_the_compliance_keeps_the_shaft_on_the_normal_under_a_pivot(results):
     rows = {r[0]: r for r in results[1]["fig6"]}
     assert rows["pivot"][2] < rows["force"][2]
@@ -158,9 +175,9 @@ def test_tracking_forecasts_better_than_the_baselines_and_the_loop_follows_the_t
     frame and extrapolating the last two by its goal's factor on every modality and meets the
     ultrasound goal, said on the page; every error source's row is there; through dvf-rt up
     --observe the tool follows the true surface within the loop goals (its short runs: 12 s,
-    8 of them warm-up, a quarter more allowed); a shorter blend-out errs less and publishes a
-    rougher surface."""
-    from dvf_rt.experiments.tracking import BLENDS, BUDGET, FACTOR, GOALS, MODALITIES
+    8 of them warm-up, a quarter more allowed); a higher jerk limit errs less and publishes a
+    rougher surface, and the jerk-limited blend-out errs less than the fixed one it replaced."""
+    from dvf_rt.experiments.tracking import BUDGET, FACTOR, GOALS, MODALITIES, TRADES
 
     out, rows = results
     rows = rows["tracking"]
@@ -170,12 +187,12 @@ def test_tracking_forecasts_better_than_the_baselines_and_the_loop_follows_the_t
         (run,) = [r for r in rows if r[0] == m and r[1] and r[3] == "as run"]
         forecast, held, linear = run[4:7]
         assert held >= FACTOR * forecast and linear >= FACTOR * forecast, run
-        blends = {f"blend {b:g} s" for b in BLENDS}
-        assert {r[3] for r in rows if r[0] == m} == {b[0] for b in BUDGET} | blends
+        assert {r[3] for r in rows if r[0] == m} == {b[0] for b in BUDGET} | {t[0] for t in TRADES}
         assert 0.0 < loops[(m, "proxy")] <= 1.25 * GOALS[m][1], loops
-        # a shorter blend-out: less error, a rougher surface (its acceleration)
-        (fast,) = [r for r in rows if r[0] == m and r[3] == f"blend {min(BLENDS):g} s"]
-        assert fast[4] < run[4] and fast[12] > run[12], (fast, run)
+        (soft, rough, fixed) = ([r for r in rows if r[0] == m and r[3] == t[0]][0] for t in TRADES)
+        # a higher jerk limit: less error, a rougher surface (its acceleration), and back
+        assert rough[4] < run[4] < soft[4] and rough[12] > run[12] > soft[12], (rough, run, soft)
+        assert fixed[4] > run[4], (fixed, run)
     assert 0.0 < loops[("ultrasound", "panda")] < 5.0, loops  # the arm: reported, not judged
     (us,) = [r for r in rows if r[0] == "ultrasound" and r[1] and r[3] == "as run"]
     assert us[4] <= GOALS["ultrasound"][0]

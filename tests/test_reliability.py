@@ -17,7 +17,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import URL, assert_replayed_whole, open_bus, run_keys_folder, start_up
+from conftest import (
+    HOST_STALL,
+    URL,
+    assert_replayed_whole,
+    open_bus,
+    run_keys_folder,
+    start_up,
+)
 
 from dvf_rt import core
 from dvf_rt.bench.system import _daemon_pid, program
@@ -718,21 +725,42 @@ def test_a_flood_at_10x_with_junk_keeps_the_rate_and_uses_the_newest_data(netns,
         assert all(sum(r) == 0 for r in last.auth_refused), list(last.auth_refused)
 
 
-def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_safe(netns, tmp_path):
-    """Busy processes on every core while dvf-rt up runs armed: two per CPU for 2 s, then (as
-    root) one SCHED_FIFO loop per CPU below the daemon's priority for 1 s, which starves the
-    peers and the daemon's LCM thread. The daemon counts its overruns, is in HOLD at every
-    tick whose newest joint sample is older than the stale limit (plus the tick that
-    notices), and every command stays within the limits and finite."""
+def cpu_times() -> dict[str, tuple[int, int]]:
+    """Per CPU, (idle + iowait, all) jiffies from /proc/stat."""
+    out = {}
+    for line in Path("/proc/stat").read_text().splitlines():
+        if line.startswith("cpu") and line[3].isdigit():
+            f = [int(x) for x in line.split()[1:9]]
+            out[line.split()[0]] = (f[3] + f[4], sum(f))
+    return out
+
+
+@pytest.mark.parametrize("realtime", [True, False], ids=["fifo", "sched_other"])
+def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_safe(
+    netns, tmp_path, realtime
+):
+    """Busy processes on every core while dvf-rt up runs armed: two per CPU for 2 s, then (with
+    SCHED_FIFO) one SCHED_FIFO loop per CPU below the daemon's priority for 1 s, which starves
+    the peers and the daemon's LCM thread. The load is seen to run (every CPU over 90 % busy,
+    from /proc/stat). On SCHED_FIFO the daemon wakes on time through the busy phase (p99.9
+    under the 1 ms tick, no tick past the stall limit but a host stall), counts its overruns,
+    is in HOLD at every tick whose newest joint sample is older than the stale limit (plus the
+    tick that notices), and every command stays within the limits and finite. The positive
+    control: the same load against the daemon on SCHED_OTHER makes its ticks late (at least
+    10 woken over 1 ms late; about 20-40 measured, against 0-1 on SCHED_FIFO)."""
+    if realtime and os.geteuid() != 0:
+        pytest.skip("SCHED_FIFO needs root (CI runs as root)")
     log = tmp_path / "run.lcm"
-    proc = start_up(netns, log, 7)
+    proc = start_up(netns, log, 7, *(() if realtime else ("--set", "realtime.enabled=false")))
     cpus = os.cpu_count() or 1
+    before, t0 = cpu_times(), time.time()
     busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2 * cpus)]
     time.sleep(2.0)
+    after, t1 = cpu_times(), time.time()
     for b in busy:
         b.kill()
         b.wait()
-    if os.geteuid() == 0:  # each ends itself after 1 s: nothing else may run to stop it
+    if realtime:  # each ends itself after 1 s: nothing else may run to stop it
         fifo = (
             "import os, time\n"
             "os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))\n"
@@ -744,12 +772,16 @@ def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_saf
             b.wait()
     out, _ = proc.communicate(timeout=60)
     assert proc.returncode == 0, "".join(proc.lines) + out
+    saturation = {c: 1 - (after[c][0] - before[c][0]) / (after[c][1] - before[c][1]) for c in after}
+    assert min(saturation.values()) > 0.9, saturation  # the load really ran
     run = load_run(log)
-    dt, stale = 1e-3, 0.02  # the defaults: 1 kHz ticks, safety.joint_stale
+    dt, stale, stall = 1e-3, 0.02, 0.02  # the defaults: tick, joint_stale, stall_limit
     late = unsafe = 0
     t_last = None
     armed_once = False
+    wake = []  # [s] the busy phase's wake-ups (ticks that slept), its first 0.1 s left out
     for m in run["proxy_states"]:
+        busy_phase = t0 + 0.1 < m.utime * 1e-6 < t1
         for i in range(m.num_ticks):
             if m.joint_seq[i] >= 0:
                 t_last = m.t_joint[i]
@@ -758,16 +790,29 @@ def test_cpu_contention_counts_overruns_holds_past_the_stale_limit_and_stays_saf
             if armed_once and t_last is not None and t - t_last > stale + dt:
                 late += 1
                 unsafe += m.hold[i] == 0
+            if busy_phase and m.slept[i]:
+                wake.append(m.wake[i])
+    wake = np.array(wake)
+    host = int(np.sum(wake > HOST_STALL))
     last = daemon_statuses(log)[-1]
     print(
-        f"CPU contention: {last.overruns} overruns, {last.hold_episodes} HOLD episodes, "
+        f"CPU contention ({'SCHED_FIFO' if realtime else 'SCHED_OTHER'}): CPUs "
+        + ", ".join(f"{v:.0%}" for v in saturation.values())
+        + f" busy; busy phase: {len(wake)} wake-ups, p50 {np.median(wake) * 1e6:.0f} us, "
+        f"p99.9 {np.percentile(wake, 99.9) * 1e6:.0f} us, {np.sum(wake > 1e-3)} over 1 ms, "
+        f"{host} host stalls; {last.overruns} overruns, {last.hold_episodes} HOLD episodes, "
         f"{late} ticks past the stale limit, {unsafe} of them not in HOLD"
     )
+    assert len(wake) > 1500, len(wake)  # the busy phase was logged (1.9 s at 1 kHz)
     assert unsafe == 0
-    if os.geteuid() == 0:
-        assert late > 0  # the SCHED_FIFO phase starved the joint stream past the limit
     assert_within_limits(run)
     assert_every_output_finite(log)
+    if realtime:
+        assert np.percentile(wake[wake <= HOST_STALL], 99.9) < 1e-3
+        assert not np.any((wake > stall) & (wake <= HOST_STALL)), np.sort(wake)[-5:]
+        assert late > 0  # the SCHED_FIFO phase starved the joint stream past the limit
+    else:
+        assert np.sum(wake > 1e-3) >= 10, np.sort(wake)[-20:]
 
 
 def sanitized_daemon() -> str:

@@ -12,7 +12,7 @@ from dvf_rt.tracking.heart_truth import HeartTruth, cardiac_waveform
 from dvf_rt.tracking.imaging import modality
 from dvf_rt.tracking.scoring import misregistration, run_tracking
 from dvf_rt.tracking.sphere_fit import fit_sphere
-from dvf_rt.tracking.tracker import HeartTracker, TrackerConfig, _hermite_decay
+from dvf_rt.tracking.tracker import HeartTracker, TrackerConfig, _blend_length, _hermite_decay
 
 
 @pytest.fixture(scope="module")
@@ -21,11 +21,16 @@ def truth():
 
 
 def test_the_truth_is_no_trackers_model(truth):
-    # more harmonics than the tracker models: the waveform's energy past its K is not nil
+    # more harmonics than the tracker models: past its K they move the radius by more than a
+    # fifth of the endoscope's goal (0.1 mm), at their peak
     theta = np.arange(2048) / 2048
-    spectrum = np.abs(np.fft.rfft(cardiac_waveform(theta, truth.harmonics)))
+    spectrum = np.fft.rfft(cardiac_waveform(theta, truth.harmonics)) / theta.size
     K = TrackerConfig().harmonics
-    assert spectrum[K + 1 : truth.harmonics + 1].sum() > 0.01 * spectrum[1 : K + 1].sum()
+    assert K < truth.harmonics
+    past = np.zeros_like(spectrum)
+    past[K + 1 : truth.harmonics + 1] = spectrum[K + 1 : truth.harmonics + 1]
+    assert np.ptp(np.fft.irfft(past, theta.size)) * theta.size * truth.contraction > 0.02e-3
+    spectrum = np.abs(spectrum)
     assert spectrum[truth.harmonics + 1 :].max() < 1e-9 * spectrum[1]
     # the rate varies with respiration and from beat to beat; systole keeps its length while
     # diastole takes the variation: the phase reaches systole's end a fixed time after each beat
@@ -99,6 +104,33 @@ def test_a_correction_blends_out_to_its_acceleration():
         assert mid[2] == pytest.approx((hi[1] - lo[1]) / (2 * h), rel=1e-5)
 
 
+def test_a_blend_out_is_the_shortest_that_keeps_its_jerk_within_the_limit():
+    def peak_jerk(start, T):
+        # the third derivative of the decay's value by differences of its acceleration
+        t = np.linspace(0.0, T, 4001)
+        acc = np.array([_hermite_decay(start, x, T)[2] for x in t])
+        return float(np.max(np.abs(np.diff(acc, axis=0)) / (t[1] - t[0])))
+
+    c = TrackerConfig()
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        start = rng.standard_normal((3, 4)) * np.array([[2e-4], [5e-3], [0.2]])
+        T = _blend_length(start, c)
+        assert c.blend_min <= T <= c.blend
+        if T < c.blend:
+            assert peak_jerk(start, T) <= c.jerk_limit
+    # a step in value alone: its jerk peaks at the start, 60 p / T^3, so no shorter T keeps it
+    step = np.array([[1e-4], [0.0], [0.0]])
+    T = _blend_length(step, c)
+    assert T == pytest.approx((60 * 1e-4 / c.jerk_limit) ** (1 / 3), rel=2e-3)
+    assert peak_jerk(step, 0.99 * T) > c.jerk_limit
+    # a tiny correction takes the shortest blend-out; a huge one the longest
+    assert _blend_length(1e-3 * step, c) == c.blend_min
+    assert _blend_length(1e4 * step, c) == c.blend
+    with pytest.raises(ValueError, match="jerk_limit"):
+        HeartTracker(TrackerConfig(blend_min=0.3))
+
+
 def continuity(run, settle):
     """Largest |p(k+1) - p(k) - (v(k) + v(k+1)) dt / 2| of the top over the run: a step in the
     published state shows as a jump; a smooth one is of order jerk dt^3."""
@@ -109,7 +141,7 @@ def continuity(run, settle):
     return float(np.max(np.abs(np.diff(top) - 0.5 * (v[1:] + v[:-1]) * dt)))
 
 
-@pytest.mark.parametrize("name, goal, factor", [("ultrasound", 0.3, 5.0), ("endoscope", 0.2, 4.0)])
+@pytest.mark.parametrize("name, goal, factor", [("ultrasound", 0.3, 5.0), ("endoscope", 0.15, 5.0)])
 def test_the_forecast_beats_holding_and_extrapolating_and_is_smooth(truth, name, goal, factor):
     # ultrasound at issue 25's goal; the endoscope at what it reaches (its goal of 0.1 mm is
     # not met: docs/experiments/tracking.md)

@@ -5,12 +5,21 @@
 //                            tests/test_lcm_types.py expects field by field
 //   echo URL IN OUT N MS     republish N status_t messages from IN on OUT ("echo: " + message),
 //                            giving up after MS milliseconds without a message
-//   pong URL IN OUT SIZE N MS
+//   pong URL IN OUT SIZE N MS [PERIOD_US]
 //                            answer N raw messages on IN with SIZE bytes on OUT whose first
-//                            8 are the request's (the bare LCM round trip of dvf-rt bench)
+//                            8 are the request's (the bare LCM round trip of dvf-rt bench);
+//                            with PERIOD_US > 0, answer once per period instead, as the
+//                            daemon's control cycle does: bytes 0-7 the count k of requests
+//                            since the last answer, then the first 8 bytes of each
+#include <poll.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
@@ -266,12 +275,12 @@ int echo(const std::string& url, const std::string& in, const std::string& out, 
 }
 
 int pong(const std::string& url, const std::string& in, const std::string& out, int size, int n,
-         int ms) {
-  if (size < 8 || n < 1 || ms < 1) {
+         int ms, long period_us) {
+  if (size < 8 || n < 1 || ms < 1 || period_us < 0) {
     std::fprintf(stderr,
-                 "dvf-rt-lcm pong: SIZE must be >= 8 bytes, COUNT and TIMEOUT_MS >= 1; "
-                 "got %d, %d, %d\n",
-                 size, n, ms);
+                 "dvf-rt-lcm pong: SIZE must be >= 8 bytes, COUNT and TIMEOUT_MS >= 1, "
+                 "PERIOD_US >= 0; got %d, %d, %d, %ld\n",
+                 size, n, ms, period_us);
     return 2;
   }
   lcm::LCM lc(url);
@@ -282,28 +291,69 @@ int pong(const std::string& url, const std::string& in, const std::string& out, 
   struct Pong {
     lcm::LCM& lc;
     const std::string& out;
+    bool batch;
     std::string reply;
     int count = 0;
+    std::uint64_t pending = 0;  // requests held for the next answer (batch)
     void handle(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-      std::copy_n(static_cast<const char*>(rbuf->data), std::min<size_t>(8, rbuf->data_size),
-                  reply.begin());
-      lc.publish(out, reply.data(), static_cast<unsigned>(reply.size()));
+      const auto* data = static_cast<const char*>(rbuf->data);
+      const size_t head = std::min<size_t>(8, rbuf->data_size);
       ++count;
+      if (!batch) {
+        std::copy_n(data, head, reply.begin());
+        lc.publish(out, reply.data(), static_cast<unsigned>(reply.size()));
+        return;
+      }
+      if (8 * (pending + 2) > reply.size()) return;  // no room: not answered (counted)
+      std::copy_n(data, head, reply.begin() + static_cast<long>(8 * (pending + 1)));
+      ++pending;
     }
-  } p{lc, out, std::string(static_cast<size_t>(size), '\0')};
+    void answer() {
+      std::memcpy(reply.data(), &pending, 8);
+      lc.publish(out, reply.data(), static_cast<unsigned>(reply.size()));
+      pending = 0;
+    }
+  } p{lc, out, period_us > 0, std::string(static_cast<size_t>(size), '\0')};
   lc.subscribe(in, &Pong::handle, &p);
   std::printf("ready\n");
   std::fflush(stdout);
-  while (p.count < n) {
-    if (lc.handleTimeout(ms) <= 0) return 1;
+  if (period_us == 0) {
+    while (p.count < n) {
+      if (lc.handleTimeout(ms) <= 0) return 1;
+    }
+    return 0;
   }
+  // Once per period on the monotonic clock, waiting on LCM's socket to the microsecond.
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::microseconds(period_us);
+  auto next = Clock::now() + period;
+  auto last_message = Clock::now();
+  pollfd fd{lc.getFileno(), POLLIN, 0};
+  while (p.count < n) {
+    const auto now = Clock::now();
+    if (now >= next) {
+      if (p.pending > 0) p.answer();
+      next += period;
+      continue;
+    }
+    if (now - last_message > std::chrono::milliseconds(ms)) return 1;
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(next - now);
+    const timespec wait{static_cast<time_t>(left.count() / 1000000000),
+                        static_cast<long>(left.count() % 1000000000)};
+    if (ppoll(&fd, 1, &wait, nullptr) > 0) {
+      lc.handle();
+      last_message = Clock::now();
+    }
+  }
+  if (p.pending > 0) p.answer();
   return 0;
 }
 
 int usage() {
   std::fprintf(stderr,
                "usage: dvf-rt-lcm version | fingerprints | encode-samples DIR | "
-               "echo URL IN OUT COUNT TIMEOUT_MS | pong URL IN OUT SIZE COUNT TIMEOUT_MS\n");
+               "echo URL IN OUT COUNT TIMEOUT_MS | pong URL IN OUT SIZE COUNT TIMEOUT_MS "
+               "[PERIOD_US]\n");
   return 2;
 }
 
@@ -332,9 +382,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "encode-samples" && argc == 3) return encode_samples(argv[2]);
-  if (cmd == "pong" && argc == 8) {
+  if (cmd == "pong" && (argc == 8 || argc == 9)) {
     return pong(argv[2], argv[3], argv[4], std::atoi(argv[5]), std::atoi(argv[6]),
-                std::atoi(argv[7]));
+                std::atoi(argv[7]), argc == 9 ? std::atol(argv[8]) : 0);
   }
   if (cmd == "echo" && argc == 7) {
     return echo(argv[2], argv[3], argv[4], std::atoi(argv[5]), std::atoi(argv[6]));

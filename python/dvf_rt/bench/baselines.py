@@ -1,5 +1,6 @@
 """Baselines timed in Python: the numpy oracle of the whole cycle (dvf_rt.oracle.cycle, the
-same inputs as dvf-rt-bench's cycle rows) and scipy's SE(3) exponential and logarithm."""
+same inputs as dvf-rt-bench's cycle rows), the SE(3) closed forms in numpy and, as context,
+scipy's general matrix exponential and logarithm."""
 
 from __future__ import annotations
 
@@ -75,9 +76,10 @@ def numpy_cycle(reps: int, periods: int) -> dict[str, list[float]]:
     }
 
 
-def scipy_se3(reps: int, calls: int) -> dict[str, list[float]]:
-    """ns per call of scipy.linalg.expm / logm on the 4x4 twist matrix, and the numpy
-    adjoint, on the twists of dvf-rt-bench's se3 rows."""
+def python_se3(reps: int, calls: int) -> dict[str, dict[str, list[float]]]:
+    """ns per call, on the twists of dvf-rt-bench's se3 rows, of the closed forms in numpy
+    (dvf_rt.oracle.se3: eqs. 5, 20 and 7), under "closed", and of scipy.linalg's general
+    expm / logm of the 4x4 twist matrix, under "scipy"."""
     from scipy.linalg import expm, logm
 
     i = np.arange(1024)
@@ -91,18 +93,21 @@ def scipy_se3(reps: int, calls: int) -> dict[str, list[float]]:
         1,
     )
     v = np.stack([0.1 * np.sin(i), 0.2 * np.cos(i), np.full(1024, 0.05)], 1)
+    twists = [np.r_[wi, vi] for wi, vi in zip(w, v)]
     hats = []
     for wi, vi in zip(w, v):
         M = np.zeros((4, 4))
         M[:3, :3] = se3.hat(wi)
         M[:3, 3] = vi
         hats.append(M)
-    poses = [expm(M) for M in hats]
-    out = {}
-    for name, f, args in (
-        ("exp", expm, hats),
-        ("log", logm, poses),
-        ("adjoint", se3.adjoint, poses),
+    poses = [se3.exp(X) for X in twists]
+    out: dict[str, dict[str, list[float]]] = {"closed": {}, "scipy": {}}
+    for kind, name, f, args in (
+        ("closed", "exp", se3.exp, twists),
+        ("closed", "log", se3.log, poses),
+        ("closed", "adjoint", se3.adjoint, poses),
+        ("scipy", "exp", expm, hats),
+        ("scipy", "log", logm, poses),
     ):
         per = []
         for _ in range(reps):
@@ -110,5 +115,5 @@ def scipy_se3(reps: int, calls: int) -> dict[str, list[float]]:
             for j in range(calls):
                 f(args[j & 1023])
             per.append((time.perf_counter_ns() - t0) / calls)
-        out[name] = _spread(per)
+        out[kind][name] = _spread(per)
     return out

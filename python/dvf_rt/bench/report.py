@@ -7,6 +7,8 @@ import os
 import platform
 from pathlib import Path
 
+import numpy as np
+
 # (group, name prefix, baseline prefix) -> (goal text, test on the row)
 GOALS = [
     (
@@ -108,18 +110,37 @@ def _us(q) -> str:
     return " / ".join(f"{v:.0f}" for v in q)
 
 
+def wake_turn_ratios(turns) -> tuple[tuple[float, float], tuple[float, float]]:
+    """From rows [ours p50, ours p99, base p50, base p99] per turn: the medians of the p50 and
+    p99 ratios ours / base over the turns, and the range of the p99 ratio."""
+    t = np.asarray(turns, float)
+    r50, r99 = t[:, 0] / t[:, 2], t[:, 1] / t[:, 3]
+    return (float(np.median(r50)), float(np.median(r99))), (float(r99.min()), float(r99.max()))
+
+
 def system_lines(rows: list[dict]) -> list[tuple[str, ...]]:
     out = []
     for r in rows:
         if "ours_us" in r:
             o, b = r["ours_us"], r["base_us"]
-            if "wake" in r["name"]:
-                ok = b is not None and o[0] <= 1.2 * b[0] and o[1] <= 1.2 * b[1]
-                goal = "p50 and p99 within 1.2x of cyclictest's"
-            else:
-                ok = o[0] <= 5000.0 + 1.5 * b[0]
-                goal = "p50 within one control period (5 ms) plus 1.5x the round trip"
             ratio = f"p50 {o[0] / b[0]:.2f}x, p99 {o[1] / b[1]:.2f}x" if b else ""
+            if "wake" in r["name"]:
+                # judged on the medians over the turns of each turn's ratio; their range said
+                goal = "p50 and p99 within 1.2x of cyclictest's, on the median of the turns"
+                ok = False
+                if b:
+                    turns = r.get("turns_us") or [[o[0], o[1], b[0], b[1]]]
+                    (m50, m99), (lo, hi) = wake_turn_ratios(turns)
+                    ok = m50 <= 1.2 and m99 <= 1.2
+                    ratio = (
+                        f"per turn: p50 {m50:.2f}x, p99 {m99:.2f}x [{lo:.2f}, {hi:.2f}] "
+                        f"(median [range] of {len(turns)})"
+                    )
+            else:
+                ok = o[0] <= 1.5 * b[0] and o[1] <= 1.5 * b[1]
+                goal = "p50 and p99 within 1.5x of the period-batched round trip"
+                if "bare_us" in r:
+                    ratio += f"; to the bare round trip p50 {o[0] / r['bare_us'][0]:.1f}x"
             out.append(
                 (
                     r["name"],
@@ -153,6 +174,20 @@ def system_lines(rows: list[dict]) -> list[tuple[str, ...]]:
                     "",
                     f"{r['speed']:.0f}x real time",
                     f"at least 100x ({'met' if ok else 'NOT met'})",
+                )
+            )
+        elif "long_us" in r:
+            q, n = r["long_us"], r["over_budget"]
+            ok = q[2] <= r["budget_us"]
+            out.append(
+                (
+                    r["name"],
+                    "p50 {:.0f} / p99 {:.0f} / p99.99 {:.0f} / max {:.0f}".format(*q),
+                    r["baseline"],
+                    f"{r['budget_us']:.0f}",
+                    f"p99.99 {q[2] / r['budget_us']:.2f}x, max {q[3] / r['budget_us']:.1f}x; "
+                    f"{n} of {r['ticks']} ticks over",
+                    f"p99.99 within the budget ({'met' if ok else 'NOT met'})",
                 )
             )
         elif "first_kib" in r:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import netns
+from .. import core, netns
 from ..affinity import keep_off_cpu
 from ..channels import JOINT_STATE_CHANNEL, PROXY_STATE_CHANNEL, STATUS_CHANNEL
 from ..lcm_io import DEFAULT_URL, subscribe, tool_path
@@ -130,27 +130,11 @@ def _collect_e2e(seconds: float) -> dict:
         setattr(reply, f, [0] * 5)
     sizes = (len(request), len(reply.encode()))
 
-    # The bare round trip: the C++ pong answers each request with a proxy_state_t-sized reply.
-    pong = subprocess.Popen(
-        [str(tool_path()), "pong", DEFAULT_URL, "BENCH_REQUEST", "BENCH_REPLY", str(sizes[1])]
-        + [str(int(1000 * seconds) + 10), "3000"],
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    pong.stdout.readline()
-    lc = lcm.LCM(DEFAULT_URL)
-    body = bytearray(request)
-
-    def pong_seqs(data):
-        return [int.from_bytes(data[:8], "little")]
-
-    def ping(k):
-        body[:8] = k.to_bytes(8, "little")
-        lc.publish("BENCH_REQUEST", bytes(body))
-
-    bare = _round_trips(lc, ping, "BENCH_REPLY", pong_seqs, 1000.0, seconds)
-    pong.kill()
-    pong.wait()
+    # The bare round trip: the C++ pong answers each request with a proxy_state_t-sized reply;
+    # then the same pong answering once per control period, as the daemon does.
+    bare = _pong_round_trips(request, sizes[1], 0, seconds)
+    period_us = int(round(1e6 / core.RtCycle.DEFAULTS["control_rate"]))
+    batched = _pong_round_trips(request, sizes[1], period_us, seconds)
 
     # The daemon: a joint sample out, the proxy state that used it back.
     d = _daemon(1000.0, seconds + 2.0, True)
@@ -166,7 +150,45 @@ def _collect_e2e(seconds: float) -> dict:
     e2e = _round_trips(lc2, sample, PROXY_STATE_CHANNEL, daemon_seqs, 1000.0, seconds)
     d.terminate()
     d.wait(timeout=10)
-    return {"bare_s": bare, "e2e_s": e2e, "sizes": sizes}
+    return {
+        "bare_s": bare,
+        "batched_s": batched,
+        "e2e_s": e2e,
+        "sizes": sizes,
+        "period_us": period_us,
+    }
+
+
+def _pong_round_trips(request: bytes, size: int, period_us: int, seconds: float) -> list[float]:
+    """Round trips [s] at 1 kHz through dvf-rt-lcm pong: answered at once (period_us 0) or
+    once per period_us, each answer carrying the requests it answers."""
+    import lcm
+
+    name = f"BENCH_{period_us}"
+    pong = subprocess.Popen(
+        [str(tool_path()), "pong", DEFAULT_URL, name + "_REQUEST", name + "_REPLY", str(size)]
+        + [str(int(1000 * seconds) + 10), "3000", str(period_us)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    pong.stdout.readline()
+    lc = lcm.LCM(DEFAULT_URL)
+    body = bytearray(request)
+
+    def answered(data):
+        if period_us == 0:
+            return [int.from_bytes(data[:8], "little")]
+        k = int.from_bytes(data[:8], "little")
+        return [int.from_bytes(data[8 * i : 8 * i + 8], "little") for i in range(1, k + 1)]
+
+    def ping(k):
+        body[:8] = k.to_bytes(8, "little")
+        lc.publish(name + "_REQUEST", bytes(body))
+
+    out = _round_trips(lc, ping, name + "_REPLY", answered, 1000.0, seconds)
+    pong.kill()
+    pong.wait()
+    return out
 
 
 def _collect_auth(seconds: float, signed: bool) -> dict:
@@ -222,14 +244,15 @@ def _cyclictest(rate: float, seconds: float, realtime: bool) -> list[float] | No
     return [x * 1e-6 for x in lat[int(rate * 0.5) :]]
 
 
-def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
+def wake_rows(seconds: float, turns: int = 5, log=print) -> list[dict]:
     """The daemon's wake-up latency at 1 and 10 kHz against cyclictest at the same rate,
     priority and CPU (SCHED_FIFO 80 with mlockall as root, pinned to the last CPU), in
-    alternating turns."""
+    alternating turns; each turn's p50 and p99 are kept, the goal is judged on their medians
+    over the turns (report.system_lines)."""
     realtime = os.geteuid() == 0
     rows = []
     for rate in (1000.0, 10000.0):
-        ours, base = [], []
+        ours, base, per_turn = [], [], []
         for turn in range(turns):
             log(f"wake-up latency at {rate / 1e3:g} kHz: turn {turn + 1} of {turns}")
             with netns.maybe_namespace("dvf_bench") as prefix:
@@ -247,6 +270,9 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
                 log("cyclictest not found (apt-get install rt-tests): no baseline")
             else:
                 base.extend(ct)
+                per_turn.append(
+                    [float(np.percentile(x, q)) * 1e6 for x in (r["wake_s"], ct) for q in (50, 99)]
+                )
         rows.append(
             {
                 "group": "system",
@@ -259,6 +285,7 @@ def wake_rows(seconds: float, turns: int = 3, log=print) -> list[dict]:
                 "periods it missed, the daemon runs them at once: those ticks did not sleep)",
                 "ours_us": quantiles_us(ours),
                 "base_us": quantiles_us(base) if base else None,
+                "turns_us": per_turn,  # [ours p50, ours p99, cyclictest p50, p99] per turn
                 "samples": len(ours),
             }
         )
@@ -272,11 +299,17 @@ def e2e_row(seconds: float, log=print) -> dict:
     return {
         "group": "system",
         "name": "end-to-end latency: joint sample out, proxy state that used it back (udpm)",
-        "baseline": "bare LCM round trip, same message sizes (C++ pong)",
+        "baseline": f"the same through a C++ pong answering once per {r['period_us'] / 1e3:g} "
+        "ms control period, as the daemon",
         "detail": f"{seconds:g} s at 1 kHz each; messages {r['sizes'][0]} B out, "
-        f"{r['sizes'][1]} B back; the proxy state leaves once per 5 ms control period",
+        f"{r['sizes'][1]} B back; the proxy state leaves once per control period with the "
+        "samples of its ticks, so a sample waits up to a period for it: the baseline waits "
+        "alike; the bare round trip (a pong answering at once) is "
+        + " / ".join(f"{v:.0f}" for v in quantiles_us(r["bare_s"]))
+        + " us",
         "ours_us": quantiles_us(r["e2e_s"]),
-        "base_us": quantiles_us(r["bare_s"]),
+        "base_us": quantiles_us(r["batched_s"]),
+        "bare_us": quantiles_us(r["bare_s"]),
         "samples": len(r["e2e_s"]),
     }
 
@@ -389,11 +422,24 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
     done = re.search(r"\(([0-9.]+) s of the run", rep.stdout)
     replayed = float(done.group(1)) if done else 0.0
     stopped = next((ln for ln in rep.stdout.splitlines() if "replayed the" in ln), "")
+    wake = long_wake(logfile)
     t = np.array([s[0] for s in samples])
     kib = np.array([s[1] for s in samples], float)
     first = kib[(t > 1.0) & (t < 3.0)]
     late = kib[t > t.max() - 60.0]
     return {
+        "wake": {
+            "group": "system",
+            "name": f"daemon wake-up over a {seconds / 60:g}-minute run (dvf-rt up)",
+            "baseline": "the 1 kHz tick's budget",
+            "detail": f"every tick of the run's log that slept ({wake['slept']} of "
+            f"{wake['ticks']}; the others caught up an overrun at once); the daemon as dvf-rt "
+            "up runs it, the VM's host stalls included",
+            "long_us": wake["quantiles_us"],
+            "over_budget": wake["over_budget"],
+            "budget_us": 1e6 / 1000.0,
+            "ticks": wake["ticks"],
+        },
         "rss": {
             "group": "system",
             "name": f"daemon resident memory over a {seconds / 60:g}-minute run",
@@ -414,6 +460,25 @@ def long_run(seconds: float, out: Path, log=print) -> dict:
             "speed": replayed / replay_s,
             "ok": rep.returncode == 0 and replayed > 0.0,
         },
+    }
+
+
+def long_wake(logfile: Path, budget_s: float = 1e-3) -> dict:
+    """The wake-up latency of every tick of a run's log that slept (proxy_state_t.wake where
+    slept): p50, p99, p99.99 and max [us], the ticks logged, those that slept, and those that
+    woke later than budget_s."""
+    from ..runlog import read_events
+
+    wake, ticks = [], 0
+    for _, m in read_events(logfile, {PROXY_STATE_CHANNEL}):
+        ticks += m.num_ticks
+        wake.extend(w for w, slept in zip(m.wake, m.slept) if slept)
+    w = np.asarray(wake, float)
+    return {
+        "quantiles_us": [float(v) for v in np.percentile(w * 1e6, (50, 99, 99.99, 100))],
+        "ticks": ticks,
+        "slept": len(w),
+        "over_budget": int(np.sum(w > budget_s)),
     }
 
 

@@ -9,6 +9,11 @@ from pathlib import Path
 
 from .common import output_problem
 
+# The se3 rows' Python baselines: the closed forms the core implements, and scipy's general
+# matrix functions as context only (no goal).
+CLOSED_FORMS = "closed forms in numpy (dvf_rt.oracle.se3, Python)"
+SCIPY = "context: scipy.linalg expm/logm, numpy Ad (Python)"
+
 # Why a goal may not be met here, said in the report beside the figures.
 EXPLAIN = {
     "wake": "The daemon's wake-up is measured by its real-time thread at every tick that slept "
@@ -19,7 +24,12 @@ EXPLAIN = {
     "few every 10 s) set the max and p99.9 of both, and move p99 by tens of microseconds "
     "from one turn to the next: a ratio of p99s over 30 s turns is noise of that size.",
     "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
-    "5 ticks, so a joint sample waits up to a period for its message: the goal allows that.",
+    "5 ticks, so a joint sample waits up to a period for its message; the baseline, a C++ "
+    "pong answering once per period, waits alike, so the ratio is what the daemon's own "
+    "threads add (receive, the real-time tick, publish).",
+    "long": "The VM's host stalls it for 60-130 ms a few times every 10 s; a tick that falls in "
+    "a stall wakes that late, and one that follows it runs at once to catch up (not counted "
+    "as slept). On this machine the maximum is the host's, not the daemon's.",
     "authenticated": "Verification runs in the daemon's receive thread and signing in its "
     "publishing thread, never in the real-time thread whose compute time this row reports; "
     "what moves its figures is the host's noise between turns (a stall lands in the p99 of "
@@ -46,7 +56,7 @@ def add_parser(sub) -> None:
         type=float,
         default=0.0,
         help="with --system: a run of this many seconds for "
-        "the memory and replay rows (600 for the report; 0: skip)",
+        "the long wake-up, memory and replay rows (600 for the report; 0: skip)",
     )
     p.add_argument("--no-pinocchio", action="store_true", help="skip the Pinocchio baseline")
     p.add_argument("--json", default=None, help="write every row to this JSON file")
@@ -70,14 +80,16 @@ def timing_rows(reps: int, calls: int, pinocchio: bool, log) -> list[dict]:
     log(f"C++ suite: {reps} repetitions of {calls} calls")
     rows = core.run_core(reps, calls)
     out: list[dict] = []
-    scipy = baselines.scipy_se3(max(3, reps // 5), min(calls, 500))
+    python = baselines.python_se3(max(3, reps // 5), min(calls, 500))
     log("numpy oracle of the cycle")
     numpy = baselines.numpy_cycle(max(3, reps // 5), max(20, calls // 50))
     pin = core.with_pinocchio(reps, calls, log=log) if pinocchio else []
     for r in rows:
         if r["group"] == "se3":
             out += [p for p in pin if p["group"] == "se3" and p["name"] == r["name"]]
-            out.append(_against(r, scipy[r["name"]], "scipy.linalg expm/logm, numpy Ad (Python)"))
+            out.append(_against(r, python["closed"][r["name"]], CLOSED_FORMS))
+            if r["name"] in python["scipy"]:
+                out.append(_against(r, python["scipy"][r["name"]], SCIPY))
         elif r["group"] == "cycle":
             out.append(
                 _against(r, numpy[r["name"]], "numpy oracle of the same cycle (dvf_rt.oracle)")
@@ -96,7 +108,7 @@ def system_rows(seconds: float, long: float, out_dir: Path, log) -> list[dict]:
     rows.append(system.auth_row(seconds, log=log))
     if long > 0:
         r = system.long_run(long, out_dir, log=log)
-        rows += [r["replay"], r["rss"]]
+        rows += [r["wake"], r["replay"], r["rss"]]
     rows.append(system.sweep_row(log=log))
     return rows
 
@@ -112,7 +124,18 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
     for line in system_lines(system):
         if "NOT met" in line[-1]:
             key = next(
-                (k for k in ("wake", "end-to-end", "authenticated", "sweep") if k in line[0]), ""
+                (
+                    k
+                    for k, said in (
+                        ("long", "-minute run (dvf-rt up)"),
+                        ("wake", "wake"),
+                        ("end-to-end", "end-to-end"),
+                        ("authenticated", "authenticated"),
+                        ("sweep", "sweep"),
+                    )
+                    if said in line[0]
+                ),
+                "",
             )
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")

@@ -23,7 +23,10 @@ def add_parser(sub) -> None:
         "--harmonics", type=int, default=defaults.harmonics, help="cardiac harmonics modelled"
     )
     p.add_argument(
-        "--blend", type=float, default=defaults.blend, help="a correction's blend-out [s]"
+        "--jerk-limit",
+        type=float,
+        default=defaults.jerk_limit,
+        help="largest jerk of a correction's blend-out, per sphere parameter [m/s^3]",
     )
     p.add_argument(
         "--registration",
@@ -44,9 +47,11 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         registration = Registration.read(args.registration) if args.registration else Registration()
-        if not args.rate > 0 or args.harmonics < 1 or not args.blend > 0:
-            raise ValueError("--rate, --harmonics and --blend: expected positive values")
-        config = TrackerConfig(use_ecg=not args.no_ecg, harmonics=args.harmonics, blend=args.blend)
+        if not args.rate > 0 or args.harmonics < 1 or not args.jerk_limit > 0:
+            raise ValueError("--rate, --harmonics and --jerk-limit: expected positive values")
+        config = TrackerConfig(
+            use_ecg=not args.no_ecg, harmonics=args.harmonics, jerk_limit=args.jerk_limit
+        )
     except ValueError as err:
         print(f"dvf-rt track: {err}", file=sys.stderr)
         return 2

@@ -474,6 +474,10 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
             + peer_args(tables.get("track", {}))
             + (["--channel", channel_flag["env"]] if channel_flag["env"] else [])
         )
+        if robot and "jerk-limit" not in tables.get("track", {}):
+            from ..tracking.tracker import ARM_JERK_LIMIT
+
+            track += ["--jerk-limit", option_value(ARM_JERK_LIMIT)]
         peers = {
             **{k: v for k, v in peers.items() if k != "device"},
             "track": track,

@@ -32,6 +32,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     )
     rows = [r for r, _ in results]
     write_csv(out / "fig6.csv", ["operation", "tte_mm", "rte_rad"], rows)
+    pivot_rte = next(r[2] for r in rows if r[0] == "pivot")
     (out / "fig6.md").write_text(
         "# Fig. 6: errors under manual force and manual torque\n\n"
         + describe(__doc__)
@@ -42,7 +43,8 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         )
         + "\n\nThe drag along x moves the tool in the tangent plane, and the normal turning under "
         "it gives the rotational error. The pivot, unlike the paper's, barely tilts the shaft "
-        "(RTE about 0.003 rad): the compliance lets only the rotation about the shaft through, "
+        f"(RTE {pivot_rte:.4f} rad, the table's): the compliance lets only the rotation about "
+        "the shaft through, "
         "and the log-error feedback returns any tilt. In the paper the shaft deviates under the "
         "pivot, which a person's coupled drag and the test bed's delays allow. The hand here "
         "acts on the proxy directly (the virtual Omni's gimbal passes little torque).\n\n"

@@ -52,7 +52,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         for i in core.WrenchProfile.INTENSITIES
         for k in (4.0, 2.0, 1.0, 0.5)
     ]
-    rows = run_cases(case, cases, jobs, "table4")
+    rows = run_cases(case, cases, jobs, "table4")  # (intensity, ratio, RFI, TFI, RTE, TTE)
     header = ["intensity", "rt_ratio", "rfi", "tfi", "rte_rad", "tte_mm"]
     write_csv(out / "table4.csv", header, rows)
     fmt = []
@@ -73,19 +73,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + describe(__doc__)
         + "\nEach cell: ours (paper).\n\n"
         + markdown_table(["intensity", "R-T ratio", "RFI", "TFI", "RTE [rad]", "TTE [mm]"], fmt)
-        + "\n\nAs in the paper, RTE grows as the R-T ratio falls, translation follows the "
-        "drag (TFI), and RFI falls as the R-T ratio grows at every intensity: the larger k_r, "
-        "the larger the share of the rotational command that the log-error feedback takes "
-        "(turning the tool with the sphere's normal as it slides) against the admittance to "
-        "the operator's shaft twist (c_r m_z), which the compliance passes alone (the twist "
-        "across the shaft is filtered out). RFI is independent of the intensity here because "
-        "the scripted hand scales its force and its moments together; it stays 0.4-0.5, below "
-        "the paper's 0.6-0.8 at the lower ratios, and does not drop to the paper's 0.13-0.18 at "
-        "ratio 4, where a person's moments follow the motion in ways a script does not. The "
-        "operator's across-shaft wobble is at a harmonic the drag does not have (3w): locked "
-        "to the drag's phase it would decide RFI's sign by that phase alone (an earlier "
-        "script's wobble at 2w gave -0.01 to -0.15), and a shaft twist ten times smaller (0.5 "
-        "N m, c_r m_z = 0.05 rad/s) leaves RFI near 0.07 at every ratio.\n\n"
+        + "\n\n"
+        + discussion(rows)
+        + "\n\n"
         "![table4](table4.png)\n"
     )
     from ..plot import pyplot, save_figure
@@ -102,3 +92,57 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     ax.legend(fontsize=8)
     save_figure(fig, out / "table4.png")
     return rows
+
+
+def _span(values) -> str:
+    values = list(values)
+    lo, hi = min(values), max(values)
+    return f"{lo:.2f}" if f"{lo:.2f}" == f"{hi:.2f}" else f"{lo:.2f}-{hi:.2f}"
+
+
+def discussion(rows) -> str:
+    """What the paper's Table 4 shows beside what these rows show, every figure from the rows
+    or from PAPER."""
+    ratios = sorted({r[1] for r in rows})
+    top = max(ratios)
+
+    def falls(pairs):  # (ratio, value) pairs: strictly lower at every step up of the ratio
+        v = [x for _, x in sorted(pairs)]
+        return all(b < a for a, b in zip(v, v[1:]))
+
+    intensities = sorted({r[0] for r in rows})
+    ours_falls = all(falls([(r[1], r[2]) for r in rows if r[0] == i]) for i in intensities)
+    paper_falls = all(
+        falls([(k[1], v[0]) for k, v in PAPER.items() if k[0] == i]) for i in intensities
+    )
+    rte_falls = all(falls([(r[1], r[4]) for r in rows if r[0] == i]) for i in intensities)
+    paper_rte = all(
+        falls([(k[1], v[2]) for k, v in PAPER.items() if k[0] == i]) for i in intensities
+    )
+    paper_top = _span(v[0] for k, v in PAPER.items() if k[1] == top)
+    paper_rest = _span(v[0] for k, v in PAPER.items() if k[1] != top)
+    ours_top = _span(r[2] for r in rows if r[1] == top)
+    ours_rest = _span(r[2] for r in rows if r[1] != top)
+    return (
+        f"RTE falls as the R-T ratio grows at every intensity: {'yes' if rte_falls else 'no'} "
+        f"(in the paper: {'yes' if paper_rte else 'no'}). Translation follows the drag (TFI "
+        f"{_span(r[3] for r in rows)}; the paper's {_span(v[1] for v in PAPER.values())}). "
+        f"The paper's RFI is lowest at ratio {top:g} ({paper_top}) and {paper_rest} at the "
+        "lower ratios, in no steady order (falling at every step at every intensity: "
+        f"{'yes' if paper_falls else 'no'}). Ours is {ours_top} at ratio {top:g} and "
+        f"{ours_rest} below it, falling at every step at every intensity: "
+        f"{'yes' if ours_falls else 'no'}. "
+        + (
+            "It falls because the larger k_r, the larger the share of the rotational command "
+            "that the log-error feedback takes (turning the tool with the sphere's normal as "
+            "it slides) against the admittance to the operator's shaft twist (c_r m_z), which "
+            "the compliance passes alone (the twist across the shaft is filtered out). "
+            if ours_falls
+            else ""
+        )
+        + "It hardly moves with the intensity because the scripted hand scales "
+        "its force and its moments together, and it does not drop at ratio "
+        f"{top:g} as the paper's does, where a person's moments follow the motion in ways a "
+        "script does not. The operator's across-shaft wobble is at a harmonic the drag does not "
+        "have (3w): locked to the drag's phase it would decide RFI's sign by that phase alone."
+    )

@@ -22,7 +22,7 @@ MODALITIES = ("ultrasound", "endoscope")
 # Issue 25's goals [mm]: the forecast's RMS, the loop's TTE, and the held frame's RMS it quotes
 GOALS = {"ultrasound": (0.3, 0.4), "endoscope": (0.1, 0.15)}
 FACTOR = 5.0  # at least this much better than holding
-SEEDS = (1, 2, 3)
+SEEDS = tuple(range(1, 11))  # three alone (1-3) flattered the endoscope's forecast
 SETTLE = 8.0  # [s] the tracker's warm-up, left out
 # The error budget: the truth or the modality with one source taken away, then the run with
 # one added (the last three: their cost is what they add).
@@ -51,8 +51,13 @@ BUDGET = (
 )
 
 
-# A correction's blend-out against the default's (TrackerConfig.blend): error against smoothness.
-BLENDS = (0.04, 0.12)
+# A correction's blend-out against the default's (TrackerConfig.jerk_limit): error against
+# smoothness; the last, the fixed 80 ms blend the tracker had before the jerk limit.
+TRADES = (
+    ("jerk limit 300 m/s^3", {"jerk_limit": 300.0}),
+    ("jerk limit 3000 m/s^3", {"jerk_limit": 3000.0}),
+    ("blend fixed at 80 ms", {"blend_min": 0.08, "blend": 0.08}),
+)
 
 
 def simulated_registration(modality, touches: int, seed: int) -> np.ndarray:
@@ -94,8 +99,8 @@ def forecast_case(args):
     from ..tracking.tracker import TrackerConfig
 
     name, ecg, seed, label, duration = args
-    blends = {f"blend {b:g} s": ({}, {}, {"blend": b}) for b in BLENDS}
-    truth_kw, mod_kw, run_kw = blends.get(label) or next(b[1:] for b in BUDGET if b[0] == label)
+    trades = {t: ({}, {}, {"config": kw}) for t, kw in TRADES}
+    truth_kw, mod_kw, run_kw = trades.get(label) or next(b[1:] for b in BUDGET if b[0] == label)
     mod = modality(name, **mod_kw)
     truth = HeartTruth(duration, seed=seed, **truth_kw)
     kw = {}
@@ -105,7 +110,7 @@ def forecast_case(args):
         kw["stamp_error"] = run_kw["stamp_error"]
         if run_kw.get("calibrated"):
             kw["stamp_error"] = simulated_stamp_residual(mod, run_kw["stamp_error"], seed)
-    config = TrackerConfig(use_ecg=ecg, **({"blend": run_kw["blend"]} if "blend" in run_kw else {}))
+    config = TrackerConfig(use_ecg=ecg, **run_kw.get("config", {}))
     r = run_tracking(truth, mod, config, seed=seed + 100, **kw)
     settled = r.t >= SETTLE
     distrusted = sum(bit for bit, _, default in core.CONFIDENCE.values() if default)
@@ -138,13 +143,18 @@ def loop_case(args):
 
     from .. import netns
     from ..runlog import load_run, run_summary
+    from ..tracking.tracker import TrackerConfig
 
     name, tool, duration = args
     with tempfile.TemporaryDirectory() as d, netns.maybe_namespace("dvf_trk") as prefix:
         log = Path(d) / "run.lcm"
         cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name, "--log", str(log)]
         cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
-        cmd += ["--robot", "kdl"] if tool == "panda" else []
+        cmd += ["--robot", "kdl"] if tool.startswith("panda") else []
+        if tool == "panda, sharp":  # the tracker's own default instead of up's for an arm
+            conf = Path(d) / "track.toml"
+            conf.write_text(f"[peers.track]\njerk-limit = {TrackerConfig().jerk_limit!r}\n")
+            cmd += ["--config", str(conf)]
         done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=duration + 120)
         if done.returncode != 0:
             raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
@@ -180,6 +190,7 @@ def mean_of(rows, **match) -> dict:
     sel = [r for r in rows if all(r[keys[k]] == v for k, v in match.items())]
     return {
         "forecast": float(np.mean([r[4] for r in sel])),
+        "spread": (float(np.min([r[4] for r in sel])), float(np.max([r[4] for r in sel]))),
         "held": float(np.mean([r[5] for r in sel])),
         "linear": float(np.mean([r[6] for r in sel])),
         "jerk": float(np.max([r[7] for r in sel])),
@@ -203,9 +214,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         (m, ecg, s, "as run", duration) for m in MODALITIES for ecg in (True, False) for s in seeds
     ]
     cases += [(m, True, s, b[0], duration) for m in MODALITIES for b in BUDGET[1:] for s in seeds]
-    cases += [
-        (m, True, s, f"blend {b:g} s", duration) for m in MODALITIES for b in BLENDS for s in seeds
-    ]
+    cases += [(m, True, s, t[0], duration) for m in MODALITIES for t in TRADES for s in seeds]
     rows = run_cases(forecast_case, cases, jobs, "tracking")
     write_csv(
         out / "tracking.csv",
@@ -228,7 +237,10 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         rows,
     )
     # one daemon at a time: two real-time loops on two cores would time each other
-    loop_cases = [(m, "proxy") for m in MODALITIES] + [("ultrasound", "panda")]
+    loop_cases = [(m, "proxy") for m in MODALITIES] + [
+        ("ultrasound", "panda"),
+        ("ultrasound", "panda, sharp"),
+    ]
     loops = run_cases(
         loop_case,
         [(m, tool, 12.0 if short else 30.0) for m, tool in loop_cases],
@@ -251,7 +263,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
                 [
                     m,
                     "yes" if ecg else "no",
-                    f"{a['forecast']:.3f}",
+                    f"{a['forecast']:.3f} ({a['spread'][0]:.3f}-{a['spread'][1]:.3f})",
                     f"{a['held']:.3f}",
                     f"{a['linear']:.3f}",
                     f"{ratio:.1f}x",
@@ -272,25 +284,32 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             v = mean_of(rows, name=m, ecg=True, label=label)["forecast"]
             cost = v - base if i >= len(BUDGET) - ADDED else base - v
             budget.append([m, label, f"{v:.3f}", "" if i == 0 else f"{cost:+.3f}"])
+    from ..tracking.tracker import ARM_JERK_LIMIT
+
     loop_rows = [
         [
             m,
-            "proxy" if tool == "proxy" else "Panda (dvf-rt up --robot kdl)",
+            {
+                "proxy": "proxy",
+                "panda": f"Panda (dvf-rt up --robot kdl: jerk limit {ARM_JERK_LIMIT:g} m/s^3)",
+                "panda, sharp": "Panda, the tracker's default jerk limit "
+                f"({TrackerConfig().jerk_limit:g} m/s^3)",
+            }[tool],
             f"{tte:.3f}",
             f"{own:.4f}",
             verdict(tte, GOALS[m][1]),
         ]
         for m, tool, tte, own in loops
     ]
+    default = f"jerk limit {TrackerConfig().jerk_limit:g} m/s^3 (default)"
     blend_rows = []
     for m in MODALITIES:
-        for b in sorted((TrackerConfig().blend, *BLENDS)):
-            label = "as run" if b == TrackerConfig().blend else f"blend {b:g} s"
+        for label in ("as run", *(t[0] for t in TRADES)):
             a = mean_of(rows, name=m, ecg=True, label=label)
             blend_rows.append(
                 [
                     m,
-                    f"{1e3 * b:.0f}" + (" (default)" if label == "as run" else ""),
+                    default if label == "as run" else label,
                     f"{a['forecast']:.3f}",
                     f"{a['accel']:.2f}",
                     f"{a['true_accel']:.2f}",
@@ -301,7 +320,8 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "# The beating heart, as it is seen\n\n"
         + describe(__doc__)
         + f"Each row is the mean over {len(seeds)} seeds of {duration:g} s runs, the first "
-        f"{SETTLE:g} s left out; `sigma` is the tracker's own 1-sigma of the surface "
+        f"{SETTLE:g} s left out, the forecast's range over the seeds beside it; `sigma` is "
+        "the tracker's own 1-sigma of the surface "
         "(environment_t.sigma), `flagged` the share of states with a confidence bit, `where "
         "trusted` the RMS over the states dvf-rtd takes by default (no warming_up, frames_lost "
         "or outliers bit) and their share, `jerk` the "
@@ -334,19 +354,23 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         + markdown_table(["modality", "case", "forecast RMS [mm]", "its cost [mm]"], budget)
         + "\n\nThe whole loop: `dvf-rt up --observe MODALITY` (the imaging peer, `dvf-rt track`, "
         "dvf-rtd with the virtual Omni's hand, over udpm), the TTE of the tool against the true "
-        "surface, and against the tracker's own (what the daemon sees):\n\n"
+        "surface, and against the tracker's own (what the daemon sees). With an arm `dvf-rt up` "
+        "runs the tracker with a far lower jerk limit: the last two rows are the same run with "
+        "each.\n\n"
         + markdown_table(
             ["modality", "tool", "TTE, true surface [mm]", "TTE, tracker's [mm]", "goal [mm]"],
             loop_rows,
         )
-        + "\n\nA correction's blend-out (`dvf-rt track --blend`) trades the forecast's error "
-        "for its smoothness: the published surface's acceleration (RMS over the run, beside "
-        "the true heart's) and its largest jerk. An arm, whose joints are limited in "
-        "acceleration and jerk, follows a smoother surface better.\n\n"
+        + "\n\nA correction's blend-out (`dvf-rt track --jerk-limit`) trades the forecast's "
+        "error for its smoothness: the published surface's acceleration (RMS over the run, "
+        "beside the true heart's) and its largest jerk. An arm, whose joints are limited in "
+        "acceleration and jerk, follows a smoother surface better; libfranka limits a Panda's "
+        "Cartesian jerk to 6500 m/s^3 (rate_limiting.h). The last row is the tracker before "
+        "the jerk limit: every correction blended out over 80 ms.\n\n"
         + markdown_table(
             [
                 "modality",
-                "blend [ms]",
+                "blend-out",
                 "forecast RMS [mm]",
                 "acceleration RMS [m/s^2]",
                 "true [m/s^2]",

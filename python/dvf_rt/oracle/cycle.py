@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import se3
-from .device import friction_torque, rne, spatial_jacobian
+from .device import fk_frames, friction_torque, rne, spatial_jacobian
 
 
 class SavitzkyGolay:
@@ -50,8 +50,11 @@ class Estimator:
         if not self.sg.push(q):
             return
         q_f, qd_f, qdd_f = self.sg.C @ np.array(self.sg.samples)
-        tau = rne(self.links, q_f, qd_f, qdd_f, np.zeros(3)) + friction_torque(self.links, qd_f)
-        J, g = spatial_jacobian(self.links, q_f)
+        frames = fk_frames(self.links, q_f)  # once, for both
+        tau = rne(self.links, q_f, qd_f, qdd_f, np.zeros(3), frames) + friction_torque(
+            self.links, qd_f
+        )
+        J, g = spatial_jacobian(self.links, q_f, frames)
         D = np.r_[np.ones(3), np.full(3, 1.0 / self.L)]
         Js = D[:, None] * J
         A = Js @ Js.T
@@ -73,7 +76,7 @@ class BeatingSphere:
         d = g[:3, 3] - self.c
         n = d / np.sqrt(d @ d)
         a = g[:3, 2]
-        k = np.cross(a, n)
+        k = se3.cross(a, n)
         s = np.sqrt(k @ k)
         R_swing = se3.so3_exp(np.arctan2(s, a @ n) / s * k) if s > 0.0 else np.eye(3)
         g_d = np.eye(4)
@@ -101,7 +104,7 @@ class Law:
         """The limited command; with commit=False a preview that changes nothing."""
         Ad_inv = se3.adjoint(se3.inverse(g))
         x, y, z, p = g_d[:3, 0], g_d[:3, 1], g_d[:3, 2], g_d[:3, 3]
-        S = np.column_stack([np.r_[0, 0, 0, x], np.r_[0, 0, 0, y], np.r_[z, np.cross(p, z)]])
+        S = np.column_stack([np.r_[0, 0, 0, x], np.r_[0, 0, 0, y], np.r_[z, se3.cross(p, z)]])
         S_b = Ad_inv @ S  # eq. 18
         CF = S_b @ (S_b.T @ F_T)
         e = se3.log(se3.inverse(g_d) @ g)

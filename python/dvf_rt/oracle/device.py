@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .se3 import so3_exp
+from .se3 import cross, so3_exp
 
 
 def _floats(text, n=3):
@@ -98,14 +98,15 @@ def fk_frames(links: list[Link], q) -> list[np.ndarray]:
     return frames
 
 
-def spatial_jacobian(links: list[Link], q) -> tuple[np.ndarray, np.ndarray]:
-    """(J, g): V^s = J qd (rotation first), column i = (z_i, p_i x z_i); g the tip pose."""
-    frames = fk_frames(links, q)
+def spatial_jacobian(links: list[Link], q, frames=None) -> tuple[np.ndarray, np.ndarray]:
+    """(J, g): V^s = J qd (rotation first), column i = (z_i, p_i x z_i); g the tip pose.
+    frames: fk_frames(links, q), if already computed."""
+    frames = fk_frames(links, q) if frames is None else frames
     J = np.empty((6, len(links)))
     for i, (lk, T) in enumerate(zip(links, frames)):
         z = T[:3, :3] @ lk.axis
         J[:3, i] = z
-        J[3:, i] = np.cross(T[:3, 3], z)
+        J[3:, i] = cross(T[:3, 3], z)
     return J, frames[-1]
 
 
@@ -118,27 +119,28 @@ def kinetic_energy(links: list[Link], q, qd) -> complex:
     for lk, F, qdi in zip(links, frames, qd):
         z = F[:3, :3] @ lk.axis
         w = w + z * qdi
-        v0 = v0 + np.cross(F[:3, 3], z) * qdi
+        v0 = v0 + cross(F[:3, 3], z) * qdi
         c = F[:3, :3] @ lk.com + F[:3, 3]
-        v_c = v0 + np.cross(w, c)
+        v_c = v0 + cross(w, c)
         Iw = F[:3, :3] @ lk.inertia @ F[:3, :3].T
         T = T + 0.5 * (lk.mass * (v_c @ v_c) + w @ Iw @ w)
     return T
 
 
-def rne(links: list[Link], q, qd, qdd, g) -> np.ndarray:
-    """Joint torques of M qdd + C qd + G (gravity g in base axes) by Newton-Euler."""
-    frames = fk_frames(links, q)
+def rne(links: list[Link], q, qd, qdd, g, frames=None) -> np.ndarray:
+    """Joint torques of M qdd + C qd + G (gravity g in base axes) by Newton-Euler.
+    frames: fk_frames(links, q), if already computed."""
+    frames = fk_frames(links, q) if frames is None else frames
     w, al, a, p_prev = np.zeros(3), np.zeros(3), -np.asarray(g, float), np.zeros(3)
     kin = []
     for lk, T, qdi, qddi in zip(links, frames, qd, qdd):
         p, R = T[:3, 3], T[:3, :3]
         z = R @ lk.axis
-        a = a + np.cross(al, p - p_prev) + np.cross(w, np.cross(w, p - p_prev))
-        al = al + z * qddi + np.cross(w, z * qdi)
+        a = a + cross(al, p - p_prev) + cross(w, cross(w, p - p_prev))
+        al = al + z * qddi + cross(w, z * qdi)
         w = w + z * qdi
         r = R @ lk.com
-        a_c = a + np.cross(al, r) + np.cross(w, np.cross(w, r))
+        a_c = a + cross(al, r) + cross(w, cross(w, r))
         kin.append((p, z, r, w, al, a_c, lk.mass, R @ lk.inertia @ R.T))
         p_prev = p
     tau, f, n, p_next = np.zeros(len(q)), np.zeros(3), np.zeros(3), None
@@ -147,10 +149,10 @@ def rne(links: list[Link], q, qd, qdd, g) -> np.ndarray:
         f_i = m * a_c + f
         n = (
             n
-            + (np.cross(p_next - p, f) if p_next is not None else 0.0)
-            + np.cross(r, m * a_c)
+            + (cross(p_next - p, f) if p_next is not None else 0.0)
+            + cross(r, m * a_c)
             + Iw @ al
-            + np.cross(w, Iw @ w)
+            + cross(w, Iw @ w)
         )
         f, p_next = f_i, p
         tau[i] = z @ n

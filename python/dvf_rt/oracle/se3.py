@@ -9,6 +9,14 @@ def hat(w: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b of two 3-vectors, written out: np.cross's general machinery costs several times
+    this on a single pair (the oracles call it in every joint's recursion)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def so3_exp(w: np.ndarray) -> np.ndarray:
     """Rodrigues' formula (eq. 3); complex w too (for complex-step derivatives)."""
     th = np.sqrt(w @ w)

@@ -18,9 +18,11 @@ plus a floor for what the model leaves out; a frame whose innovation is beyond t
 refused.
 
 The forecast is the model at the present instant. Every change of the model (a frame, an
-R-wave) would step it; the step is instead blended out over `blend` seconds by a quintic
-Hermite in value, rate and acceleration, so the published state is continuous to its
-acceleration and its jerk bounded."""
+R-wave) would step it; the step is instead blended out by a quintic Hermite in value, rate and
+acceleration, so the published state is continuous to its acceleration. The blend lasts the
+shortest time in [blend_min, blend] that keeps its jerk within `jerk_limit`: a small
+correction (most of them) is done with quickly, a large one spread out (the experiment's
+trade table measures it against the fixed 80 ms blend-out it replaced)."""
 
 from __future__ import annotations
 
@@ -45,26 +47,34 @@ ECTOPIC = core.CONFIDENCE["ectopic"][0]  # the beat in progress came premature
 NO_ECG = core.CONFIDENCE["no_ecg"][0]  # no R-wave for `ecg_lost` seconds
 
 
+# [m/s^3] the jerk limit dvf-rt up gives the tracker with an arm: about the true heart's own
+# largest; an arm follows a surface no rougher than the heart better than a sharper forecast
+# (the experiment's Panda rows, docs/experiments/tracking.md).
+ARM_JERK_LIMIT = 30.0
+
+
 @dataclass
 class TrackerConfig:
-    harmonics: int = 6  # [-] K
+    harmonics: int = 8  # [-] K
     use_ecg: bool = True
     heart_rate: float = 1.2  # [Hz] prior (and nominal, until beats are seen)
     systole: float = 0.30  # [s] the tracker's systole (cardiac_phase.py)
     q_trend: float = 0.01**2  # [m^2/s^3] white acceleration of the trend
     q_coefficient: float = 0.00003**2  # [m^2/s] random walk of a harmonic's coefficient
-    interval_sigma: float = 0.1  # [s] (ECG) prior of a beat's interval about the last one
+    interval_sigma: float = 0.15  # [s] (ECG) prior of a beat's interval about the last one
     gain_sigma: float = 0.05  # [-] (ECG) prior of a beat's gain about 1
     ectopic_gain_sigma: float = 0.4  # [-] (ECG) that of a premature beat
     q_phase: float = 0.02**2  # [beats^2/s] (no ECG) random walk of the phase
     q_rate: float = 0.05**2  # [Hz^2/s] (no ECG) random walk of the heart rate
-    model_floor: float = 0.0001  # [m] what the model leaves out, added to each fit's noise
+    model_floor: float = 0.00005  # [m] what the model leaves out, added to each fit's noise
     gate: float = 25.0  # [-] refuse a frame whose innovation's squared Mahalanobis exceeds it
     narrowed_gate: float = 0.5  # [-] the gate's share while frames are being refused
     relock_window: float = 1.5  # [s] (no ECG) of frames a relock fits its phase to
     gate_after: int = 10  # [-] frames taken since the start or a relock before the gate acts
     reinit_after: int = 8  # [-] refused frames in a row after which the filter starts over
-    blend: float = 0.08  # [s] a correction's blend-out (0.04 s: 10 % less error, 6x the jerk)
+    jerk_limit: float = 1000.0  # [m/s^3] of a blend, per parameter (libfranka's Cartesian: 6500)
+    blend_min: float = 0.01  # [s] a correction's shortest blend-out
+    blend: float = 0.2  # [s] its longest (the jerk may then exceed jerk_limit)
     frames_lost: float = 0.15  # [s] without a frame: FRAMES_LOST
     outlier_burst: int = 3  # [-] refused frames in a row: OUTLIERS
     ecg_lost: float = 2.5  # [s] without an R-wave: NO_ECG (the phase waits at the beat's end)
@@ -76,6 +86,11 @@ class HeartTracker:
         self.config = c = config or TrackerConfig()
         if c.harmonics < 1:
             raise ValueError(f"TrackerConfig.harmonics {c.harmonics}: expected >= 1")
+        if not (c.jerk_limit > 0 and 0 < c.blend_min <= c.blend):
+            raise ValueError(
+                f"TrackerConfig: jerk_limit {c.jerk_limit} m/s^3, blend_min {c.blend_min} s, "
+                f"blend {c.blend} s: expected a positive limit and 0 < blend_min <= blend"
+            )
         self.phase = CardiacPhase(c.heart_rate, c.systole)
         self.per = 2 + 2 * c.harmonics  # states per channel
         # After the channels: with the ECG the open beat's interval [s] and gain [-]; without
@@ -96,6 +111,7 @@ class HeartTracker:
         self._recent = deque()  # (t_acquired, z) of the frames seen in the last relock_window
         self._blend_at = None  # [s] start of the blend in effect
         self._blend = np.zeros((3, CHANNELS))  # its value, rate and acceleration then
+        self._blend_for = c.blend  # [s] its length
         self._reset_filter()
 
     def warm(self) -> bool:
@@ -384,12 +400,32 @@ class HeartTracker:
     def _output(self, t: float) -> np.ndarray:
         out = self._model(t)
         if self._blend_at is not None:
-            out += _hermite_decay(self._blend, t - self._blend_at, self.config.blend)
+            out += _hermite_decay(self._blend, t - self._blend_at, self._blend_for)
         return out
 
     def _start_blend(self, now: float, before: np.ndarray) -> None:
         self._blend = before - self._model(now)
         self._blend_at = now
+        self._blend_for = _blend_length(self._blend, self.config)
+
+
+def _blend_length(start: np.ndarray, c: TrackerConfig) -> float:
+    """[s] the shortest T in [blend_min, blend] over which _hermite_decay(start) keeps each
+    parameter's jerk within jerk_limit. The quintic's third derivatives peak at 60, 36 and 9
+    (value, rate and acceleration terms, in units of 1/T^3, 1/T^2, 1/T), so the jerk is at most
+    60 |p| / T^3 + 36 |v| / T^2 + 9 |a| / T, which falls with T: bisected to 0.1 %."""
+    p, v, a = np.abs(start).max(axis=1)
+
+    def jerk(T):
+        return 60 * p / T**3 + 36 * v / T**2 + 9 * a / T
+
+    lo, hi = c.blend_min, c.blend
+    if jerk(lo) <= c.jerk_limit or jerk(hi) > c.jerk_limit:
+        return lo if jerk(lo) <= c.jerk_limit else hi
+    while hi - lo > 1e-3 * lo:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if jerk(mid) <= c.jerk_limit else (mid, hi)
+    return hi
 
 
 def _hermite_decay(start: np.ndarray, t: float, T: float) -> np.ndarray:
