@@ -128,8 +128,8 @@ def system_lines(rows: list[dict]) -> list[tuple[str, ...]]:
                 # judged on the medians over the turns of each turn's ratio; their range said
                 goal = "p50 and p99 within 1.2x of cyclictest's, on the median of the turns"
                 ok = False
-                if b:
-                    turns = r.get("turns_us") or [[o[0], o[1], b[0], b[1]]]
+                if b:  # a baseline: its turns too (system.wake_rows)
+                    turns = r["turns_us"]
                     (m50, m99), (lo, hi) = wake_turn_ratios(turns)
                     ok = m50 <= 1.2 and m99 <= 1.2
                     ratio = (
