@@ -135,8 +135,9 @@ def forecast_case(args):
 
 
 def loop_case(args):
-    """(modality, tool "proxy" or "panda") -> TTE [mm] of `dvf-rt up --observe` (with
-    --robot kdl for the Panda) against the true surface, and against the tracker's."""
+    """(modality, tool "proxy", "panda" or "panda, sharp") -> TTE [mm] of `dvf-rt up
+    --observe` (with --robot kdl for the Panda: up's ARM_JERK_LIMIT, or with "sharp" the
+    tracker's own default) against the true surface, and against the tracker's."""
     import subprocess
     import sys
     import tempfile
