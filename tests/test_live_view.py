@@ -9,6 +9,7 @@ import re
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,7 @@ from dvf_rt.live_view import (
 
 DVF = [sys.executable, "-m", "dvf_rt.cli"]
 SCREENSHOT = Path(__file__).with_name("browser_screenshot.py")
+SHOT_FIRST, SHOT_EVERY, SHOTS = 12, 4, 6  # [s], [s], [-]: the last at 32 s
 
 
 @pytest.fixture(scope="module")
@@ -137,11 +139,32 @@ def pixels_of(region: np.ndarray, color) -> int:
     return int(np.all(np.abs(region.astype(int) - color) <= 30, axis=-1).sum())
 
 
+def not_shown(png: Path) -> list[str]:
+    """What a screenshot of the live view fails to show of the run: the tool, the reference and
+    the sphere in the 3D view (the left three fifths), e_p and e_r drawn in their plots (right
+    of the plots' legends); a viewer without the data shows none of them."""
+    image = np.asarray(Image.open(png).convert("RGB"))
+    height, width, _ = image.shape
+    scene, plots = image[60 : height - 60, : width * 55 // 100], image[60:, width * 68 // 100 :]
+    wanted = [
+        ("tool", scene, TOOL_COLOR, 200),
+        ("reference", scene, REFERENCE_COLOR, 100),
+        ("surface", scene, SURFACE_COLOR, 500),
+        ("e_p", plots, E_P_COLOR, 100),
+        ("e_r", plots, E_R_COLOR, 100),
+    ]
+    return [
+        f"{name}: {n} pixels, expected > {least}"
+        for name, region, color, least in wanted
+        if (n := pixels_of(region, color)) <= least
+    ]
+
+
 def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
     from dvf_rt.lcmtypes import proxy_state_t
     from dvf_rt.security import keygen
 
-    log, rrd, png = tmp_path / "run.lcm", tmp_path / "live.rrd", tmp_path / "live.png"
+    log, rrd, shots = tmp_path / "run.lcm", tmp_path / "live.rrd", tmp_path
     up = start_up(netns, log, 30, "-q")
     keys = run_keys_folder(log)
     live = DVF + ["view", "--live", "--lcm-url", URL]
@@ -153,6 +176,7 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
     )
     # a view that holds another deployment's daemon key shows nothing of this run
     foreign = keygen(tmp_path / "foreign.key")
+    browser = None
     stranger = subprocess.Popen(
         netns
         + live
@@ -177,13 +201,27 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
                 break
         url = re.search(r"the viewer is at (\S+)", "".join(lines)).group(1)
         assert url.startswith("http://127.0.0.1:9090/")
-        shot = subprocess.run(
-            netns + [sys.executable, str(SCREENSHOT), url + "&renderer=webgl", str(png), "12"],
-            capture_output=True,
-            text=True,
-            timeout=120,
+        # the software rasterizer renders slowly and the viewer ingests behind it (seen 10-17 s
+        # behind the daemon here, and further under load): a shot every few seconds, the first
+        # that shows the run ends the wait
+        browser = subprocess.Popen(
+            netns
+            + [sys.executable, str(SCREENSHOT), url + "&renderer=webgl", str(shots)]
+            + [str(SHOT_FIRST), str(SHOT_EVERY), str(SHOTS)],
+            stderr=open(tmp_path / "browser.err", "w"),
         )
-        assert shot.returncode == 0, shot.stderr
+        missing = judged = None
+        for k in range(SHOTS):
+            png = shots / f"shot-{k}.png"
+            while not png.exists() and browser.poll() is None:
+                time.sleep(0.2)
+            assert png.exists(), (tmp_path / "browser.err").read_text()
+            judged, missing = png, not_shown(png)
+            if not missing:
+                break
+        browser.kill()
+        browser.wait()
+        print(f"{judged.name} of {SHOTS} (every {SHOT_EVERY} s from {SHOT_FIRST} s) judged")
         view.send_signal(signal.SIGINT)
         out = "".join(lines) + view.communicate(timeout=30)[0]
         assert view.returncode == 0, out
@@ -192,20 +230,12 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
         up.send_signal(signal.SIGINT)  # its logger writes the whole log
         up.communicate(timeout=60)
     finally:
-        for p in (view, stranger, up):
-            if p.poll() is None:
+        for p in (browser, view, stranger, up):
+            if p is not None and p.poll() is None:
                 p.kill()
                 p.wait()
 
-    # the page shows the run: the tool, the reference and the sphere in the 3D view (the left
-    # three fifths), e_p and e_r plotted beside it; a viewer without the data shows none
-    image = np.asarray(Image.open(png).convert("RGB"))
-    height, width, _ = image.shape
-    scene, plots = image[60 : height - 60, : width * 55 // 100], image[60:, width * 62 // 100 :]
-    assert pixels_of(scene, TOOL_COLOR) > 200
-    assert pixels_of(scene, REFERENCE_COLOR) > 100
-    assert pixels_of(scene, SURFACE_COLOR) > 500
-    assert pixels_of(plots, E_P_COLOR) > 100 and pixels_of(plots, E_R_COLOR) > 100
+    assert not missing, f"{judged}: {missing}"
 
     # what it showed was this daemon's run, cycle for cycle as its log holds them
     shown = re.search(r"run (\d+): (\d+) cycles shown", out)

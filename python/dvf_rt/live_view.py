@@ -59,8 +59,15 @@ def blueprint(live: bool):
         end=rr.TimeRangeBoundary.cursor_relative(),
     )
 
+    # the x axis drawn over the window queried: left to itself, the web viewer kept the span of
+    # its first fit and the y range fitted then, clipping the newer data (seen in Chromium)
     def series(origin, name):
-        return rrb.TimeSeriesView(origin=origin, name=name, time_ranges=window)
+        return rrb.TimeSeriesView(
+            origin=origin,
+            name=name,
+            time_ranges=window,
+            axis_x=rrb.TimeAxis(view_range=window.range),
+        )
 
     return rrb.Blueprint(
         rrb.Horizontal(
