@@ -66,6 +66,8 @@ def test_a_sphere_fit_and_its_covariance_match_a_monte_carlo():
     np.testing.assert_allclose(np.sqrt(np.diag(cov)), fits.std(0), rtol=0.2)
     with pytest.raises(ValueError, match="expected"):
         fit_sphere(np.zeros((3, 3)), sigma)
+    with pytest.raises(ValueError, match="no sphere"):  # coplanar points fix none
+        fit_sphere(np.c_[rng.uniform(-0.01, 0.01, (10, 2)), np.zeros(10)], sigma)
 
 
 def test_the_ecg_phase_keeps_systole_and_stretches_diastole():

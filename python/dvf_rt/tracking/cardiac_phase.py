@@ -12,6 +12,9 @@ instead of starting the next one."""
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 
 
@@ -73,7 +76,7 @@ class CardiacPhase:
 
     def premature_at(self, t: float) -> bool:
         """Whether the beat that t falls in came premature."""
-        i = int(np.searchsorted(self.beats, t, side="right")) - 1
+        i = bisect.bisect_right(self.beats, t) - 1
         return i >= 0 and self.premature[i]
 
     def in_open_beat(self, t: float) -> bool:
@@ -83,7 +86,7 @@ class CardiacPhase:
     def theta(self, t: float, open_interval: float) -> tuple[float, float, float]:
         """(theta [beats], theta' [1/s], theta'' [1/s^2]) at t >= the first R-wave, the beat in
         progress taken to last open_interval [s]."""
-        i = int(np.searchsorted(self.beats, t, side="right")) - 1
+        i = bisect.bisect_right(self.beats, t) - 1
         if i < 0:
             raise ValueError(f"CardiacPhase.theta: t = {t} s precedes the first R-wave")
         tau = t - self.beats[i]
@@ -99,6 +102,6 @@ class CardiacPhase:
         # theta = 1 - c ln(1 + exp((1 - raw) / c)): raw below 1, 1 beyond (smoothly).
         c = self.saturation
         z = (1.0 - raw) / c
-        theta = 1.0 - c * np.logaddexp(0.0, z)
-        sig = 0.5 * (1 + np.tanh(z / 2))  # d theta / d raw
+        theta = 1.0 - c * (max(z, 0.0) + math.log1p(math.exp(-abs(z))))  # ln(1 + e^z)
+        sig = 0.5 * (1 + math.tanh(z / 2))  # d theta / d raw
         return theta, sig * rate, sig * rate_dot - sig * (1 - sig) / c * rate * rate

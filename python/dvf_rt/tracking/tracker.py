@@ -100,6 +100,20 @@ class HeartTracker:
         self._harmonic_index = np.concatenate(
             [np.arange(j * self.per + 2, (j + 1) * self.per) for j in range(CHANNELS)]
         )
+        self._levels = np.arange(CHANNELS) * self.per  # each channel's level; its slope is next
+        self._kk = 2 * np.pi * np.arange(1, c.harmonics + 1)  # [rad/beat] of each harmonic
+        # The process noise per second of the prediction's three powers of its span d [s]:
+        # Q(d) = Q1 d + Q2 d^2 / 2 + Q3 d^3 / 3 (the trend's white acceleration, the harmonics'
+        # random walks and, without the ECG, the phase's and the rate's).
+        self._Q = np.zeros((3, self.n, self.n))
+        for o in self._levels:
+            self._Q[0, o + 1, o + 1] = c.q_trend
+            self._Q[1, o, o + 1] = self._Q[1, o + 1, o] = c.q_trend
+            self._Q[2, o, o] = c.q_trend
+        self._Q[0, self._harmonic_index, self._harmonic_index] = c.q_coefficient
+        if not c.use_ecg:
+            self._Q[0, self._i0, self._i0] = c.q_phase
+            self._Q[0, self._i0 + 1, self._i0 + 1] = c.q_rate
         self.t_k = None  # [s] acquisition time of the last frame taken
         self.t_last_frame = None  # [s] its arrival
         self.t_last_r = None  # [s] arrival of the last R-wave
@@ -236,7 +250,7 @@ class HeartTracker:
             self._recent.popleft()
         x, P = self._predict(t_acquired)
         if self.t_k is None:
-            x[[j * self.per for j in range(CHANNELS)]] = z  # the first frame sets the levels
+            x[self._levels] = z  # the first frame sets the levels
         H, h = self._measurement(x, t_acquired)
         nu = z - h
         S = H @ P @ H.T + R
@@ -252,7 +266,7 @@ class HeartTracker:
             # lock again from here, keeping the shape learnt.
             self._relock()
             x, P = self.x.copy(), self.P.copy()
-            x[[j * self.per for j in range(CHANNELS)]] = z
+            x[self._levels] = z
             if not c.use_ecg and self.shape_known:
                 x[self._i0] = self._phase_of_recent(x, t_acquired)
                 P[self._i0, self._i0] = 0.02**2
@@ -335,65 +349,53 @@ class HeartTracker:
         return (up - down) / (2 * e)
 
     def _predict(self, t: float):
-        """x and P propagated from the last frame's acquisition to t (unchanged before it)."""
+        """x and P propagated from the last frame's acquisition to t (unchanged before it):
+        F = I but for each level's slope (and, without the ECG, the phase's rate) times the
+        span d, applied as the row and column operations F P F^T amounts to."""
         if self.t_k is None or t <= self.t_k:
             return self.x.copy(), self.P.copy()
-        c = self.config
         d = t - self.t_k
-        F = np.eye(self.n)
-        Q = np.zeros((self.n, self.n))
-        for j in range(CHANNELS):
-            o = j * self.per
-            F[o, o + 1] = d
-            Q[o : o + 2, o : o + 2] = c.q_trend * np.array([[d**3 / 3, d**2 / 2], [d**2 / 2, d]])
-        h = self._harmonic_index
-        Q[h, h] = c.q_coefficient * d
-        if not c.use_ecg:
-            i = self._i0
-            F[i, i + 1] = d
-            Q[i, i], Q[i + 1, i + 1] = c.q_phase * d, c.q_rate * d
-        return F @ self.x, F @ self.P @ F.T + Q
+        moved = self._levels if self.config.use_ecg else np.r_[self._levels, self._i0]
+        x, P = self.x.copy(), self.P.copy()
+        x[moved] += d * x[moved + 1]
+        P[moved] += d * P[moved + 1]
+        P[:, moved] += d * P[:, moved + 1]
+        P += self._Q[0] * d + self._Q[1] * (d * d / 2) + self._Q[2] * (d**3 / 3)
+        return x, P
 
     def _measurement(self, x: np.ndarray, t: float):
         """(H, h(x)) of the sphere's parameters at t for the state x propagated to t."""
-        k = np.arange(1, self.config.harmonics + 1)
         theta, _, _, gain = self._phase(x, t, t)
         dtheta = self._dtheta(x, t)
-        cos, sin = np.cos(2 * np.pi * k * theta), np.sin(2 * np.pi * k * theta)
+        kk = self._kk
+        cos, sin = np.cos(kk * theta), np.sin(kk * theta)
+        X = x[: self._i0].reshape(CHANNELS, self.per)
+        a, b = X[:, 2::2], X[:, 3::2]
+        f = a @ cos + b @ sin
+        row = np.zeros(self.per)  # each channel's block of H (the same for all four)
+        row[0], row[2::2], row[3::2] = 1.0, gain * cos, gain * sin
         H = np.zeros((CHANNELS, self.n))
-        h = np.zeros(CHANNELS)
+        for j, o in enumerate(self._levels):
+            H[j, o : o + self.per] = row
         i = self._i0
-        for j in range(CHANNELS):
-            o = j * self.per
-            a, b = x[o + 2 : o + self.per : 2], x[o + 3 : o + self.per : 2]
-            f = a @ cos + b @ sin
-            H[j, o] = 1.0
-            H[j, o + 2 : o + self.per : 2] = gain * cos
-            H[j, o + 3 : o + self.per : 2] = gain * sin
-            H[j, i] = gain * dtheta * np.sum(2 * np.pi * k * (-a * sin + b * cos))
-            if self.config.use_ecg and self.phase.in_open_beat(t):
-                H[j, i + 1] = f
-            h[j] = x[o] + gain * f
-        return H, h
+        H[:, i] = gain * dtheta * ((b * cos - a * sin) @ kk)
+        if self.config.use_ecg and self.phase.in_open_beat(t):
+            H[:, i + 1] = f
+        return H, X[:, 0] + gain * f
 
     def _model(self, t: float) -> np.ndarray:
         """(3, 4) the model's value, rate and acceleration at t (no blend)."""
-        x = self.x
-        d = t - self.t_k
-        theta, w, wd, gain = self._phase(x, t, self.t_k)
-        k = np.arange(1, self.config.harmonics + 1)
-        kk = 2 * np.pi * k
+        theta, w, wd, gain = self._phase(self.x, t, self.t_k)
+        kk = self._kk
         cos, sin = np.cos(kk * theta), np.sin(kk * theta)
-        out = np.zeros((3, CHANNELS))
-        for j in range(CHANNELS):
-            o = j * self.per
-            a, b = gain * x[o + 2 : o + self.per : 2], gain * x[o + 3 : o + self.per : 2]
-            f = a @ cos + b @ sin
-            f1 = kk @ (-a * sin + b * cos)  # d f / d theta
-            f2 = -(kk * kk) @ (a * cos + b * sin)
-            out[0, j] = x[o] + x[o + 1] * d + f
-            out[1, j] = x[o + 1] + f1 * w
-            out[2, j] = f2 * w * w + f1 * wd
+        X = self.x[: self._i0].reshape(CHANNELS, self.per)
+        a, b = gain * X[:, 2::2], gain * X[:, 3::2]
+        f1 = (b * cos - a * sin) @ kk  # d f / d theta
+        f2 = -((a * cos + b * sin) @ (kk * kk))
+        out = np.empty((3, CHANNELS))
+        out[0] = X[:, 0] + X[:, 1] * (t - self.t_k) + a @ cos + b @ sin
+        out[1] = X[:, 1] + f1 * w
+        out[2] = f2 * w * w + f1 * wd
         return out
 
     # --- the blend -----------------------------------------------------------------------
@@ -434,7 +436,6 @@ def _hermite_decay(start: np.ndarray, t: float, T: float) -> np.ndarray:
     if t >= T:
         return np.zeros_like(start)
     s = max(t, 0.0) / T
-    p0, v0, a0 = start[0], start[1] * T, start[2] * T * T
     # H0 = 1 - 10s^3 + 15s^4 - 6s^5, H1 = s - 6s^3 + 8s^4 - 3s^5,
     # H2 = (s^2 - 3s^3 + 3s^4 - s^5) / 2; rows: value, d/ds, d^2/ds^2.
     H0 = (
@@ -452,4 +453,14 @@ def _hermite_decay(start: np.ndarray, t: float, T: float) -> np.ndarray:
         (2 * s - 9 * s**2 + 12 * s**3 - 5 * s**4) / 2,
         (2 - 18 * s + 36 * s**2 - 20 * s**3) / 2,
     )
-    return np.stack([(p0 * H0[i] + v0 * H1[i] + a0 * H2[i]) / T**i for i in range(3)])
+    # out[i] = (H0[i] p + H1[i] T v + H2[i] T^2 a) / T^i, the three rows at once
+    return (
+        np.array(
+            [
+                [H0[0], H1[0] * T, H2[0] * T * T],
+                [H0[1] / T, H1[1], H2[1] * T],
+                [H0[2] / (T * T), H1[2] / T, H2[2]],
+            ]
+        )
+        @ start
+    )
