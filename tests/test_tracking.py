@@ -92,6 +92,34 @@ def test_the_ecg_phase_keeps_systole_and_stretches_diastole():
     assert p.add_r_wave(1.2) is True  # 0.4 s after a 0.8 s beat: premature
 
 
+def test_the_next_interval_follows_respiration():
+    # intervals that follow a sinusoid of the breath exactly (each its own middle's, at 0.23 Hz,
+    # a searched rate): read back to well under the truth's noise (read at the middle the
+    # typical interval puts it, not the beat's own: 0.2 ms off here)
+    p, t, f = CardiacPhase(heart_rate=1.2), 0.0, 0.23
+    for _ in range(15):
+        p.add_r_wave(t)
+        L = 0.83
+        for _ in range(20):  # L = 0.83 (1 + 0.05 sin(2 pi f (t + L / 2))), by fixed point
+            L = 0.83 * (1 + 0.05 * np.sin(2 * np.pi * f * (t + L / 2)))
+        t += L
+    assert p.predicted_interval() == pytest.approx(t - p.beats[-1], abs=0.5e-3)
+    # on the truth's beats (its own noise, two variabilities, ectopic beats): against the last
+    # interval, the predictor it replaced, over the normal beats that follow normal ones
+    errors = {"fit": [], "last": []}
+    for seed in (1, 2, 3):
+        truth, p = HeartTruth(60.0, seed=seed), CardiacPhase(heart_rate=1.2)
+        for k, r in enumerate(truth.r_waves[:-1]):
+            p.add_r_wave(r)
+            normal = not (truth.ectopic[k - 2 : k + 2].any() if k >= 2 else True)
+            if k >= 14 and normal:
+                true = truth.r_waves[k + 1] - r
+                errors["fit"].append(p.predicted_interval() - true)
+                errors["last"].append(r - truth.r_waves[k - 1] - true)
+    rms = {k: np.sqrt(np.mean(np.square(v))) for k, v in errors.items()}
+    assert rms["fit"] < 0.6 * rms["last"], rms
+
+
 def test_a_correction_blends_out_to_its_acceleration():
     start = np.array([[1e-3], [0.02], [3.0]])  # value, rate, acceleration
     T_b = 0.04
@@ -179,6 +207,18 @@ def test_an_outlier_burst_is_refused_and_said_and_not_followed(truth):
     # the forecast does not jump with the 5 mm displacement
     assert np.abs(run.error("forecast")[burst]).max() < 1.5e-3
     assert not (run.flags[(run.t > 31) & (run.t < 35)] & T.OUTLIERS).any()
+
+
+@pytest.mark.parametrize("name", ["ultrasound", "endoscope"])
+def test_a_displaced_first_frame_is_let_go(truth, name):
+    # the first frame the tracker takes (the first after the first R-wave) is 5 mm off: it set
+    # the levels, and the harmonics learnt against them go with them at the relock
+    mod = modality(name, outlier_rate=0.0)
+    start = truth.r_waves[0]
+    run = run_tracking(truth, mod, seed=5, outlier_bursts=[(start, 1.0 / mod.rate)])
+    assert run.outliers == 1
+    assert run.rms("forecast", 15.0) < 2 * run_tracking(truth, mod, seed=5).rms("forecast", 15.0)
+    assert np.mean(run.flags[run.t > 15.0] != 0) < 0.1  # trusted again
 
 
 def test_an_ectopic_beat_is_said_while_it_lasts(truth):

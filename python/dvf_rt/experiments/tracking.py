@@ -19,6 +19,7 @@ import numpy as np
 from .runner import describe, markdown_table, run_cases, write_csv
 
 MODALITIES = ("ultrasound", "endoscope")
+PRIOR_SECONDS = 60.0  # [s] of each seed's truth the interval prior is scored on
 # Issue 25's goals [mm]: the forecast's RMS, the loop's TTE, and the held frame's RMS it quotes
 GOALS = {"ultrasound": (0.3, 0.4), "endoscope": (0.1, 0.15)}
 FACTOR = 5.0  # at least this much better than holding
@@ -164,13 +165,15 @@ def loop_case(args):
 
 
 def tracker_timing(seconds: float = 20.0) -> dict:
-    """[us] p50, p99 and max of the Python tracker's work per output tick and per ultrasound
-    frame (scoring.run_tracking's timings), timed in process: the benchmark the issue asks the
-    tracker's language to be chosen by (a 1 kHz output leaves 1000 us per tick)."""
+    """[us] p50, p99 and max of the Python tracker's work per output tick, per ultrasound
+    frame and per R-wave (scoring.run_tracking's timings), timed in process: the benchmark the
+    issue asks the tracker's language to be chosen by (a 1 kHz output leaves 1000 us a tick)."""
     from ..tracking.heart_truth import HeartTruth
     from ..tracking.imaging import modality
     from ..tracking.scoring import run_tracking
 
+    # a first run, not timed: numpy's first calls load what they use (seen as 6 ms once)
+    run_tracking(HeartTruth(5.0, seed=SEEDS[1]), modality("ultrasound"), seed=SEEDS[1])
     timings: dict = {}
     truth = HeartTruth(seconds, seed=SEEDS[0])
     run_tracking(truth, modality("ultrasound"), seed=SEEDS[0], timings=timings)
@@ -183,7 +186,26 @@ def tracker_timing(seconds: float = 20.0) -> dict:
             "max": float(us.max()),
         }
 
-    return {"tick": stats(timings["tick"]), "frame": stats(timings["frame"])}
+    return {k: stats(timings[k]) for k in ("tick", "frame", "r_wave")}
+
+
+def interval_prior(seconds: float = 60.0) -> dict:
+    """[ms] RMS error of the open beat's interval prior over the normal beats (none of the two
+    before or after ectopic) of the seeds' truths: CardiacPhase.predicted_interval (the
+    respiratory fit) and the last interval, the predictor it replaced."""
+    from ..tracking.cardiac_phase import CardiacPhase
+    from ..tracking.heart_truth import HeartTruth
+
+    errors: dict = {"fit": [], "last": []}
+    for seed in SEEDS:
+        truth, phase = HeartTruth(seconds, seed=seed), CardiacPhase()
+        for k, r in enumerate(truth.r_waves[:-1]):
+            phase.add_r_wave(r)
+            if k >= 14 and not truth.ectopic[k - 2 : k + 2].any():
+                true = truth.r_waves[k + 1] - r
+                errors["fit"].append(phase.predicted_interval() - true)
+                errors["last"].append(r - truth.r_waves[k - 1] - true)
+    return {k: 1e3 * float(np.sqrt(np.mean(np.square(v)))) for k, v in errors.items()}
 
 
 def mean_of(rows, **match) -> dict:
@@ -250,6 +272,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
     )
     write_csv(out / "tracking_loop.csv", ["modality", "tool", "tte_true_mm", "tte_own_mm"], loops)
     timing = tracker_timing(10.0 if short else 30.0)
+    prior = interval_prior(PRIOR_SECONDS)
 
     def verdict(value, goal):
         return f"{goal:g}: " + ("met" if value <= goal else "NOT met")
@@ -379,14 +402,22 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             ],
             blend_rows,
         )
-        + "\n\nThe tracker is Python (numpy), chosen by this measurement: its work per output "
-        "tick and per frame, timed in process on this machine. A 1 kHz output leaves 1000 us "
-        "a tick; a frame's arrival adds its update to that tick.\n\n"
+        + "\n\nWith the ECG, the prior of the beat in progress's interval is a sinusoid of the "
+        "breath fitted to the last normal intervals (cardiac_phase.py): over the normal beats "
+        f"of the {len(SEEDS)} seeds' truths ({PRIOR_SECONDS:g} s each) it errs by "
+        f"{prior['fit']:.1f} ms RMS, the last interval by {prior['last']:.1f} ms.\n\n"
+        "The tracker is Python (numpy), chosen by this measurement: its work per output "
+        "tick, per frame and per R-wave, timed in process on this machine. A 1 kHz output "
+        "leaves 1000 us a tick; a frame's or an R-wave's arrival adds its work to that tick.\n\n"
         + markdown_table(
             ["work", "p50 [us]", "p99 [us]", "max [us]"],
             [
                 [w, f"{s['p50']:.0f}", f"{s['p99']:.0f}", f"{s['max']:.0f}"]
-                for w, s in (("a tick", timing["tick"]), ("a frame", timing["frame"]))
+                for w, s in (
+                    ("a tick", timing["tick"]),
+                    ("a frame", timing["frame"]),
+                    ("an R-wave", timing["r_wave"]),
+                )
             ],
         )
         + "\n\n![tracking](tracking.png)\n"

@@ -80,13 +80,15 @@ def run_tracking(
     R-waves; stamp_error [s]: each frame's acquisition is stamped this late, and the tracker is
     not told. timings, if given, gets the work of each output tick
     (the state, its confidence and every SIGMA_EVERY-th its sigma, as dvf-rt track does) and of
-    each frame (the sphere fit and the filter's update) [ns] in lists "tick" and "frame"."""
+    each frame (the sphere fit and the filter's update) and of each R-wave [ns] in lists
+    "tick", "frame" and "r_wave"."""
     from .. import core
 
     rate = rate or core.RtCycle.DEFAULTS["haptic_rate"]
     timings = {} if timings is None else timings
     timings.setdefault("tick", [])
     timings.setdefault("frame", [])
+    timings.setdefault("r_wave", [])
     tracker = HeartTracker(config)
     X_WI = np.eye(4) if X_WI_error is None else X_WI_error
     seen = frames(truth, mod, np.eye(4), seed=seed, outlier_bursts=outlier_bursts, drops=drops)
@@ -106,7 +108,9 @@ def run_tracking(
         while e < len(events) and events[e][0] <= t:
             t_event, kind, item = events[e]
             if kind == 0:
+                t0 = time.perf_counter_ns()
                 tracker.on_r_wave(float(item), t_event)
+                timings["r_wave"].append(time.perf_counter_ns() - t0)
             else:
                 t0 = time.perf_counter_ns()
                 p_W = item.points_I @ X_WI[:3, :3].T + X_WI[:3, 3]

@@ -134,7 +134,12 @@ class HeartTracker:
 
     def _relock(self):
         """The filter started again, the harmonics and their covariance kept (and, without the
-        ECG, the heart rate)."""
+        ECG, the heart rate) once they were learnt; before, all of it starts over (what a
+        displaced first frame put into them would be kept with them: seen as 13 mm
+        coefficients and a run never trusted)."""
+        if not self.shape_known:
+            self._reset_filter()
+            return
         h = self._harmonic_index
         x, P, known = self.x[h].copy(), self.P[np.ix_(h, h)].copy(), self.shape_known
         rate = self.x[self._i0 + 1]
