@@ -176,7 +176,7 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
     )
     # a view that holds another deployment's daemon key shows nothing of this run
     foreign = keygen(tmp_path / "foreign.key")
-    browser = None
+    browser, browser_err = None, open(tmp_path / "browser.err", "w")
     stranger = subprocess.Popen(
         netns
         + live
@@ -208,7 +208,7 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
             netns
             + [sys.executable, str(SCREENSHOT), url + "&renderer=webgl", str(shots)]
             + [str(SHOT_FIRST), str(SHOT_EVERY), str(SHOTS)],
-            stderr=open(tmp_path / "browser.err", "w"),
+            stderr=browser_err,
         )
         missing = judged = None
         for k in range(SHOTS):
@@ -234,6 +234,7 @@ def test_the_live_view_shows_the_running_daemon_in_a_browser(netns, tmp_path):
             if p is not None and p.poll() is None:
                 p.kill()
                 p.wait()
+        browser_err.close()
 
     assert not missing, f"{judged}: {missing}"
 
