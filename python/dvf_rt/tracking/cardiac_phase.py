@@ -83,8 +83,8 @@ class CardiacPhase:
         plus a constant fitted by least squares to the last FITTED normal intervals (neither
         premature nor a compensatory pause), at the breathing rate in BREATH_RATES that fits
         them best, read at the next beat's middle; None with fewer than FITTED. (The last
-        interval alone lags a variation locked to respiration: 40 ms RMS on the truth's
-        beats against 19 ms for this fit.)"""
+        interval alone lags a variation locked to respiration: the tracking experiment's page
+        scores both on the truth's beats.)"""
         b, premature = np.asarray(self.beats), np.asarray(self.premature)
         normal = ~premature[:-1] & ~premature[1:]
         if normal.sum() < FITTED:

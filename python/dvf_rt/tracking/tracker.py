@@ -102,9 +102,9 @@ class HeartTracker:
         )
         self._levels = np.arange(CHANNELS) * self.per  # each channel's level; its slope is next
         self._kk = 2 * np.pi * np.arange(1, c.harmonics + 1)  # [rad/beat] of each harmonic
-        # The process noise per second of the prediction's three powers of its span d [s]:
-        # Q(d) = Q1 d + Q2 d^2 / 2 + Q3 d^3 / 3 (the trend's white acceleration, the harmonics'
-        # random walks and, without the ECG, the phase's and the rate's).
+        # The prediction's process noise over a span d [s] is the sum over k of
+        # _Q[k] d^(k+1) / (k+1): the trend's white acceleration (k = 0, 1, 2), the harmonics'
+        # random walks and, without the ECG, the phase's and the rate's (k = 0).
         self._Q = np.zeros((3, self.n, self.n))
         for o in self._levels:
             self._Q[0, o + 1, o + 1] = c.q_trend
