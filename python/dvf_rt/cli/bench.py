@@ -26,8 +26,7 @@ EXPLAIN = {
     "end-to-end": "The proxy state leaves once per 5 ms control period with the inputs of its "
     "5 ticks, so a joint sample waits up to a period for its message; the baseline, a C++ "
     "pong answering once per period, waits alike, so the ratio is what the daemon's own "
-    "threads add: receive, the wait for the next 1 ms tick to read the sample (half a tick "
-    "on average; the pong takes a request as it comes), the real-time tick, publish.",
+    "threads add (receive, the real-time tick, publish).",
     "long": "The VM's host stalls it for 60-130 ms a few times every 10 s; a tick that falls in "
     "a stall wakes that late, and one that follows it runs at once to catch up (not counted "
     "as slept). On this machine the maximum is the host's, not the daemon's.",
