@@ -425,6 +425,49 @@ TEST(DaemonCore, TheJointStreamTakesTheNewestBySeqAndTimeAndFollowsARestartAfter
   EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 3 + 49);
 }
 
+// Found by mutation testing (scripts/mutate.py): a joint sample newer by seq must be newer by
+// time too, against the newest of its own tick or, first in a tick, the newest taken before.
+TEST(DaemonCore, AJointSampleNoNewerByTimeIsRefusedInItsTickOrALaterOne) {
+  Bench b;
+  b.joints_on = false;
+  b.run_for(0.01);
+  b.send_joint(0.5, 100);
+  b.step();
+  const int64_t base = b.daemon->counts(kJointStream).rejected;
+  b.send_joint(0.5, 101, -3000);  // a tick later, stamped 2 ms before the one taken
+  b.step();
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 1);
+  b.send_joint(0.5, 102);
+  b.send_joint(0.5, 103);  // the same stamp as 102's, in the same tick
+  b.step();
+  EXPECT_EQ(b.daemon->counts(kJointStream).rejected - base, 2);
+}
+
+// A burst past a stream's queue (1024 joint samples, perhaps rounded up) within one tick: the
+// bus hands over two full batches before the tick drains it; what does not fit is dropped and
+// counted, every sample is either.
+TEST(DaemonCore, ABurstPastTheQueueIsDroppedAndCounted) {
+  Bench b;
+  b.joints_on = false;
+  b.run_for(0.01);
+  const auto before = b.daemon->counts(kJointStream);
+  const int batch = 1024;
+  b.before_tick = [&b, batch](long) {
+    for (int i = 0; i < batch; ++i) b.send_joint(0.5);
+    b.bus.handle(0);
+    for (int i = 0; i < batch; ++i) b.send_joint(0.5);
+  };
+  b.step();
+  b.before_tick = nullptr;
+  const auto after = b.daemon->counts(kJointStream);
+  const int64_t received = after.received - before.received;
+  const int64_t dropped = after.dropped - before.dropped;
+  EXPECT_EQ(b.bus.dropped(), 0);
+  EXPECT_GE(received, batch);
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(received + dropped, 2 * batch);
+}
+
 // Two controllers must never both drive: another dvf-rtd's status refuses arming, holds an
 // armed daemon, and is named in the status; a second of silence later it may arm again. The
 // decision is the tick's, and the status says what the tick decided.

@@ -223,3 +223,105 @@ TEST(Safety, WithAnArmItsStaleStateOrItsFaultGivesHoldAndItsFirstStateIsNeededTo
   EXPECT_EQ(m.state(), SafetyState::kHold);
   EXPECT_STREQ(m.reason(), "arm parted");
 }
+
+// The limits below are found by mutation testing (scripts/mutate.py, docs/mutation.md): each
+// test kills mutants the ones above let live.
+
+TEST(Safety, AStreamAsOldAsItsLimitIsStillFreshAndOneJustOlderIsNot) {
+  // limits of 1/64 s and a clock at 1 s: every age below is exact in binary
+  const double limit = 1.0 / 64, now = 1.0, older = limit + std::ldexp(1.0, -20);
+  SafetyConfig config;
+  config.joint_stale = config.arm_stale = config.stall_limit = config.enable_timeout = limit;
+  auto aged = [&](double joint, double arm, double lateness, double enable) {
+    SafetyInputs in = fresh_at(now, now);
+    in.t_joint = now - joint;
+    in.with_arm = in.has_arm = true;
+    in.t_arm = now - arm;
+    in.lateness = lateness;
+    in.has_enable = true;
+    in.t_enable = now - enable;
+    in.arm = true;
+    return in;
+  };
+  SafetyMachine at_the_limit(config);
+  at_the_limit.update(aged(limit, limit, limit, limit));
+  EXPECT_EQ(at_the_limit.state(), SafetyState::kArmed) << at_the_limit.reason();
+  const struct {
+    SafetyInputs in;
+    const char* reason;
+  } past[] = {
+      {aged(older, 0, 0, 0), "joint stream stale"},
+      {aged(0, older, 0, 0), "arm state stale"},
+      {aged(0, 0, older, 0), "loop stalled past the stale limit"},
+      {aged(0, 0, 0, older), "enabling device released"},
+  };
+  for (const auto& c : past) {
+    SafetyMachine m(config);
+    m.update(aged(0, 0, 0, 0));
+    ASSERT_EQ(m.state(), SafetyState::kArmed);
+    m.update(c.in);
+    EXPECT_EQ(m.state(), SafetyState::kHold) << c.reason;
+    EXPECT_STREQ(m.reason(), c.reason);
+  }
+}
+
+TEST(Safety, HoldRearmsAtTheTickRearmAfterOfFreshDataEnds) {
+  SafetyConfig config;
+  config.rearm_after = 0.125;  // exact in binary, as are the times below
+  SafetyMachine m(config);
+  SafetyInputs in = fresh_at(1.0, 1.0);
+  in.arm = true;
+  m.update(in);
+  m.update(fresh_at(1.5, 1.0));  // the joints half a second old
+  ASSERT_EQ(m.state(), SafetyState::kHold);
+  m.update(fresh_at(2.0, 2.0));  // fresh from 2 s
+  m.update(fresh_at(2.0625, 2.0625));
+  EXPECT_EQ(m.state(), SafetyState::kHold);
+  EXPECT_TRUE(m.update(fresh_at(2.125, 2.125)));
+  EXPECT_EQ(m.state(), SafetyState::kArmed);
+}
+
+TEST(Safety, AnUpdateSaysItChangedSomethingOnlyWhenItDid) {
+  SafetyMachine m({});
+  EXPECT_FALSE(m.update(fresh_at(0.0, 0.0)));  // no arm request: nothing to do
+  SafetyInputs in = fresh_at(0.001, 0.001);
+  in.disarm = true;
+  EXPECT_TRUE(m.update(in));  // said once ("disarm requested")...
+  in.now = 0.002;
+  EXPECT_FALSE(m.update(in));  // ... and not again
+  in = fresh_at(0.003, 0.003);
+  in.arm = true;
+  EXPECT_TRUE(m.update(in));
+  EXPECT_FALSE(m.update(fresh_at(0.004, 0.004)));  // ARMED and quiet
+  // HOLD on a stale environment, then the joints stale too: the reason follows the first
+  // fault in the machine's order, and the change is said
+  SafetyInputs stale = fresh_at(0.2, 0.2);
+  stale.t_environment = 0.1;
+  EXPECT_TRUE(m.update(stale));
+  EXPECT_STREQ(m.reason(), "environment stale");
+  stale.now = 0.201;
+  EXPECT_FALSE(m.update(stale));  // the same fault: nothing new
+  stale.t_joint = 0.15;
+  EXPECT_TRUE(m.update(stale));
+  EXPECT_STREQ(m.reason(), "joint stream stale");
+  EXPECT_FALSE(m.update(fresh_at(0.3, 0.3)));  // fresh again, waiting rearm_after
+  EXPECT_EQ(m.state(), SafetyState::kHold);
+  // DISARMED -> ARMED -> HOLD: two transitions (a reason's change is none)
+  EXPECT_EQ(m.transitions(), 2);
+  EXPECT_EQ(m.hold_episodes(), 1);
+}
+
+TEST(Safety, TheStaleActionsParseByTheirNamesAndNothingElse) {
+  for (auto action : {EnvironmentStaleAction::kHold, EnvironmentStaleAction::kFreeze,
+                      EnvironmentStaleAction::kRetract}) {
+    const std::string name = environment_stale_action_name(action);
+    auto parsed = action == EnvironmentStaleAction::kHold ? EnvironmentStaleAction::kRetract
+                                                          : EnvironmentStaleAction::kHold;
+    EXPECT_TRUE(parse_environment_stale_action(name, &parsed)) << name;
+    EXPECT_EQ(parsed, action) << name;
+  }
+  EXPECT_EQ(std::string(environment_stale_action_name(EnvironmentStaleAction::kFreeze)), "freeze");
+  auto kept = EnvironmentStaleAction::kFreeze;
+  EXPECT_FALSE(parse_environment_stale_action("stop", &kept));
+  EXPECT_EQ(kept, EnvironmentStaleAction::kFreeze);
+}
