@@ -166,6 +166,28 @@ URL = "udpm://239.255.76.67:7667?ttl=0"
 # well above a loaded 2-core machine's scheduling latency (up to ~10 ms measured for a
 # daemon on SCHED_OTHER during the full suite), which is the loop's own to absorb
 HOST_STALL = 30e-3
+# [s] the loop's own stall limit (SafetyConfig::stall_limit): a tick woken this late HOLDs
+STALL_LIMIT = 20e-3
+
+
+def holds_beyond_stalls(run: dict, window: float = 0.2) -> list[float]:
+    """The times [s] at which a daemon run's record goes from ARMED to HOLD that no host stall
+    explains; each HOLD is printed with its cause. A host stall stops every process of the run,
+    the loop and its streams' senders alike, and the loop holds for it as it must (the stall
+    limit, or a stream gone stale meanwhile): a HOLD is the stall's when one of the ticks of
+    the `window` before it woke later than the stall limit."""
+    from dvf_rt.codes import ARMED, HOLD
+
+    t, safety, wake = run["t"], run["safety"], run["wake_max"]
+    left = []
+    for k in np.flatnonzero((safety[1:] == HOLD) & (safety[:-1] == ARMED)) + 1:
+        late = wake[(t > t[k] - window) & (t <= t[k])].max()
+        stalled = late > STALL_LIMIT
+        cause = f"a host stall (a tick {late * 1e3:.0f} ms late)" if stalled else "no host stall"
+        print(f"HOLD at {t[k]:.3f} s: {cause}")
+        if not stalled:
+            left.append(float(t[k]))
+    return left
 
 
 def start_up(netns, log, duration, *args):

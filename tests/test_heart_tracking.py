@@ -11,7 +11,7 @@ import sys
 import time
 
 import numpy as np
-from conftest import URL, assert_replayed_whole
+from conftest import URL, assert_replayed_whole, holds_beyond_stalls
 
 from dvf_rt.channels import ENVIRONMENT_CHANNEL, OBSERVATION_CHANNEL, STATUS_CHANNEL
 from dvf_rt.codes import ARMED, HOLD
@@ -43,17 +43,18 @@ def steps(log):
 
 
 def test_the_tool_follows_the_true_heart_seen_by_ultrasound_and_replays(netns, tmp_path):
-    """dvf-rt up --observe ultrasound: ARMED throughout once the tracker is warm, the tool's
-    TTE against the imaging peer's true surface within 0.5 mm (issue 25's goal is 0.4 mm:
-    docs/experiments/tracking.md measures it on 30 s; this run is 8 s on a shared host), the
-    frames and the truth in the log, the run replayed whole."""
+    """dvf-rt up --observe ultrasound: ARMED throughout once the tracker is warm (but for a host
+    stall's HOLD), the tool's TTE against the imaging peer's true surface within 0.5 mm (issue
+    25's goal is 0.4 mm: docs/experiments/tracking.md measures it on 30 s; this run is 8 s on a
+    shared host), the frames and the truth in the log, the run replayed whole."""
     done, log = up_observed(netns, tmp_path, 8)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "arm: ARMED" in done.stdout
     steps(log)
-    s = run_summary(load_run(log), settle=4.0)
+    run = load_run(log)
+    s = run_summary(run, settle=4.0)
     print(f"TTE against the true surface {s['TTE_true'] * 1e3:.3f} mm (own {s['TTE'] * 1e3:.4f})")
-    assert s["hold_episodes"] == 0
+    assert holds_beyond_stalls(run) == []
     assert s["TTE_true"] <= 0.5e-3
     assert s["TTE"] < 0.05e-3  # the daemon follows the tracker's surface closely
     frames = sum(1 for _ in read_events(log, {OBSERVATION_CHANNEL}))

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from conftest import HOST_STALL, URL, assert_replayed_whole
+from conftest import HOST_STALL, URL, assert_replayed_whole, holds_beyond_stalls
 
 from dvf_rt.arm import INSTRUMENT_X_ET, load_panda
 from dvf_rt.channels import ARM_COMMAND_CHANNEL, ARM_STATUS_CHANNEL, STATUS_CHANNEL
@@ -47,21 +47,22 @@ def logged(log, channel):
 
 
 def test_the_daemon_drives_the_simulated_panda_on_drakes_messages_and_replays_it(netns, tmp_path):
-    """dvf-rt up --robot kdl at 5 rad/s (k_p 10, dft, the law at 1 kHz): ARMED throughout,
-    issue 26's 5 rad/s goal (0.02 mm) on the arm's measured tool, every joint command in the
-    log decoded by drake's own class and within the four limits, the run replayed whole."""
+    """dvf-rt up --robot kdl at 5 rad/s (k_p 10, dft, the law at 1 kHz): ARMED throughout but
+    for a host stall's HOLD, issue 26's 5 rad/s goal (0.02 mm) on the arm's measured tool,
+    every joint command in the log decoded by drake's own class and within the four limits,
+    the run replayed whole."""
     import drake
 
-    done, log = up_robot(netns, tmp_path, 4)
+    done, log = up_robot(netns, tmp_path, 6)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "arm: ARMED" in done.stdout
     assert "reflex at" not in done.stdout  # the driver saw every command within its limits
     run = load_run(log)
     s = run_summary(run, settle=1.0, stall=HOST_STALL)
     print(f"TTE on the Panda's measured tool through the daemon {s['TTE'] * 1e3:.4f} mm")
-    assert s["samples"] > 2000  # 1 kHz law, 3 s measured
+    assert s["samples"] > 2000  # 1 kHz law, 2 s measured at least (a host stall restarts the count)
     assert s["TTE"] <= 0.02e-3
-    assert s["hold_episodes"] == 0
+    assert holds_beyond_stalls(run) == []
     commands = [drake.lcmt_panda_command.decode(d) for d in logged(log, ARM_COMMAND_CHANNEL)]
     cycles = daemon_statuses(log)[-1].cycles
     assert len(commands) == cycles  # one per tick, none lost before the logger
@@ -93,15 +94,16 @@ k_p = 20.0
 def test_on_the_beating_heart_profile_the_arm_meets_its_goal(netns, tmp_path):
     """Issue 26's heart-profile goal, TTE <= 0.05 mm on the measured tool (k_p 20, dft, the
     law at 1 kHz), through the daemon: dvf-rt env's heart (72 beats/min, three harmonics,
-    respiration), no HOLD, no reflex."""
-    done, log = up_robot(netns, tmp_path, 6, HEART)
+    respiration), no HOLD but a host stall's, no reflex."""
+    done, log = up_robot(netns, tmp_path, 8, HEART)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "reflex at" not in done.stdout
-    s = run_summary(load_run(log), settle=1.0, stall=HOST_STALL)
+    run = load_run(log)
+    s = run_summary(run, settle=1.0, stall=HOST_STALL)
     print(f"heart profile on the Panda's measured tool: TTE {s['TTE'] * 1e3:.4f} mm")
-    assert s["samples"] > 4000
+    assert s["samples"] > 3000  # 3 s measured at least (as above)
     assert s["TTE"] <= 0.05e-3
-    assert s["hold_episodes"] == 0
+    assert holds_beyond_stalls(run) == []
 
 
 # Run inside the test's namespace: dvf-rtd with the Panda on an open bus, fed the drake
@@ -227,14 +229,18 @@ def test_a_stalled_driver_a_blocked_arm_and_its_user_stop_each_give_hold(netns, 
             steps.append((s.utime, s.safety, s.reason))
     print("\n".join(f"{(u - steps[0][0]) / 1e6:7.3f} s {a} {r}" for u, a, r in steps))
     reasons = [(a, r) for _, a, r in steps]
+    # each fault's in turn (a host stall's HOLD may come between them, with reasons of its own)
     stale = reasons.index((HOLD, "arm state stale"))
     assert (ARMED, "inputs fresh again") in reasons[stale:]
-    parted = reasons.index((HOLD, "arm parted from its command (blocked, or its servo lost)"))
-    assert parted > stale
-    stopped = reasons.index((HOLD, "arm stopped by its driver (reflex or user stop)"))
-    assert stopped > parted
+    parted = reasons.index(
+        (HOLD, "arm parted from its command (blocked, or its servo lost)"), stale
+    )
+    stopped = reasons.index((HOLD, "arm stopped by its driver (reflex or user stop)"), parted)
     assert (ARMED, "inputs fresh again") in reasons[stopped:]
-    assert reasons[-3][0] == ARMED  # armed again before the disarm and the stop
+    # armed again after the last HOLD no host stall explains (the user stop's)
+    run = load_run(log)
+    last = holds_beyond_stalls(run)[-1]
+    assert (run["safety"][run["t"] > last] == ARMED).any()
     assert_replayed_whole(log, replay(log), at_least=4000)
 
 

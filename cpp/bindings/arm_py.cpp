@@ -107,20 +107,23 @@ void bind_arm(py::module_& m) {
                             "space: the twist's direction kept, its magnitude scaled to the "
                             "joints' limits this tick.")
       .def(py::init([](const PyArm& arm, double dt, double centering_gain, double centering_accel,
-                       double singular_threshold, double direction_tolerance) {
+                       double singular_threshold, double direction_tolerance,
+                       double position_margin) {
              TwistToJointsConfig c;
              c.dt = dt;
              c.centering_gain = centering_gain;
              c.centering_accel = centering_accel;
              c.singular_threshold = singular_threshold;
              c.direction_tolerance = direction_tolerance;
+             c.position_margin = position_margin;
              return new TwistToJoints(arm.arm, c);
            }),
            py::arg("arm"), solve.arg("dt", kSolve.dt),
            solve.arg("centering_gain", kSolve.centering_gain),
            solve.arg("centering_accel", kSolve.centering_accel),
            solve.arg("singular_threshold", kSolve.singular_threshold),
-           solve.arg("direction_tolerance", kSolve.direction_tolerance), py::keep_alive<1, 2>())
+           solve.arg("direction_tolerance", kSolve.direction_tolerance),
+           solve.arg("position_margin", kSolve.position_margin), py::keep_alive<1, 2>())
       .def_property_readonly_static("DEFAULTS", solve.getter(), "The constructor's defaults.")
       .def(
           "solve",

@@ -235,6 +235,65 @@ TEST(TwistToJoints, AJointDrivenIntoItsLimitStopsShortOfIt) {
   EXPECT_LT(std::abs(qd[3]), 1e-3);       // and comes to rest there
 }
 
+TEST(TwistToJoints, WithAMarginTheJointStopsThatFarShortAndOneWithinItGoesNoNearer) {
+  const ArmModel arm = panda();
+  const ArmLimits& L = arm.limits();
+  constexpr double kMargin = 0.01;  // [rad]
+  VecX q = ready(), qd = VecX::Zero(7), qdd = VecX::Zero(7), lo(7), hi(7);
+  q[3] = L.upper[3] - 0.3;  // joint 4 driven at the most the bounds allow, as above
+  double reached = -1e9;
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_EQ(joint_velocity_bounds(L, kDt, q, qd, qdd, &lo, &hi, kMargin), 0u) << k;
+    qdd = (hi - qd) / kDt;
+    qd = hi;
+    q += qd * kDt;
+    reached = std::max(reached, q[3]);
+  }
+  EXPECT_LE(reached, L.upper[3] - kMargin);
+  EXPECT_GT(reached, L.upper[3] - kMargin - 0.01);
+  EXPECT_LT(std::abs(qd[3]), 1e-3);
+  // at rest within the margin (as a start again from the measured joints can leave it): it
+  // may leave, it goes no nearer, and it is not braked
+  q = ready();
+  q[3] = L.upper[3] - kMargin / 2;
+  qd.setZero();
+  qdd.setZero();
+  EXPECT_EQ(joint_velocity_bounds(L, kDt, q, qd, qdd, &lo, &hi, kMargin), 0u);
+  EXPECT_EQ(hi[3], 0.0);
+  EXPECT_LT(lo[3], 0.0);
+}
+
+TEST(TwistToJoints, HeldOffTheCentringStopsAndTheJointsComeToRestWithinTheirLimits) {
+  // At the ready pose (joints 4 and 6 off mid-range) with no twist asked, the centering builds
+  // a motion in the null space. Held off (a cycle holding), it stops: the joints at rest within
+  // 20 ms, every limit kept (a ramp down at centering_accel kept them moving for a second).
+  const ArmModel arm = panda();
+  const ArmLimits& L = arm.limits();
+  DeviceDataPtr data = make_device_data(arm.chain());
+  const VecX q = ready();
+  Mat6X J(6, 7);
+  arm_tool_jacobian(arm, *data, q, &J);
+  TwistToJoints solver(arm, TwistToJointsConfig{});
+  VecX qd = VecX::Zero(7), qdd = VecX::Zero(7);
+  const auto step = [&] {
+    const VecX next = solver.solve(J, q, qd, qdd, Vec6::Zero()).qd;
+    const VecX qdd_next = (next - qd) / kDt;
+    for (int i = 0; i < 7; ++i) {
+      ASSERT_LE(std::abs(qdd_next[i]), L.acceleration[i] * (1 + 1e-9)) << i;
+      ASSERT_LE(std::abs(qdd_next[i] - qdd[i]) / kDt, L.jerk[i] * (1 + 1e-9)) << i;
+    }
+    qdd = qdd_next;
+    qd = next;
+  };
+  for (int k = 0; k < 1000; ++k) step();
+  EXPECT_GT(qd.cwiseAbs().maxCoeff(), 1e-3);  // the centering's motion,
+  EXPECT_LT((J * qd).norm(), 1e-12);          // in the null space
+  solver.set_centering(false);
+  for (int k = 0; k < 20; ++k) step();
+  EXPECT_EQ(qd, VecX::Zero(7));
+  EXPECT_EQ(qdd, VecX::Zero(7));
+}
+
 TEST(TwistToJoints, ALostDirectionScalesTheTwistToZeroAndNeverBendsIt) {
   const ArmModel arm = panda();
   DeviceDataPtr data = make_device_data(arm.chain());

@@ -221,6 +221,37 @@ TEST(RtCycleWithArm, TheFixtureBringsTheMeasuredToolOntoItsReferenceThroughTheJo
   EXPECT_LT((J * qd_prev).norm(), 1e-6);  // at rest; the joints may still centre in the null space
 }
 
+TEST(RtCycleWithArm, AnArmSomeTicksBehindItsCommandsIsNotPartedFromThemAndABlockedOneIs) {
+  // The fixture's approach to a reference 3 mm off (as above), its arm's state that of the
+  // commands 8 ticks back (a driver behind its stream) or held where it started (blocked).
+  const ArmModel arm = panda();
+  DeviceDataPtr data = make_device_data(arm.chain());
+  const VecX q0 = ready();
+  Vec6 offset;
+  offset << 0.0, 0.0, 0.0, 0.003, 0.0, 0.0;
+  FixedSource source(arm_tool_pose(arm, *data, q0) * se3_exp(offset));
+  CycleConfig config;
+  config.control_rate = 1000.0;
+  RtCycle behind(source, config, arm, q0), blocked(source, config, arm, q0);
+  constexpr int kBehind = 8;
+  std::vector<VecX> integral(1, q0);
+  double largest_lag = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    CycleInput in;
+    const VecX& late = integral[std::max(0, static_cast<int>(integral.size()) - 1 - kBehind)];
+    in.q_arm = late.data();
+    integral.push_back(integral.back() + behind.update(in).qd_arm * config.joints.dt);
+    in.q_arm = q0.data();
+    blocked.update(in);
+    largest_lag = std::max(largest_lag, behind.arm_parting(1));
+    // the state is the integral of kBehind + 1 ticks back (the last command's included)
+    ASSERT_LT(behind.arm_parting(kBehind + 2), 1e-15) << k;
+  }
+  EXPECT_GT(largest_lag, 1e-4);  // it did lag the newest integral
+  // a blocked arm is off every integral of the trail
+  EXPECT_GT(blocked.arm_parting(RtCycle::kArmTrail), 1e-4);
+}
+
 TEST(RtCycleWithArm, AMissingOrBadArmStateIsSaidAndTheLastOneUsed) {
   const ArmModel arm = panda();
   FixedSource source(SE3{});

@@ -17,6 +17,8 @@
 #include "dvf_lcm/controller_config_t.hpp"
 #include "dvf_lcm/environment_t.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_lcm/lcmt_panda_command.hpp"
+#include "dvf_lcm/lcmt_panda_status.hpp"
 #include "dvf_lcm/proxy_state_t.hpp"
 #include "dvf_lcm/status_t.hpp"
 #include "dvf_rt/daemon/daemon_core.hpp"
@@ -24,6 +26,7 @@
 #include "dvf_rt/daemon/message_auth.hpp"
 #include "dvf_rt/daemon/replay.hpp"
 #include "dvf_rt/reference/surface.hpp"
+#include "dvf_rt/sim/arm_sim.hpp"
 
 using namespace dvf_rt;
 
@@ -49,10 +52,11 @@ M decode(const std::vector<uint8_t>& bytes) {
 // it published, on one fake bus.
 class Bench {
  public:
-  explicit Bench(const DaemonConfig& c = DaemonConfig{}, double w = 20.0)
+  explicit Bench(const DaemonConfig& c = DaemonConfig{}, double w = 20.0,
+                 const Vec3& center = Vec3::Zero())
       : config(c),
         device(DeviceModel::from_urdf_file(DVF_TEST_URDF, "base", "stylus")),
-        sphere(Vec3::Zero(), 0.015, 0.005, w) {
+        sphere(center, 0.015, 0.005, w) {
     daemon = std::make_unique<DaemonCore>(config, device, bus, clock, kRun, start_pose(config));
   }
 
@@ -116,6 +120,28 @@ class Bench {
     c.blend_time = d.blend_time;
     send(config.channels.config, c);
   }
+  // The arm's state as its driver publishes it after a period (robot_mode from its reflex).
+  void send_arm(const ArmSim& sim) {
+    dvf_lcm::lcmt_panda_status m{};
+    m.utime = clock.wall_us();
+    m.num_joints = sim.arm().dof();
+    const auto values = [](const VecX& v) {
+      return std::vector<double>(v.data(), v.data() + v.size());
+    };
+    m.joint_position = values(sim.measured_position());
+    m.joint_position_desired = values(sim.q_desired());
+    m.joint_velocity = values(sim.qd());
+    m.joint_velocity_desired = values(sim.qd_desired());
+    m.joint_acceleration_desired = values(sim.qdd_desired());
+    m.joint_torque = m.joint_torque_desired = values(sim.torque());
+    m.joint_torque_external.assign(static_cast<size_t>(m.num_joints), 0.0);
+    m.robot_mode = (sim.reflex() & kReflexUserStop) ? dvf_lcm::lcmt_panda_status::kUserStopped
+                   : sim.reflex() != kReflexNone    ? dvf_lcm::lcmt_panda_status::kReflex
+                                                    : dvf_lcm::lcmt_panda_status::kMove;
+    m.robot_utime = std::llround(sim.time() * 1e6);
+    m.control_mode = dvf_lcm::lcmt_panda_status::CONTROL_MODE_VELOCITY;
+    send(config.channels.arm_status, m);
+  }
   void send_other_daemon_status(int64_t run_id) {
     dvf_lcm::status_t s{};
     s.utime = clock.wall_us();
@@ -139,6 +165,8 @@ class Bench {
         statuses.push_back(decode<dvf_lcm::status_t>(m.data));
       } else if (m.channel == config.channels.proxy_state) {
         proxies.push_back(decode<dvf_lcm::proxy_state_t>(m.data));
+      } else if (m.channel == config.channels.arm_command) {
+        arm_commands.push_back(decode<dvf_lcm::lcmt_panda_command>(m.data));
       }
     }
     log.insert(log.end(), bus.published().begin(), bus.published().end());
@@ -187,6 +215,7 @@ class Bench {
   int32_t env_confidence = 0;  // their confidence bits (common/confidence.hpp)
   std::vector<dvf_lcm::status_t> statuses;
   std::vector<dvf_lcm::proxy_state_t> proxies;
+  std::vector<dvf_lcm::lcmt_panda_command> arm_commands;
   std::vector<FakeBus::Message> log;                    // everything the daemon published, in order
   std::array<std::unique_ptr<Signer>, kRoles> signers;  // none: unsigned
   std::vector<uint8_t> last_sent;                       // the bytes of the last message sent
@@ -264,6 +293,35 @@ void expect_replayed_whole(const Bench& b, const DaemonConfig& config, const std
   EXPECT_EQ(r.cycles, static_cast<long>(b.proxies.size()));
   for (const auto& [field, d] : r.max_diff) EXPECT_EQ(d, 0.0) << field;
   std::remove(path.c_str());
+}
+
+// The shipped Panda with an instrument on its hand, at its ready pose, the law at 1 kHz (as
+// dvf-rt up --robot runs it: arm_settings() in dvf_rt/cli/up.py).
+const std::vector<double> kPandaReady = {0.0, -M_PI / 4, 0.0,     -3 * M_PI / 4,
+                                         0.0, M_PI / 2,  M_PI / 4};
+const std::vector<double> kPandaAcceleration = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
+const std::vector<double> kPandaJerk = {7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0};
+
+DaemonConfig with_panda() {
+  DaemonConfig c;
+  c.arm.urdf = DVF_TEST_PANDA_URDF;
+  c.arm.tool_rpy = Vec3(M_PI, 0.0, 0.0);
+  c.arm.acceleration = kPandaAcceleration;
+  c.arm.jerk = kPandaJerk;
+  c.arm.q0 = kPandaReady;
+  c.cycle.control_rate = 1000.0;
+  return c;
+}
+
+// The same arm as its driver's side models it (sim/arm_sim.hpp).
+ArmModel panda_model() {
+  SE3 X_ET;
+  X_ET.R = Vec3(1.0, -1.0, -1.0).asDiagonal();
+  const auto map = [](const std::vector<double>& v) {
+    return VecX(Eigen::Map<const VecX>(v.data(), 7));
+  };
+  return ArmModel(DeviceModel::from_urdf_file(DVF_TEST_PANDA_URDF, "panda_link0", "panda_hand_tcp"),
+                  X_ET, map(kPandaAcceleration), map(kPandaJerk));
 }
 
 // A daemon configuration with security.keys naming a folder of new keys (`keys`: them).
@@ -1022,4 +1080,52 @@ TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSamp
   for (const auto& [field, d] : r.max_diff) worst = std::max(worst, d);
   EXPECT_GT(worst, 0.0);
   std::remove(path.c_str());
+}
+
+TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeepsTheLimits) {
+  // The simulated Panda steps on each tick's joint command and the daemon takes its state the
+  // next tick (dvf-rt robot in lockstep); the beating sphere 2 mm below the instrument's tip.
+  const ArmModel arm = panda_model();
+  const ArmLimits& L = arm.limits();
+  const VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
+  ArmSim sim(arm, ArmServoConfig{}, q0);
+  DeviceDataPtr data = make_device_data(arm.chain());
+  const Vec3 start = Vec3(0.3, 0.0, 1.0).normalized();
+  Bench b(with_panda(), 5.0, arm_tool_pose(arm, *data, q0).p - 0.017 * start);
+  size_t taken = 0;
+  b.before_tick = [&](long) {
+    if (taken < b.arm_commands.size()) {
+      const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
+      const VecX qd = Eigen::Map<const VecX>(m.joint_velocity.data(), m.num_joint_velocity);
+      sim.step(&qd);
+    }
+    b.send_arm(sim);
+  };
+  b.arm_and_settle();
+  // Its user stop pressed twice while it moves: for 30 ms (released while a stop ramp would
+  // still run), then for 0.3 s. The driver ignores the commands meanwhile and its recovery
+  // starts from rest, so each command from the tick the daemon hears of the stop must keep
+  // the limits from rest (|qd| <= min(A dt, J dt^2)); HOLD meanwhile, ARMED again after.
+  const double dt = b.daemon->dt();
+  for (const double stop : {0.03, 0.3}) {
+    b.run_for(0.5);
+    ASSERT_EQ(sim.reflex(), kReflexNone);
+    ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+    sim.stop_by_user();
+    const size_t from = b.arm_commands.size();
+    b.run_for(stop);
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+    EXPECT_EQ(b.daemon->safety_reason(), "arm stopped by its driver (reflex or user stop)");
+    for (size_t i = from; i < b.arm_commands.size(); ++i) {
+      for (int j = 0; j < 7; ++j) {
+        const double bound = std::min(L.acceleration[j] * dt, L.jerk[j] * dt * dt);
+        ASSERT_LE(std::abs(b.arm_commands[i].joint_velocity[j]), bound * (1 + 1e-9))
+            << stop << " s stop, its tick " << i - from << ", joint " << j;
+      }
+    }
+    sim.recover();
+    b.run_for(0.5);
+    EXPECT_EQ(sim.reflex(), kReflexNone) << "after the " << stop << " s stop";
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  }
 }

@@ -80,10 +80,14 @@ void check_twist_to_joints_config(const TwistToJointsConfig& c) {
   require(std::isfinite(c.direction_tolerance) && c.direction_tolerance > 0.0 &&
               c.direction_tolerance < 1.0,
           "TwistToJoints: direction_tolerance must be in (0, 1)");
+  require(std::isfinite(c.position_margin) && c.position_margin >= 0.0,
+          "TwistToJoints: position_margin must be >= 0 [rad]");
 }
 
 uint32_t joint_velocity_bounds(const ArmLimits& L, double dt, const VecX& q, const VecX& qd_prev,
-                               const VecX& qdd_prev, VecX* lo, VecX* hi) noexcept {
+                               const VecX& qdd_prev, VecX* lo, VecX* hi, double margin) noexcept {
+  // the room to a limit `d` [rad] ahead: less the margin, none within it, negative past the limit
+  const auto room = [margin](double d) { return d >= margin ? d - margin : std::min(d, 0.0); };
   uint32_t status = kOk;
   for (int i = 0; i < q.size(); ++i) {
     const double v = L.velocity[i], A = L.acceleration[i], J = L.jerk[i], qd = qd_prev[i];
@@ -92,8 +96,8 @@ uint32_t joint_velocity_bounds(const ArmLimits& L, double dt, const VecX& q, con
     double a_hi = std::min({A, qdd_prev[i] + J * dt, velocity_cap(v - qd, J, dt)});
     double a_lo = std::max({-A, qdd_prev[i] - J * dt, -velocity_cap(v + qd, J, dt)});
     // and room to stop before each position limit (mirrored for the lower one)
-    const double up = position_cap(L.upper[i] - q[i], qd, a_lo, a_hi, A, J, dt);
-    const double down = -position_cap(q[i] - L.lower[i], -qd, -a_hi, -a_lo, A, J, dt);
+    const double up = position_cap(room(L.upper[i] - q[i]), qd, a_lo, a_hi, A, J, dt);
+    const double down = -position_cap(room(q[i] - L.lower[i]), -qd, -a_hi, -a_lo, A, J, dt);
     const bool upper_short = up<a_lo, lower_short = down> a_hi;
     a_hi = std::min(a_hi, up);
     a_lo = std::max(a_lo, down);
@@ -277,6 +281,13 @@ void TwistToJoints::approach(const ArmLimits& L, double s_target, const VecX& qd
   for (int i = 0; i < n_; ++i) {
     const double J = L.jerk[i], A = L.acceleration[i];
     const double D = s_target * u_[i] - qd_prev[i];
+    // the target itself when one tick's step to it keeps the limits and can level off the
+    // next (else the cap's rounding leaves a residue near J dt^2 eps that it never closes)
+    const double step = D / dt;
+    if (std::abs(step) <= std::min(A, J * dt) && std::abs(step - qdd_prev[i]) <= J * dt) {
+      x_[i] = std::clamp(s_target * u_[i], lo_[i], hi_[i]);
+      continue;
+    }
     double a =
         D >= 0.0 ? std::min(A, velocity_cap(D, J, dt)) : std::max(-A, -velocity_cap(-D, J, dt));
     a = std::clamp(a, qdd_prev[i] - J * dt, qdd_prev[i] + J * dt);
@@ -304,16 +315,17 @@ const JointCommand& TwistToJoints::solve(const Mat6X& J_T, const VecX& q, const 
     out_.status = kBadInput;
     return out_;
   }
-  out_.status |= joint_velocity_bounds(L, config_.dt, q, qd_prev, qdd_prev, &lo_, &hi_);
+  out_.status |= joint_velocity_bounds(L, config_.dt, q, qd_prev, qdd_prev, &lo_, &hi_,
+                                       config_.position_margin);
   Vec6 V = V_T.allFinite() ? V_T : Vec6::Zero();
   if (!V_T.allFinite()) out_.status |= kBadInput;
   // the secondary task: toward the middle of each joint's range, in the null space, its
-  // velocity changed at most centering_accel a tick (the task's own changes keep the jerk)
+  // velocity changed at most centering_accel a tick (the task's own changes keep the jerk);
+  // off, none at once (the bounds bring the joints to rest within their limits)
   const double step = config_.centering_accel * config_.dt;
   for (int i = 0; i < n_; ++i) {
-    const double target =
-        centering_ ? -config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i])) : 0.0;
-    qd0_[i] += std::clamp(target - qd0_[i], -step, step);
+    const double target = -config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i]));
+    qd0_[i] = centering_ ? qd0_[i] + std::clamp(target - qd0_[i], -step, step) : 0.0;
   }
   // the twist's share along directions the arm has lost cannot be realised: scale it to zero
   JW_ = J_T;

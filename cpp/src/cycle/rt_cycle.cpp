@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
@@ -93,6 +94,8 @@ RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmMo
   qd_cmd_.setZero(arm.dof());
   qdd_cmd_.setZero(arm.dof());
   out_.qd_arm.setZero(arm.dof());
+  trail_.setZero(arm.dof(), kArmTrail);
+  remember_integral();
   J_T_.setZero(6, arm.dof());
   X_WT_arm_ = arm_tool_jacobian(arm, *arm_data_, q_arm_, &J_T_);
 }
@@ -105,7 +108,26 @@ void RtCycle::reset_arm(const double* q) noexcept {
   q_cmd_ = q_arm_;
   qd_cmd_.setZero();
   qdd_cmd_.setZero();
+  trail_size_ = 0;
+  remember_integral();
   X_WT_arm_ = arm_tool_jacobian(*arm_, *arm_data_, q_arm_, &J_T_);
+}
+
+void RtCycle::remember_integral() noexcept {
+  trail_head_ = (trail_head_ + 1) % kArmTrail;
+  trail_.col(trail_head_) = q_cmd_;
+  trail_size_ = std::min(trail_size_ + 1, kArmTrail);
+}
+
+double RtCycle::arm_parting(int ticks) const noexcept {
+  if (arm_ == nullptr) return 0.0;
+  const int n = std::clamp(ticks, 1, trail_size_);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    const int col = (trail_head_ - i + kArmTrail) % kArmTrail;
+    nearest = std::min(nearest, (trail_.col(col) - q_arm_).cwiseAbs().maxCoeff());
+  }
+  return nearest;
 }
 
 bool RtCycle::configure(const ControllerConfig& config) noexcept {
@@ -179,6 +201,7 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
     qdd_cmd_ = (c.qd - qd_cmd_) / dt_;
     qd_cmd_ = c.qd;
     q_cmd_ += c.qd * dt_;
+    remember_integral();
     out.qd_arm = c.qd;
     out.arm_scale = c.scale;
     out.arm_bend = c.bend;

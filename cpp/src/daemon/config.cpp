@@ -423,7 +423,8 @@ const std::vector<Key>& keys() {
           [](C& c) -> double& { return c.safety.arm_stale; }, Check::kPositive),
       number(
           "safety.arm_parting", "rad",
-          "with an arm: measured joints this far from the commands' integral: HOLD",
+          "with an arm: measured joints this far from each of the commands' integrals over the "
+          "last safety.arm_stale: HOLD",
           [](C& c) -> double& { return c.safety.arm_parting; }, Check::kPositive),
       flag("realtime.enabled", "SCHED_FIFO and mlockall when permitted (a warning when not)",
            [](C& c) -> bool& { return c.realtime; }),

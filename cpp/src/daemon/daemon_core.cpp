@@ -148,7 +148,9 @@ struct DaemonCore::Impl {
         // Until the first environment_t the cycle holds: its placeholder is never tracked.
         cycle_owned(make_cycle(environment, c, arm.get(), X_WT0, d)),
         cycle(*cycle_owned),
-        status_every(std::max(1L, std::lround(c.cycle.haptic_rate / c.status_rate))) {}
+        status_every(std::max(1L, std::lround(c.cycle.haptic_rate / c.status_rate))),
+        arm_trail(static_cast<int>(std::clamp(std::lround(c.safety.arm_stale * c.cycle.haptic_rate),
+                                              1L, static_cast<long>(RtCycle::kArmTrail)))) {}
 
   DaemonConfig config;
   Bus& bus;
@@ -164,6 +166,9 @@ struct DaemonCore::Impl {
   std::unique_ptr<RtCycle> cycle_owned;
   RtCycle& cycle;
   long status_every;
+  // The arm parts from its commands when its state is off each of their integrals over the
+  // last arm_stale (the state's age the safety allows; at most RtCycle::kArmTrail ticks).
+  int arm_trail;
   LoopStats stats;
 
   // Real-time side.
@@ -275,9 +280,11 @@ struct DaemonCore::Impl {
       if (last_config_applied) config_seq = in.config->at.seq;
       if (!last_config_applied) arbiter.refused(kConfigStream);
     }
-    // With an arm: while not ARMED and at rest, the commands start again where the arm is.
+    // With an arm: while not ARMED and at rest, the commands start again where the arm is;
+    // while its driver has stopped it (a reflex, its user stop), they stay at rest where it
+    // is, so that the first command after its recovery keeps its limits from rest.
     const bool armed = safety.state() == SafetyState::kArmed;
-    if (arm && in.arm_state != nullptr && !armed && cycle.arm_at_rest()) {
+    if (arm && in.arm_state != nullptr && (in.arm_reflex || (!armed && cycle.arm_at_rest()))) {
       cycle.reset_arm(in.arm_state->q);
     }
     SafetyInputs s;
@@ -285,10 +292,10 @@ struct DaemonCore::Impl {
     s.with_arm = arm != nullptr;
     s.has_arm = in.has_arm;
     s.t_arm = in.t_arm;
-    s.arm_fault = !arm                                              ? nullptr
-                  : in.arm_reflex                                   ? kArmReflex
-                  : cycle.arm_parting() > config.safety.arm_parting ? kArmParted
-                                                                    : nullptr;
+    s.arm_fault = !arm                                                       ? nullptr
+                  : in.arm_reflex                                            ? kArmReflex
+                  : cycle.arm_parting(arm_trail) > config.safety.arm_parting ? kArmParted
+                                                                             : nullptr;
     s.has_joint = in.has_joint;
     s.t_joint = in.t_joint;
     s.has_environment = in.has_environment;

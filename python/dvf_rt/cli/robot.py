@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import core
 from ..channels import ARM_COMMAND_CHANNEL, ARM_STATUS_CHANNEL
+from ..lcm_io import with_receive_buffer
 from .common import add_peer_options, add_span_option, ready, start_peer
 
 
@@ -82,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"dvf-rt robot: {err}", file=sys.stderr)
         return 2
     arm = load_panda(INSTRUMENT_X_ET)
-    lc, stop = start_peer(args.lcm_url, args.status_channel, "dvf-rt robot", args, "device")
+    # room in the socket for the commands of a host stall's catch-up (see peers.robot.Commands)
+    url = with_receive_buffer(args.lcm_url)
+    lc, stop = start_peer(url, args.status_channel, "dvf-rt robot", args, "device")
     ready("dvf-rt robot")
     ran = run_robot(
         lc,

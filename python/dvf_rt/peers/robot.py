@@ -41,10 +41,13 @@ def status_message(sim, utime: int):
 
 
 class Commands:
-    """The joint velocity commands heard, in order; one that does not decode or is not of the
-    arm's size is refused (counted)."""
+    """The joint velocity commands heard, in order, every one: the daemon catches up the ticks a
+    host stall held back in one burst, and a command LCM's queue dropped would be a step in
+    the stream the driver checks (a reflex). One that does not decode or is not of the arm's
+    size is refused (counted)."""
 
     def __init__(self, lc, channel: str, dof: int):
+        from ..lcm_io import subscribe
         from ..lcmtypes import lcmt_panda_command
 
         self.pending: list[np.ndarray] = []
@@ -61,7 +64,7 @@ class Commands:
                 return
             self.pending.append(np.array(m.joint_velocity, float))
 
-        lc.subscribe(channel, on_command)
+        subscribe(lc, channel, on_command)
 
     def take(self) -> list[np.ndarray]:
         out, self.pending = self.pending, []

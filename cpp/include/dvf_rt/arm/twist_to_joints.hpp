@@ -31,18 +31,23 @@ struct TwistToJointsConfig {
   double singular_threshold = 1e-3;
   // A twist whose share along lost directions is above this fraction is not realisable.
   double direction_tolerance = 1e-6;
+  // [rad] the commands' integral keeps this far inside each position limit: the driver checks
+  // its own integral, which differs from this side's by what a start again from the measured
+  // joints (RtCycle::reset_arm) leaves: the servo's residue, an encoder step.
+  double position_margin = 1e-3;
 };
 
 // Throws std::invalid_argument for a bad configuration.
 void check_twist_to_joints_config(const TwistToJointsConfig& config);
 
-// Per joint, the velocity bounds this tick [rad/s] keeping every limit: position (with room for
-// a jerk-limited stop before it), velocity, acceleration and jerk about the
-// previous command qd_prev and its rate qdd_prev. Where no acceleration keeps them all, the
-// joint brakes at its acceleration limit (the jerk limit given up), flagged.
+// Per joint, the velocity bounds this tick [rad/s] keeping every limit: position `margin`
+// [rad] inside it (with room for a jerk-limited stop before it; a joint already within the
+// margin goes no nearer), velocity, acceleration and jerk about the previous command qd_prev
+// and its rate qdd_prev. Where no acceleration keeps them all, the joint brakes at its
+// acceleration limit (the jerk limit given up), flagged.
 uint32_t joint_velocity_bounds(const ArmLimits& limits, double dt, const VecX& q,
-                               const VecX& qd_prev, const VecX& qdd_prev, VecX* lo,
-                               VecX* hi) noexcept;
+                               const VecX& qd_prev, const VecX& qdd_prev, VecX* lo, VecX* hi,
+                               double margin = 0.0) noexcept;
 
 struct JointCommand {
   VecX qd;             // [rad/s] the joint velocities to command this tick
@@ -66,8 +71,9 @@ class TwistToJoints {
   const JointCommand& solve(const Mat6X& J_T, const VecX& q, const VecX& qd_prev,
                             const VecX& qdd_prev, const Vec6& V_T) noexcept;
 
-  // The null-space motion toward mid-range on (default) or off; off, it ramps down to zero at
-  // centering_accel (a cycle holding brings the joints to rest).
+  // The null-space motion toward mid-range on (default) or off; off, it is dropped at once and
+  // the bounds bring the joints to rest within their limits (a cycle holding), where a ramp
+  // down at centering_accel would keep them moving for up to a second.
   void set_centering(bool on) noexcept { centering_ = on; }
   const VecX& lower_bound() const { return lo_; }  // this tick's, [rad/s]
   const VecX& upper_bound() const { return hi_; }

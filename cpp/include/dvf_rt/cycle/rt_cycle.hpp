@@ -97,18 +97,20 @@ class RtCycle {
   bool holding() const { return hold_; }
 
   // With an arm: start again from its measured joints q (dof values, finite: the caller
-  // checks), the commands' integral and history with them, at rest. For a daemon before it
-  // arms (and while it holds at rest), so that the commands start where the arm is.
+  // checks), the commands' integral and history with them, at rest. For a daemon before it arms
+  // (and while it holds at rest), so that the commands start where the arm is; and while the arm's
+  // driver has stopped it, since the driver ignores commands then and starts again from rest.
   void reset_arm(const double* q) noexcept;
-  // With an arm: whether the joint command and its rate are zero, and how far [rad] (the largest
-  // joint's) the measured joints are from the commands' integral (the servo's lag, or a blocked
-  // arm).
+  // With an arm: whether the joint command and its rate are zero; and how far [rad] (the
+  // largest joint's) the measured joints are from the nearest of the commands' integrals over
+  // the last `ticks` ticks (at most kArmTrail): a state is of the arm some ticks back (the
+  // commands in flight, a driver behind its stream), and the servo lags it; a blocked arm
+  // parts from all of them.
   bool arm_at_rest() const noexcept {
     return arm_ != nullptr && qd_cmd_.isZero(0.0) && qdd_cmd_.isZero(0.0);
   }
-  double arm_parting() const noexcept {
-    return arm_ != nullptr ? (q_cmd_ - q_arm_).cwiseAbs().maxCoeff() : 0.0;
-  }
+  static constexpr int kArmTrail = 64;
+  double arm_parting(int ticks = 1) const noexcept;
   // The tool's pose: the proxy's, or with an arm the latest measured.
   const SE3& pose() const { return arm_ != nullptr ? X_WT_arm_ : proxy_.pose(); }
   const ArmModel* arm() const { return arm_; }
@@ -135,6 +137,9 @@ class RtCycle {
   DeviceDataPtr arm_data_;
   std::unique_ptr<TwistToJoints> joints_;
   VecX q_arm_, q_cmd_, qd_cmd_, qdd_cmd_;
+  Eigen::MatrixXd trail_;  // the commands' integral of the last kArmTrail ticks, a ring
+  int trail_head_ = 0, trail_size_ = 0;
+  void remember_integral() noexcept;
   Mat6X J_T_;
   SE3 X_WT_arm_;
   bool hold_ = false;

@@ -49,7 +49,8 @@ struct SafetyConfig {
   // this (docs/security.md); else HOLD. 0: no enabling device (the proxy test bed).
   double enable_timeout = 0.0;
   // With an arm: its state older than this gives HOLD, as does its measured joints parting
-  // from the commands' integral by more than arm_parting, or its driver in a reflex.
+  // by more than arm_parting from each of the commands' integrals over the last arm_stale (a
+  // state as old as that is allowed), or its driver in a reflex.
   double arm_stale = 0.02;    // [s]
   double arm_parting = 0.01;  // [rad] (the servo lags by up to 3 mrad in the robot experiment)
 };
