@@ -902,16 +902,17 @@ def _peer_pid(root: int, peer: str) -> int:
 
 
 def test_up_says_which_peer_died_and_how(netns, tmp_path):
-    """SIGKILL to each peer of dvf-rt up in turn (environment, device, logger): up names it
-    and its signal, stops the others and exits 1."""
-    for peer in ("env", "device", "log"):
-        proc = start_up(netns, tmp_path / f"{peer}.lcm", 3600)
+    """SIGKILL to each peer of dvf-rt up in turn (environment, device, logger, and the
+    simulated arm under --robot kdl): up names it and its signal, stops the others and exits
+    1."""
+    for peer, args in (("env", ()), ("device", ()), ("log", ()), ("robot", ("--robot", "kdl"))):
+        proc = start_up(netns, tmp_path / f"{peer}.lcm", 3600, *args)
         os.kill(_peer_pid(proc.pid, peer), signal.SIGKILL)
         out, _ = proc.communicate(timeout=60)
         said = "".join(proc.lines) + out
         assert f"{peer} died (signal 9)" in said, said
         assert proc.returncode == 1, said
-    print("up named each killed peer (env, device, log) with its signal, exit 1")
+    print("up named each killed peer (env, device, log, robot) with its signal, exit 1")
 
 
 def test_the_daemon_holds_without_its_environment_and_runs_on_without_a_logger(netns, tmp_path):

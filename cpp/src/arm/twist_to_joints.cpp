@@ -281,11 +281,12 @@ void TwistToJoints::approach(const ArmLimits& L, double s_target, const VecX& qd
   for (int i = 0; i < n_; ++i) {
     const double J = L.jerk[i], A = L.acceleration[i];
     const double D = s_target * u_[i] - qd_prev[i];
-    // the target itself when one tick's step to it keeps the limits and can level off the
-    // next (else the cap's rounding leaves a residue near J dt^2 eps that it never closes)
+    // rest itself when one tick's step to it keeps the limits and can level off the next (the
+    // cap's rounding leaves a residue near J dt^2 eps that it never closes: not at rest)
     const double step = D / dt;
-    if (std::abs(step) <= std::min(A, J * dt) && std::abs(step - qdd_prev[i]) <= J * dt) {
-      x_[i] = std::clamp(s_target * u_[i], lo_[i], hi_[i]);
+    if (s_target * u_[i] == 0.0 && std::abs(step) <= std::min(A, J * dt) &&
+        std::abs(step - qdd_prev[i]) <= J * dt) {
+      x_[i] = std::clamp(0.0, lo_[i], hi_[i]);
       continue;
     }
     double a =
