@@ -268,3 +268,30 @@ def test_a_tracker_refuses_a_bad_configuration():
         CardiacPhase(heart_rate=1.2, systole=0.9)
     with pytest.raises(ValueError, match="expected one of"):
         modality("mri")
+
+
+def test_the_tracker_peer_runs_on_when_a_signal_interrupts_its_wait_for_messages():
+    """LCM says a wait a signal interrupted with an OSError (lcm_handle_timeout() returned -1):
+    the peer takes what has arrived at its next tick and stops when stop() says so, as on
+    `dvf-rt up`'s SIGTERM (before, the peer died of it, exit 70, and up said so)."""
+    from dvf_rt.peers.tracker import Registration, run_tracker
+
+    class InterruptedBus:
+        waits = 0
+
+        def subscribe(self, _channel, _handler):
+            return None
+
+        def publish(self, _channel, _data):
+            pass
+
+        def handle_timeout(self, _ms):
+            self.waits += 1
+            if self.waits % 3 == 0:
+                raise OSError("lcm_handle_timeout() returned -1")
+            return 0
+
+    bus = InterruptedBus()
+    channels = {"observation": "OBS", "ecg": "ECG", "environment": "ENV"}
+    done = run_tracker(bus, channels, TrackerConfig(), Registration(), 0.05, lambda: False, 1000.0)
+    assert bus.waits > 20 and done["sent"] == 0  # every tick waited, no frame, nothing sent

@@ -121,14 +121,15 @@ class Bench {
     send(config.channels.config, c);
   }
   // The arm's state as its driver publishes it after a period (robot_mode from its reflex).
-  void send_arm(const ArmSim& sim) {
+  // `offset` [rad] is added to its measured joints (a reading the arm's motion did not give).
+  void send_arm(const ArmSim& sim, const VecX& offset = VecX::Zero(7)) {
     dvf_lcm::lcmt_panda_status m{};
     m.utime = clock.wall_us();
     m.num_joints = sim.arm().dof();
     const auto values = [](const VecX& v) {
       return std::vector<double>(v.data(), v.data() + v.size());
     };
-    m.joint_position = values(sim.measured_position());
+    m.joint_position = values(sim.measured_position() + offset);
     m.joint_position_desired = values(sim.q_desired());
     m.joint_velocity = values(sim.qd());
     m.joint_velocity_desired = values(sim.qd_desired());
@@ -1128,4 +1129,41 @@ TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeep
     EXPECT_EQ(sim.reflex(), kReflexNone) << "after the " << stop << " s stop";
     EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
   }
+}
+
+TEST(DaemonCore, AMeasuredJointPastItsLimitGivesHold) {
+  // As above; for 50 ms the arm reports joint 4 1 mrad past its upper limit (where its motion
+  // did not take it), then its true state again.
+  const ArmModel arm = panda_model();
+  const VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
+  ArmSim sim(arm, ArmServoConfig{}, q0);
+  DeviceDataPtr data = make_device_data(arm.chain());
+  const Vec3 start = Vec3(0.3, 0.0, 1.0).normalized();
+  Bench b(with_panda(), 5.0, arm_tool_pose(arm, *data, q0).p - 0.017 * start);
+  size_t taken = 0;
+  VecX offset = VecX::Zero(7);
+  b.before_tick = [&](long) {
+    if (taken < b.arm_commands.size()) {
+      const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
+      const VecX qd = Eigen::Map<const VecX>(m.joint_velocity.data(), m.num_joint_velocity);
+      sim.step(&qd);
+    }
+    b.send_arm(sim, offset);
+  };
+  b.arm_and_settle();
+  b.run_for(0.5);
+  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  const long k_past = b.k;
+  b.before_tick = [&, inner = b.before_tick](long k) {
+    offset[3] = k < k_past + 50 ? arm.limits().upper[3] + 0.001 - sim.measured_position()[3] : 0.0;
+    inner(k);
+  };
+  b.run_for(0.05);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+  const dvf_lcm::status_t* past = b.first_status("arm past a joint's position limit (measured)");
+  ASSERT_NE(past, nullptr);
+  EXPECT_LE(b.tick_of(*past), k_past + 2);  // the tick after the state that says so
+  b.run_for(0.5);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  EXPECT_EQ(sim.reflex(), kReflexNone);
 }

@@ -86,8 +86,9 @@ void check_twist_to_joints_config(const TwistToJointsConfig& c) {
 
 uint32_t joint_velocity_bounds(const ArmLimits& L, double dt, const VecX& q, const VecX& qd_prev,
                                const VecX& qdd_prev, VecX* lo, VecX* hi, double margin) noexcept {
-  // the room to a limit `d` [rad] ahead: less the margin, none within it, negative past the limit
-  const auto room = [margin](double d) { return d >= margin ? d - margin : std::min(d, 0.0); };
+  // the room to a limit `d` [rad] ahead: less the margin; none within it or past the limit
+  // (a joint there goes no nearer; at rest it is held, moving toward the limit it is braked)
+  const auto room = [margin](double d) { return d >= margin ? d - margin : 0.0; };
   uint32_t status = kOk;
   for (int i = 0; i < q.size(); ++i) {
     const double v = L.velocity[i], A = L.acceleration[i], J = L.jerk[i], qd = qd_prev[i];

@@ -130,6 +130,12 @@ double RtCycle::arm_parting(int ticks) const noexcept {
   return nearest;
 }
 
+bool RtCycle::arm_within_limits() const noexcept {
+  if (arm_ == nullptr) return true;
+  const ArmLimits& L = arm_->limits();
+  return (q_arm_.array() >= L.lower.array()).all() && (q_arm_.array() <= L.upper.array()).all();
+}
+
 bool RtCycle::configure(const ControllerConfig& config) noexcept {
   if (!step_.configure(config)) return false;
   config_.controller = config;

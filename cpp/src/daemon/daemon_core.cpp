@@ -48,6 +48,7 @@ struct ArmCommandRecord {
 
 constexpr const char* kArmReflex = "arm stopped by its driver (reflex or user stop)";
 constexpr const char* kArmParted = "arm parted from its command (blocked, or its servo lost)";
+constexpr const char* kArmPastLimit = "arm past a joint's position limit (measured)";
 
 // The arm of `config.arm`, or none without a URDF. Throws std::invalid_argument naming the key.
 std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
@@ -294,6 +295,7 @@ struct DaemonCore::Impl {
     s.t_arm = in.t_arm;
     s.arm_fault = !arm                                                       ? nullptr
                   : in.arm_reflex                                            ? kArmReflex
+                  : !cycle.arm_within_limits()                               ? kArmPastLimit
                   : cycle.arm_parting(arm_trail) > config.safety.arm_parting ? kArmParted
                                                                              : nullptr;
     s.has_joint = in.has_joint;

@@ -159,7 +159,9 @@ def loop_case(args):
             cmd += ["--config", str(conf)]
         done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=duration + 120)
         if done.returncode != 0:
-            raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
+            raise RuntimeError(
+                f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}{done.stderr[-600:]}"
+            )
         s = run_summary(load_run(log), settle=SETTLE)
     return [name, tool, s["TTE_true"] * 1e3, s["TTE"] * 1e3]
 

@@ -97,7 +97,9 @@ def run(s, environment: str = "sphere") -> tuple[dict, dict]:
             cmd += ["--robot", "kdl"]
         done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=s.duration + 90)
         if done.returncode != 0:
-            raise RuntimeError(f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}")
+            raise RuntimeError(
+                f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}{done.stderr[-600:]}"
+            )
         r = load_run(log)
         summary = run_summary(r, settle=s.settle)
     armed = r["safety"] == ARMED

@@ -130,7 +130,10 @@ def run_tracker(
     while not stop() and (duration <= 0 or clock.elapsed() < duration):
         utime = wall_utime()
         peer.now = 1e-6 * (utime - wall0)
-        while lc.handle_timeout(0) > 0:
+        try:
+            while lc.handle_timeout(0) > 0:
+                pass
+        except OSError:  # a signal interrupted the wait (up's stop): the next tick takes the rest
             pass
         m = peer.message(seq, utime)
         if m is not None:

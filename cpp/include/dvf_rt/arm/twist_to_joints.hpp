@@ -42,9 +42,9 @@ void check_twist_to_joints_config(const TwistToJointsConfig& config);
 
 // Per joint, the velocity bounds this tick [rad/s] keeping every limit: position `margin`
 // [rad] inside it (with room for a jerk-limited stop before it; a joint already within the
-// margin goes no nearer), velocity, acceleration and jerk about the previous command qd_prev
-// and its rate qdd_prev. Where no acceleration keeps them all, the joint brakes at its
-// acceleration limit (the jerk limit given up), flagged.
+// margin, or past the limit, goes no nearer), velocity, acceleration and jerk about the previous
+// command qd_prev and its rate qdd_prev. Where no acceleration keeps them all, the joint brakes at
+// its acceleration limit (the jerk limit given up), flagged.
 uint32_t joint_velocity_bounds(const ArmLimits& limits, double dt, const VecX& q,
                                const VecX& qd_prev, const VecX& qdd_prev, VecX* lo, VecX* hi,
                                double margin = 0.0) noexcept;

@@ -111,6 +111,8 @@ class RtCycle {
   }
   static constexpr int kArmTrail = 64;
   double arm_parting(int ticks = 1) const noexcept;
+  // With an arm: whether its measured joints are within their position limits (true without).
+  bool arm_within_limits() const noexcept;
   // The tool's pose: the proxy's, or with an arm the latest measured.
   const SE3& pose() const { return arm_ != nullptr ? X_WT_arm_ : proxy_.pose(); }
   const ArmModel* arm() const { return arm_; }

@@ -50,7 +50,8 @@ struct SafetyConfig {
   double enable_timeout = 0.0;
   // With an arm: its state older than this gives HOLD, as does its measured joints parting
   // by more than arm_parting from each of the commands' integrals over the last arm_stale (a
-  // state as old as that is allowed), or its driver in a reflex.
+  // state as old as that is allowed), or past a joint's position limit, or its driver in a
+  // reflex.
   double arm_stale = 0.02;    // [s]
   double arm_parting = 0.01;  // [rad] (the servo lags by up to 3 mrad in the robot experiment)
 };
@@ -71,7 +72,7 @@ struct SafetyInputs {
   bool with_arm = false;            // the fixture acts on an arm
   bool has_arm = false;             // an arm state was ever accepted
   double t_arm = 0.0;               // [s] the newest accepted one's time
-  const char* arm_fault = nullptr;  // the arm's own fault (parted, reflex), or none
+  const char* arm_fault = nullptr;  // the arm's own fault (reflex, past a limit, parted), or none
   bool arm = false;                 // an arm request arrived
   bool disarm = false;              // a disarm request arrived
   bool stop = false;                // the daemon is stopping
