@@ -1083,25 +1083,39 @@ TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSamp
   std::remove(path.c_str());
 }
 
-TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeepsTheLimits) {
-  // The simulated Panda steps on each tick's joint command and the daemon takes its state the
-  // next tick (dvf-rt robot in lockstep); the beating sphere 2 mm below the instrument's tip.
-  const ArmModel arm = panda_model();
-  const ArmLimits& L = arm.limits();
-  const VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
-  ArmSim sim(arm, ArmServoConfig{}, q0);
-  DeviceDataPtr data = make_device_data(arm.chain());
-  const Vec3 start = Vec3(0.3, 0.0, 1.0).normalized();
-  Bench b(with_panda(), 5.0, arm_tool_pose(arm, *data, q0).p - 0.017 * start);
+// The daemon driving the simulated Panda in lockstep, as dvf-rt robot does: each tick the
+// command of the tick before steps the arm, and its state is sent with `offset` [rad] added to
+// its measured joints (a reading its motion did not give); the beating sphere 2 mm below the
+// instrument's tip.
+struct PandaBench {
+  ArmModel arm = panda_model();
+  VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
+  ArmSim sim{arm, ArmServoConfig{}, q0};
+  VecX offset = VecX::Zero(7);
+  Bench b{with_panda(), 5.0, sphere_center()};
   size_t taken = 0;
-  b.before_tick = [&](long) {
-    if (taken < b.arm_commands.size()) {
-      const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
-      const VecX qd = Eigen::Map<const VecX>(m.joint_velocity.data(), m.num_joint_velocity);
-      sim.step(&qd);
-    }
-    b.send_arm(sim);
-  };
+
+  PandaBench() {
+    b.before_tick = [this](long) {
+      if (taken < b.arm_commands.size()) {
+        const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
+        const VecX qd = Eigen::Map<const VecX>(m.joint_velocity.data(), m.num_joint_velocity);
+        sim.step(&qd);
+      }
+      b.send_arm(sim, offset);
+    };
+  }
+  Vec3 sphere_center() const {
+    DeviceDataPtr data = make_device_data(arm.chain());
+    return arm_tool_pose(arm, *data, q0).p - 0.017 * Vec3(0.3, 0.0, 1.0).normalized();
+  }
+};
+
+TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeepsTheLimits) {
+  PandaBench p;
+  Bench& b = p.b;
+  ArmSim& sim = p.sim;
+  const ArmLimits& L = p.arm.limits();
   b.arm_and_settle();
   // Its user stop pressed twice while it moves: for 30 ms (released while a stop ramp would
   // still run), then for 0.3 s. The driver ignores the commands meanwhile and its recovery
@@ -1132,30 +1146,16 @@ TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeep
 }
 
 TEST(DaemonCore, AMeasuredJointPastItsLimitGivesHold) {
-  // As above; for 50 ms the arm reports joint 4 1 mrad past its upper limit (where its motion
-  // did not take it), then its true state again.
-  const ArmModel arm = panda_model();
-  const VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
-  ArmSim sim(arm, ArmServoConfig{}, q0);
-  DeviceDataPtr data = make_device_data(arm.chain());
-  const Vec3 start = Vec3(0.3, 0.0, 1.0).normalized();
-  Bench b(with_panda(), 5.0, arm_tool_pose(arm, *data, q0).p - 0.017 * start);
-  size_t taken = 0;
-  VecX offset = VecX::Zero(7);
-  b.before_tick = [&](long) {
-    if (taken < b.arm_commands.size()) {
-      const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
-      const VecX qd = Eigen::Map<const VecX>(m.joint_velocity.data(), m.num_joint_velocity);
-      sim.step(&qd);
-    }
-    b.send_arm(sim, offset);
-  };
+  // For 50 ms the arm reports joint 4 1 mrad past its upper limit, then its true state again.
+  PandaBench p;
+  Bench& b = p.b;
   b.arm_and_settle();
   b.run_for(0.5);
   ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
   const long k_past = b.k;
-  b.before_tick = [&, inner = b.before_tick](long k) {
-    offset[3] = k < k_past + 50 ? arm.limits().upper[3] + 0.001 - sim.measured_position()[3] : 0.0;
+  const double upper = p.arm.limits().upper[3];
+  b.before_tick = [&p, &b, k_past, upper, inner = b.before_tick](long k) {
+    p.offset[3] = k < k_past + 50 ? upper + 0.001 - p.sim.measured_position()[3] : 0.0;
     inner(k);
   };
   b.run_for(0.05);
@@ -1165,5 +1165,5 @@ TEST(DaemonCore, AMeasuredJointPastItsLimitGivesHold) {
   EXPECT_LE(b.tick_of(*past), k_past + 2);  // the tick after the state that says so
   b.run_for(0.5);
   EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  EXPECT_EQ(sim.reflex(), kReflexNone);
+  EXPECT_EQ(p.sim.reflex(), kReflexNone);
 }
