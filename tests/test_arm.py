@@ -127,6 +127,8 @@ def test_bad_arm_inputs_are_refused():
         core.ArmModel(str(PANDA_URDF), "panda_link0", "panda_hand_tcp", np.ones(7), -np.ones(7))
     with pytest.raises(ValueError, match="TwistToJoints: dt must be > 0"):
         core.TwistToJoints(load_panda(), dt=0.0)
+    with pytest.raises(ValueError, match="TwistToJoints: position_margin must be >= 0 \\[rad\\]"):
+        core.TwistToJoints(load_panda(), position_margin=-1e-3)
     solver = core.TwistToJoints(load_panda())
     with pytest.raises(ValueError, match="TwistToJoints.solve: J_T: expected shape \\(6, 7\\)"):
         solver.solve(np.zeros((6, 6)), panda_ready(), np.zeros(7), np.zeros(7), np.zeros(6))

@@ -473,8 +473,8 @@ class TwistToJoints:
     """
     The tool's twist to joint velocities by saturation in the null space: the twist's direction kept, its magnitude scaled to the joints' limits this tick.
     """
-    DEFAULTS: typing.ClassVar[dict] = {'direction_tolerance': 1e-06, 'singular_threshold': 0.001, 'centering_accel': 0.5, 'centering_gain': 0.5, 'dt': 0.001}
-    def __init__(self, arm: ArmModel, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, centering_gain: typing.SupportsFloat | typing.SupportsIndex = 0.5, centering_accel: typing.SupportsFloat | typing.SupportsIndex = 0.5, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.001, direction_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
+    DEFAULTS: typing.ClassVar[dict] = {'position_margin': 0.001, 'direction_tolerance': 1e-06, 'singular_threshold': 0.001, 'centering_accel': 0.5, 'centering_gain': 0.5, 'dt': 0.001}
+    def __init__(self, arm: ArmModel, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, centering_gain: typing.SupportsFloat | typing.SupportsIndex = 0.5, centering_accel: typing.SupportsFloat | typing.SupportsIndex = 0.5, singular_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.001, direction_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, position_margin: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
         ...
     def solve(self, J_T: typing.Any, q: typing.Any, qd_prev: typing.Any, qdd_prev: typing.Any, V_T: typing.Any) -> JointCommand:
         """
