@@ -260,6 +260,6 @@ if(DVF_BUILD_PYTHON)
   # dvf-rtd on the venv's PATH too (scikit-build-core's scripts directory).
   install(TARGETS dvf-rtd RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
   install(DIRECTORY ${_gen}/python/dvf_lcm/ DESTINATION dvf_rt/lcmtypes)
-  # dvf-rt bench compiles its Pinocchio baseline with the suite's own timing header.
-  install(FILES cpp/bench/timing.hpp DESTINATION dvf_rt/bench)
+  # dvf-rt bench compiles its Pinocchio baseline with the suite's own timing and motion headers.
+  install(FILES cpp/bench/timing.hpp cpp/bench/arm_trajectory.hpp DESTINATION dvf_rt/bench)
 endif()

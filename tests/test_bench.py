@@ -52,6 +52,7 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
         "cycle",
         "simulator",
         "auth",
+        "arm",
     }
     for r in rows:
         # each figure a median of repetitions that really timed something: every repetition
@@ -63,6 +64,12 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
     for r in rows:
         if "max_difference" in r:
             assert r["max_difference"] < 5e-12, r
+    # The arm's joint command against KDL's unbounded solve: where ours met the motion's twist,
+    # both commands give the tool that twist; KDL's leaves the joints' bounds at some states
+    # (what the bounds are there for), and ours met most of them in full.
+    command = next(r for r in rows if r["group"] == "arm" and "task_difference" in r)
+    assert command["task_difference"] < 1e-9, command
+    assert 0.0 < command["baseline_out_of_bounds"] and command["scaled_fraction"] < 0.5, command
     step = next(r for r in rows if r["group"] == "step")
     assert step["limited_fraction"] > 0.1  # the row that names the limits makes them bind
     # SE(3) against the closed forms in numpy; scipy's general expm/logm as context, no goal

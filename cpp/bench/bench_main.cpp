@@ -1,17 +1,23 @@
 // dvf-rt-bench: the core's costs, each beside a baseline timed in the same process (see
-// timing.hpp). Groups: se3, dynamics, estimator, reference, step, cycle, simulator, auth.
+// timing.hpp). Groups: se3, dynamics, estimator, reference, step, cycle, simulator, auth,
+// and arm when an arm is given (its chain, the maker's limits, a pose to move about).
 //   dvf-rt-bench DEVICE_URDF [--reps R] [--calls N] [--only GROUP]
+//                [--arm URDF BASE TIP ACCELERATION JERK Q0]   (the last three: comma lists)
 // Rows whose baseline lives elsewhere (Pinocchio, numpy) print ours alone; dvf-rt bench joins
 // them with those baselines.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <kdl/chainiksolvervel_pinv_nso.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "arm_trajectory.hpp"
 #include "device/device_data.hpp"
 #include "dvf_lcm/joint_state_t.hpp"
+#include "dvf_rt/arm/twist_to_joints.hpp"
 #include "dvf_rt/common/channels.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
@@ -437,12 +443,137 @@ void group_auth(const Options& o) {
       decode);
 }
 
+// The arm's tick (arm/): the tool's pose and body Jacobian, and the joint command, at the states
+// of a smooth joint motion about the arm's start pose (arm_trajectory.hpp, shared with the
+// Pinocchio baseline), the twist demanded that of the motion. The joint command's previous
+// command is its own (a closed loop, as in RtCycle), from 300 ticks in. Against KDL's own
+// solvers on the same chain: JntToJac + JntToCart taken to the tool's body frame, and the
+// pseudo-inverse velocity solver with its null-space motion toward mid-range (no bounds).
+struct ArmState {
+  VecX q, qd_prev, qdd_prev;  // [rad], [rad/s], [rad/s^2]
+  Vec6 V;                     // the tool's body twist demanded
+};
+
+void group_arm(const Options& o, const ArmModel& arm, const VecX& q0) {
+  const int n = arm.dof();
+  DeviceDataPtr ours = make_device_data(arm.chain()), kdl = make_device_data(arm.chain());
+  const ArmLimits& L = arm.limits();
+  constexpr int kWarm = 300, kStates = 1000;
+  TwistToJoints solver(arm, TwistToJointsConfig{});
+  std::vector<ArmState> states;
+  Mat6X J(6, n), J_kdl(6, n);
+  VecX q, qd, qdd, qd_prev, qdd_prev;
+  arm_motion(0, q0, &q, &qd_prev, &qdd_prev);
+  for (int k = 0; k < kWarm + kStates; ++k) {
+    arm_motion(k, q0, &q, &qd, &qdd);
+    arm_tool_jacobian(arm, *ours, q, &J);
+    const Vec6 V = J * qd;
+    if (k >= kWarm) states.push_back({q, qd_prev, qdd_prev, V});
+    const VecX& out = solver.solve(J, q, qd_prev, qdd_prev, V).qd;
+    qdd_prev = (out - qd_prev) / TwistToJointsConfig{}.dt;
+    qd_prev = out;
+  }
+  // KDL's body Jacobian of the tool, rotation first as ours: J_kdl.
+  const auto kdl_body = [&](const VecX& q) {
+    kdl->q.data = q;
+    kdl->jac.JntToJac(kdl->q, kdl->J);
+    kdl->fk.JntToCart(kdl->q, kdl->frame);
+    kdl->J.changeBase(kdl->frame.M.Inverse());
+    J_kdl.topRows<3>() = kdl->J.data.bottomRows<3>();
+    J_kdl.bottomRows<3>() = kdl->J.data.topRows<3>();
+  };
+  double worst = 0.0;
+  for (const ArmState& x : states) {
+    const SE3 X_WT = arm_tool_jacobian(arm, *ours, x.q, &J);
+    kdl_body(x.q);
+    worst = std::max({worst, (J - J_kdl).cwiseAbs().maxCoeff(),
+                      (X_WT.p - Vec3(kdl->frame.p.data)).cwiseAbs().maxCoeff()});
+  }
+  char extra[192];
+  std::snprintf(extra, sizeof extra, ", \"max_difference\": %.3g", worst);
+  compare(
+      "arm", "tool pose and body Jacobian (Panda, 7 joints)",
+      "KDL JntToJac + JntToCart, changeBase to the tool", o,
+      [&](int i) {
+        const SE3 X = arm_tool_jacobian(arm, *ours, states[i % kStates].q, &J);
+        sink += X.p.x() + J(0, 0);
+      },
+      [&](int i) {
+        kdl_body(states[i % kStates].q);
+        sink += kdl->frame.p.x() + J_kdl(0, 0);
+      },
+      extra);
+
+  // The joint command: Jacobian and solve per tick.
+  KDL::JntArray mid(n), weights(n), qd_kdl(n);
+  for (int i = 0; i < n; ++i) mid(i) = 0.5 * (L.lower[i] + L.upper[i]), weights(i) = 1.0;
+  KDL::ChainIkSolverVel_pinv_nso nso(arm.chain().chain(), mid, weights, 1e-5, 150,
+                                     TwistToJointsConfig{}.centering_gain);
+  const auto kdl_solve = [&](const ArmState& x) {
+    kdl->q.data = x.q;
+    kdl->fk.JntToCart(kdl->q, kdl->frame);
+    // the body twist to KDL's: base axes, about the tool's origin, translation first
+    const KDL::Vector w(x.V[0], x.V[1], x.V[2]), v(x.V[3], x.V[4], x.V[5]);
+    nso.CartToJnt(kdl->q, KDL::Twist(kdl->frame.M * v, kdl->frame.M * w), qd_kdl);
+  };
+  double task = 0.0, scaled = 0.0, kdl_out = 0.0;
+  for (const ArmState& x : states) {
+    arm_tool_jacobian(arm, *ours, x.q, &J);
+    const JointCommand& c = solver.solve(J, x.q, x.qd_prev, x.qdd_prev, x.V);
+    kdl_solve(x);
+    if (c.scale < 1.0) {
+      scaled += 1.0 / kStates;
+      continue;
+    }
+    task = std::max(task, (J * (c.qd - qd_kdl.data)).norm() / x.V.norm());
+    const VecX& lo = solver.lower_bound();
+    const VecX& hi = solver.upper_bound();
+    kdl_out += ((qd_kdl.data - lo).minCoeff() < 0.0 || (hi - qd_kdl.data).minCoeff() < 0.0) /
+               static_cast<double>(kStates);
+  }
+  // the twists demanded, summed (|V|^2) for the Pinocchio baseline's own to be checked against
+  double twists = 0.0;
+  for (const ArmState& x : states) twists += x.V.squaredNorm();
+  std::snprintf(extra, sizeof extra,
+                ", \"task_difference\": %.3g, \"scaled_fraction\": %.3f, "
+                "\"baseline_out_of_bounds\": %.3f, \"twist_check\": %.17g",
+                task, scaled, kdl_out, twists);
+  compare(
+      "arm", "joint command (body Jacobian, TwistToJoints::solve: four limits, SNS)",
+      "KDL ChainIkSolverVel_pinv_nso (SVD, null space toward mid-range, no bounds)", o,
+      [&](int i) {
+        const ArmState& x = states[i % kStates];
+        arm_tool_jacobian(arm, *ours, x.q, &J);
+        sink += solver.solve(J, x.q, x.qd_prev, x.qdd_prev, x.V).qd(0);
+      },
+      [&](int i) {
+        kdl_solve(states[i % kStates]);
+        sink += qd_kdl(0);
+      },
+      extra);
+}
+
 }  // namespace
+
+// A comma list of numbers, or an empty vector when it is not one.
+VecX numbers(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    v.push_back(std::strtod(item.c_str(), &end));
+    if (item.empty() || *end != '\0' || !std::isfinite(v.back())) return VecX();
+  }
+  return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
 
 int main(int argc, char** argv) {
   Options o;
   std::string only, urdf;
-  for (int i = 1; i < argc; ++i) {
+  std::vector<std::string> arm_args;
+  bool bad = false;
+  for (int i = 1; i < argc && !bad; ++i) {
     const std::string a = argv[i];
     if ((a == "--reps" || a == "--calls" || a == "--only") && i + 1 < argc) {
       const char* v = argv[++i];
@@ -450,17 +581,26 @@ int main(int argc, char** argv) {
         only = v;
       else
         (a == "--reps" ? o.reps : o.calls) = std::atoi(v);
+    } else if (a == "--arm" && i + 6 < argc) {
+      arm_args.assign(argv + i + 1, argv + i + 7);
+      i += 6;
     } else if (urdf.empty() && a[0] != '-') {
       urdf = a;
     } else {
-      urdf.clear();
-      break;
+      bad = true;
     }
   }
-  if (urdf.empty() || o.reps < 1 || o.calls < 100) {
+  VecX accel, jerk, q0;
+  if (!arm_args.empty()) {
+    accel = numbers(arm_args[3]), jerk = numbers(arm_args[4]), q0 = numbers(arm_args[5]);
+    bad = bad || accel.size() == 0 || accel.size() != jerk.size() || q0.size() != accel.size();
+  }
+  if (bad || urdf.empty() || o.reps < 1 || o.calls < 100 || (only == "arm" && arm_args.empty())) {
     std::fprintf(stderr,
                  "usage: dvf-rt-bench DEVICE_URDF [--reps R(>=1)] [--calls N(>=100)] "
-                 "[--only se3|dynamics|estimator|reference|step|cycle|simulator|auth]\n");
+                 "[--only se3|dynamics|estimator|reference|step|cycle|simulator|auth|arm] "
+                 "[--arm URDF BASE TIP ACCELERATION JERK Q0] (comma lists, one per joint; "
+                 "--only arm needs --arm)\n");
     return 2;
   }
   const DeviceModel model = DeviceModel::from_urdf_file(urdf, "base", "stylus");
@@ -473,5 +613,15 @@ int main(int argc, char** argv) {
   if (want("cycle")) group_cycle(o, model);
   if (want("simulator")) group_simulator(o);
   if (want("auth")) group_auth(o);
+  if (!arm_args.empty() && want("arm")) {
+    const ArmModel arm(DeviceModel::from_urdf_file(arm_args[0], arm_args[1], arm_args[2]), SE3{},
+                       accel, jerk);
+    if (q0.size() != arm.dof()) {
+      std::fprintf(stderr, "dvf-rt-bench: --arm Q0 has %d joints, the chain %d\n",
+                   static_cast<int>(q0.size()), arm.dof());
+      return 2;
+    }
+    group_arm(o, arm, q0);
+  }
   return sink == 12345.678 ? 1 : 0;
 }

@@ -82,14 +82,16 @@ void compare(const char* group, const char* name, const char* baseline, const Op
   print_row(group, name, baseline, o, calls, sa, &sb, &sr, extra);
 }
 
-// Ours alone (its baseline runs elsewhere: another binary or Python, matched by name).
+// Ours alone (its baseline runs elsewhere: another binary or Python, matched by name); `what`
+// says how a baseline binary computes the row when that needs saying.
 template <typename A>
-void alone(const char* group, const char* name, const Options& o, A&& ours, int calls = 0) {
+void alone(const char* group, const char* name, const Options& o, A&& ours, int calls = 0,
+           const char* what = "", const std::string& extra = "") {
   calls = calls > 0 ? calls : o.calls;
   std::vector<double> a;
   batch_ns(ours, calls / 10 + 1);
   for (int rep = 0; rep < o.reps; ++rep) a.push_back(batch_ns(ours, calls));
-  print_row(group, name, "", o, calls, spread(a), nullptr, nullptr);
+  print_row(group, name, what, o, calls, spread(a), nullptr, nullptr, extra);
 }
 
 }  // namespace dvf_rt::bench

@@ -60,6 +60,21 @@ GOALS = [
     ),
     ("cycle", "one 5 ms", "numpy", "", None),
     ("auth", "", "LCM decode", "reported: a 1 kHz stream's cost beside its decode", None),
+    (
+        "arm",
+        "tool pose",
+        "KDL",
+        "overhead over KDL's own solvers under 10 %",
+        lambda r: r["ratio"][0] < 1.10,
+    ),
+    (
+        "arm",
+        "joint command",
+        "KDL",
+        "at most 3x KDL's unbounded solve (the four limits and the SNS on top)",
+        lambda r: r["ratio"][0] <= 3.0,
+    ),
+    ("arm", "", "Pinocchio", "ratio to Pinocchio reported", None),
 ]
 
 

@@ -139,6 +139,25 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
             )
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")
+    for r in timing:
+        if r["group"] == "arm" and "task_difference" in r:
+            out.append(
+                f"arm: {r['name']}: at 1000 states of a smooth joint motion about the Panda's "
+                "ready pose (cpp/bench/arm_trajectory.hpp: 0.05 rad at 0.7 Hz and 2 mrad at "
+                "40 rad/s on every joint), the twist demanded that of the motion and the "
+                "previous command the solve's own. Ours scaled the twist in "
+                f"{100 * r['scaled_fraction']:.1f} % of them (the scale's level-off, "
+                "`scale_cap`, holds back a twist that grows faster than the jerk limits would "
+                "let a scale rise and level off); KDL's unbounded command left that tick's "
+                f"joint bounds in {100 * r['baseline_out_of_bounds']:.1f} %. Where ours met the "
+                "twist in full, the tool twists of the two commands agree to "
+                f"{r['task_difference']:.1g} of |V|."
+            )
+        elif r["group"] == "arm" and "max_difference" in r:
+            out.append(
+                f"arm: {r['name']}: ours and KDL's agree to {r['max_difference']:.1g} (the "
+                "Jacobian's entries, the tool's position [m]) at the same states."
+            )
     out.append(
         "Pinocchio is the PyPI `pin` wheel (its C++ headers and libraries), compiled by dvf-rt "
         "bench on first use; without it those rows are left out."
