@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -303,13 +304,13 @@ const std::vector<double> kPandaReady = {0.0, -M_PI / 4, 0.0,     -3 * M_PI / 4,
 const std::vector<double> kPandaAcceleration = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
 const std::vector<double> kPandaJerk = {7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0};
 
-DaemonConfig with_panda() {
+DaemonConfig with_panda(const std::vector<double>& q0 = kPandaReady) {
   DaemonConfig c;
   c.arm.urdf = DVF_TEST_PANDA_URDF;
   c.arm.tool_rpy = Vec3(M_PI, 0.0, 0.0);
   c.arm.acceleration = kPandaAcceleration;
   c.arm.jerk = kPandaJerk;
-  c.arm.q0 = kPandaReady;
+  c.arm.q0 = q0;
   c.cycle.control_rate = 1000.0;
   return c;
 }
@@ -1089,13 +1090,19 @@ TEST(DaemonCore, ReplayOfItsLogReproducesEveryCycleBitForBitAndFindsAChangedSamp
 // instrument's tip.
 struct PandaBench {
   ArmModel arm = panda_model();
-  VecX q0 = Eigen::Map<const VecX>(kPandaReady.data(), 7);
-  ArmSim sim{arm, ArmServoConfig{}, q0};
+  VecX q0;
+  ArmSim sim;
   VecX offset = VecX::Zero(7);
-  Bench b{with_panda(), 5.0, sphere_center()};
+  Bench b;
   size_t taken = 0;
 
-  PandaBench() {
+  // The daemon and the arm start at `q_start`, the sphere 2 mm under the tool; a workspace
+  // box half that wide about the tool's start when `workspace_half` [m] is not zero.
+  explicit PandaBench(const std::vector<double>& q_start = kPandaReady,
+                      const Vec3& workspace_half = Vec3::Zero())
+      : q0(Eigen::Map<const VecX>(q_start.data(), 7)),
+        sim(arm, ArmServoConfig{}, q0),
+        b(config(q_start, workspace_half), 5.0, sphere_center()) {
     b.before_tick = [this](long) {
       if (taken < b.arm_commands.size()) {
         const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
@@ -1105,9 +1112,21 @@ struct PandaBench {
       b.send_arm(sim, offset);
     };
   }
-  Vec3 sphere_center() const {
+  SE3 start_pose() const {
     DeviceDataPtr data = make_device_data(arm.chain());
-    return arm_tool_pose(arm, *data, q0).p - 0.017 * Vec3(0.3, 0.0, 1.0).normalized();
+    return arm_tool_pose(arm, *data, q0);
+  }
+  // Its normal under the tool 0.29 rad off the tool's axis, toward the tool's x.
+  Vec3 sphere_center() const {
+    const SE3 X_WT = start_pose();
+    return X_WT.p - 0.017 * (X_WT.R * Vec3(0.3, 0.0, 1.0)).normalized();
+  }
+  DaemonConfig config(const std::vector<double>& q_start, const Vec3& half) const {
+    DaemonConfig c = with_panda(q_start);
+    if (half.isZero()) return c;
+    const Vec3 lo = start_pose().p - half, hi = start_pose().p + half;
+    c.arm.workspace = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+    return c;
   }
 };
 
@@ -1142,6 +1161,89 @@ TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeep
     b.run_for(0.5);
     EXPECT_EQ(sim.reflex(), kReflexNone) << "after the " << stop << " s stop";
     EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  }
+}
+
+TEST(DaemonCore, AtASingularPoseTheTwistAlongTheLostDirectionIsScaledToZeroAndSaid) {
+  // Shoulder and wrist straight (q2 = q5 = 0) with the elbow at -0.467 rad: the tool's body
+  // Jacobian loses a direction (its least singular value, by Eigen's SVD here, under 1e-6).
+  const std::vector<double> singular = {0.0, 0.0, 0.0, -0.467, 0.0, M_PI / 2, M_PI / 4};
+  PandaBench p(singular);
+  Bench& b = p.b;
+  DeviceDataPtr data = make_device_data(p.arm.chain());
+  Mat6X J(6, 7);
+  arm_tool_jacobian(p.arm, *data, p.q0, &J);
+  ASSERT_LT(Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues()[5], 1e-6);
+  b.arm_and_settle();
+  b.run_for(3.0);
+  // The lost direction is mostly a translation across the tool's axis, and the sphere's
+  // normal (along which it beats, 5 mm at 5 rad/s) has a share along it. The fixture's twist
+  // is scaled to zero while the arm has lost it, flagged in the cycle and said in the status.
+  // The null-space motion cannot take the arm off this pose by itself (its least singular
+  // value stays near the solve's threshold), so the tool follows the beat only where it
+  // can: its error stays within the beat and the start's 2 mm, never running away. Every
+  // command keeps the four limits (the simulated driver's reflexes), every output is finite,
+  // and the daemon stays ARMED.
+  long singular_cycles = 0;
+  double e_late = 0.0;
+  for (size_t i = 0; i < b.proxies.size(); ++i) {
+    const auto& m = b.proxies[i];
+    ASSERT_TRUE(std::isfinite(m.e_p)) << "cycle " << i;
+    for (int j = 0; j < 6; ++j) ASSERT_TRUE(std::isfinite(m.V_cmd_T[j])) << "cycle " << i;
+    singular_cycles += (m.status & kArmSingular) != 0;
+    if (i + 1000 >= b.proxies.size()) e_late = std::max(e_late, m.e_p);
+  }
+  std::printf("singular pose: %ld of %zu cycles singular; e_p over the last second <= %.2f mm\n",
+              singular_cycles, b.proxies.size(), e_late * 1e3);
+  EXPECT_GT(singular_cycles, 100);
+  EXPECT_LT(e_late, 0.005 + 0.002 + 0.001);  // [m] over the last second
+  bool said = false;
+  for (const auto& s : b.statuses) {
+    EXPECT_NE(s.safety, dvf_lcm::status_t::SAFETY_HOLD) << s.reason;
+    said = said || s.message.find("arm at a singular pose") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  EXPECT_EQ(p.sim.reflex(), kReflexNone);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+}
+
+TEST(DaemonCore, TheMeasuredToolOutsideItsWorkspaceGivesHold) {
+  // The box is 4 mm wide across the sphere's normal (y) about the tool's start. For 50 ms the
+  // arm reports joint 1 9 mrad on: its tool 2.8 mm to the side, outside; then its true state.
+  PandaBench p(kPandaReady, Vec3(0.05, 0.002, 0.05));
+  Bench& b = p.b;
+  b.arm_and_settle();
+  b.run_for(0.5);
+  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  const long k_out = b.k;
+  b.before_tick = [&p, k_out, inner = b.before_tick](long k) {
+    p.offset[0] = k < k_out + 50 ? 0.009 : 0.0;
+    inner(k);
+  };
+  b.run_for(0.05);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+  const dvf_lcm::status_t* out = b.first_status("arm's tool outside its workspace (measured)");
+  ASSERT_NE(out, nullptr);
+  EXPECT_LE(b.tick_of(*out), k_out + 2);  // the tick after the state that says so
+  b.run_for(0.5);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+  EXPECT_EQ(p.sim.reflex(), kReflexNone);
+}
+
+TEST(DaemonCore, AWorkspaceThatIsNotABoxIsRefusedNamingTheKey) {
+  for (const std::vector<double>& box :
+       {std::vector<double>{0.0, 0.0, 0.0}, std::vector<double>{0.0, 0.0, 0.0, 1.0, -1.0, 1.0}}) {
+    DaemonConfig c = with_panda();
+    c.arm.workspace = box;
+    const DeviceModel device = DeviceModel::from_urdf_file(DVF_TEST_URDF, "base", "stylus");
+    FakeBus bus;
+    VirtualClock clock{1765000000123456};
+    try {
+      DaemonCore daemon(c, device, bus, clock, kRun, start_pose(c));
+      ADD_FAILURE() << "accepted a workspace of " << box.size() << " values";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("arm.workspace"), std::string::npos) << e.what();
+    }
   }
 }
 

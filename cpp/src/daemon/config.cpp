@@ -374,6 +374,10 @@ const std::vector<Key>& keys() {
       numbers("arm.q0", "rad",
               "the joints the cycle starts from (the arm's state replaces them until ARMED)",
               [](C& c) -> std::vector<double>& { return c.arm.q0; }),
+      numbers("arm.workspace", "m",
+              "the box the tool's origin stays in (W): [x_min, y_min, z_min, x_max, y_max, "
+              "z_max]; outside it, measured: HOLD; []: none",
+              [](C& c) -> std::vector<double>& { return c.arm.workspace; }),
       vector3("proxy.position", "m", "proxy start in the world",
               [](C& c) -> Vec3& { return c.proxy_position; }),
       vector3("proxy.rpy", "rad", "proxy start orientation (roll, pitch, yaw)",

@@ -34,6 +34,7 @@ struct StatusRecord {
   bool other_daemon = false;
   int64_t other_run_id = 0;
   int64_t proxy_states_dropped = 0;
+  bool arm_singular = false;  // the last cycle's twist met a direction the arm has lost
 };
 
 template <typename T>
@@ -49,6 +50,14 @@ struct ArmCommandRecord {
 constexpr const char* kArmReflex = "arm stopped by its driver (reflex or user stop)";
 constexpr const char* kArmParted = "arm parted from its command (blocked, or its servo lost)";
 constexpr const char* kArmPastLimit = "arm past a joint's position limit (measured)";
+constexpr const char* kArmOutside = "arm's tool outside its workspace (measured)";
+
+// The tool's origin within the box of arm.workspace (empty: no bound).
+bool within_box(const std::vector<double>& box, const Vec3& p) {
+  if (box.empty()) return true;
+  return p.x() >= box[0] && p.y() >= box[1] && p.z() >= box[2] && p.x() <= box[3] &&
+         p.y() <= box[4] && p.z() <= box[5];
+}
 
 // The arm of `config.arm`, or none without a URDF. Throws std::invalid_argument naming the key.
 std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
@@ -65,6 +74,12 @@ std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
   const VecX acceleration = joints(a.acceleration, "arm.acceleration");
   const VecX jerk = joints(a.jerk, "arm.jerk");
   joints(a.q0, "arm.q0");
+  const std::vector<double>& w = a.workspace;
+  if (!w.empty() && (w.size() != 6 || !(w[0] < w[3] && w[1] < w[4] && w[2] < w[5]))) {
+    throw std::invalid_argument(
+        "arm.workspace: expected [] or [x_min, y_min, z_min, x_max, y_max, z_max] [m] with each "
+        "lower bound below its upper one");
+  }
   SE3 X_ET;
   X_ET.p = a.tool_xyz;
   X_ET.R = rotation_from_rpy(a.tool_rpy);
@@ -225,6 +240,7 @@ struct DaemonCore::Impl {
     s.other_daemon = in.other_daemon;
     s.other_run_id = in.other_run_id;
     s.proxy_states_dropped = proxy_states_dropped.load(std::memory_order_relaxed);
+    s.arm_singular = (static_cast<uint32_t>(record.status) & kArmSingular) != 0;
     return s;
   }
 
@@ -296,6 +312,7 @@ struct DaemonCore::Impl {
     s.arm_fault = !arm                                                       ? nullptr
                   : in.arm_reflex                                            ? kArmReflex
                   : !cycle.arm_within_limits()                               ? kArmPastLimit
+                  : !within_box(config.arm.workspace, cycle.pose().p)        ? kArmOutside
                   : cycle.arm_parting(arm_trail) > config.safety.arm_parting ? kArmParted
                                                                              : nullptr;
     s.has_joint = in.has_joint;
@@ -387,6 +404,11 @@ struct DaemonCore::Impl {
     if (o.other_daemon) {
       m.message += "; another dvf-rtd on this bus: run " + std::to_string(o.other_run_id) +
                    " (the same channels: neither may drive)";
+    }
+    if (o.arm_singular) {
+      m.message +=
+          "; arm at a singular pose: the twist's share along a direction it has lost "
+          "is scaled to zero";
     }
     if (signer == nullptr) m.message += "; open bus: no keys, any process on it can drive this";
     m.transitions = o.transitions;

@@ -33,6 +33,9 @@ struct ArmConfig {
   // [rad] the joints the cycle starts from; the arm's own state replaces them whenever the
   // daemon is not ARMED and its joint command is at rest
   std::vector<double> q0;
+  // [m] the box the tool's origin must stay in, in W: x, y, z lower then upper bounds (the
+  // arm makers' Cartesian limits); empty: none. The measured tool outside it gives HOLD.
+  std::vector<double> workspace;
 };
 
 // The clock policy of the streams whose stamps a configuration may choose (the others' are
