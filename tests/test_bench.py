@@ -70,6 +70,10 @@ def test_bench_smoke_run_gives_every_row_and_the_baselines_agree(tmp_path):
     command = next(r for r in rows if r["group"] == "arm" and "task_difference" in r)
     assert command["task_difference"] < 1e-9, command
     assert 0.0 < command["baseline_out_of_bounds"] and command["scaled_fraction"] < 0.5, command
+    # The step in its own closed loop: the proxy's step it shares with its baseline was timed
+    # and is less than either side.
+    looped = next(r for r in rows if r["group"] == "step" and "proxy_ns" in r)
+    assert 0.0 < looped["proxy_ns"] < min(looped["ours_ns"][0], looped["base_ns"][0]), looped
     step = next(r for r in rows if r["group"] == "step")
     assert step["limited_fraction"] > 0.1  # the row that names the limits makes them bind
     # SE(3) against the closed forms in numpy; scipy's general expm/logm as context, no goal
@@ -194,3 +198,21 @@ def test_the_batched_pong_answers_every_request_once_per_period(netns):
     # answered at the period's end: spread over the period, its median near half of it
     assert 1.5e-3 < np.median(batched) < 4.0e-3, np.median(batched)
     assert np.median(bare) < 1.5e-3 < np.percentile(batched, 90)
+
+
+def test_the_step_harnesses_are_said_to_agree_only_within_ten_percent():
+    """The note on the step's two harnesses takes the proxy's shared step out of the closed
+    loop's times and says they agree only when that ratio is within 10 % of the batched one."""
+    from dvf_rt.cli.bench import notes
+
+    batched = {"group": "step", "name": "DVF step", "baseline": "hand", "limited_fraction": 0.3}
+    batched |= {"ratio": [1.45, 1.4, 1.5], "ours_ns": [800.0] * 3, "base_ns": [550.0] * 3}
+    looped = {"group": "step", "name": "DVF step in its closed loop", "baseline": "hand"}
+    looped |= {"ratio": [1.3, 1.2, 1.4], "base_ns": [700.0] * 3, "proxy_ns": 100.0}
+
+    def said(ours_ns: float) -> str:
+        rows = [batched, dict(looped, ours_ns=[ours_ns] * 3)]
+        return next(n for n in notes(rows, []) if "timed two ways" in n)
+
+    assert "ratio is 1.50x" in said(1000.0) and "agree to within 10 %" in said(1000.0)
+    assert "differ by 26 %" in said(1200.0) and "agree" not in said(1200.0)

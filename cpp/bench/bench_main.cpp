@@ -323,6 +323,37 @@ void group_step(const Options& o) {
         sink += hand_step(hand, cfg, T, T * k, poses[k], F, active[k], &V_prev)(3);
       },
       extra);
+  // The same two in their own closed loops, as a controller runs them: each call the loop's
+  // next step, its pose the proxy moved by its last command, none of it recorded in advance.
+  // The proxy's step, which both loops share, is timed alone (its median over repetitions) so
+  // that the report can take it out of both.
+  DvfStep looped(source, cfg, {T, 0.0});
+  Proxy ours_proxy(tool_pose(0)), hand_proxy(tool_pose(0)), lone_proxy(tool_pose(0));
+  Vec6 V_ours = Vec6::Zero(), V_hand = Vec6::Zero(), V_hand_last = Vec6::Zero();
+  long k_ours = 0, k_hand = 0;
+  Vec6 V_lone;
+  V_lone << 0.1, -0.2, 0.05, 0.01, 0.02, -0.01;
+  const auto lone = [&](int) {
+    lone_proxy.step(V_lone, T);
+    sink += lone_proxy.pose().p.x();
+  };
+  std::vector<double> proxy_ns;
+  for (int rep = 0; rep < o.reps; ++rep) proxy_ns.push_back(batch_ns(lone, o.calls));
+  std::snprintf(extra, sizeof extra, ", \"proxy_ns\": %.2f", spread(proxy_ns).median);
+  compare(
+      "step", "DVF step in its closed loop (the step, then the proxy moved by its command)",
+      "hand-written step in a closed loop of its own", o,
+      [&](int) {
+        V_ours = looped.update(T * k_ours++, ours_proxy.pose(), F, V_ours).law.V_cmd;
+        ours_proxy.step(V_ours, T);
+        sink += V_ours(3);
+      },
+      [&](int) {
+        V_hand = hand_step(hand, cfg, T, T * k_hand++, hand_proxy.pose(), F, V_hand, &V_hand_last);
+        hand_proxy.step(V_hand, T);
+        sink += V_hand(3);
+      },
+      extra);
 }
 
 void group_cycle(const Options& o, const DeviceModel& model) {

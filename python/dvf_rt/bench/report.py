@@ -50,6 +50,13 @@ GOALS = [
         lambda r: r["ratio"][0] <= 0.5,
     ),
     ("reference", "sphere", "hand", "at most 2x a closed form", lambda r: r["ratio"][0] <= 2.0),
+    (
+        "step",
+        "DVF step in its closed loop",
+        "hand",
+        "reported: the same ratio as the row above once the proxy's step is out (notes)",
+        None,
+    ),
     ("step", "DVF", "hand", "at most 1.5x a hand-written step", lambda r: r["ratio"][0] <= 1.5),
     (
         "cycle",

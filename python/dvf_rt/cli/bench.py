@@ -139,7 +139,27 @@ def notes(timing: list[dict], system: list[dict]) -> list[str]:
             )
             if key:
                 out.append(f"{line[0]}: {EXPLAIN[key]}")
+    batched = next((r for r in timing if r["group"] == "step" and "limited_fraction" in r), None)
     for r in timing:
+        if r["group"] == "step" and "proxy_ns" in r and batched is not None:
+            p = r["proxy_ns"]
+            alone = (r["ours_ns"][0] - p) / (r["base_ns"][0] - p)
+            apart = abs(alone / batched["ratio"][0] - 1.0)  # the two harnesses' relative gap
+            out.append(
+                f"step: the DVF step is timed two ways. In batches over 2000 states recorded from "
+                f"one closed loop (the goal's row), it is {batched['ratio'][0]:.2f}x the "
+                "hand-written step. In closed loops of their own (each call the loop's next "
+                f"step, the proxy moved by its command), {r['ratio'][0]:.2f}x with the proxy's "
+                f"step in both; that step alone takes {p:.0f} ns, and taken out of both the "
+                f"ratio is {alone:.2f}x. "
+                + (
+                    "The two harnesses agree to within 10 %: the ratio does not come from "
+                    "replaying recorded states in batches."
+                    if apart <= 0.1
+                    else f"The two harnesses differ by {100 * apart:.0f} %, more than 10 %: on "
+                    "this run, how the step is driven changes its ratio."
+                )
+            )
         if r["group"] == "arm" and "task_difference" in r:
             out.append(
                 f"arm: {r['name']}: at 1000 states of a smooth joint motion about the Panda's "
