@@ -219,6 +219,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_delay_line.cpp
     tests/cpp/test_device_momentum.cpp
     tests/cpp/test_estimator.cpp
+    tests/cpp/test_input_arbiter.cpp
     tests/cpp/test_loop_safety.cpp
     tests/cpp/test_measured_environment.cpp
     tests/cpp/test_measured_surface.cpp

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 TARGETS = [
     ("cpp/src/daemon/safety.cpp", "Safety.*:DaemonCore.*"),
     ("cpp/include/dvf_rt/daemon/seq_gate.hpp", "SeqGate.*:DaemonCore.*"),
-    ("cpp/src/daemon/input_arbiter.cpp", "DaemonCore.*:Messages.*"),
+    ("cpp/src/daemon/input_arbiter.cpp", "InputArbiter.*:DaemonCore.*:Messages.*"),
 ]
 # (name, pattern, replacement): each match is a mutant of its own. Binary operators are matched
 # with the spaces clang-format puts around them, which keeps template brackets and -> out.
@@ -54,6 +54,11 @@ EQUIVALENT = {
     ("cpp/include/dvf_rt/daemon/seq_gate.hpp", 23, "> to >="): (
         "older_ = (older_ > 0 && seq > last_older_) ? older_ + 1 : 1;",
         "older_ is never negative, and at 0 both branches give 1",
+    ),
+    ("cpp/src/daemon/input_arbiter.cpp", 207, ">= to >"): (
+        "if ((count_offset >= 0 && !length_within(data, size, count_offset, max)) ||",
+        "every caller passes -1 (no array to bound) or a count's offset past the message's hash "
+        "and stamp (16, 24 or 33 bytes): none passes 0",
     ),
 }
 
