@@ -1,8 +1,10 @@
 """Shared fixtures and strategies. Hypothesis runs derandomized: every run is the same."""
 
 import contextlib
+import signal
 import subprocess
 import sys
+import time
 import uuid
 from pathlib import Path
 
@@ -14,6 +16,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.linalg import logm
 
 from dvf_rt import netns as netns_module
+from dvf_rt.bench.system import program
 from dvf_rt.channels import STATUS_CHANNEL
 
 settings.register_profile(
@@ -251,3 +254,65 @@ def assert_replayed_whole(log, result, at_least: int = 100) -> None:
     assert result["recorded_cycles"] == produced >= at_least, (produced, result)
     assert result["cycles"] == produced, (produced, result)
     assert result["max_diff"] == dict.fromkeys(result["max_diff"], 0.0), result
+
+
+class Bus:
+    """dvf-rt log, dvf-rtd and peers started one by one in a namespace, stopped in reverse."""
+
+    def __init__(
+        self,
+        netns,
+        log,
+        realtime: bool = False,
+        program_path=None,
+        env=None,
+        daemon_args=(),
+        keys: str | None = None,
+    ):
+        """`keys`: a deployment's folder: the daemon authenticates, the peers sign (key())."""
+        self.netns, self.procs, self.keys = netns, [], keys
+        self.start(*ME, "log", str(log), "--lcm-url", URL)
+        time.sleep(1.0)
+        daemon = program_path or program("dvf-rtd")
+        realtime_flag = [] if realtime else ["--no-realtime"]
+        keyed = ["--set", f'security.keys="{keys}"'] if keys else []
+        self.start(daemon, "--lcm-url", URL, *realtime_flag, *daemon_args, *keyed, env=env)
+
+    def key(self, role: str) -> list[str]:
+        """A peer's key options for `role` (none on an open bus)."""
+        if not self.keys:
+            return []
+        return [
+            "--key-file",
+            f"{self.keys}/{role}.key",
+            "--daemon-key-file",
+            f"{self.keys}/daemon.key",
+        ]
+
+    def start(self, *cmd, env=None):
+        p = subprocess.Popen(
+            self.netns + list(cmd),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env=env,
+        )
+        self.procs.append(p)
+        return p
+
+    def arm(self):
+        arm = subprocess.run(
+            self.netns + ME + ["arm", "--lcm-url", URL, *self.key("console")],
+            capture_output=True,
+            text=True,
+        )
+        assert arm.returncode == 0, arm.stdout
+
+    def stop(self):
+        for p in reversed(self.procs):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                p.communicate(timeout=30)
+
+
+ME = [sys.executable, "-m", "dvf_rt.cli"]

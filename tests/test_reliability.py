@@ -19,7 +19,9 @@ import numpy as np
 import pytest
 from conftest import (
     HOST_STALL,
+    ME,
     URL,
+    Bus,
     assert_replayed_whole,
     open_bus,
     run_keys_folder,
@@ -339,68 +341,6 @@ def test_up_notices_a_killed_daemon_within_150_ms_and_says_so(netns, tmp_path, f
     print(f"SIGKILL noticed in {max(delays) * 1e3:.0f} ms at worst over {trials} trials")
     # one host stall (60-130 ms, a few every 10 s) may land in one trial: reported, tolerated
     assert sorted(delays)[-2 if trials > 1 else -1] < 0.150, delays
-
-
-class Bus:
-    """dvf-rt log, dvf-rtd and peers started one by one in a namespace, stopped in reverse."""
-
-    def __init__(
-        self,
-        netns,
-        log,
-        realtime: bool = False,
-        program_path=None,
-        env=None,
-        daemon_args=(),
-        keys: str | None = None,
-    ):
-        """`keys`: a deployment's folder: the daemon authenticates, the peers sign (key())."""
-        self.netns, self.procs, self.keys = netns, [], keys
-        self.start(*ME, "log", str(log), "--lcm-url", URL)
-        time.sleep(1.0)
-        daemon = program_path or program("dvf-rtd")
-        realtime_flag = [] if realtime else ["--no-realtime"]
-        keyed = ["--set", f'security.keys="{keys}"'] if keys else []
-        self.start(daemon, "--lcm-url", URL, *realtime_flag, *daemon_args, *keyed, env=env)
-
-    def key(self, role: str) -> list[str]:
-        """A peer's key options for `role` (none on an open bus)."""
-        if not self.keys:
-            return []
-        return [
-            "--key-file",
-            f"{self.keys}/{role}.key",
-            "--daemon-key-file",
-            f"{self.keys}/daemon.key",
-        ]
-
-    def start(self, *cmd, env=None):
-        p = subprocess.Popen(
-            self.netns + list(cmd),
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-            env=env,
-        )
-        self.procs.append(p)
-        return p
-
-    def arm(self):
-        arm = subprocess.run(
-            self.netns + ME + ["arm", "--lcm-url", URL, *self.key("console")],
-            capture_output=True,
-            text=True,
-        )
-        assert arm.returncode == 0, arm.stdout
-
-    def stop(self):
-        for p in reversed(self.procs):
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-                p.communicate(timeout=30)
-
-
-ME = [sys.executable, "-m", "dvf_rt.cli"]
 
 
 class Lines:

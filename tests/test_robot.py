@@ -8,16 +8,20 @@ arm and its user stop each give HOLD, saying why."""
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
-from conftest import HOST_STALL, URL, assert_replayed_whole, holds_beyond_stalls
+from conftest import HOST_STALL, ME, URL, Bus, assert_replayed_whole, holds_beyond_stalls
 
 from dvf_rt.arm import INSTRUMENT_X_ET, load_panda
 from dvf_rt.channels import ARM_COMMAND_CHANNEL, ARM_STATUS_CHANNEL, STATUS_CHANNEL
+from dvf_rt.cli.up import arm_settings, option_value
 from dvf_rt.codes import ARMED, HOLD
+from dvf_rt.config import Scenario
 from dvf_rt.replay import replay
 from dvf_rt.runlog import load_run, read_events, run_summary
 
@@ -242,6 +246,55 @@ def test_a_stalled_driver_a_blocked_arm_and_its_user_stop_each_give_hold(netns, 
     last = holds_beyond_stalls(run)[-1]
     assert (run["safety"][run["t"] > last] == ARMED).any()
     assert_replayed_whole(log, replay(log), at_least=4000)
+
+
+def test_the_arm_peer_killed_under_a_running_daemon_holds_it_until_a_new_one_publishes(
+    netns, tmp_path
+):
+    """The arm's driver killed (SIGKILL) under a daemon started on its own, as a lab starts
+    one beside a real arm's driver (no dvf-rt up to stop the rest): HOLD "arm state stale"
+    within the stale limit, and the daemon runs on; a new driver started at its ready pose is
+    followed (its wall-clock stamps go on): ARMED again once its state is fresh, with no limit
+    reflex on the new arm."""
+    log = tmp_path / "run.lcm"
+    wall = ["--set", 'clocks.joint_state="wall"', "--set", 'clocks.environment="wall"']
+    bus = Bus(
+        netns, log, daemon_args=[*arm_settings(), "--set", "timing.control_rate=1000.0", *wall]
+    )
+    center = [option_value(float(x)) for x in Scenario(robot="panda").sphere_center()]
+    bus.start(*ME, "env", "--lcm-url", URL, "--center", *center)
+    bus.start(*ME, "device", "--lcm-url", URL)
+    robot = [*ME, "robot", "--engine", "kdl", "--lcm-url", URL]
+    first = bus.start(*robot)
+    time.sleep(1.5)
+    bus.arm()
+    time.sleep(1.0)
+    first.send_signal(signal.SIGKILL)
+    first.wait()
+    t_kill = time.time()
+    time.sleep(0.5)
+    second = bus.start(*robot)
+    t_new = time.time()
+    time.sleep(2.5)
+    second.send_signal(signal.SIGINT)
+    said = second.communicate(timeout=30)[0]
+    daemon = bus.procs[1]
+    bus.stop()
+    assert daemon.returncode == 0
+    assert "reflex at" not in said, said
+    statuses = [(s.utime * 1e-6, s.safety, s.reason) for s in daemon_statuses(log)]
+    before = [st for t, st, _ in statuses if t < t_kill]
+    assert ARMED in before, statuses
+    gone = [(t, st, why) for t, st, why in statuses if t_kill < t < t_new]
+    held = [t for t, st, why in gone if st == HOLD and why == "arm state stale"]
+    assert held, gone
+    # the status says a transition at once: HOLD within the stale limit (20 ms) of the last
+    # state, before the kill, or a host stall (at most 130 ms here) later
+    assert held[0] - t_kill < 0.02 + 0.13, (held[0] - t_kill, gone)
+    assert gone[-1][1] == HOLD, gone  # held until the new driver came
+    after = [(st, why) for t, st, why in statuses if t > t_new]
+    assert (ARMED, "inputs fresh again") in after, after
+    print(f"arm peer killed: HOLD {1e3 * (held[0] - t_kill):.0f} ms after; a new one: ARMED again")
 
 
 def test_up_refuses_a_robot_table_without_a_robot(tmp_path):
