@@ -300,6 +300,13 @@ class Bus:
         self.procs.append(p)
         return p
 
+    @staticmethod
+    def kill(p) -> float:
+        """SIGKILL to one of its processes; the wall-clock time [s] once it is gone."""
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        return time.time()
+
     def arm(self):
         arm = subprocess.run(
             self.netns + ME + ["arm", "--lcm-url", URL, *self.key("console")],

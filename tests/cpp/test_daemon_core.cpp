@@ -1128,6 +1128,32 @@ struct PandaBench {
     c.arm.workspace = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
     return c;
   }
+  // Armed and settled, the arm reports a false reading for 50 ms (`falsify` sets `offset`
+  // each tick), then its true state: HOLD with `reason` the tick after the first false state,
+  // ARMED again after, no reflex.
+  void expect_hold_for_a_false_reading(const std::function<void()>& falsify,
+                                       const std::string& reason) {
+    b.arm_and_settle();
+    b.run_for(0.5);
+    ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+    const long k0 = b.k;
+    b.before_tick = [this, k0, falsify, inner = b.before_tick](long k) {
+      if (k < k0 + 50) {
+        falsify();
+      } else {
+        offset.setZero();
+      }
+      inner(k);
+    };
+    b.run_for(0.05);
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
+    const dvf_lcm::status_t* held = b.first_status(reason);
+    ASSERT_NE(held, nullptr) << reason;
+    EXPECT_LE(b.tick_of(*held), k0 + 2);
+    b.run_for(0.5);
+    EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+    EXPECT_EQ(sim.reflex(), kReflexNone);
+  }
 };
 
 TEST(DaemonCore, WhileTheArmsDriverHasItStoppedItsCommandsRestAndItsRecoveryKeepsTheLimits) {
@@ -1211,23 +1237,8 @@ TEST(DaemonCore, TheMeasuredToolOutsideItsWorkspaceGivesHold) {
   // The box is 4 mm wide across the sphere's normal (y) about the tool's start. For 50 ms the
   // arm reports joint 1 9 mrad on: its tool 2.8 mm to the side, outside; then its true state.
   PandaBench p(kPandaReady, Vec3(0.05, 0.002, 0.05));
-  Bench& b = p.b;
-  b.arm_and_settle();
-  b.run_for(0.5);
-  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  const long k_out = b.k;
-  b.before_tick = [&p, k_out, inner = b.before_tick](long k) {
-    p.offset[0] = k < k_out + 50 ? 0.009 : 0.0;
-    inner(k);
-  };
-  b.run_for(0.05);
-  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
-  const dvf_lcm::status_t* out = b.first_status("arm's tool outside its workspace (measured)");
-  ASSERT_NE(out, nullptr);
-  EXPECT_LE(b.tick_of(*out), k_out + 2);  // the tick after the state that says so
-  b.run_for(0.5);
-  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  EXPECT_EQ(p.sim.reflex(), kReflexNone);
+  p.expect_hold_for_a_false_reading([&p] { p.offset[0] = 0.009; },
+                                    "arm's tool outside its workspace (measured)");
 }
 
 TEST(DaemonCore, AWorkspaceThatIsNotABoxIsRefusedNamingTheKey) {
@@ -1250,22 +1261,8 @@ TEST(DaemonCore, AWorkspaceThatIsNotABoxIsRefusedNamingTheKey) {
 TEST(DaemonCore, AMeasuredJointPastItsLimitGivesHold) {
   // For 50 ms the arm reports joint 4 1 mrad past its upper limit, then its true state again.
   PandaBench p;
-  Bench& b = p.b;
-  b.arm_and_settle();
-  b.run_for(0.5);
-  ASSERT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  const long k_past = b.k;
   const double upper = p.arm.limits().upper[3];
-  b.before_tick = [&p, &b, k_past, upper, inner = b.before_tick](long k) {
-    p.offset[3] = k < k_past + 50 ? upper + 0.001 - p.sim.measured_position()[3] : 0.0;
-    inner(k);
-  };
-  b.run_for(0.05);
-  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kHold);
-  const dvf_lcm::status_t* past = b.first_status("arm past a joint's position limit (measured)");
-  ASSERT_NE(past, nullptr);
-  EXPECT_LE(b.tick_of(*past), k_past + 2);  // the tick after the state that says so
-  b.run_for(0.5);
-  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
-  EXPECT_EQ(p.sim.reflex(), kReflexNone);
+  p.expect_hold_for_a_false_reading(
+      [&p, upper] { p.offset[3] = upper + 0.001 - p.sim.measured_position()[3]; },
+      "arm past a joint's position limit (measured)");
 }
