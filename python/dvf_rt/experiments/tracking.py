@@ -25,6 +25,10 @@ GOALS = {"ultrasound": (0.3, 0.4), "endoscope": (0.1, 0.15)}
 FACTOR = 5.0  # at least this much better than holding
 SEEDS = tuple(range(1, 11))  # three alone (1-3) flattered the endoscope's forecast
 SETTLE = 8.0  # [s] the tracker's warm-up, left out
+# A loop run a HOLD left without SETTLE seconds armed in a row (up's exit 1: nothing measured)
+# is run again, at most this many runs in all, and said so on stderr: in a 12 s short run
+# one host stall's HOLD after 4 s armed leaves nothing to measure.
+ATTEMPTS = 3
 # The error budget: the truth or the modality with one source taken away, then the run with
 # one added (the last three: their cost is what they add).
 ADDED = 3
@@ -149,15 +153,27 @@ def loop_case(args):
 
     name, tool, duration = args
     with tempfile.TemporaryDirectory() as d, netns.maybe_namespace("dvf_trk") as prefix:
-        log = Path(d) / "run.lcm"
-        cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name, "--log", str(log)]
-        cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
-        cmd += ["--robot", "kdl"] if tool.startswith("panda") else []
-        if tool == "panda, sharp":  # the tracker's own default instead of up's for an arm
-            conf = Path(d) / "track.toml"
-            conf.write_text(f"[peers.track]\njerk-limit = {TrackerConfig().jerk_limit!r}\n")
-            cmd += ["--config", str(conf)]
-        done = subprocess.run(prefix + cmd, capture_output=True, text=True, timeout=duration + 120)
+        conf = Path(d) / "track.toml"
+        conf.write_text(f"[peers.track]\njerk-limit = {TrackerConfig().jerk_limit!r}\n")
+        for attempt in range(1, ATTEMPTS + 1):
+            log = Path(d) / f"run{attempt}.lcm"
+            cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name, "--log", str(log)]
+            cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
+            cmd += ["--robot", "kdl"] if tool.startswith("panda") else []
+            if tool == "panda, sharp":  # the tracker's own default instead of up's for an arm
+                cmd += ["--config", str(conf)]
+            done = subprocess.run(
+                prefix + cmd, capture_output=True, text=True, timeout=duration + 120
+            )
+            unsettled = " 0 control cycles measured" in done.stdout
+            if done.returncode == 0 or not unsettled or attempt == ATTEMPTS:
+                break
+            print(
+                f"tracking: {name}, {tool}: no {SETTLE:g} s armed in a row to measure after "
+                f"(a HOLD, most often a host stall's, restarts the count): run again "
+                f"({attempt} of {ATTEMPTS - 1})",
+                file=sys.stderr,
+            )
         if done.returncode != 0:
             raise RuntimeError(
                 f"dvf-rt up failed ({done.returncode}): {done.stdout[-600:]}{done.stderr[-600:]}"
