@@ -153,17 +153,20 @@ def loop_case(args):
 
     name, tool, duration = args
     with tempfile.TemporaryDirectory() as d, netns.maybe_namespace("dvf_trk") as prefix:
-        conf = Path(d) / "track.toml"
-        conf.write_text(f"[peers.track]\njerk-limit = {TrackerConfig().jerk_limit!r}\n")
+        cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name]
+        cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
+        cmd += ["--robot", "kdl"] if tool.startswith("panda") else []
+        if tool == "panda, sharp":  # the tracker's own default instead of up's for an arm
+            conf = Path(d) / "track.toml"
+            conf.write_text(f"[peers.track]\njerk-limit = {TrackerConfig().jerk_limit!r}\n")
+            cmd += ["--config", str(conf)]
         for attempt in range(1, ATTEMPTS + 1):
             log = Path(d) / f"run{attempt}.lcm"
-            cmd = [sys.executable, "-m", "dvf_rt.cli", "up", "--observe", name, "--log", str(log)]
-            cmd += ["--duration", str(duration), "--settle", str(SETTLE), "-q"]
-            cmd += ["--robot", "kdl"] if tool.startswith("panda") else []
-            if tool == "panda, sharp":  # the tracker's own default instead of up's for an arm
-                cmd += ["--config", str(conf)]
             done = subprocess.run(
-                prefix + cmd, capture_output=True, text=True, timeout=duration + 120
+                prefix + cmd + ["--log", str(log)],
+                capture_output=True,
+                text=True,
+                timeout=duration + 120,
             )
             unsettled = " 0 control cycles measured" in done.stdout
             if done.returncode == 0 or not unsettled or attempt == ATTEMPTS:
