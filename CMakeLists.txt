@@ -75,6 +75,7 @@ set(DVF_CORE_SOURCES
   cpp/src/reference/surface_tracker.cpp
   cpp/src/control/controller.cpp
   cpp/src/control/delay_line.cpp
+  cpp/src/control/servo_model.cpp
   cpp/src/control/proxy.cpp
   cpp/src/control/step.cpp
   cpp/src/cycle/rt_cycle.cpp
@@ -217,6 +218,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_cycle_clock.cpp
     tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp
+    tests/cpp/test_step.cpp
     tests/cpp/test_device_momentum.cpp
     tests/cpp/test_estimator.cpp
     tests/cpp/test_input_arbiter.cpp

@@ -92,6 +92,22 @@ def test_the_simulated_arm_stops_on_a_command_past_its_limits():
     assert sim.reflex == 0
 
 
+def tte_mm(w: float, forecast: str) -> float:
+    s = Scenario(robot="panda", w=w, k_p=20.0, feedforward="dft", control_rate=1000.0)
+    s.duration, s.servo_forecast = 6.0, forecast
+    return summary(s.run(), settle=s.settle)["TTE"] * 1e3
+
+
+def test_the_forecast_through_the_servo_model_errs_less_than_a_perfect_servos():
+    """dft with the model of the simulated servo (20 Hz, 1 ms) against dft as if the servo
+    were perfect, at 5 rad/s, lockstep and deterministic: the model's delay alone (the
+    commands waiting in the servo carry the pose) takes a quarter off, and the inverse on the
+    feed-forward more. (At 20 rad/s the joints are at their limits for much of the run, and
+    the model's effect there is the experiment's to report, docs/experiments/robot.md.)"""
+    none5, delay5, full5 = (tte_mm(5.0, f) for f in ("none", "delay", "full"))
+    assert delay5 < 0.75 * none5 and full5 < delay5, (none5, delay5, full5)
+
+
 def test_bad_arm_configurations_are_refused():
     with pytest.raises(ValueError, match="bandwidth"):
         core.ArmServo(bandwidth=400.0)
@@ -107,6 +123,21 @@ def test_bad_arm_configurations_are_refused():
     assert cycle.update().status & int(core.Status.ARM_STALE)
     with pytest.raises(ValueError, match="robot"):
         Scenario(robot="kuka").run()
+    with pytest.raises(ValueError, match="servo_forecast"):
+        Scenario(robot="panda", servo_forecast="half").run()
+    with pytest.raises(ValueError, match="ServoModel.bandwidth"):
+        core.ServoModel(bandwidth=-1.0)
+    with pytest.raises(ValueError, match="servo model needs an arm"):
+        core.RtCycle(
+            core.Sphere([0, 0, 0], 0.015), np.eye(4), servo_model=core.ServoModel(delay=0.001)
+        )
+    with pytest.raises(ValueError, match="servo.delay must be a whole number"):
+        core.RtCycle(
+            core.Sphere([0, 0, 0], 0.015),
+            arm=ARM,
+            arm_q0=panda_ready(),
+            servo_model=core.ServoModel(delay=0.0005),
+        )
     with pytest.raises(ValueError, match="arm must run at haptic_rate"):
         core.simulate(
             core.Sphere([0, 0, 0], 0.015),

@@ -147,7 +147,13 @@ def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_d
     row is judged only with dft on the default servo and the 1 kHz law; the 40 rad/s demand is
     reported past the start pose's acceleration capacity (the reason its goal is not met);
     the arm runs keep the driver's limits (no reflex) and never HOLD."""
-    from dvf_rt.experiments.robot import DEFAULT_SERVO, GOAL_LAW_RATE, GOALS
+    from dvf_rt.experiments.robot import (
+        DEFAULT_FORECAST,
+        DEFAULT_SERVO,
+        GOAL_LAW_RATE,
+        GOALS,
+        forecast_rows,
+    )
 
     out, rows = results
     rows = rows["robot"]
@@ -159,7 +165,14 @@ def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_d
     rows = [r for r in rows if r[0] != "dvf-rt up"]
     arm = [r for r in rows if r[3] == "panda"]
     assert arm and all(r[10] == 0 and not r[11] for r in arm)
-    judged = [r for r in arm if r[1] == "dft" and r[4] == DEFAULT_SERVO and r[2] == GOAL_LAW_RATE]
+    judged = [
+        r
+        for r in arm
+        if r[1] == "dft"
+        and r[4] == DEFAULT_SERVO
+        and r[2] == GOAL_LAW_RATE
+        and r[12] == DEFAULT_FORECAST
+    ]
     at5 = [r for r in judged if r[0] == 5.0]
     assert len(at5) == 1 and at5[0][5] <= GOALS[5.0]
     text = (out / "robot.md").read_text()
@@ -168,6 +181,11 @@ def test_the_robot_experiment_meets_its_5_rad_s_goal_and_says_what_the_arm_can_d
         caps = {float(w): (float(d), float(c)) for w, d, c in list(csv.reader(f))[1:]}
     assert caps[5.0][0] < caps[5.0][1] < caps[40.0][0]  # 40 rad/s asks past the capacity
     assert "x past it" in text
+    # dft's model of the servo: at 5 rad/s its delay errs less than none, its inverse less still
+    forecast = {r[0]: r for r in forecast_rows(rows)}
+    assert set(forecast) == {5.0, 20.0, 40.0}
+    assert forecast[5.0][5] < forecast[5.0][3] < forecast[5.0][1], forecast[5.0]
+    assert "`full` adds its inverse" in text
 
 
 def test_tracking_forecasts_better_than_the_baselines_and_the_loop_follows_the_true_heart(results):

@@ -228,11 +228,15 @@ int main(int argc, char** argv) {
       qd = qd_next;
       q += qd * 1e-3;
     });
-    // The cycle with the arm: the law on the measured tool at 1 kHz, the joint command, the
-    // arm's state missing every 7th tick (the last one used) and non-finite every 11th.
+    // The cycle with the arm: the law on the measured tool at 1 kHz, dft through a model of
+    // its servo (its delay's ring and its inverse's lookups), the joint command, the arm's
+    // state missing every 7th tick (the last one used) and non-finite every 11th.
     SurfaceSource source(sphere);
     CycleConfig config;
     config.control_rate = 1000.0;
+    config.servo.bandwidth = 20.0;
+    config.servo.delay = 0.002;
+    config.servo.filter_cutoff = 100.0;
     VecX q_arm(7);
     q_arm << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
     RtCycle cycle(source, config, arm, q_arm);

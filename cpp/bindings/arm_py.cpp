@@ -11,6 +11,7 @@
 #include "defaults.hpp"
 #include "dvf_rt/arm/arm_model.hpp"
 #include "dvf_rt/arm/twist_to_joints.hpp"
+#include "dvf_rt/control/servo_model.hpp"
 #include "dvf_rt/sim/arm_sim.hpp"
 
 namespace dvf_rt {
@@ -176,6 +177,28 @@ void bind_arm(py::module_& m) {
       .def_readonly("delay", &ArmServoConfig::delay)
       .def_readonly("filter_cutoff", &ArmServoConfig::filter_cutoff)
       .def_readonly("quantization", &ArmServoConfig::quantization);
+
+  const ServoModelConfig kModel{};
+  Defaults model;
+  py::class_<ServoModelConfig>(
+      m, "ServoModel",
+      "An arm's joint servo as the dft forecast sees it (control/servo_model.hpp): bandwidth "
+      "[Hz] (0: infinite), command delay [s], command low-pass cutoff [Hz] (0: none); all zero: "
+      "a perfect servo.")
+      .def(py::init([](double bandwidth, double delay, double filter_cutoff) {
+             ServoModelConfig c;
+             c.bandwidth = bandwidth;
+             c.delay = delay;
+             c.filter_cutoff = filter_cutoff;
+             check_servo_model_config(c, "ServoModel");
+             return c;
+           }),
+           model.arg("bandwidth", kModel.bandwidth), model.arg("delay", kModel.delay),
+           model.arg("filter_cutoff", kModel.filter_cutoff))
+      .def_property_readonly_static("DEFAULTS", model.getter(), "The constructor's defaults.")
+      .def_readonly("bandwidth", &ServoModelConfig::bandwidth)
+      .def_readonly("delay", &ServoModelConfig::delay)
+      .def_readonly("filter_cutoff", &ServoModelConfig::filter_cutoff);
 
   py::class_<ArmSim>(m, "ArmSim",
                      "A simulated arm behind a joint velocity interface: the model's forward "

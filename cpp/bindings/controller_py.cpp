@@ -316,7 +316,7 @@ void bind_controller(py::module_& m) {
          const py::object& device_q0, double quantization, double noise, uint64_t seed,
          const py::object& device_to_proxy, double force_scale, double environment_rate,
          const std::string& estimator, const py::object& arm, const py::object& arm_q0,
-         const ArmServoConfig& servo) {
+         const ArmServoConfig& servo, const py::object& servo_model) {
         SimConfig config;
         CycleConfig& cycle = config.cycle;
         if (!parse_estimator_mode(estimator, &cycle.estimator.mode)) {
@@ -352,6 +352,13 @@ void bind_controller(py::module_& m) {
           config.arm_q0 = py_joints(arm_q0, a.arm.dof(), "simulate: arm_q0");
           config.arm_servo = servo;
           cycle.joints.dt = 1.0 / haptic_rate;
+          if (servo_model.is_none()) {  // the forecast knows the servo
+            cycle.servo.bandwidth = servo.bandwidth;
+            cycle.servo.delay = servo.delay;
+            cycle.servo.filter_cutoff = servo.filter_cutoff;
+          } else {
+            cycle.servo = servo_model.cast<ServoModelConfig>();
+          }
         }
         const SimLog log = simulate(source_factory(environment, screws), config, wrench);
         raise_kept_python_error();
@@ -399,7 +406,7 @@ void bind_controller(py::module_& m) {
       py::arg("environment_rate") = SimConfig{}.environment_rate,
       py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
       py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(),
-      py::arg_v("servo", ArmServoConfig(), "ArmServo()"),
+      py::arg_v("servo", ArmServoConfig(), "ArmServo()"), py::arg("servo_model") = py::none(),
       "Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a "
       "dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes "
       "a virtual device started at `device_q0`, and the controller sees the estimated wrench "
@@ -408,7 +415,9 @@ void bind_controller(py::module_& m) {
       "controller sees a closed-form surface only as states sampled at that rate and "
       "extrapolated between them, as the daemon does. With `arm` (an ArmModel) started at `arm_q0` "
       "the fixture acts on the arm's measured tool (g0 unused) and a simulated arm under "
-      "`servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added.");
+      "`servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added. "
+      "dft sees the servo through `servo_model` (a ServoModel; None: `servo`'s own figures, "
+      "ServoModel(): a perfect servo).");
 }
 
 }  // namespace dvf_rt

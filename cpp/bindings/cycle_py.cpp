@@ -68,7 +68,7 @@ void bind_cycle(py::module_& m) {
                        double transport_delay, const py::object& screws, const py::object& device,
                        const py::object& device_to_proxy, double force_scale,
                        const std::string& estimator, const py::object& arm,
-                       const py::object& arm_q0) {
+                       const py::object& arm_q0, const ServoModelConfig& servo_model) {
              CycleConfig c;
              if (!parse_estimator_mode(estimator, &c.estimator.mode)) {
                throw py::value_error("RtCycle: estimator: '" + estimator +
@@ -81,6 +81,7 @@ void bind_cycle(py::module_& m) {
              c.estimator.sample_rate = haptic_rate;
              c.device_to_proxy = cv::rotation(device_to_proxy, "RtCycle: device_to_proxy");
              c.force_scale = force_scale;
+             c.servo = servo_model;
              auto out = std::make_unique<PyCycle>();
              out->source = source_factory(environment, screws)();
              const DeviceModel* model = nullptr;
@@ -114,7 +115,8 @@ void bind_cycle(py::module_& m) {
            py::arg("device") = py::none(), py::arg("device_to_proxy") = kCycle.device_to_proxy,
            cycle.arg("force_scale", kCycle.force_scale),
            py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
-           py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(), py::keep_alive<1, 2>(),
+           py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(),
+           py::arg_v("servo_model", ServoModelConfig(), "ServoModel()"), py::keep_alive<1, 2>(),
            py::keep_alive<1, 9>(), py::keep_alive<1, 13>())
       .def(
           "update",

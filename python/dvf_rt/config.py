@@ -25,6 +25,9 @@ _CYCLE = core.RtCycle.DEFAULTS
 _HAND = core.WrenchProfile.DEFAULTS
 _SERVO = core.ArmServo.DEFAULTS
 ROBOTS = ("none", "panda")
+# The forecast's model of the servo: none (a perfect servo), delay (its delay only), full (its
+# delay, and its inverse on the feed-forward: bandwidth and filter).
+SERVO_FORECASTS = ("none", "delay", "full")
 # [N m] the medium moment through the Omni: its passive gimbal transmits little before it turns
 # into its stops (the core's default is for a hand on the proxy directly)
 DEVICE_MOMENT = 0.002
@@ -103,6 +106,12 @@ class Scenario:
     )
     servo_bandwidth: float = _p(_SERVO["bandwidth"], "Hz", "with a robot: its joint servo's")
     servo_delay: float = _p(_SERVO["delay"], "s", "with a robot: command to its servo")
+    servo_forecast: str = _p(
+        "full",
+        "",
+        "with a robot and dft: the forecast's model of its servo, of its own figures "
+        "(docs/robot.md): " + " | ".join(SERVO_FORECASTS),
+    )
 
     @property
     def moment_amplitude(self) -> float:
@@ -123,6 +132,20 @@ class Scenario:
         from . import arm
 
         return arm.load_panda(arm.INSTRUMENT_X_ET), arm.panda_ready()
+
+    def servo_model(self) -> core.ServoModel:
+        """The forecast's model of the servo (servo_forecast of the servo's own figures).
+        ValueError for an unknown kind."""
+        if self.servo_forecast not in SERVO_FORECASTS:
+            raise ValueError(
+                f"Scenario: servo_forecast '{self.servo_forecast}' is not one of "
+                f"{', '.join(SERVO_FORECASTS)}"
+            )
+        if self.servo_forecast == "none":
+            return core.ServoModel()
+        if self.servo_forecast == "delay":
+            return core.ServoModel(delay=self.servo_delay)
+        return core.ServoModel(bandwidth=self.servo_bandwidth, delay=self.servo_delay)
 
     def sphere_center(self) -> np.ndarray:
         """The centre [m]: `center`, or with a robot `center` plus where the arm's tool starts
@@ -194,6 +217,7 @@ class Scenario:
                 servo=core.ArmServo(
                     rate=self.haptic_rate, bandwidth=self.servo_bandwidth, delay=self.servo_delay
                 ),
+                servo_model=self.servo_model(),
             )
         else:
             robot = {}

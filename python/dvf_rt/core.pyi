@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CONFIDENCE', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CONFIDENCE', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'ServoModel', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -516,6 +516,22 @@ class ArmServo:
     @property
     def substeps(self) -> int:
         ...
+class ServoModel:
+    """
+    An arm's joint servo as the dft forecast sees it (control/servo_model.hpp): bandwidth [Hz] (0: infinite), command delay [s], command low-pass cutoff [Hz] (0: none); all zero: a perfect servo.
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'filter_cutoff': 0.0, 'delay': 0.0, 'bandwidth': 0.0}
+    def __init__(self, bandwidth: typing.SupportsFloat | typing.SupportsIndex = 0.0, delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, filter_cutoff: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def bandwidth(self) -> float:
+        ...
+    @property
+    def delay(self) -> float:
+        ...
+    @property
+    def filter_cutoff(self) -> float:
+        ...
 class ArmSim:
     """
     A simulated arm behind a joint velocity interface: the model's forward dynamics under a decentralised joint servo (sim/arm_sim.hpp), the command stream checked against the limits as a maker's driver does.
@@ -991,7 +1007,7 @@ class RtCycle:
     The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy; or, given an arm, the fixture on its measured tool, commanding its joints.
     """
     DEFAULTS: typing.ClassVar[dict] = {'force_scale': 1.0, 'transport_delay': 0.0, 'control_rate': 200.0, 'haptic_rate': 1000.0}
-    def __init__(self, environment: typing.Any, X_WT0: typing.Any = None, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None) -> None:
+    def __init__(self, environment: typing.Any, X_WT0: typing.Any = None, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo_model: ServoModel = ...) -> None:
         ...
     def configure(self, config: ControllerConfig) -> bool:
         """
@@ -1151,9 +1167,9 @@ def se3_norm(x: typing.Any) -> float:
     """
     ||g||_G of a 4x4 pose, or ||X|| = 1/2 sqrt(2 psi.psi + q.q) of a 6-vector, eq. 11.
     """
-def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo: ArmServo = ...) -> typing.Any:
+def simulate(environment: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex = 10.0, haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, g0: typing.Any = ..., controller: ControllerConfig = ..., wrench: WrenchProfile = ..., screws: typing.Any = None, device: typing.Any = None, device_q0: typing.Any = None, quantization: typing.SupportsFloat | typing.SupportsIndex = 0.0001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, environment_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo: ArmServo = ..., servo_model: typing.Any = None) -> typing.Any:
     """
-    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does. With `arm` (an ArmModel) started at `arm_q0` the fixture acts on the arm's measured tool (g0 unused) and a simulated arm under `servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added.
+    Closed-loop run on a Surface, a Curve or a fixed 4x4 pose (with `screws`); returns a dict of arrays, one row per haptic step. With `device` (a DeviceModel) the hand pushes a virtual device started at `device_q0`, and the controller sees the estimated wrench (F_T; the hand's true one is F_hand_T), mapped by the rotation `device_to_proxy` (identity: parallel axes, as in the paper) and `force_scale`. With `environment_rate` [Hz] > 0 the controller sees a closed-form surface only as states sampled at that rate and extrapolated between them, as the daemon does. With `arm` (an ArmModel) started at `arm_q0` the fixture acts on the arm's measured tool (g0 unused) and a simulated arm under `servo` executes its joint commands in lockstep; q_arm, qd_cmd and reflex are added. dft sees the servo through `servo_model` (a ServoModel; None: `servo`'s own figures, ServoModel(): a perfect servo).
     """
 def so3_exp(psi: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """

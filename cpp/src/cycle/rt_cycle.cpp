@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dvf_rt/common/check.hpp"
+#include "dvf_rt/control/servo_model.hpp"
 #include "dvf_rt/device/model.hpp"
 #include "dvf_rt/device/wrench_map.hpp"
 
@@ -44,7 +45,15 @@ void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const s
              c.device_to_proxy.determinant() > 0.0,
          "device_to_proxy must be a rotation");
   }
+  const ServoModelConfig perfect;
+  need(
+      arm != nullptr || (c.servo.bandwidth == perfect.bandwidth && c.servo.delay == perfect.delay &&
+                         c.servo.filter_cutoff == perfect.filter_cutoff),
+      "servo: a servo model needs an arm (the proxy has none)");
   if (arm != nullptr) {
+    check_servo_model_config(c.servo, where + ".servo");
+    need(whole_ticks(c.servo.delay, c.haptic_rate) >= 0,
+         "servo.delay must be a whole number of haptic ticks");
     need(std::abs(c.joints.dt * c.haptic_rate - 1.0) < 1e-12,
          "joints.dt must be 1 / haptic_rate [s] (the joints are commanded every tick)");
     check_twist_to_joints_config(c.joints);
@@ -52,8 +61,8 @@ void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const s
 }
 
 namespace {
-const CycleConfig& checked(const CycleConfig& c, const DeviceModel* device) {
-  check_cycle_config(c, device, "CycleConfig");
+const CycleConfig& checked(const CycleConfig& c, const DeviceModel* device, const ArmModel* arm) {
+  check_cycle_config(c, device, "CycleConfig", arm);
   return c;
 }
 
@@ -70,12 +79,17 @@ SE3 start_pose(const ArmModel& arm, const CycleConfig& c, const VecX& q0) {
 
 RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
                  const DeviceModel* device)
-    : config_(checked(config, device)),
+    : RtCycle(source, config, X_WT0, device, nullptr) {}
+
+RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
+                 const DeviceModel* device, const ArmModel* arm)
+    : config_(checked(config, device, arm)),
       device_(device),
       dt_(1.0 / config.haptic_rate),
       ratio_(whole_ticks(1.0 / config.control_rate, config.haptic_rate)),
       step_(source, config.controller,
-            {ratio_ * dt_, whole_ticks(config.transport_delay, config.haptic_rate) * dt_}),
+            {ratio_ * dt_, whole_ticks(config.transport_delay, config.haptic_rate) * dt_,
+             config.servo}),
       delay_(whole_ticks(config.transport_delay, config.haptic_rate), ratio_),
       proxy_(X_WT0) {
   require(is_finite(X_WT0), "RtCycle: X_WT0 must be finite");
@@ -85,7 +99,7 @@ RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& 
 
 RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmModel& arm,
                  const VecX& q0, const DeviceModel* device)
-    : RtCycle(source, config, start_pose(arm, config, q0), device) {
+    : RtCycle(source, config, start_pose(arm, config, q0), device, &arm) {
   arm_ = &arm;
   arm_data_ = make_device_data(arm.chain());
   joints_ = std::make_unique<TwistToJoints>(arm, config.joints);
@@ -96,6 +110,7 @@ RtCycle::RtCycle(ReferenceSource& source, const CycleConfig& config, const ArmMo
   out_.qd_arm.setZero(arm.dof());
   trail_.setZero(arm.dof(), kArmTrail);
   remember_integral();
+  waiting_.setZero(6, whole_ticks(config.servo.delay, config.haptic_rate));
   J_T_.setZero(6, arm.dof());
   X_WT_arm_ = arm_tool_jacobian(arm, *arm_data_, q_arm_, &J_T_);
 }
@@ -110,6 +125,7 @@ void RtCycle::reset_arm(const double* q) noexcept {
   qdd_cmd_.setZero();
   trail_size_ = 0;
   remember_integral();
+  waiting_.setZero();
   X_WT_arm_ = arm_tool_jacobian(*arm_, *arm_data_, q_arm_, &J_T_);
 }
 
@@ -186,8 +202,13 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
     } else if (step_.controller().config().feedforward == FeedForward::kDFT) {
       // dft: the pose carried through the transport delay by the commands in flight; the
       // step moves it on by its own command (seeded with the newest in flight).
+      // With an arm, first through the twists still waiting in its servo, oldest first.
+      SE3 measured = out.X_WT;
+      for (int i = 0; i < waiting_.cols(); ++i) {
+        measured = measured * se3_exp(dt_ * waiting_.col((waiting_head_ + i) % waiting_.cols()));
+      }
       Vec6 newest;
-      const SE3 carried = delay_.carry(out.X_WT, k, delay_.delay(), dt_, active, &newest);
+      const SE3 carried = delay_.carry(measured, k, delay_.delay(), dt_, active, &newest);
       out.step = step_.update_forecast(out.t, out.X_WT, out.F_T, carried, newest);
     } else {
       out.step = step_.update_forecast(out.t, out.X_WT, out.F_T, out.X_WT, active);
@@ -212,6 +233,10 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
     out.arm_scale = c.scale;
     out.arm_bend = c.bend;
     out.V_cmd_T.noalias() = J_T_ * c.qd;
+    if (waiting_.cols() > 0) {  // the newest in, the oldest out
+      waiting_.col(waiting_head_) = out.V_cmd_T;
+      waiting_head_ = (waiting_head_ + 1) % waiting_.cols();
+    }
     status |= c.status;
   } else {
     status |= proxy_.step(out.V_cmd_T, dt_);

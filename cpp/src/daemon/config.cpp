@@ -378,6 +378,16 @@ const std::vector<Key>& keys() {
               "the box the tool's origin stays in (W): [x_min, y_min, z_min, x_max, y_max, "
               "z_max]; outside it, measured: HOLD; []: none",
               [](C& c) -> std::vector<double>& { return c.arm.workspace; }),
+      number(
+          "arm.servo_bandwidth", "Hz",
+          "its joint servo as the dft forecast sees it (docs/robot.md): bandwidth, 0: infinite",
+          [](C& c) -> double& { return c.cycle.servo.bandwidth; }, Check::kNonNegative),
+      number(
+          "arm.servo_delay", "s", "its servo's command delay (whole haptic ticks), 0: none",
+          [](C& c) -> double& { return c.cycle.servo.delay; }, Check::kNonNegative),
+      number(
+          "arm.servo_filter_cutoff", "Hz", "its servo's command low-pass, 0: none",
+          [](C& c) -> double& { return c.cycle.servo.filter_cutoff; }, Check::kNonNegative),
       vector3("proxy.position", "m", "proxy start in the world",
               [](C& c) -> Vec3& { return c.proxy_position; }),
       vector3("proxy.rpy", "rad", "proxy start orientation (roll, pitch, yaw)",
@@ -495,6 +505,14 @@ void check_whole(DaemonConfig& c) {
   }
   if (c.status_rate > c.cycle.haptic_rate) {
     fail(s + ":timing.status_rate", "expected at most haptic_rate");
+  }
+  const ServoModelConfig& servo = c.cycle.servo;
+  if (c.arm.urdf.empty() &&
+      (servo.bandwidth != 0.0 || servo.delay != 0.0 || servo.filter_cutoff != 0.0)) {
+    fail(s + ":arm.servo_*", "a servo model without an arm; expected arm.urdf, or all zero");
+  }
+  if (whole_ticks(servo.delay, c.cycle.haptic_rate) < 0) {
+    fail(s + ":arm.servo_delay", "not a whole number of haptic ticks");
   }
   c.cycle.device_to_proxy = rotation_from_rpy(c.device_rpy);
 }

@@ -24,6 +24,10 @@ void check_sim_config(const SimConfig& c) {
   const auto need = [](bool ok, const std::string& what) { require(ok, "SimConfig: " + what); };
   need(std::isfinite(c.duration) && c.duration > 0.0 && c.duration * c.cycle.haptic_rate < 1e9,
        "duration must be > 0 [s] and at most 1e9 haptic steps");
+  if (c.arm != nullptr) {  // first: the cycle's model of the servo is in the arm's ticks
+    check_arm_servo_config(c.arm_servo);
+    need(c.arm_servo.rate == c.cycle.haptic_rate, "the arm must run at haptic_rate (lockstep)");
+  }
   check_cycle_config(c.cycle, c.device, "SimConfig", c.arm);
   need(is_finite(c.g0), "g0 must be finite");
   check_pose(c.g0.matrix(), "SimConfig: g0");
@@ -49,8 +53,6 @@ void check_sim_config(const SimConfig& c) {
     need(c.arm_q0.size() == c.arm->dof() && c.arm_q0.allFinite(),
          "arm_q0 must hold the arm's " + std::to_string(c.arm->dof()) + " finite joint angles");
     need(c.arm->chain().within_limits(c.arm_q0.data()), "arm_q0 is outside the joint limits");
-    check_arm_servo_config(c.arm_servo);
-    need(c.arm_servo.rate == c.cycle.haptic_rate, "the arm must run at haptic_rate (lockstep)");
   }
 }
 

@@ -397,7 +397,7 @@ def launch(args, config, url, channels, env, log, png, keys) -> int:
     daemon_cmd = [str(tool_path("dvf-rtd")), "--lcm-url", url]
     env_center = []
     if robot:
-        daemon_cmd += arm_settings()
+        daemon_cmd += arm_settings() + servo_settings(config)
         timing = config.get("timing", {})
         if "control_rate" not in timing:  # the law at the joints' rate, the haptic rate
             from .. import core
@@ -592,6 +592,22 @@ def arm_settings() -> list[str]:
         "arm.q0": array(panda_ready()),
     }
     return [word for key, value in sets.items() for word in ("--set", f"{key}={value}")]
+
+
+def servo_settings(config: dict) -> list[str]:
+    """dvf-rtd's --set flags for its forecast's model of the simulated arm's servo: the
+    figures dvf-rt robot runs it with ([peers.robot], or its defaults), for those the file's
+    [arm] does not give."""
+    from .. import core
+
+    robot = config.get("peers", {}).get("robot", {})  # dvf-rt robot's options
+    given = config.get("arm", {})
+    sets = {
+        f"arm.servo_{name}": float(robot.get(name.replace("_", "-"), core.ArmServo.DEFAULTS[name]))
+        for name in ("bandwidth", "delay", "filter_cutoff")
+        if f"servo_{name}" not in given
+    }
+    return [word for key, value in sets.items() for word in ("--set", f"{key}={value!r}")]
 
 
 def channels_all(channels: dict) -> list[str]:

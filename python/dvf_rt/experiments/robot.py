@@ -2,10 +2,10 @@
 the arm's tool against the true reference on the paper's sphere at 5, 20 and 40 rad/s, k_p 20,
 none / dc / dft, the law at 200 and 1000 Hz, the hand dragging through the virtual Omni, the
 arm in lockstep under its joint servo (20 Hz, 1 ms: the default, an assumption of the order of
-a real one's) and under a near-perfect one (200 Hz, no delay), with the paper's virtual proxy
-beside each; the sphere at 5 rad/s and the beating-heart profile through the daemon
-(`dvf-rt up --robot kdl`); and what the arm can do at the start pose against what the sphere
-asks of it."""
+a real one's) and under a near-perfect one (200 Hz, no delay), dft's model of the servo on
+and off, with the paper's virtual proxy beside each; the sphere at 5 rad/s and the
+beating-heart profile through the daemon (`dvf-rt up --robot kdl`); and what the arm can do at
+the start pose against what the sphere asks of it."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import SERVO_FORECASTS
 from .runner import describe, markdown_table, paper_scenario, run_cases, write_csv
 
 # Issue 26's goals on the measured tool [mm] by frequency [rad/s] (lockstep, dft, k_p 20),
@@ -25,11 +26,13 @@ REPEATS = 3  # runs of each daemon case: their TTE differs from run to run (the 
 DAEMON_CASES = (("sphere", 5.0), ("heart", 0.0))  # (environment, w [rad/s]; the heart's own)
 SERVOS = {"20 Hz, 1 ms": (20.0, 0.001), "200 Hz, 0 ms": (200.0, 0.0)}
 DEFAULT_SERVO = "20 Hz, 1 ms"
+DEFAULT_FORECAST = "full"  # Scenario's servo_forecast: the servo's delay and inverse
 
 
-def scenario(w, mode, law_rate, robot, servo, duration):
+def scenario(w, mode, law_rate, robot, servo, duration, forecast=DEFAULT_FORECAST):
     bandwidth, delay = SERVOS[servo]
     return paper_scenario(
+        servo_forecast=forecast,
         w=w,
         k_p=20.0,
         feedforward=mode,
@@ -45,8 +48,8 @@ def case(args):
     from .. import core
     from ..metrics import summary
 
-    w, mode, law_rate, robot, servo, duration = args
-    s = scenario(w, mode, law_rate, robot, servo, duration)
+    w, mode, law_rate, robot, servo, duration, forecast = args
+    s = scenario(w, mode, law_rate, robot, servo, duration, forecast)
     run = s.run()
     m = summary(run, settle=s.settle)
     after = run["t"] >= s.settle
@@ -68,6 +71,7 @@ def case(args):
         bent,
         reflex,
         hold,
+        forecast,
     ]
 
 
@@ -96,29 +100,80 @@ def capacity_rows(ws) -> list[list]:
     return [[w, s.dr * w * w, capacity] for w in ws]
 
 
+def forecast_rows(rows) -> list[list]:
+    """(w, then TTE and max e_p [mm] for each of SERVO_FORECASTS, and the ticks bent with
+    the default one) of the judged setting: the default servo, dft, the law at 1 kHz."""
+    out = []
+    for w in sorted({r[0] for r in rows}):
+        by = {
+            r[12]: r
+            for r in rows
+            if r[0] == w
+            and r[1] == "dft"
+            and r[2] == GOAL_LAW_RATE
+            and r[3] == "panda"
+            and r[4] == DEFAULT_SERVO
+        }
+        if set(by) == set(SERVO_FORECASTS):
+            out.append([w, *(x for f in SERVO_FORECASTS for x in (by[f][5], by[f][7]))])
+    return out
+
+
+def forecast_text(rows) -> str:
+    """The servo forecast's table, and the frequencies at which its full model errs more than
+    none, said with their max e_p (an episode there, not the mean)."""
+    table = forecast_rows(rows)
+    worse = [r for r in table if r[5] > r[1]]
+    text = (
+        "dft's model of the servo (docs/robot.md), on the default servo with the law at 1 kHz: "
+        "`none` takes the servo as perfect, `delay` forecasts its delay (the commands waiting "
+        "in it carry the pose), `full` adds its inverse on the feed-forward (the default). "
+        "TTE and max e_p [mm]:\n\n"
+        + markdown_table(
+            ["w [rad/s]", *(f"{f}: TTE / max e_p" for f in SERVO_FORECASTS)],
+            [[f"{r[0]:g}", *(f"{r[i]:.4f} / {r[i + 1]:.3f}" for i in (1, 3, 5))] for r in table],
+        )
+    )
+    if worse:
+        text += (
+            "\n\nThe full model errs more than none at "
+            + ", ".join(f"{r[0]:g} rad/s (max e_p {r[6]:.3f} mm against {r[2]:.3f})" for r in worse)
+            + ": its inverse asks a little more where the joints are already at their limits "
+            "(the ticks joint-limited), and an episode of a scaled twist that falls away "
+            'leaves the reference for a while (docs/robot.md, "A demand past the arm").'
+        )
+    return text + "\n\n"
+
+
 def goal(row) -> str:
     w, mode, law_rate, robot, servo = row[:5]
     limit = GOALS.get(w)
     judged = robot != "none" and mode == "dft" and servo == DEFAULT_SERVO
-    if limit is None or not judged or law_rate != GOAL_LAW_RATE:
+    if limit is None or not judged or law_rate != GOAL_LAW_RATE or row[12] != DEFAULT_FORECAST:
         return ""
     return f"{limit:g}: " + ("met" if row[5] <= limit else "NOT met")
 
 
 def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
-    """Rows: the in-process cases (w, mode, law rate, robot, servo, TTE, ...), then one row a
-    daemon case ("dvf-rt up", environment, w, median TTE [mm], least, most, goal)."""
+    """Rows: the in-process cases (w, mode, law rate, robot, servo, TTE, ..., forecast), then
+    one row a daemon case ("dvf-rt up", environment, w, median TTE [mm], least, most, goal)."""
     duration = 3.0 if short else 6.0
     ws = (5.0, 20.0, 40.0)
     modes = ("dft",) if short else ("none", "dc", "dft")
     cases = [
-        (w, mode, law_rate, robot, DEFAULT_SERVO, duration)
+        (w, mode, law_rate, robot, DEFAULT_SERVO, duration, DEFAULT_FORECAST)
         for w in ws
         for mode in modes
         for law_rate in (200.0, 1000.0)
         for robot in ("panda", "none")
     ]
-    cases += [(w, "dft", 1000.0, "panda", "200 Hz, 0 ms", duration) for w in ws]
+    cases += [
+        (w, "dft", 1000.0, "panda", DEFAULT_SERVO, duration, f)
+        for f in SERVO_FORECASTS
+        if f != DEFAULT_FORECAST
+        for w in ws
+    ]
+    cases += [(w, "dft", 1000.0, "panda", "200 Hz, 0 ms", duration, DEFAULT_FORECAST) for w in ws]
     rows = run_cases(case, cases, jobs, "robot")
     header = [
         "omega_rad_s",
@@ -133,6 +188,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "twist_bent",
         "reflex",
         "hold",
+        "servo_forecast",
     ]
     write_csv(out / "robot.csv", header, rows)
     # one daemon at a time: two real-time loops on two cores would time each other
@@ -162,6 +218,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             f"{r[5]:.4f}",
             f"{r[6]:.4f}",
             f"{r[7]:.3f}",
+            "" if r[3] == "none" or r[1] != "dft" else r[12],
             "" if r[3] == "none" else f"{100 * r[8]:.1f} %",
             "" if r[3] == "none" else ("none" if r[10] == 0 else f"0x{r[10]:x}"),
             "yes" if r[11] else "no",
@@ -177,6 +234,7 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "TTE [mm]",
         "RTE [rad]",
         "max e_p [mm]",
+        "servo forecast",
         "ticks joint-limited",
         "reflex",
         "HOLD",
@@ -198,7 +256,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
         "the law's twist is held for 5 ms and then steps, and the jerk limits make the joints "
         "scale or bend it (compare the rows).\n\n"
         + markdown_table(table_header, fmt)
-        + "\n\nThrough the daemon (`dvf-rt up --robot kdl`: the arm a process of its own, "
+        + "\n\n"
+        + forecast_text(rows)
+        + "Through the daemon (`dvf-rt up --robot kdl`: the arm a process of its own, "
         "lockstep on Drake's messages over udpm; the environment peer's states; the law at "
         f"1 kHz, dft, k_p 20), each case run {REPEATS} times, the median judged. The heart is "
         "`dvf-rt env`'s (72 beats/min, three harmonics, respiration):\n\n"
@@ -226,11 +286,12 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 3.5))
-    for robot, servo, law_rate, style in (
-        ("none", DEFAULT_SERVO, 1000.0, "s--"),
-        ("panda", DEFAULT_SERVO, 200.0, "o-"),
-        ("panda", DEFAULT_SERVO, 1000.0, "o-"),
-        ("panda", "200 Hz, 0 ms", 1000.0, "^-"),
+    for robot, servo, law_rate, forecast, style in (
+        ("none", DEFAULT_SERVO, 1000.0, DEFAULT_FORECAST, "s--"),
+        ("panda", DEFAULT_SERVO, 200.0, DEFAULT_FORECAST, "o-"),
+        ("panda", DEFAULT_SERVO, 1000.0, DEFAULT_FORECAST, "o-"),
+        ("panda", DEFAULT_SERVO, 1000.0, "none", "x:"),
+        ("panda", "200 Hz, 0 ms", 1000.0, DEFAULT_FORECAST, "^-"),
     ):
         sel = [
             r
@@ -238,9 +299,9 @@ def run(out: Path, short: bool = False, jobs: int | None = None) -> list:
             if r[1] == "dft"
             and r[2] == law_rate
             and r[3] == robot
-            and (robot == "none" or r[4] == servo)
+            and (robot == "none" or (r[4] == servo and r[12] == forecast))
         ]
-        label = "proxy" if robot == "none" else f"Panda, servo {servo}"
+        label = "proxy" if robot == "none" else f"Panda, servo {servo}, forecast {forecast}"
         ax.semilogy(
             [r[0] for r in sel], [r[5] for r in sel], style, label=f"{label}, {law_rate:g} Hz"
         )

@@ -71,8 +71,14 @@ def daemon_config(s, environment: str = "sphere") -> str:
             seed=int(s.seed),
         ),
     }
-    if s.robot != "none":  # its servo as the scenario has it
+    if s.robot != "none":  # its servo, and the forecast's model of it, as the scenario has them
         tables["peers.robot"] = dict(bandwidth=float(s.servo_bandwidth), delay=float(s.servo_delay))
+        model = s.servo_model()
+        tables["arm"] = dict(
+            servo_bandwidth=model.bandwidth,
+            servo_delay=model.delay,
+            servo_filter_cutoff=model.filter_cutoff,
+        )
     out = []
     for name, keys in tables.items():
         out.append(f"[{name}]")

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "dvf_rt/control/controller.hpp"
+#include "dvf_rt/control/servo_model.hpp"
 #include "dvf_rt/reference/source.hpp"
 
 namespace dvf_rt {
@@ -10,12 +11,13 @@ namespace dvf_rt {
 struct StepTiming {
   double control_period = 0.005;  // [s] T: the command is held for T (sample-and-hold)
   double transport_delay = 0.0;   // [s] command to proxy
+  ServoModelConfig servo;         // with an arm: its servo as dft sees it (perfect: all zero)
 };
 
 struct StepOutput {
   ControllerOutput law;  // the controller's output for this cycle
   Reference reference;   // at the instant the law was evaluated for
-  double t_ref = 0.0;    // [s] that instant: t, or t + delay + T/2 with DFT
+  double t_ref = 0.0;    // [s] that instant: t, or t + delay + servo delay + T/2 with DFT
 };
 
 // One control cycle. With feed-forward `dft` the reference is forecast to the instant the
@@ -26,6 +28,9 @@ struct StepOutput {
 // lookup repeated at the pose its preview predicts. The forecast covers the environment's
 // motion and the proxy's own (the drift ~ v^2 T / (2 r k_p) of a discrete proxy sliding along a
 // curved surface, and the lag ~ a T^2 / 4 of a prediction with the previous command).
+// With a servo model (control/servo_model.hpp) the instant is the servo's delay later, and the
+// reference's velocity is fed forward through the servo's inverse, its time derivatives by
+// central differences over T at the predicted pose (two more lookups).
 // `none` and `dc` use the reference at t.
 class DvfStep {
  public:
@@ -51,6 +56,7 @@ class DvfStep {
   ReferenceSource& source_;
   Controller controller_;
   StepTiming timing_;
+  ServoLead lead_;
   StepOutput out_;  // the last cycle's (its reference is what stop() keeps)
 };
 

@@ -13,7 +13,8 @@
 // each tick's arm state, and in step 3 the command in effect becomes joint velocities within
 // the joints' four limits (arm/twist_to_joints.hpp: scaled along its screw, never bent
 // silently) for the arm to execute; the forecast carries the pose by the twists the joints
-// realise, the servo taken as perfect. The proxy is not used.
+// realise, through the servo's delay and inverse when it has a model of the servo
+// (control/servo_model.hpp; perfect without). The proxy is not used.
 // update() is allocation-free and noexcept. Its invariant: the command handed to the proxy (or
 // the arm) is finite and within the speed and acceleration limits (or the stop ramp, flagged),
 // the joint command within the joints' limits, and the pose stays finite and on SE(3),
@@ -41,6 +42,7 @@ struct CycleConfig {
   Mat3 device_to_proxy = Mat3::Identity();  // rotation of the device base in the proxy's world
   double force_scale = 1.0;                 // [-] device wrench to proxy wrench
   TwistToJointsConfig joints;               // with an arm; its dt must be 1 / haptic_rate
+  ServoModelConfig servo;                   // with an arm: its joint servo, as dft sees it
 };
 
 // Throws std::invalid_argument "<where>: <field> ..." for a configuration the cycle cannot run.
@@ -124,6 +126,9 @@ class RtCycle {
   const WrenchEstimator* estimator() const { return estimator_.get(); }
 
  private:
+  // Both: the configuration checked with the arm (or none) it is for.
+  RtCycle(ReferenceSource& source, const CycleConfig& config, const SE3& X_WT0,
+          const DeviceModel* device, const ArmModel* arm);
   CycleConfig config_;
   const DeviceModel* device_;
   double dt_;
@@ -142,6 +147,10 @@ class RtCycle {
   Eigen::MatrixXd trail_;  // the commands' integral of the last kArmTrail ticks, a ring
   int trail_head_ = 0, trail_size_ = 0;
   void remember_integral() noexcept;
+  // The twists the joints were commanded over the servo model's delay, a ring: still waiting
+  // in the servo, they have not moved the measured tool yet.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> waiting_;
+  int waiting_head_ = 0;
   Mat6X J_T_;
   SE3 X_WT_arm_;
   bool hold_ = false;

@@ -42,7 +42,8 @@ class CurveSource final : public ReferenceSource {
 // A fixed configuration with given allowable screws (possibly none).
 class FixedSource final : public ReferenceSource {
  public:
-  explicit FixedSource(const SE3& g_d, const ScrewSet& screws = {}) : out_{g_d, {}, screws} {}
+  explicit FixedSource(const SE3& g_d, const ScrewSet& screws = {})
+      : out_{g_d, Vec6::Zero(), screws} {}
   const Reference& reference(const SE3& g, double t) noexcept override;
 
  private:
