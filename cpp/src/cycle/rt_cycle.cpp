@@ -45,11 +45,8 @@ void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const s
              c.device_to_proxy.determinant() > 0.0,
          "device_to_proxy must be a rotation");
   }
-  const ServoModelConfig perfect;
-  need(
-      arm != nullptr || (c.servo.bandwidth == perfect.bandwidth && c.servo.delay == perfect.delay &&
-                         c.servo.filter_cutoff == perfect.filter_cutoff),
-      "servo: a servo model needs an arm (the proxy has none)");
+  need(arm != nullptr || c.servo.perfect(),
+       "servo: a servo model needs an arm (the proxy has none)");
   if (arm != nullptr) {
     check_servo_model_config(c.servo, where + ".servo");
     need(whole_ticks(c.servo.delay, c.haptic_rate) >= 0,

@@ -507,8 +507,7 @@ void check_whole(DaemonConfig& c) {
     fail(s + ":timing.status_rate", "expected at most haptic_rate");
   }
   const ServoModelConfig& servo = c.cycle.servo;
-  if (c.arm.urdf.empty() &&
-      (servo.bandwidth != 0.0 || servo.delay != 0.0 || servo.filter_cutoff != 0.0)) {
+  if (c.arm.urdf.empty() && !servo.perfect()) {
     fail(s + ":arm.servo_*", "a servo model without an arm; expected arm.urdf, or all zero");
   }
   if (whole_ticks(servo.delay, c.cycle.haptic_rate) < 0) {

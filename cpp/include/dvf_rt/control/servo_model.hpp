@@ -23,6 +23,8 @@ struct ServoModelConfig {
   double bandwidth = 0.0;      // [Hz] w / 2 pi, 0: infinite
   double delay = 0.0;          // [s] command to servo (the cycle: a whole number of ticks)
   double filter_cutoff = 0.0;  // [Hz] w_c / 2 pi of the command filter, 0: none
+  // All zero: a perfect servo, no model.
+  bool perfect() const { return bandwidth == 0.0 && delay == 0.0 && filter_cutoff == 0.0; }
 };
 
 // Throws std::invalid_argument "<where>.<field> ..." for a model that is not one.
