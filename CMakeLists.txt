@@ -85,6 +85,7 @@ set(DVF_CORE_SOURCES
   cpp/src/device/wrench_map.cpp
   cpp/src/arm/arm_model.cpp
   cpp/src/arm/twist_to_joints.cpp
+  cpp/src/arm/workspace.cpp
   cpp/src/sim/arm_sim.cpp
   cpp/src/sim/device_run.cpp
   cpp/src/sim/operator_arm.cpp
@@ -219,6 +220,7 @@ if(DVF_BUILD_TESTS)
     tests/cpp/test_daemon_core.cpp
     tests/cpp/test_delay_line.cpp
     tests/cpp/test_step.cpp
+    tests/cpp/test_workspace.cpp
     tests/cpp/test_device_momentum.cpp
     tests/cpp/test_estimator.cpp
     tests/cpp/test_input_arbiter.cpp

@@ -147,3 +147,52 @@ def test_bad_arm_configurations_are_refused():
             arm=ARM,
             arm_q0=panda_ready(),
         )
+
+
+def test_the_fixture_driving_the_tool_into_a_workspace_face_stops_it_there_scaled_not_bent():
+    """The Panda under its simulated servo (20 Hz, 1 ms), the sphere beating 5 mm at 5 rad/s
+    2 mm under the tool, the box's face across its normal 1 mm toward it. For part of each beat
+    the fixture drives the tool into the face: the twist is scaled (WORKSPACE) so that the
+    measured tool, by the arm model's own forward kinematics, stays inside the box; the joints'
+    twist stays on the law's line (J qd = arm_scale V, within rounding) unless TWIST_BENT says
+    otherwise (the start's turn toward the normal); no reflex. The same run without the box
+    goes through the face (the control)."""
+    q0 = panda_ready()
+    X0 = ARM.tool_pose(q0)
+    n = X0[:3, :3] @ np.array([0.3, 0.0, 1.0])
+    n /= np.linalg.norm(n)
+    sphere = core.Sphere(X0[:3, 3] - 0.017 * n, 0.015, 0.005, 5.0)
+    axis = int(np.argmax(np.abs(n)))
+    side = -np.sign(n[axis])  # from the tool toward the sphere's centre
+    face = X0[axis, 3] + side * 0.001
+    lower, upper = X0[:3, 3] - 0.05, X0[:3, 3] + 0.05
+    (upper if side > 0 else lower)[axis] = face
+    box = core.Workspace(lower, upper)
+    controller = core.ControllerConfig(k_p=20.0)
+    deepest = {}
+    for name, workspace in (("box", box), ("none", core.Workspace())):
+        cycle = core.RtCycle(
+            sphere,
+            arm=ARM,
+            arm_q0=q0,
+            controller=controller,
+            control_rate=1000.0,
+            workspace=workspace,
+        )
+        sim = core.ArmSim(ARM, q0)
+        scaled, depth = 0, -np.inf
+        for _ in range(3000):
+            out = cycle.update(q_arm=sim.measured_position)
+            V = out.V_law_T
+            if not out.status & int(core.Status.TWIST_BENT):  # the start's turn bends, said
+                off = np.linalg.norm(out.V_cmd_T - out.arm_scale * V)
+                assert off <= 1e-9 * (1 + np.linalg.norm(V)), (name, out.tick)
+            scaled += bool(out.status & int(core.Status.WORKSPACE))
+            sim.step(out.qd_arm)
+            depth = max(depth, side * (ARM.tool_pose(sim.measured_position)[axis, 3] - face))
+        assert sim.reflex == 0, name
+        deepest[name] = (scaled, depth)
+    scaled, depth = deepest["box"]
+    assert scaled > 200 and depth < -0.3e-3, deepest  # inside, by about the 0.5 mm margin
+    scaled, depth = deepest["none"]
+    assert scaled == 0 and depth > 0.1e-3, deepest

@@ -230,7 +230,8 @@ int main(int argc, char** argv) {
     });
     // The cycle with the arm: the law on the measured tool at 1 kHz, dft through a model of
     // its servo (its delay's ring and its inverse's lookups), the joint command, the arm's
-    // state missing every 7th tick (the last one used) and non-finite every 11th.
+    // state missing every 7th tick (the last one used) and non-finite every 11th, a workspace
+    // box 2 mm wide about the tool's start (its scale, at the commands' integral, in play).
     SurfaceSource source(sphere);
     CycleConfig config;
     config.control_rate = 1000.0;
@@ -239,6 +240,9 @@ int main(int argc, char** argv) {
     config.servo.filter_cutoff = 100.0;
     VecX q_arm(7);
     q_arm << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+    const Vec3 p0 = arm_tool_pose(arm, *data, q_arm).p;
+    config.workspace.lower = p0 - Vec3::Constant(0.001);
+    config.workspace.upper = p0 + Vec3::Constant(0.001);
     RtCycle cycle(source, config, arm, q_arm);
     VecX bad = q_arm;
     bad(2) = std::numeric_limits<double>::quiet_NaN();

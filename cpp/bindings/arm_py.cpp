@@ -11,6 +11,7 @@
 #include "defaults.hpp"
 #include "dvf_rt/arm/arm_model.hpp"
 #include "dvf_rt/arm/twist_to_joints.hpp"
+#include "dvf_rt/arm/workspace.hpp"
 #include "dvf_rt/control/servo_model.hpp"
 #include "dvf_rt/sim/arm_sim.hpp"
 
@@ -199,6 +200,46 @@ void bind_arm(py::module_& m) {
       .def_readonly("bandwidth", &ServoModelConfig::bandwidth)
       .def_readonly("delay", &ServoModelConfig::delay)
       .def_readonly("filter_cutoff", &ServoModelConfig::filter_cutoff);
+
+  const WorkspaceBox kBox{};
+  Defaults box;
+  py::class_<WorkspaceBox>(
+      m, "Workspace",
+      "The box an arm's tool keeps (arm/workspace.hpp): lower and upper [m] of its origin in W "
+      "(None: unbounded), the margin [m] the commands keep inside its faces, the deceleration "
+      "[m/s^2] the twist is scaled down to stop it with (WORKSPACE).")
+      .def(py::init([](const py::object& lower, const py::object& upper, double margin,
+                       double deceleration) {
+             WorkspaceBox b;
+             if (lower.is_none() != upper.is_none()) {
+               throw py::value_error("Workspace: give both lower and upper, or neither");
+             }
+             if (!lower.is_none()) {
+               b.lower = cv::vector<3>(lower, "Workspace: lower");
+               b.upper = cv::vector<3>(upper, "Workspace: upper");
+             }
+             b.margin = margin;
+             b.deceleration = deceleration;
+             check_workspace_box(b, "Workspace");
+             return b;
+           }),
+           py::arg("lower") = py::none(), py::arg("upper") = py::none(),
+           box.arg("margin", kBox.margin), box.arg("deceleration", kBox.deceleration))
+      .def_property_readonly_static("DEFAULTS", box.getter(), "The constructor's defaults.")
+      .def_readonly("lower", &WorkspaceBox::lower)
+      .def_readonly("upper", &WorkspaceBox::upper)
+      .def_readonly("margin", &WorkspaceBox::margin)
+      .def_readonly("deceleration", &WorkspaceBox::deceleration)
+      .def_property_readonly("bounded", &WorkspaceBox::bounded)
+      .def(
+          "scale",
+          [](const WorkspaceBox& b, const py::object& p_W, const py::object& pd_W, double dt) {
+            return workspace_scale(b, cv::vector<3>(p_W, "Workspace.scale: p_W"),
+                                   cv::vector<3>(pd_W, "Workspace.scale: pd_W"), dt);
+          },
+          py::arg("p_W"), py::arg("pd_W"), py::arg("dt"),
+          "The largest s in [0, 1] for the twist whose origin velocity is pd_W [m/s] at p_W "
+          "[m]: from s the tool could still stop before each face.");
 
   py::class_<ArmSim>(m, "ArmSim",
                      "A simulated arm behind a joint velocity interface: the model's forward "

@@ -63,61 +63,64 @@ void bind_cycle(py::module_& m) {
                       "The real-time cycle shared by simulate, the daemon and replay: estimator, "
                       "DVF step at the control rate, transport delay, proxy; or, given an arm, "
                       "the fixture on its measured tool, commanding its joints.")
-      .def(py::init([](const py::object& environment, const py::object& X_WT0,
-                       const ControllerConfig& controller, double haptic_rate, double control_rate,
-                       double transport_delay, const py::object& screws, const py::object& device,
-                       const py::object& device_to_proxy, double force_scale,
-                       const std::string& estimator, const py::object& arm,
-                       const py::object& arm_q0, const ServoModelConfig& servo_model) {
-             CycleConfig c;
-             if (!parse_estimator_mode(estimator, &c.estimator.mode)) {
-               throw py::value_error("RtCycle: estimator: '" + estimator +
-                                     "' is not one of sg, observer");
-             }
-             c.haptic_rate = haptic_rate;
-             c.control_rate = control_rate;
-             c.transport_delay = transport_delay;
-             c.controller = controller;
-             c.estimator.sample_rate = haptic_rate;
-             c.device_to_proxy = cv::rotation(device_to_proxy, "RtCycle: device_to_proxy");
-             c.force_scale = force_scale;
-             c.servo = servo_model;
-             auto out = std::make_unique<PyCycle>();
-             out->source = source_factory(environment, screws)();
-             const DeviceModel* model = nullptr;
-             if (!device.is_none()) {
-               model = &device.cast<const PyDevice&>().model;
-               out->dof = model->dof();
-             }
-             if (arm.is_none() != X_WT0.is_none() && arm.is_none() == arm_q0.is_none()) {
-               if (arm.is_none()) {
-                 out->cycle = std::make_unique<RtCycle>(*out->source, c,
-                                                        cv::pose(X_WT0, "RtCycle: X_WT0"), model);
-               } else {
-                 const PyArm& a = arm.cast<const PyArm&>();
-                 c.joints.dt = 1.0 / haptic_rate;
-                 out->arm_dof = a.arm.dof();
-                 out->cycle = std::make_unique<RtCycle>(
-                     *out->source, c, a.arm, py_joints(arm_q0, a.arm.dof(), "RtCycle: arm_q0"),
-                     model);
-               }
-               return out.release();
-             }
-             throw py::value_error(
-                 "RtCycle: give X_WT0 (the proxy's start pose), or arm and arm_q0 (the arm's "
-                 "start joints), not both");
-           }),
-           py::arg("environment"), py::arg("X_WT0") = py::none(),
-           py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
-           cycle.arg("haptic_rate", kCycle.haptic_rate),
-           cycle.arg("control_rate", kCycle.control_rate),
-           cycle.arg("transport_delay", kCycle.transport_delay), py::arg("screws") = py::none(),
-           py::arg("device") = py::none(), py::arg("device_to_proxy") = kCycle.device_to_proxy,
-           cycle.arg("force_scale", kCycle.force_scale),
-           py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
-           py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(),
-           py::arg_v("servo_model", ServoModelConfig(), "ServoModel()"), py::keep_alive<1, 2>(),
-           py::keep_alive<1, 9>(), py::keep_alive<1, 13>())
+      .def(
+          py::init([](const py::object& environment, const py::object& X_WT0,
+                      const ControllerConfig& controller, double haptic_rate, double control_rate,
+                      double transport_delay, const py::object& screws, const py::object& device,
+                      const py::object& device_to_proxy, double force_scale,
+                      const std::string& estimator, const py::object& arm, const py::object& arm_q0,
+                      const ServoModelConfig& servo_model, const WorkspaceBox& workspace) {
+            CycleConfig c;
+            if (!parse_estimator_mode(estimator, &c.estimator.mode)) {
+              throw py::value_error("RtCycle: estimator: '" + estimator +
+                                    "' is not one of sg, observer");
+            }
+            c.haptic_rate = haptic_rate;
+            c.control_rate = control_rate;
+            c.transport_delay = transport_delay;
+            c.controller = controller;
+            c.estimator.sample_rate = haptic_rate;
+            c.device_to_proxy = cv::rotation(device_to_proxy, "RtCycle: device_to_proxy");
+            c.force_scale = force_scale;
+            c.servo = servo_model;
+            c.workspace = workspace;
+            auto out = std::make_unique<PyCycle>();
+            out->source = source_factory(environment, screws)();
+            const DeviceModel* model = nullptr;
+            if (!device.is_none()) {
+              model = &device.cast<const PyDevice&>().model;
+              out->dof = model->dof();
+            }
+            if (arm.is_none() != X_WT0.is_none() && arm.is_none() == arm_q0.is_none()) {
+              if (arm.is_none()) {
+                out->cycle = std::make_unique<RtCycle>(*out->source, c,
+                                                       cv::pose(X_WT0, "RtCycle: X_WT0"), model);
+              } else {
+                const PyArm& a = arm.cast<const PyArm&>();
+                c.joints.dt = 1.0 / haptic_rate;
+                out->arm_dof = a.arm.dof();
+                out->cycle = std::make_unique<RtCycle>(
+                    *out->source, c, a.arm, py_joints(arm_q0, a.arm.dof(), "RtCycle: arm_q0"),
+                    model);
+              }
+              return out.release();
+            }
+            throw py::value_error(
+                "RtCycle: give X_WT0 (the proxy's start pose), or arm and arm_q0 (the arm's "
+                "start joints), not both");
+          }),
+          py::arg("environment"), py::arg("X_WT0") = py::none(),
+          py::arg_v("controller", ControllerConfig(), "ControllerConfig()"),
+          cycle.arg("haptic_rate", kCycle.haptic_rate),
+          cycle.arg("control_rate", kCycle.control_rate),
+          cycle.arg("transport_delay", kCycle.transport_delay), py::arg("screws") = py::none(),
+          py::arg("device") = py::none(), py::arg("device_to_proxy") = kCycle.device_to_proxy,
+          cycle.arg("force_scale", kCycle.force_scale),
+          py::arg("estimator") = std::string(estimator_mode_name(EstimatorConfig{}.mode)),
+          py::arg("arm") = py::none(), py::arg("arm_q0") = py::none(),
+          py::arg_v("servo_model", ServoModelConfig(), "ServoModel()"),
+          py::arg_v("workspace", WorkspaceBox(), "Workspace()"), py::keep_alive<1, 2>(),
+          py::keep_alive<1, 9>(), py::keep_alive<1, 13>())
       .def(
           "update",
           [](PyCycle& c, const py::object& q, double t_q, const py::object& F_T,

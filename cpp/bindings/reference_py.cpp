@@ -159,7 +159,8 @@ void bind_reference(py::module_& m) {
       .value("ARM_SINGULAR", kArmSingular)
       .value("LIMITS_INFEASIBLE", kLimitsInfeasible)
       .value("TWIST_BENT", kTwistBent)
-      .value("ARM_STALE", kArmStale);
+      .value("ARM_STALE", kArmStale)
+      .value("WORKSPACE", kWorkspace);
   m.def("status_names", &status_names, py::arg("bits"), "Names of the flags set in bits.");
 
   py::class_<Curve, PyCurve>(m, "Curve",

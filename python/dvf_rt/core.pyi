@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CONFIDENCE', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'ServoModel', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
+__all__: list[str] = ['AUTH_REFUSALS', 'AUTH_TRAILER', 'ArmModel', 'ArmServo', 'ArmSim', 'CHANNELS', 'CONFIDENCE', 'CircleCurve', 'ControlTerms', 'Controller', 'ControllerConfig', 'ControllerOutput', 'Curve', 'CurveReference', 'CurveSearch', 'CycleOutput', 'DAEMON_STREAMS', 'DeviceModel', 'Ellipsoid', 'JointCommand', 'MeasuredEnvironment', 'MeasuredSurface', 'MovingPlane', 'OperatorArm', 'PolylineCurve', 'Proxy', 'ROLES', 'Reference', 'RtCycle', 'ServoModel', 'Sphere', 'Status', 'Surface', 'SurfaceTracker', 'TwistToJoints', 'VirtualDevice', 'Workspace', 'WrenchEstimate', 'WrenchEstimator', 'WrenchProfile', 'ad', 'adjoint', 'allowable_subspace', 'body_wrench', 'build_info', 'compliance_change_frame', 'compliance_from_screws', 'constrained_subspace', 'dexp_inv', 'dual_adjoint', 'dvf_law', 'environment_kinds', 'extrapolate', 'feedback_twist', 'hat', 'map_wrench_to_proxy', 'numerical_rank', 'rotation_from_rpy', 'screw_intersection', 'screw_rotation_about_line', 'screw_sum', 'screws_fixed_configuration', 'screws_line', 'screws_plane', 'screws_remote_center', 'screws_surface', 'screws_trajectory_tracking', 'se3_exp', 'se3_inv', 'se3_log', 'se3_norm', 'simulate', 'so3_exp', 'so3_left_jacobian', 'so3_left_jacobian_inv', 'so3_log', 'so3_project', 'status_names', 'unit_screw', 'unit_screw_at', 'vee']
 class Status:
     """
     Run-time status flags (bit set).
@@ -61,6 +61,8 @@ class Status:
       TWIST_BENT
     
       ARM_STALE
+    
+      WORKSPACE
     """
     ACCEL_LIMITED: typing.ClassVar[Status]
     ARM_SINGULAR: typing.ClassVar[Status]
@@ -87,6 +89,7 @@ class Status:
     STALE: typing.ClassVar[Status]
     TWIST_BENT: typing.ClassVar[Status]
     UNSAFE_COMMAND: typing.ClassVar[Status]
+    WORKSPACE: typing.ClassVar[Status]
     __members__: typing.ClassVar[dict[str, Status]]
     @typing.overload
     def __and__(self, other: Status) -> int:
@@ -531,6 +534,32 @@ class ServoModel:
         ...
     @property
     def filter_cutoff(self) -> float:
+        ...
+class Workspace:
+    """
+    The box an arm's tool keeps (arm/workspace.hpp): lower and upper [m] of its origin in W (None: unbounded), the margin [m] the commands keep inside its faces, the deceleration [m/s^2] the twist is scaled down to stop it with (WORKSPACE).
+    """
+    DEFAULTS: typing.ClassVar[dict] = {'deceleration': 1.0, 'margin': 0.0005}
+    def __init__(self, lower: typing.Any = None, upper: typing.Any = None, margin: typing.SupportsFloat | typing.SupportsIndex = 0.0005, deceleration: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    def scale(self, p_W: typing.Any, pd_W: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The largest s in [0, 1] for the twist whose origin velocity is pd_W [m/s] at p_W [m]: from s the tool could still stop before each face.
+        """
+    @property
+    def bounded(self) -> bool:
+        ...
+    @property
+    def deceleration(self) -> float:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def margin(self) -> float:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
 class ArmSim:
     """
@@ -1007,7 +1036,7 @@ class RtCycle:
     The real-time cycle shared by simulate, the daemon and replay: estimator, DVF step at the control rate, transport delay, proxy; or, given an arm, the fixture on its measured tool, commanding its joints.
     """
     DEFAULTS: typing.ClassVar[dict] = {'force_scale': 1.0, 'transport_delay': 0.0, 'control_rate': 200.0, 'haptic_rate': 1000.0}
-    def __init__(self, environment: typing.Any, X_WT0: typing.Any = None, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo_model: ServoModel = ...) -> None:
+    def __init__(self, environment: typing.Any, X_WT0: typing.Any = None, controller: ControllerConfig = ..., haptic_rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, control_rate: typing.SupportsFloat | typing.SupportsIndex = 200.0, transport_delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, screws: typing.Any = None, device: typing.Any = None, device_to_proxy: typing.Any = ..., force_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, estimator: str = 'sg', arm: typing.Any = None, arm_q0: typing.Any = None, servo_model: ServoModel = ..., workspace: Workspace = ...) -> None:
         ...
     def configure(self, config: ControllerConfig) -> bool:
         """

@@ -1097,12 +1097,14 @@ struct PandaBench {
   size_t taken = 0;
 
   // The daemon and the arm start at `q_start`, the sphere 2 mm under the tool; a workspace
-  // box half that wide about the tool's start when `workspace_half` [m] is not zero.
+  // box half that wide about the tool's start shifted by `workspace_shift` [m] when
+  // `workspace_half` [m] is not zero.
   explicit PandaBench(const std::vector<double>& q_start = kPandaReady,
-                      const Vec3& workspace_half = Vec3::Zero())
+                      const Vec3& workspace_half = Vec3::Zero(),
+                      const Vec3& workspace_shift = Vec3::Zero())
       : q0(Eigen::Map<const VecX>(q_start.data(), 7)),
         sim(arm, ArmServoConfig{}, q0),
-        b(config(q_start, workspace_half), 5.0, sphere_center()) {
+        b(config(q_start, workspace_half, workspace_shift), 5.0, sphere_center()) {
     b.before_tick = [this](long) {
       if (taken < b.arm_commands.size()) {
         const dvf_lcm::lcmt_panda_command& m = b.arm_commands[taken++];
@@ -1121,10 +1123,11 @@ struct PandaBench {
     const SE3 X_WT = start_pose();
     return X_WT.p - 0.017 * (X_WT.R * Vec3(0.3, 0.0, 1.0)).normalized();
   }
-  DaemonConfig config(const std::vector<double>& q_start, const Vec3& half) const {
+  DaemonConfig config(const std::vector<double>& q_start, const Vec3& half,
+                      const Vec3& shift) const {
     DaemonConfig c = with_panda(q_start);
     if (half.isZero()) return c;
-    const Vec3 lo = start_pose().p - half, hi = start_pose().p + half;
+    const Vec3 lo = start_pose().p + shift - half, hi = start_pose().p + shift + half;
     c.arm.workspace = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
     return c;
   }
@@ -1241,19 +1244,69 @@ TEST(DaemonCore, TheMeasuredToolOutsideItsWorkspaceGivesHold) {
                                     "arm's tool outside its workspace (measured)");
 }
 
+TEST(DaemonCore, TheFixtureDrivingTheToolIntoAFaceStopsItBeforeTheFaceWithoutHold) {
+  // The box's face across the sphere's normal 1 mm from the tool's start toward the sphere,
+  // which beats 5 mm at 5 rad/s: for part of each beat the fixture drives the tool into the
+  // face. The twist is scaled to stop it before the face (WORKSPACE in the cycles, said in the
+  // status), so the measured tool never leaves the box: no HOLD, no reflex, every command
+  // within the four limits. Without the scaling this run is HOLD "outside its workspace".
+  PandaBench probe;
+  const Vec3 n = (probe.sphere_center() - probe.start_pose().p).normalized();
+  int axis = 0;
+  n.cwiseAbs().maxCoeff(&axis);
+  const double side = n(axis) > 0.0 ? 1.0 : -1.0;
+  Vec3 shift = Vec3::Zero();
+  shift(axis) = side * (0.001 - 0.05);
+  PandaBench p(kPandaReady, Vec3::Constant(0.05), shift);
+  Bench& b = p.b;
+  const double face = p.start_pose().p(axis) + side * 0.001;
+  b.arm_and_settle();
+  b.run_for(3.0);
+  long scaled = 0;
+  double nearest = 1.0;  // [m] the measured tool's least distance inside the face
+  for (const auto& m : b.proxies) {
+    ASSERT_TRUE(std::isfinite(m.e_p));
+    scaled += (m.status & kWorkspace) != 0;
+    nearest = std::min(nearest, side * (face - m.p_WT[axis]));
+  }
+  std::printf("workspace face: %ld of %zu cycles scaled; the tool at least %.3f mm inside\n",
+              scaled, b.proxies.size(), nearest * 1e3);
+  EXPECT_GT(scaled, 200);
+  EXPECT_GT(nearest, 0.0);
+  EXPECT_LT(nearest, 0.5e-3 + 0.2e-3);  // it came to the margin (0.5 mm), not short of it
+  bool said = false;
+  for (const auto& s : b.statuses) {
+    ASSERT_NE(s.safety, dvf_lcm::status_t::SAFETY_HOLD) << s.reason;
+    said = said || s.message.find("at its workspace's face") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  EXPECT_EQ(p.sim.reflex(), kReflexNone);
+  EXPECT_EQ(b.daemon->safety_state(), SafetyState::kArmed) << b.daemon->safety_reason();
+}
+
 TEST(DaemonCore, AWorkspaceThatIsNotABoxIsRefusedNamingTheKey) {
-  for (const std::vector<double>& box :
-       {std::vector<double>{0.0, 0.0, 0.0}, std::vector<double>{0.0, 0.0, 0.0, 1.0, -1.0, 1.0}}) {
+  // Not six values, a lower bound over its upper one, and a box 1 mm wide with a margin of
+  // 0.5 mm (nothing left inside it): each refused, naming its key.
+  struct Case {
+    std::vector<double> box;
+    double margin;
+    const char* key;
+  };
+  for (const Case& bad :
+       {Case{{0.0, 0.0, 0.0}, 0.5e-3, "arm.workspace:"},
+        Case{{0.0, 0.0, 0.0, 1.0, -1.0, 1.0}, 0.5e-3, "arm.workspace:"},
+        Case{{0.0, 0.0, 0.0, 1.0, 0.001, 1.0}, 0.5e-3, "arm.workspace_margin:"}}) {
     DaemonConfig c = with_panda();
-    c.arm.workspace = box;
+    c.arm.workspace = bad.box;
+    c.cycle.workspace.margin = bad.margin;
     const DeviceModel device = DeviceModel::from_urdf_file(DVF_TEST_URDF, "base", "stylus");
     FakeBus bus;
     VirtualClock clock{1765000000123456};
     try {
       DaemonCore daemon(c, device, bus, clock, kRun, start_pose(c));
-      ADD_FAILURE() << "accepted a workspace of " << box.size() << " values";
+      ADD_FAILURE() << "accepted a workspace of " << bad.box.size() << " values";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("arm.workspace"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find(bad.key), 0u) << e.what();
     }
   }
 }

@@ -326,7 +326,8 @@ const JointCommand& TwistToJoints::solve(const Mat6X& J_T, const VecX& q, const 
   // off, none at once (the bounds bring the joints to rest within their limits)
   const double step = config_.centering_accel * config_.dt;
   for (int i = 0; i < n_; ++i) {
-    const double target = -config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i]));
+    const double target =
+        -centering_scale_ * config_.centering_gain * (q[i] - 0.5 * (L.lower[i] + L.upper[i]));
     qd0_[i] = centering_ ? qd0_[i] + std::clamp(target - qd0_[i], -step, step) : 0.0;
   }
   // the twist's share along directions the arm has lost cannot be realised: scale it to zero

@@ -54,6 +54,8 @@ const char* status_flag_name(StatusFlag flag) {
       return "twist_bent";
     case kArmStale:
       return "arm_stale";
+    case kWorkspace:
+      return "workspace";
   }
   return "unknown";
 }

@@ -54,7 +54,10 @@ void check_cycle_config(const CycleConfig& c, const DeviceModel* device, const s
     need(std::abs(c.joints.dt * c.haptic_rate - 1.0) < 1e-12,
          "joints.dt must be 1 / haptic_rate [s] (the joints are commanded every tick)");
     check_twist_to_joints_config(c.joints);
+    check_workspace_box(c.workspace, where + ".workspace");
   }
+  need(arm != nullptr || !c.workspace.bounded(),
+       "workspace: a workspace needs an arm (the proxy's is unbounded)");
 }
 
 namespace {
@@ -155,6 +158,13 @@ bool RtCycle::configure(const ControllerConfig& config) noexcept {
   return true;
 }
 
+double RtCycle::workspace_scale(const Vec6& V_T) noexcept {
+  const WorkspaceBox& box = config_.workspace;
+  if (!box.bounded()) return 1.0;
+  const SE3 X_WT = arm_tool_pose(*arm_, *arm_data_, q_cmd_);
+  return dvf_rt::workspace_scale(box, X_WT.p, X_WT.R * V_T.tail<3>(), dt_);  // body v to W
+}
+
 const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
   const long k = tick_++;
   CycleOutput& out = out_;
@@ -218,16 +228,21 @@ const CycleOutput& RtCycle::update(const CycleInput& in) noexcept {
 
   // 3. The proxy over the tick, or the arm's joint command: the twist the joints realise.
   if (arm_ != nullptr) {
-    joints_->set_centering(!hold_);  // holding, the joints come to rest
     // The position bounds are about the commands' own integral, what the arm's servo tracks
-    // and its driver checks (the measured joints lag it).
-    const JointCommand& c = joints_->solve(J_T_, q_cmd_, qd_cmd_, qdd_cmd_, out.V_cmd_T);
+    // and its driver checks (the measured joints lag it); so is the workspace's.
+    const double s_w = workspace_scale(out.V_cmd_T);
+    if (s_w < 1.0) status |= kWorkspace;
+    // Holding, the joints come to rest. Scaled before a face, so is the null-space motion
+    // (ramped): at the face it would carry the tool on by its second order, which no scale
+    // of the twist takes back.
+    joints_->set_centering(!hold_, s_w);
+    const JointCommand& c = joints_->solve(J_T_, q_cmd_, qd_cmd_, qdd_cmd_, s_w * out.V_cmd_T);
     qdd_cmd_ = (c.qd - qd_cmd_) / dt_;
     qd_cmd_ = c.qd;
     q_cmd_ += c.qd * dt_;
     remember_integral();
     out.qd_arm = c.qd;
-    out.arm_scale = c.scale;
+    out.arm_scale = s_w * c.scale;
     out.arm_bend = c.bend;
     out.V_cmd_T.noalias() = J_T_ * c.qd;
     if (waiting_.cols() > 0) {  // the newest in, the oldest out

@@ -376,8 +376,17 @@ const std::vector<Key>& keys() {
               [](C& c) -> std::vector<double>& { return c.arm.q0; }),
       numbers("arm.workspace", "m",
               "the box the tool's origin stays in (W): [x_min, y_min, z_min, x_max, y_max, "
-              "z_max]; outside it, measured: HOLD; []: none",
+              "z_max]; the twist scaled to stop before its faces, outside it (measured): "
+              "HOLD; []: none",
               [](C& c) -> std::vector<double>& { return c.arm.workspace; }),
+      number(
+          "arm.workspace_margin", "m",
+          "the commands keep this far inside the box's faces (the servo's lag, overshoot)",
+          [](C& c) -> double& { return c.cycle.workspace.margin; }, Check::kNonNegative),
+      number(
+          "arm.workspace_deceleration", "m/s^2",
+          "the tool's braking toward a face, the twist scaled down with it",
+          [](C& c) -> double& { return c.cycle.workspace.deceleration; }, Check::kPositive),
       number(
           "arm.servo_bandwidth", "Hz",
           "its joint servo as the dft forecast sees it (docs/robot.md): bandwidth, 0: infinite",

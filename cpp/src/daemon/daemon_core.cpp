@@ -34,7 +34,8 @@ struct StatusRecord {
   bool other_daemon = false;
   int64_t other_run_id = 0;
   int64_t proxy_states_dropped = 0;
-  bool arm_singular = false;  // the last cycle's twist met a direction the arm has lost
+  bool arm_singular = false;   // the last cycle's twist met a direction the arm has lost
+  bool arm_workspace = false;  // the last cycle's twist was scaled to stop before a face
 };
 
 template <typename T>
@@ -52,15 +53,9 @@ constexpr const char* kArmParted = "arm parted from its command (blocked, or its
 constexpr const char* kArmPastLimit = "arm past a joint's position limit (measured)";
 constexpr const char* kArmOutside = "arm's tool outside its workspace (measured)";
 
-// The tool's origin within the box of arm.workspace (empty: no bound).
-bool within_box(const std::vector<double>& box, const Vec3& p) {
-  if (box.empty()) return true;
-  return p.x() >= box[0] && p.y() >= box[1] && p.z() >= box[2] && p.x() <= box[3] &&
-         p.y() <= box[4] && p.z() <= box[5];
-}
-
-// The arm of `config.arm`, or none without a URDF. Throws std::invalid_argument naming the key.
-std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
+// The arm of `config.arm` (its workspace checked against `margin`), or none without a URDF.
+// Throws std::invalid_argument naming the key.
+std::unique_ptr<ArmModel> arm_model(const ArmConfig& a, double margin) {
   if (a.urdf.empty()) return nullptr;
   DeviceModel chain = DeviceModel::from_urdf_file(a.urdf, a.base, a.tool);
   const auto joints = [&](const std::vector<double>& v, const char* key) {
@@ -80,6 +75,13 @@ std::unique_ptr<ArmModel> arm_model(const ArmConfig& a) {
         "arm.workspace: expected [] or [x_min, y_min, z_min, x_max, y_max, z_max] [m] with each "
         "lower bound below its upper one");
   }
+  for (int i = 0; !w.empty() && i < 3; ++i) {
+    if (!(w[i + 3] - w[i] > 2.0 * margin)) {
+      throw std::invalid_argument("arm.workspace_margin: " + std::to_string(margin) +
+                                  " m; expected under half the arm.workspace box's narrowest "
+                                  "width");
+    }
+  }
   SE3 X_ET;
   X_ET.p = a.tool_xyz;
   X_ET.R = rotation_from_rpy(a.tool_rpy);
@@ -92,6 +94,11 @@ std::unique_ptr<RtCycle> make_cycle(ReferenceSource& source, const DaemonConfig&
   if (arm == nullptr) return std::make_unique<RtCycle>(source, c.cycle, X_WT0, &device);
   CycleConfig cycle = c.cycle;
   cycle.joints.dt = 1.0 / cycle.haptic_rate;
+  const std::vector<double>& w = c.arm.workspace;
+  if (!w.empty()) {
+    cycle.workspace.lower = Vec3(w[0], w[1], w[2]);
+    cycle.workspace.upper = Vec3(w[3], w[4], w[5]);
+  }
   const VecX q0 = Eigen::Map<const VecX>(c.arm.q0.data(), arm->dof());
   return std::make_unique<RtCycle>(source, cycle, *arm, q0, &device);
 }
@@ -158,7 +165,7 @@ struct DaemonCore::Impl {
         signer(keys ? std::make_unique<Signer>(Role::kDaemon,
                                                keys->key[static_cast<int>(Role::kDaemon)])
                     : nullptr),
-        arm(arm_model(c.arm)),
+        arm(arm_model(c.arm, c.cycle.workspace.margin)),
         arbiter(policies(c, hooks, &authenticators, keys.get()), d.dof(), id, arm ? arm->dof() : 0),
         safety(c.safety),
         // Until the first environment_t the cycle holds: its placeholder is never tracked.
@@ -241,6 +248,7 @@ struct DaemonCore::Impl {
     s.other_run_id = in.other_run_id;
     s.proxy_states_dropped = proxy_states_dropped.load(std::memory_order_relaxed);
     s.arm_singular = (static_cast<uint32_t>(record.status) & kArmSingular) != 0;
+    s.arm_workspace = (static_cast<uint32_t>(record.status) & kWorkspace) != 0;
     return s;
   }
 
@@ -312,7 +320,7 @@ struct DaemonCore::Impl {
     s.arm_fault = !arm                                                       ? nullptr
                   : in.arm_reflex                                            ? kArmReflex
                   : !cycle.arm_within_limits()                               ? kArmPastLimit
-                  : !within_box(config.arm.workspace, cycle.pose().p)        ? kArmOutside
+                  : !cycle.config().workspace.contains(cycle.pose().p)       ? kArmOutside
                   : cycle.arm_parting(arm_trail) > config.safety.arm_parting ? kArmParted
                                                                              : nullptr;
     s.has_joint = in.has_joint;
@@ -409,6 +417,9 @@ struct DaemonCore::Impl {
       m.message +=
           "; arm at a singular pose: the twist's share along a direction it has lost "
           "is scaled to zero";
+    }
+    if (o.arm_workspace) {
+      m.message += "; arm's tool at its workspace's face: the twist scaled to stop before it";
     }
     if (signer == nullptr) m.message += "; open bus: no keys, any process on it can drive this";
     m.transitions = o.transitions;

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 
 #include "dvf_rt/arm/arm_model.hpp"
@@ -73,8 +74,12 @@ class TwistToJoints {
 
   // The null-space motion toward mid-range on (default) or off; off, it is dropped at once and
   // the bounds bring the joints to rest within their limits (a cycle holding), where a ramp
-  // down at centering_accel would keep them moving for up to a second.
-  void set_centering(bool on) noexcept { centering_ = on; }
+  // down at centering_accel would keep them moving for up to a second. On, its target is
+  // scaled by `scale` in [0, 1] (the workspace's: at a face it ramps to rest).
+  void set_centering(bool on, double scale = 1.0) noexcept {
+    centering_ = on;
+    centering_scale_ = std::clamp(scale, 0.0, 1.0);
+  }
   const VecX& lower_bound() const { return lo_; }  // this tick's, [rad/s]
   const VecX& upper_bound() const { return hi_; }
   const TwistToJointsConfig& config() const { return config_; }
@@ -113,6 +118,7 @@ class TwistToJoints {
   Eigen::Matrix<double, 6, 6> lost_;  // projector onto the lost task directions
   JointCommand out_;
   bool centering_ = true;
+  double centering_scale_ = 1.0;
 };
 
 }  // namespace dvf_rt

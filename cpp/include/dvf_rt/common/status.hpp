@@ -41,7 +41,9 @@ enum StatusFlag : uint32_t {
   kTwistBent = 1u << 23,         // no multiple of the twist fits this tick: moving toward it, bent
   // The cycle with an arm (cycle/rt_cycle.hpp).
   kArmStale = 1u << 24,  // no (finite) arm state this tick: the last one is used
-  kLastFlag = kArmStale,
+  // The workspace (arm/workspace.hpp).
+  kWorkspace = 1u << 25,  // twist scaled along its screw to stop before a face in time
+  kLastFlag = kWorkspace,
 };
 
 // Name of one flag ("ok" for kOk).

@@ -12,7 +12,8 @@
 // (docs/robot.md): the law's robot state g of eq. 19 is X_WT = FK(q_measured) X_ET, read from
 // each tick's arm state, and in step 3 the command in effect becomes joint velocities within
 // the joints' four limits (arm/twist_to_joints.hpp: scaled along its screw, never bent
-// silently) for the arm to execute; the forecast carries the pose by the twists the joints
+// silently), scaled first to stop the tool before its workspace's faces (arm/workspace.hpp),
+// for the arm to execute; the forecast carries the pose by the twists the joints
 // realise, through the servo's delay and inverse when it has a model of the servo
 // (control/servo_model.hpp; perfect without). The proxy is not used.
 // update() is allocation-free and noexcept. Its invariant: the command handed to the proxy (or
@@ -26,6 +27,7 @@
 #include <string>
 
 #include "dvf_rt/arm/twist_to_joints.hpp"
+#include "dvf_rt/arm/workspace.hpp"
 #include "dvf_rt/control/delay_line.hpp"
 #include "dvf_rt/control/proxy.hpp"
 #include "dvf_rt/control/step.hpp"
@@ -43,6 +45,7 @@ struct CycleConfig {
   double force_scale = 1.0;                 // [-] device wrench to proxy wrench
   TwistToJointsConfig joints;               // with an arm; its dt must be 1 / haptic_rate
   ServoModelConfig servo;                   // with an arm: its joint servo, as dft sees it
+  WorkspaceBox workspace;                   // with an arm: the box its tool keeps
 };
 
 // Throws std::invalid_argument "<where>: <field> ..." for a configuration the cycle cannot run.
@@ -71,7 +74,7 @@ struct CycleOutput {
   StepOutput step;              // the latest control cycle (its law's output: step.law)
   Vec6 V_cmd_T = Vec6::Zero();  // [rad/s, m/s] body velocity the proxy (arm) executes this tick
   // With an arm: the joint command for this tick and its scale along the law's twist
-  // (JointCommand: J qd = arm_scale V, or bent by arm_bend).
+  // (J qd = arm_scale V: the workspace's scale times JointCommand's, or bent by arm_bend).
   VecX qd_arm;             // [rad/s]
   double arm_scale = 1.0;  // [-]
   double arm_bend = 0.0;   // [-]
@@ -153,6 +156,9 @@ class RtCycle {
   int waiting_head_ = 0;
   Mat6X J_T_;
   SE3 X_WT_arm_;
+  // The scale that keeps the tool's origin at the commands' integral stopping before the
+  // workspace's faces (1 without a box).
+  double workspace_scale(const Vec6& V_T) noexcept;
   bool hold_ = false;
   long tick_ = 0;
   CycleOutput out_;

@@ -34,7 +34,8 @@ struct ArmConfig {
   // daemon is not ARMED and its joint command is at rest
   std::vector<double> q0;
   // [m] the box the tool's origin must stay in, in W: x, y, z lower then upper bounds (the
-  // arm makers' Cartesian limits); empty: none. The measured tool outside it gives HOLD.
+  // arm makers' Cartesian limits); empty: none. The twist is scaled to stop before its faces
+  // (cycle.workspace: its margin and deceleration); the measured tool outside it gives HOLD.
   std::vector<double> workspace;
 };
 
