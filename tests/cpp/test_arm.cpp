@@ -12,26 +12,18 @@
 
 #include "dvf_rt/arm/arm_model.hpp"
 #include "dvf_rt/arm/twist_to_joints.hpp"
+#include "panda.hpp"
 
 using namespace dvf_rt;
+using dvf_test::ready;
 
 namespace {
 constexpr double kDt = 0.001;  // [s]
 
 ArmModel panda() {
-  VecX accel(7), jerk(7);  // data/panda_limits.json
-  accel << 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0;
-  jerk << 7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0;
   SE3 X_ET;
   X_ET.p = Vec3(0.0, 0.0, 0.05);  // an instrument 5 cm past the TCP
-  return ArmModel(DeviceModel::from_urdf_file(DVF_TEST_PANDA_URDF, "panda_link0", "panda_hand_tcp"),
-                  X_ET, accel, jerk);
-}
-
-VecX ready() {
-  VecX q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
+  return dvf_test::panda(X_ET);
 }
 
 VecX random_pose(const ArmModel& arm, std::mt19937_64& rng) {

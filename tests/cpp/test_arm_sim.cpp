@@ -11,8 +11,11 @@
 
 #include "dvf_rt/cycle/rt_cycle.hpp"
 #include "dvf_rt/sim/arm_sim.hpp"
+#include "panda.hpp"
 
 using namespace dvf_rt;
+using dvf_test::panda;
+using dvf_test::ready;
 
 namespace {
 
@@ -34,20 +37,6 @@ ArmModel one_joint(double acceleration = 10.0, double jerk_limit = 1000.0) {
   jerk << jerk_limit;
   return ArmModel(DeviceModel::from_urdf_string(kOneJoint, "base", "arm", "test"), SE3{}, accel,
                   jerk);
-}
-
-ArmModel panda() {
-  VecX accel(7), jerk(7);  // data/panda_limits.json
-  accel << 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0;
-  jerk << 7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0;
-  return ArmModel(DeviceModel::from_urdf_file(DVF_TEST_PANDA_URDF, "panda_link0", "panda_hand_tcp"),
-                  SE3{}, accel, jerk);
-}
-
-VecX ready() {
-  VecX q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
 }
 
 VecX one(double v) { return VecX::Constant(1, v); }

@@ -9,8 +9,11 @@
 
 #include "dvf_rt/arm/workspace.hpp"
 #include "dvf_rt/cycle/rt_cycle.hpp"
+#include "panda.hpp"
 
 using namespace dvf_rt;
+using dvf_test::panda;
+using dvf_test::ready;
 
 namespace {
 
@@ -52,20 +55,6 @@ double largest_by_bisection(const WorkspaceBox& b, const Vec3& p, const Vec3& pd
     (plan_stays_inside(b, p, pd, mid) ? lo : hi) = mid;
   }
   return lo;
-}
-
-ArmModel panda() {
-  VecX accel(7), jerk(7);  // data/panda_limits.json
-  accel << 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0;
-  jerk << 7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0;
-  return ArmModel(DeviceModel::from_urdf_file(DVF_TEST_PANDA_URDF, "panda_link0", "panda_hand_tcp"),
-                  SE3{}, accel, jerk);
-}
-
-VecX ready() {
-  VecX q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
 }
 
 }  // namespace
