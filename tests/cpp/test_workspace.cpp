@@ -100,6 +100,8 @@ TEST(WorkspaceScale, HardCases) {
   WorkspaceBox slab;
   slab.lower.z() = -0.01;
   slab.upper.z() = 0.01;
+  EXPECT_TRUE(slab.bounded());
+  EXPECT_FALSE(WorkspaceBox{}.bounded());
   EXPECT_EQ(workspace_scale(slab, Vec3(100.0, 0.0, 0.0), Vec3(1.0, 0.0, 0.0), kDt), 1.0);
   EXPECT_LT(workspace_scale(slab, Vec3(100.0, 0.0, 0.009), Vec3(1.0, 0.0, 0.1), kDt), 1.0);
 }
@@ -136,7 +138,8 @@ TEST(WorkspaceBox, RefusesABoxThatIsNotOne) {
 
 TEST(RtCycleWithArm, AReferenceBeyondAFaceStopsTheToolBeforeItScaledAlongItsScrewNeverBent) {
   // The Panda at its ready pose, a perfect servo; the reference 3 mm below the tool and
-  // 0.02 rad turned, the box's floor 1.5 mm below it (margin 0.5 mm). The tool comes down to
+  // 0.02 rad turned, a slab's floor 1.5 mm below it (margin 0.5 mm; x and y unbounded: a box
+  // bounded on one axis only is still a box). The tool comes down to
   // the floor less the margin and stays, never under it; while it is scaled, the joints' twist
   // is the law's times the reported scale (never bent), flagged WORKSPACE; within the joints'
   // limits. Without the box the same run goes through the floor (the control).
@@ -150,8 +153,8 @@ TEST(RtCycleWithArm, AReferenceBeyondAFaceStopsTheToolBeforeItScaledAlongItsScre
   CycleConfig config;
   config.control_rate = 1000.0;
   const double floor = X_WT0.p.z() - 0.0015;
-  config.workspace = box_about(X_WT0.p, Vec3(0.05, 0.05, 0.05));
   config.workspace.lower.z() = floor;
+  config.workspace.upper.z() = X_WT0.p.z() + 0.05;
   CycleConfig unbounded = config;
   unbounded.workspace = WorkspaceBox{};
   for (const bool bounded : {true, false}) {

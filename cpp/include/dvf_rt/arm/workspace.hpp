@@ -22,7 +22,8 @@ struct WorkspaceBox {
   double margin = 0.5e-3;
   // [m/s^2] the origin's braking toward a face, the whole twist scaled down with it
   double deceleration = 1.0;
-  bool bounded() const { return lower.allFinite() || upper.allFinite(); }
+  // Whether any axis is bounded (an axis is either unbounded or bounded on both sides).
+  bool bounded() const { return lower.array().isFinite().any() || upper.array().isFinite().any(); }
   // The box itself, without the margin.
   bool contains(const Vec3& p) const {
     return (p.array() >= lower.array()).all() && (p.array() <= upper.array()).all();
